@@ -1,0 +1,16 @@
+# One library, one folder per layer. Every .cpp under src/lgl/ belongs to lgl::lgl, except the
+# DQN sources (src/lgl/agents/dqn/), which pull in libtorch and live in lgl_dqn so that no other
+# command pays libtorch's start-up.
+file(GLOB_RECURSE LGL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lgl/*.cpp)
+list(FILTER LGL_SOURCES EXCLUDE REGEX "/lgl/agents/dqn/")
+add_library(lgl ${LGL_SOURCES})
+add_library(lgl::lgl ALIAS lgl)
+target_include_directories(lgl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(lgl PUBLIC LGL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(lgl PUBLIC fmt::fmt nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
+                          PRIVATE clingo::clingo PkgConfig::CAIRO)
+
+file(GLOB LGL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(lgl_cli ${LGL_CLI_SOURCES})
+set_target_properties(lgl_cli PROPERTIES OUTPUT_NAME lgl)
+target_link_libraries(lgl_cli PRIVATE lgl::lgl CLI11::CLI11)

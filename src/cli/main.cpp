@@ -1,0 +1,38 @@
+// The `lgl` command-line program. Exit codes: 0 success, 1 internal failure, 2 bad input.
+#include <exception>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/exceptions.h>
+
+#include "commands.hpp"
+#include "lgl/util/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"lgl: the Logical Guidance Layer for highway trajectory planning"};
+  app.require_subcommand(1);
+  lgl::cli::add_formula_commands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  } catch (const lgl::InputError& e) {
+    std::cerr << "lgl: error: " << e.what() << "\n";
+    return 2;
+  } catch (const nlohmann::json::exception& e) {
+    std::cerr << "lgl: error: bad JSON: " << e.what() << "\n";
+    return 2;
+  } catch (const YAML::Exception& e) {
+    std::cerr << "lgl: error: bad YAML: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "lgl: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "lgl: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,18 @@
+# One GoogleTest executable per layer folder: tests/<layer>/*.cpp -> lgl_test_<layer>.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB TEST_LAYERS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${TEST_LAYERS})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(layer ${dir} NAME)
+    file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+    if(sources)
+      add_executable(lgl_test_${layer} ${sources})
+      target_link_libraries(lgl_test_${layer} PRIVATE lgl::lgl GTest::gtest_main GTest::gmock clingo::clingo)
+      target_compile_definitions(lgl_test_${layer} PRIVATE
+        LGL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared" LGL_CLI="$<TARGET_FILE:lgl_cli>")
+      add_dependencies(lgl_test_${layer} lgl_cli)
+      gtest_discover_tests(lgl_test_${layer} DISCOVERY_TIMEOUT 60)
+    endif()
+  endif()
+endforeach()
