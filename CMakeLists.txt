@@ -15,6 +15,11 @@ option(LGL_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(LGL_WITH_TORCH "Build the DQN baseline (needs libtorch)" ON)
 
 add_compile_options(-Wall -Wextra)
+# Several build trees of one checkout compile the same sources: share the work when ccache is there.
+find_program(LGL_CCACHE ccache)
+if(LGL_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${LGL_CCACHE})
+endif()
 if(LGL_BUILD_FUZZ)
   # Instrument the whole library for coverage-guided fuzzing; the fuzz targets link the runtime.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)

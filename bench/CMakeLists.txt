@@ -6,3 +6,6 @@ foreach(src ${BENCH_SOURCES})
   add_executable(lgl_bench_${name} ${src})
   target_link_libraries(lgl_bench_${name} PRIVATE lgl::lgl benchmark::benchmark clingo::clingo)
 endforeach()
+if(LGL_WITH_TORCH)
+  add_subdirectory(dqn)  # lgl_bench_dqn links libtorch
+endif()

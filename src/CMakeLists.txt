@@ -14,3 +14,18 @@ file(GLOB LGL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cp
 add_executable(lgl_cli ${LGL_CLI_SOURCES})
 set_target_properties(lgl_cli PROPERTIES OUTPUT_NAME lgl)
 target_link_libraries(lgl_cli PRIVATE lgl::lgl CLI11::CLI11)
+
+# The DQN baseline (libtorch): library lgl_dqn and executable lgl-dqn, which `lgl train-dqn` and
+# `lgl run --agent dqn` exec, so that no other command loads libtorch (~1 s start-up).
+if(LGL_WITH_TORCH)
+  find_package(Torch REQUIRED)
+  file(GLOB LGL_DQN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lgl/agents/dqn/*.cpp)
+  add_library(lgl_dqn ${LGL_DQN_SOURCES})
+  target_link_libraries(lgl_dqn PUBLIC lgl::lgl PRIVATE torch)
+  file(GLOB LGL_DQN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dqn/*.cpp)
+  if(LGL_DQN_CLI_SOURCES)
+    add_executable(lgl_dqn_cli ${LGL_DQN_CLI_SOURCES})
+    set_target_properties(lgl_dqn_cli PROPERTIES OUTPUT_NAME lgl-dqn)
+    target_link_libraries(lgl_dqn_cli PRIVATE lgl_dqn CLI11::CLI11)
+  endif()
+endif()

@@ -13,6 +13,10 @@ int main(int argc, char** argv) {
   CLI::App app{"lgl: the Logical Guidance Layer for highway trajectory planning"};
   app.require_subcommand(1);
   lgl::cli::add_formula_commands(app);
+  lgl::cli::add_sim_commands(app);
+  lgl::cli::add_reason_commands(app);
+  lgl::cli::add_dqn_commands(app);
+  lgl::cli::add_run_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

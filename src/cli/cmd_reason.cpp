@@ -1,0 +1,78 @@
+// lgl reason: scenario reasoning + evaluation on one JSON input (format: docs/reasoning.md).
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "lgl/evaluation/evaluator.hpp"
+#include "lgl/reasoning/reason_json.hpp"
+#include "lgl/reasoning/reasoner.hpp"
+#include "lgl/util/error.hpp"
+
+namespace lgl::cli {
+namespace {
+
+struct ReasonOptions {
+  std::string file = "-";
+  bool print_program = false;
+  std::optional<int> horizon;
+  std::optional<double> time_budget;
+};
+
+std::string read_all(const std::string& path) {
+  if (path == "-") return std::string(std::istreambuf_iterator<char>(std::cin), {});
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open", path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void run_reason(const ReasonOptions& opt) {
+  const std::string text = read_all(opt.file);
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(fmt::format("{}: bad JSON: {}", opt.file, e.what()));
+  }
+  reasoning::ReasonInput in;
+  try {
+    in = reasoning::reason_input_from_json(doc);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", opt.file, e.what()));
+  }
+  if (opt.horizon) {
+    if (*opt.horizon < 1) throw InputError("--horizon: must be >= 1");
+    in.params.horizon = *opt.horizon;
+  }
+  if (opt.time_budget) in.params.time_budget = *opt.time_budget;
+  reasoning::Reasoner reasoner(in.params);
+  if (opt.print_program) {
+    std::cout << reasoner.program_text(in.problem);
+    return;
+  }
+  reasoning::ReasoningResult res = reasoner.solve(in.problem);
+  res.selected = evaluation::select_best(res.candidates, evaluation::evaluation_params(in.params));
+  std::cout << reasoning::result_to_json(res).dump(2) << "\n";
+}
+
+}  // namespace
+
+void add_reason_commands(CLI::App& app) {
+  auto opt = std::make_shared<ReasonOptions>();
+  CLI::App* sub = app.add_subcommand("reason", "Scenario reasoning: distinct goal-reaching next snapshots (JSON in, JSON out)");
+  sub->add_option("file", opt->file, "input JSON file, '-' for stdin")->capture_default_str();
+  sub->add_flag("--print-program", opt->print_program, "print the ASP program instead of solving");
+  sub->add_option("--horizon", opt->horizon, "longest scenario H [steps] (default 12 or the input's horizon)");
+  sub->add_option("--time-budget", opt->time_budget, "time budget of the call [s] (default 0.020; <= 0: none)");
+  sub->callback([opt] { run_reason(*opt); });
+}
+
+}  // namespace lgl::cli

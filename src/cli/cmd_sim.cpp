@@ -1,0 +1,237 @@
+// lgl sim: run one highway episode (random or from an exact state), write a per-frame trace, print
+// the episode metrics; or (--calibrate) print traffic statistics beside the NDE targets.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "lgl/sim/calibration.hpp"
+#include "lgl/sim/config.hpp"
+#include "lgl/sim/controllers.hpp"
+#include "lgl/sim/simulator.hpp"
+#include "lgl/util/error.hpp"
+
+namespace lgl::cli {
+
+namespace {
+
+struct SimOptions {
+  std::string config;
+  std::string init;
+  std::string trace;
+  std::string controller = "idle";
+  std::string ego_action;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
+  int steps = -1;
+  bool float32_action = false;
+  bool calibrate = false;
+  int episodes = 20;
+};
+
+// Python-repr-like shortest round-trip number ("12.0", not "12").
+std::string num(double d) {
+  std::string s = fmt::format("{}", d);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+// Collects trace rows in memory and writes them atomically (temp file + rename) at the end.
+class TraceWriter {
+ public:
+  explicit TraceWriter(std::string path) : path_(std::move(path)) {
+    if (!path_.empty()) out_ << "frame,id,x,y,heading,speed,lane,crashed\n";
+  }
+  void add(const sim::Observation& o) {
+    if (path_.empty()) return;
+    row(o.frame, o.ego);
+    for (const auto& u : o.others) row(o.frame, u);
+  }
+  void commit() const {
+    if (path_.empty()) return;
+    const std::string tmp = path_ + ".tmp." + std::to_string(::getpid());
+    {
+      std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+      if (!f) throw InputError("--trace: cannot write " + path_);
+      f << out_.str();
+      f.flush();
+      if (!f) {
+        std::remove(tmp.c_str());
+        throw InputError("--trace: write failed for " + path_);
+      }
+    }
+    if (std::rename(tmp.c_str(), path_.c_str()) != 0) {
+      std::remove(tmp.c_str());
+      throw InputError("--trace: cannot rename into " + path_);
+    }
+  }
+
+ private:
+  void row(int frame, const sim::VehicleState& u) {
+    out_ << frame << ',' << u.id << ',' << num(u.x) << ',' << num(u.y) << ',' << num(u.heading) << ','
+         << num(u.speed) << ',' << u.lane << ',' << (u.crashed ? 1 : 0) << '\n';
+  }
+  std::string path_;
+  std::ostringstream out_;
+};
+
+nlohmann::json json_num(double d) { return std::isfinite(d) ? nlohmann::json(d) : nlohmann::json(nullptr); }
+
+nlohmann::json metrics_json(const sim::Simulator& s) {
+  const sim::EpisodeMetrics& m = s.metrics();
+  nlohmann::json j;
+  j["frames"] = m.frames;
+  j["time"] = m.time;
+  j["mean_speed"] = m.mean_speed;
+  j["distance"] = m.distance;
+  j["min_ttc_front"] = json_num(m.min_ttc_front);  // null = never closing on a leader
+  j["min_ttc_rear"] = json_num(m.min_ttc_rear);
+  j["crashed"] = m.crashed;
+  j["success"] = m.success;
+  j["rss_violation_frames"] = m.rss_violation_frames;
+  j["lane_changes"] = m.lane_changes;
+  j["overtakes_left"] = m.overtakes_left;
+  j["overtakes_right"] = m.overtakes_right;
+  j["lane_time_share"] = m.lane_time_share;
+  j["sandwiched_time"] = m.sandwiched_time;
+  return j;
+}
+
+sim::EgoCommand parse_ego_action(const std::string& s) {
+  const auto comma = s.find(',');
+  if (comma == std::string::npos) throw InputError("--ego-action: expected ACC,STEER, got \"" + s + "\"");
+  try {
+    std::size_t p1 = 0, p2 = 0;
+    const std::string a = s.substr(0, comma), b = s.substr(comma + 1);
+    const double acc = std::stod(a, &p1);
+    const double steer = std::stod(b, &p2);
+    if (p1 != a.size() || p2 != b.size() || !std::isfinite(acc) || !std::isfinite(steer)) throw std::invalid_argument("");
+    return sim::EgoCommand::continuous(acc, steer);
+  } catch (const std::exception&) {
+    throw InputError("--ego-action: expected two finite numbers ACC,STEER, got \"" + s + "\"");
+  }
+}
+
+void run_calibration(const SimOptions& o) {
+  sim::SimConfig cfg = o.config.empty() ? sim::SimConfig{} : sim::load_sim_config(o.config);
+  if (o.config.empty()) {
+    cfg.traffic = sim::TrafficModel::Nde;
+    cfg.duration = 60.0;
+  }
+  if (o.episodes < 1) throw InputError("--episodes: must be >= 1");
+  const sim::TrafficStats st = sim::measure_traffic(cfg, o.episodes, o.seed_given ? o.seed : cfg.seed);
+  const sim::TrafficTargets t;
+  std::cout << fmt::format("traffic model {}, {} episodes x {} s, {} vehicles, density {}\n",
+                           sim::to_string(cfg.traffic), st.episodes, cfg.duration, cfg.vehicles_count, cfg.density);
+  std::cout << fmt::format("{:<28}{:>12}{:>16}\n", "statistic", "measured", "NDE target");
+  std::cout << fmt::format("{:<28}{:>12.2f}{:>16.2f}\n", "speed mean [m/s]", st.speed_mean, t.speed_mean);
+  std::cout << fmt::format("{:<28}{:>12.2f}{:>16.2f}\n", "speed sd [m/s]", st.speed_sd, t.speed_sd);
+  std::cout << fmt::format("{:<28}{:>12.2f}{:>16.2f}\n", "time headway p25 [s]", st.headway_p25, t.headway_p25);
+  std::cout << fmt::format("{:<28}{:>12.2f}{:>16.2f}\n", "time headway p50 [s]", st.headway_p50, t.headway_p50);
+  std::cout << fmt::format("{:<28}{:>12.2f}{:>16.2f}\n", "time headway p75 [s]", st.headway_p75, t.headway_p75);
+  std::cout << fmt::format("{:<28}{:>12.3f}{:>16}\n", "lane changes per veh-km", st.lc_per_veh_km,
+                           fmt::format("{:.3f}-{:.3f}", t.lc_per_veh_km_lo, t.lc_per_veh_km_hi));
+  std::cout << fmt::format("samples: {} speed, {} headway, {:.0f} veh-km, {} lane changes; ego crashes {}, "
+                           "traffic crashed share {:.4f}\n",
+                           st.speed_samples, st.headway_samples, st.vehicle_km, st.lane_changes, st.ego_crashes,
+                           st.traffic_crash_share);
+}
+
+void run_sim(const SimOptions& o) {
+  if (o.calibrate) {
+    run_calibration(o);
+    return;
+  }
+  sim::SimConfig cfg = o.config.empty() ? sim::SimConfig{} : sim::load_sim_config(o.config);
+  std::unique_ptr<sim::Simulator> s;
+  sim::EgoCommand fixed;
+  bool has_fixed = false;
+  if (!o.ego_action.empty()) {
+    fixed = parse_ego_action(o.ego_action);
+    has_fixed = true;
+  }
+  if (o.float32_action) {  // HighwayEnv ContinuousAction defaults: +-5 m/s^2, +-pi/4
+    cfg.float32_action = true;
+    cfg.max_acceleration = 5.0;
+    cfg.max_steering = 0.7853981633974483;
+  }
+  if (!o.init.empty()) {
+    const sim::InitialState st = sim::load_initial_state(o.init);
+    std::ifstream in(o.init);
+    nlohmann::json j;
+    in >> j;
+    if (j.contains("simulation_frequency")) {
+      if (!j["simulation_frequency"].is_number() || !(j["simulation_frequency"].get<double>() > 0))
+        throw InputError(o.init + ".simulation_frequency: expected a positive number");
+      cfg.simulation_frequency = j["simulation_frequency"].get<double>();
+    }
+    if (!has_fixed && j.contains("ego_action") && j["ego_action"].is_object()) {
+      const auto& a = j["ego_action"];
+      if (!a.value("acc", nlohmann::json()).is_number() || !a.value("steer", nlohmann::json()).is_number())
+        throw InputError(o.init + ".ego_action: expected numbers acc, steer");
+      fixed = sim::EgoCommand::continuous(a["acc"].get<double>(), a["steer"].get<double>());
+      has_fixed = true;
+    }
+    if (o.steps < 0) throw InputError("--steps: required with --init (number of frames)");
+    cfg.policy_frequency = cfg.simulation_frequency;
+    cfg.duration = 1e9;  // no time limit: --steps frames or the ego's crash
+    s = std::make_unique<sim::Simulator>(cfg);
+    s->reset(st);
+  } else {
+    if (o.controller != "idle" && o.controller != "idm")
+      throw InputError("--controller: expected idle or idm, got \"" + o.controller + "\"");
+    s = std::make_unique<sim::Simulator>(cfg);
+    s->reset(o.seed_given ? o.seed : cfg.seed);
+  }
+  TraceWriter trace(o.trace);
+  sim::Observation obs;
+  s->observe(obs);
+  trace.add(obs);
+  const sim::EgoCommand idle = sim::EgoCommand::meta_action(sim::MetaAction::Idle);
+  int frames = 0;
+  while (!s->done() && (o.steps < 0 || frames < o.steps)) {
+    const bool decide = frames % s->frames_per_step() == 0;
+    if (decide) {
+      sim::EgoCommand c = has_fixed ? fixed : (o.controller == "idm" ? sim::idm_lane_keeping_command(obs) : idle);
+      s->step_frame(&c);
+    } else {
+      s->step_frame(nullptr);
+    }
+    ++frames;
+    s->observe(obs);
+    trace.add(obs);
+  }
+  trace.commit();
+  std::cout << metrics_json(*s).dump() << "\n";
+}
+
+}  // namespace
+
+void add_sim_commands(CLI::App& app) {
+  auto opts = std::make_shared<SimOptions>();
+  CLI::App* cmd = app.add_subcommand("sim", "Run a highway episode and write a per-frame trace");
+  cmd->add_option("--config", opts->config, "SimConfig YAML file (config/sim.yaml)");
+  cmd->add_option("--seed", opts->seed, "episode seed (default: the config's)")->each([opts](const std::string&) {
+    opts->seed_given = true;
+  });
+  cmd->add_option("--trace", opts->trace, "write frame,id,x,y,heading,speed,lane,crashed CSV here");
+  cmd->add_option("--controller", opts->controller, "ego controller for random episodes: idle (meta IDLE) | idm");
+  cmd->add_option("--init", opts->init, "start from an exact state JSON (golden-trace format)");
+  cmd->add_option("--steps", opts->steps, "number of simulation frames to run (required with --init)");
+  cmd->add_option("--ego-action", opts->ego_action, "hold this continuous ego command ACC,STEER [m/s^2, rad]");
+  cmd->add_flag("--float32-action", opts->float32_action,
+                "quantise the ego command like HighwayEnv's float32 ContinuousAction (+-5 m/s^2, +-pi/4)");
+  cmd->add_flag("--calibrate", opts->calibrate, "print traffic statistics beside the NDE targets");
+  cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate");
+  cmd->callback([opts]() { run_sim(*opts); });
+}
+
+}  // namespace lgl::cli

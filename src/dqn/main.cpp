@@ -1,0 +1,235 @@
+// lgl-dqn: the DQN baseline (libtorch), kept out of the main `lgl` program so that no other command
+// pays libtorch's start-up. `lgl train-dqn ...` and `lgl run --agent dqn ...` exec this program with
+// the same arguments. Exit codes: 0 success, 1 internal failure, 2 bad input.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <yaml-cpp/exceptions.h>
+
+#include "lgl/agents/dqn/highway_env.hpp"
+#include "lgl/agents/dqn/params.hpp"
+#include "lgl/agents/dqn/q_learner.hpp"
+#include "lgl/agents/dqn/trainer.hpp"
+#include "lgl/sim/config.hpp"
+#include "lgl/util/error.hpp"
+
+namespace fs = std::filesystem;
+using namespace lgl::agents::dqn;
+
+namespace {
+
+struct EnvOptions {
+  std::string config;      // optional SimConfig YAML
+  double density = 1.0;
+  std::optional<double> duration;
+  std::string traffic = "idm";
+};
+
+void add_env_options(CLI::App* cmd, EnvOptions& o) {
+  cmd->add_option("--config", o.config, "Simulator config YAML (defaults: highway-v0)");
+  cmd->add_option("--density", o.density, "Traffic density (HighwayEnv vehicles_density)")->capture_default_str();
+  cmd->add_option("--duration", o.duration, "Episode length [s] (default: the config's, 40 s for highway-v0)");
+  cmd->add_option("--traffic", o.traffic, "Traffic model: idm | nde")->capture_default_str();
+}
+
+lgl::sim::SimConfig make_config(const EnvOptions& o) {
+  lgl::sim::SimConfig c = o.config.empty() ? lgl::sim::SimConfig{} : lgl::sim::load_sim_config(o.config);
+  if (!(o.density > 0.0) || !std::isfinite(o.density)) throw lgl::InputError("--density: must be a positive number");
+  c.density = o.density;
+  if (o.duration) {
+    if (!(*o.duration > 0.0)) throw lgl::InputError("--duration: must be > 0");
+    c.duration = *o.duration;
+  }
+  c.traffic = lgl::sim::traffic_model_from_string(o.traffic, "--traffic");
+  return c;
+}
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "--";
+  const long t = static_cast<long>(s + 0.5);
+  return fmt::format("{}m{:02}s", t / 60, t % 60);
+}
+
+// One progress line on stderr, redrawn with '\r' on a terminal, one line per 10 000 steps otherwise.
+class ProgressBar {
+ public:
+  ProgressBar() : tty_(isatty(STDERR_FILENO) != 0) {}
+  void operator()(const TrainProgress& p) {
+    const double frac = static_cast<double>(p.step) / static_cast<double>(p.total);
+    const int filled = static_cast<int>(frac * 30);
+    const double eta = p.steps_per_second > 0 ? static_cast<double>(p.total - p.step) / p.steps_per_second : NAN;
+    const std::string line = fmt::format(
+        "[{}{}] {:5.1f}% {}/{}  {:.0f} steps/s  eps {:.3f}  episodes {}  mean R {}  loss {}  ETA {}",
+        std::string(filled, '#'), std::string(30 - filled, '.'), 100.0 * frac, p.step, p.total, p.steps_per_second,
+        p.epsilon, p.episodes, std::isnan(p.mean_episode_reward) ? "--" : fmt::format("{:.2f}", p.mean_episode_reward),
+        std::isnan(p.last_loss) ? "--" : fmt::format("{:.4f}", p.last_loss), format_duration(eta));
+    if (tty_) {
+      std::cerr << '\r' << line << "\x1b[K" << std::flush;
+    } else if (p.step % 10000 == 0 || p.step == p.total) {
+      std::cerr << line << '\n';
+    }
+  }
+  void finish() {
+    if (tty_) std::cerr << '\n';
+  }
+
+ private:
+  bool tty_;
+};
+
+struct TrainArgs {
+  std::int64_t steps = 200000;
+  std::uint64_t seed = 0;
+  std::string out;
+  std::string checkpoint;
+  std::int64_t checkpoint_every = 10000;
+  std::string resume;
+  bool quiet = false;
+  EnvOptions env;
+};
+
+int train(const TrainArgs& a) {
+  if (a.out.empty()) throw lgl::InputError("--out: required");
+  HighwayDqnEnv env(make_config(a.env));
+  TrainOptions o;
+  o.total_timesteps = a.steps;
+  o.seed = a.seed;
+  o.checkpoint_path = a.checkpoint.empty() ? fs::path(a.out + ".ckpt") : fs::path(a.checkpoint);
+  o.checkpoint_every = a.checkpoint_every;
+  DqnTrainer trainer(env, DqnParams{}, o);
+  if (!a.resume.empty()) {
+    trainer.resume(a.resume);
+    std::cerr << fmt::format("lgl-dqn: resumed {} at step {} (replay buffer refilled from empty)\n", a.resume,
+                             trainer.state().num_timesteps);
+  }
+  ProgressBar bar;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::int64_t first = trainer.state().num_timesteps;
+  if (a.quiet) trainer.learn();
+  else trainer.learn([&](const TrainProgress& p) { bar(p); });
+  bar.finish();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  trainer.save_checkpoint(o.checkpoint_path);
+  trainer.learner().save_model(a.out);
+  const auto& s = trainer.state();
+  double mean = NAN;
+  if (!s.recent_rewards.empty()) {
+    mean = 0;
+    for (double r : s.recent_rewards) mean += r;
+    mean /= static_cast<double>(s.recent_rewards.size());
+  }
+  std::cout << fmt::format(
+      "trained {} steps ({} this run) in {:.1f} s ({:.0f} steps/s), {} episodes, {} gradient steps, "
+      "mean episode reward (last {}) {:.3f}\nmodel: {}\ncheckpoint: {}\n",
+      s.num_timesteps, s.num_timesteps - first, secs, static_cast<double>(s.num_timesteps - first) / secs,
+      s.episodes, s.n_updates, s.recent_rewards.size(), mean, a.out, o.checkpoint_path.string());
+  return 0;
+}
+
+struct RunArgs {
+  std::string agent = "dqn";
+  std::string model;
+  std::uint64_t seed = 0;
+  int episodes = 1;
+  bool quiet = false;
+  EnvOptions env;
+};
+
+int run(const RunArgs& a) {
+  if (a.agent != "dqn" && a.agent != "random" && a.agent != "dqn-untrained")
+    throw lgl::InputError("--agent: '" + a.agent + "' is not handled by lgl-dqn (dqn | dqn-untrained | random)");
+  if (a.episodes < 1) throw lgl::InputError("--episodes: must be >= 1");
+  HighwayDqnEnv env(make_config(a.env));
+  std::optional<QLearner> q;
+  if (a.agent == "dqn") {
+    if (a.model.empty()) throw lgl::InputError("--model: required with --agent dqn");
+    q.emplace(QLearner::load_model(a.model));
+    if (q->obs_dim() != env.observation_size() || q->n_actions() != env.action_count())
+      throw lgl::InputError(a.model + ": model dimensions do not match the Kinematics observation");
+  } else if (a.agent == "dqn-untrained") {
+    q.emplace(env.observation_size(), env.action_count(), DqnParams{}, mix_seed(a.seed, 0xA11CE));
+  }
+  Rng rng(mix_seed(a.seed, 0xE7A1));
+  int successes = 0, crashes = 0;
+  double sum_speed = 0, sum_reward = 0, sum_distance = 0;
+  long lane_changes = 0, rss_frames = 0, frames = 0;
+  if (!a.quiet)
+    std::cout << "episode seed reward steps crashed success mean_speed_mps distance_m lane_changes rss_violation_frames\n";
+  for (int e = 0; e < a.episodes; ++e) {
+    const std::uint64_t seed = a.seed + static_cast<std::uint64_t>(e);
+    const EpisodeResult r = q ? run_greedy_episode(*q, env, seed) : run_random_episode(env, seed, rng);
+    const auto& m = env.simulator().metrics();
+    successes += m.success;
+    crashes += m.crashed;
+    sum_speed += m.mean_speed;
+    sum_reward += r.total_reward;
+    sum_distance += m.distance;
+    lane_changes += m.lane_changes;
+    rss_frames += m.rss_violation_frames;
+    frames += m.frames;
+    if (!a.quiet)
+      std::cout << fmt::format("{} {} {:.4f} {} {} {} {:.3f} {:.1f} {} {}\n", e, seed, r.total_reward, r.steps,
+                               m.crashed ? 1 : 0, m.success ? 1 : 0, m.mean_speed, m.distance, m.lane_changes,
+                               m.rss_violation_frames);
+  }
+  const double n = a.episodes;
+  std::cout << fmt::format(
+      "summary agent={} episodes={} density={} success_rate={:.4f} crash_rate={:.4f} mean_speed_mps={:.3f} "
+      "mean_reward={:.4f} mean_distance_m={:.1f} lane_changes_per_episode={:.2f} rss_violation_share={:.4f}\n",
+      a.agent, a.episodes, a.env.density, successes / n, crashes / n, sum_speed / n, sum_reward / n,
+      sum_distance / n, lane_changes / n, frames ? static_cast<double>(rss_frames) / static_cast<double>(frames) : 0.0);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  set_torch_threads(1);
+  CLI::App app{"lgl-dqn: the DQN baseline of lgl (stable-baselines3 DQN on highway-v0's observation and reward)"};
+  app.require_subcommand(1);
+  TrainArgs ta;
+  auto* tr = app.add_subcommand("train-dqn", "Train a DQN agent; progress on stderr; checkpoints every K steps");
+  tr->add_option("--steps", ta.steps, "Total env steps (decisions)")->capture_default_str();
+  tr->add_option("--seed", ta.seed, "Seed of weights, exploration, replay sampling and episodes")->capture_default_str();
+  tr->add_option("--out", ta.out, "Model file to write (network only)")->required();
+  tr->add_option("--checkpoint", ta.checkpoint, "Checkpoint file (default: <out>.ckpt)");
+  tr->add_option("--checkpoint-every", ta.checkpoint_every, "Env steps between checkpoints")->capture_default_str();
+  tr->add_option("--resume", ta.resume, "Resume from this checkpoint");
+  tr->add_flag("--quiet", ta.quiet, "No progress bar");
+  add_env_options(tr, ta.env);
+  RunArgs ra;
+  auto* rn = app.add_subcommand("run", "Evaluate the greedy DQN policy (or a baseline) and print metrics");
+  rn->add_option("--agent", ra.agent, "dqn | dqn-untrained | random")->capture_default_str();
+  rn->add_option("--model", ra.model, "Model file from train-dqn");
+  rn->add_option("--seed", ra.seed, "Seed of the first episode (episode i uses seed + i)")->capture_default_str();
+  rn->add_option("--episodes", ra.episodes, "Episodes to run")->capture_default_str();
+  rn->add_flag("--quiet", ra.quiet, "Summary line only");
+  add_env_options(rn, ra.env);
+  try {
+    app.parse(argc, argv);
+    if (app.got_subcommand(tr)) return train(ta);
+    return run(ra);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  } catch (const lgl::InputError& e) {
+    std::cerr << "lgl-dqn: error: " << e.what() << "\n";
+    return 2;
+  } catch (const YAML::Exception& e) {
+    std::cerr << "lgl-dqn: error: bad YAML: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "lgl-dqn: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,76 @@
+// The agent interface shared by LGL+Lattice, the plain Lattice and IDM+MOBIL: observation -> ego command.
+#pragma once
+
+#include <array>
+#include <string_view>
+#include <vector>
+
+#include "lgl/guidance/area.hpp"
+#include "lgl/planning/trajectory.hpp"
+#include "lgl/sim/observation.hpp"
+#include "lgl/sim/simulator.hpp"
+
+namespace lgl::agents {
+
+/// Why a cycle was handed to the emergency policy (IDM following in the current lane, no lane change).
+enum class FallbackReason : int {
+  kUnsat = 0,       ///< the reasoner found no safe next snapshot at all
+  kTimeout,         ///< the reasoner ran out of time without a candidate
+  kReasonerError,   ///< the reasoner threw (ill-formed problem); should not happen
+  kEmptyArea,       ///< every candidate's guidance area was empty
+  kNoTrajectory,    ///< the lattice found no trajectory in any non-empty area (or region)
+};
+inline constexpr int kFallbackReasonCount = 5;
+const char* to_string(FallbackReason reason);
+
+/// Running counts of one agent since construction (reset() clears them too).
+struct AgentCounters {
+  long cycles = 0;            ///< act() calls
+  long reasoning_calls = 0;   ///< Reasoner::solve calls
+  long reused_cycles = 0;     ///< cycles that kept the executing S1 (logical snapshot unchanged)
+  long planner_calls = 0;     ///< LatticePlanner::plan calls
+  long empty_areas = 0;       ///< candidates skipped because their guidance area was empty
+  long lane_change_commands = 0;  ///< IDM+MOBIL: lane changes decided
+  long fallback_cycles = 0;   ///< cycles driven by the emergency policy
+  std::array<long, kFallbackReasonCount> fallbacks{};  ///< fallback_cycles by reason
+  std::vector<double> cycle_ms;  ///< wall time of every act() [ms]
+  std::vector<double> lgl_ms;    ///< LGL+Lattice: wall time of reasoning + guidance + ranking, on cycles that reasoned [ms]
+};
+
+/// What the last act() did, for traces and drawings. Pointers stay valid until the next act()/reset().
+struct StepInfo {
+  bool reasoned = false;                         ///< the reasoner ran this cycle
+  bool fallback = false;                         ///< the emergency policy drove this cycle
+  FallbackReason reason = FallbackReason::kUnsat;  ///< meaningful only if fallback
+  int target_lane = -1;                          ///< lane aimed at (-1: unknown)
+  const planning::Trajectory* trajectory = nullptr;  ///< planned trajectory, if any
+  const guidance::GuidanceArea* area = nullptr;      ///< guidance area in use, if any
+};
+
+/// An ego controller run once per policy step.
+class Agent {
+ public:
+  virtual ~Agent() = default;
+  /// Forget everything from the previous episode (executing snapshot, trajectories, counters).
+  virtual void reset() = 0;
+  /// The command for the current observation.
+  virtual sim::EgoCommand act(const sim::Observation& observation) = 0;
+  [[nodiscard]] virtual std::string_view name() const = 0;
+  [[nodiscard]] const AgentCounters& counters() const { return counters_; }
+  [[nodiscard]] const StepInfo& last_step() const { return step_; }
+
+ protected:
+  void record_fallback(FallbackReason reason) {
+    step_.fallback = true;
+    step_.reason = reason;
+    ++counters_.fallback_cycles;
+    ++counters_.fallbacks[static_cast<int>(reason)];
+  }
+  AgentCounters counters_;
+  StepInfo step_;
+};
+
+/// The p-quantile (0..1) of `samples` by linear interpolation between order statistics; 0 if empty.
+double percentile(std::vector<double> samples, double p);
+
+}  // namespace lgl::agents

@@ -1,0 +1,127 @@
+#include "lgl/agents/episode.hpp"
+
+#include <cmath>
+#include <string>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include "lgl/agents/idm_mobil_agent.hpp"
+#include "lgl/agents/lattice_agent.hpp"
+#include "lgl/agents/lgl_agent.hpp"
+#include "lgl/util/error.hpp"
+
+namespace lgl::agents {
+
+sim::SimConfig paper_sim_config(double density, std::uint64_t seed) {
+  if (!(density > 0.0) || !std::isfinite(density))
+    throw InputError(fmt::format("--density: must be a positive number, got {}", density));
+  sim::SimConfig c;
+  c.lanes = 4;
+  c.vehicles_count = 50;
+  c.density = density;
+  c.duration = 60.0;
+  c.simulation_frequency = 15.0;
+  c.policy_frequency = 15.0;
+  c.traffic = sim::TrafficModel::Nde;
+  c.seed = seed;
+  return c;
+}
+
+std::unique_ptr<Agent> make_agent(std::string_view name, const AgentOptions& options) {
+  if (name == "lgl") {
+    LglAgentParams p;
+    p.reasoning.time_budget = options.time_budget;
+    p.reasoning.horizon = options.horizon;
+    p.guidance.lane_scope = options.lane_scope;
+    return std::make_unique<LglLatticeAgent>(p);
+  }
+  if (name == "lattice") return std::make_unique<LatticeAgent>();
+  if (name == "idm-mobil") return std::make_unique<IdmMobilAgent>();
+  throw InputError(fmt::format("--agent: unknown agent '{}' (expected lgl, lattice or idm-mobil)", name));
+}
+
+EpisodeResult run_episode(sim::Simulator& simulator, Agent& agent, std::uint64_t seed, const StepHook& hook) {
+  EpisodeResult result;
+  result.agent = std::string(agent.name());
+  result.density = simulator.config().density;
+  result.seed = seed;
+  simulator.reset(seed);
+  agent.reset();
+  sim::Observation obs;
+  const auto steps = static_cast<std::size_t>(simulator.config().duration * simulator.config().policy_frequency) + 1;
+  result.trace.reserve(steps);
+  while (!simulator.done()) {
+    simulator.observe(obs);
+    const sim::EgoCommand command = agent.act(obs);
+    if (hook) hook(simulator, obs, agent);
+    const StepInfo info = agent.last_step();
+    const double cycle_ms = agent.counters().cycle_ms.empty() ? 0.0 : agent.counters().cycle_ms.back();
+    simulator.step(command);
+    const sim::FrameMetrics& fm = simulator.frame_metrics();
+    simulator.observe(obs);
+    TraceRow row;
+    row.frame = simulator.frame();
+    row.time = simulator.time();
+    row.x = obs.ego.x;
+    row.y = obs.ego.y;
+    row.speed = fm.speed;
+    row.lane = obs.ego.lane;
+    row.target_lane = info.target_lane;
+    row.acceleration = command.acceleration;
+    row.steering = command.steering;
+    row.gap_front = fm.gap_front;
+    row.ttc_front = fm.ttc_front;
+    row.ttc_rear = fm.ttc_rear;
+    row.rss_violation = fm.rss_violation;
+    row.reasoned = info.reasoned;
+    if (info.fallback) row.fallback = to_string(info.reason);
+    row.cycle_ms = cycle_ms;
+    result.trace.push_back(std::move(row));
+  }
+  result.metrics = simulator.metrics();
+  result.counters = agent.counters();
+  return result;
+}
+
+namespace {
+std::string num(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  return fmt::format("{:.6g}", x);
+}
+}  // namespace
+
+void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace) {
+  out << "frame,time,x,y,speed,lane,target_lane,acceleration,steering,gap_front,ttc_front,ttc_rear,"
+         "rss_violation,reasoned,fallback,cycle_ms\n";
+  for (const TraceRow& r : trace) {
+    out << r.frame << ',' << num(r.time) << ',' << num(r.x) << ',' << num(r.y) << ',' << num(r.speed) << ','
+        << r.lane << ',' << r.target_lane << ',' << num(r.acceleration) << ',' << num(r.steering) << ','
+        << num(r.gap_front) << ',' << num(r.ttc_front) << ',' << num(r.ttc_rear) << ',' << (r.rss_violation ? 1 : 0)
+        << ',' << (r.reasoned ? 1 : 0) << ',' << r.fallback << ',' << num(r.cycle_ms) << '\n';
+  }
+}
+
+void print_summary(std::ostream& out, const EpisodeResult& r) {
+  const sim::EpisodeMetrics& m = r.metrics;
+  const AgentCounters& c = r.counters;
+  fmt::print(out, "agent {}  density {}  seed {}  duration {:.1f} s ({} frames)\n", r.agent, r.density, r.seed, m.time,
+             m.frames);
+  fmt::print(out, "mean speed      {:.2f} m/s   (paper LGL+Lattice, high density: 24.75)\n", m.mean_speed);
+  fmt::print(out, "min TTC front   {:.2f} s     (paper: 1.98)\n", m.min_ttc_front);
+  fmt::print(out, "min TTC rear    {:.2f} s\n", m.min_ttc_rear);
+  fmt::print(out, "success         {}  (crashed: {})\n", m.success ? "yes" : "no", m.crashed ? "yes" : "no");
+  fmt::print(out, "lane changes    {}\n", m.lane_changes);
+  fmt::print(out, "R0 violation    {} frames\n", m.rss_violation_frames);
+  fmt::print(out, "cycle latency   p50 {:.2f} ms  p99 {:.2f} ms  max {:.2f} ms  ({} cycles)\n", percentile(c.cycle_ms, 0.5),
+             percentile(c.cycle_ms, 0.99), percentile(c.cycle_ms, 1.0), c.cycles);
+  if (c.reasoning_calls > 0)
+    fmt::print(out, "LGL latency     p50 {:.2f} ms  p99 {:.2f} ms  ({} reasoning calls, {} cycles reused S1, {} empty areas)\n",
+               percentile(c.lgl_ms, 0.5), percentile(c.lgl_ms, 0.99), c.reasoning_calls, c.reused_cycles, c.empty_areas);
+  fmt::print(out, "fallbacks       {} cycles:", c.fallback_cycles);
+  for (int i = 0; i < kFallbackReasonCount; ++i)
+    fmt::print(out, " {}={}", to_string(static_cast<FallbackReason>(i)), c.fallbacks[i]);
+  fmt::print(out, "\n");
+}
+
+}  // namespace lgl::agents

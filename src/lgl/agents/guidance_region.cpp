@@ -1,0 +1,36 @@
+#include "lgl/agents/guidance_region.hpp"
+
+namespace lgl::agents {
+
+namespace {
+planning::SltvBoxParams box_params(const guidance::GuidanceArea& area, const planning::RoadGeometry& road,
+                                   const GuidanceRegionParams& p) {
+  planning::SltvBoxParams box;
+  // The area's l is the road's y (lane k centre at k * lane_width); the planner's l is y + w/2.
+  const double shift = road.lane_center_l(area.lane()) - area.l_center();
+  box.l_band = planning::Interval{area.l_min() + shift, area.l_max() + shift};
+  box.t = p.t;
+  box.v = p.v;
+  box.s_count = p.s_count;
+  box.min_s_length = p.min_s_length;
+  const guidance::GuidanceArea* a = &area;
+  box.s_interval = [a](double t, double v) {
+    const guidance::SInterval iv = a->interval(t, v);
+    if (iv.empty()) return planning::Interval{1.0, 0.0};
+    return planning::Interval{iv.lo, iv.hi};
+  };
+  return box;
+}
+}  // namespace
+
+GuidanceRegion::GuidanceRegion(const guidance::GuidanceArea& area, const planning::RoadGeometry& road,
+                               const GuidanceRegionParams& params)
+    : box_(box_params(area, road, params)) {}
+
+void GuidanceRegion::sample(const planning::PlanningContext& ctx, std::vector<planning::EndStateSample>& out) const {
+  box_.sample(ctx, out);
+}
+
+bool GuidanceRegion::contains(double t, double s, double l, double v) const { return box_.contains(t, s, l, v); }
+
+}  // namespace lgl::agents

@@ -1,0 +1,35 @@
+// Adaptor from a guidance::GuidanceArea to the planner's SamplingRegion (keeps planning free of guidance).
+#pragma once
+
+#include "lgl/guidance/area.hpp"
+#include "lgl/planning/frenet.hpp"
+#include "lgl/planning/sampling_region.hpp"
+
+namespace lgl::agents {
+
+/// How the lattice samples end states inside a guidance area. Defaults: the authors' LGL lattice
+/// (prototype §4.3): T in {1, 2, 3, 4} s, v in {15, 20, 25, 30} m/s, 7 s-values per cell, cells
+/// shorter than 2 m (DISTANCE_TOLERANCE) dropped.
+struct GuidanceRegionParams {
+  planning::Grid t{1.0, 4.0, 4};   ///< manoeuvre durations [s]
+  planning::Grid v{15.0, 30.0, 4}; ///< target speeds [m/s]
+  int s_count = 7;                 ///< s samples per (t, v) cell
+  double min_s_length = 2.0;       ///< drop cells whose clipped s-interval is shorter [m]
+};
+
+/// The planner's view of a guidance area: the target lane's L band (converted from the road's
+/// y to the planner's Frenet l = y + lane_width/2), and s-intervals from GuidanceArea::interval
+/// (the area's tau = the manoeuvre duration: the area must have been computed at plan time).
+/// Holds a reference to `area`, which must outlive the region.
+class GuidanceRegion final : public planning::SamplingRegion {
+ public:
+  GuidanceRegion(const guidance::GuidanceArea& area, const planning::RoadGeometry& road,
+                 const GuidanceRegionParams& params = {});
+  void sample(const planning::PlanningContext& ctx, std::vector<planning::EndStateSample>& out) const override;
+  [[nodiscard]] bool contains(double t, double s, double l, double v) const override;
+
+ private:
+  planning::SltvBoxRegion box_;
+};
+
+}  // namespace lgl::agents

@@ -1,0 +1,58 @@
+#include "lgl/agents/lattice_agent.hpp"
+
+#include <chrono>
+#include <utility>
+
+#include "lgl/agents/perception.hpp"
+
+namespace lgl::agents {
+
+LatticeAgent::LatticeAgent(LatticeAgentParams params) : params_(std::move(params)) {}
+
+void LatticeAgent::reset() {
+  has_trajectory_ = false;
+  trajectory_.points.clear();
+  counters_ = {};
+  step_ = {};
+}
+
+sim::EgoCommand LatticeAgent::act(const sim::Observation& obs) {
+  const auto start = std::chrono::steady_clock::now();
+  step_ = {};
+  ++counters_.cycles;
+  if (!planner_ || road_.lanes != obs.road.lanes || road_.lane_width != obs.road.lane_width) {
+    const planning::RoadGeometry road{obs.road.lanes, obs.road.lane_width};
+    planner_.emplace(params_.lattice, road);
+    planning::DefaultRegionParams rp = params_.region;
+    rp.road = road;
+    region_.emplace(rp);
+    road_ = obs.road;
+  }
+  to_obstacles(obs, params_.obstacle_front_range, params_.obstacle_rear_range, obstacles_);
+  planning::PlanRequest request;
+  request.ego = planning::motion_state(ego_bicycle(obs), params_.lattice.ego_length);
+  request.region = &*region_;
+  request.obstacles = obstacles_;
+  request.previous = has_trajectory_ ? &trajectory_ : nullptr;
+  request.t_now = obs.time;
+  ++counters_.planner_calls;
+  sim::EgoCommand command;
+  if (planner_->plan(request, scratch_).ok()) {
+    std::swap(scratch_, trajectory_);
+    has_trajectory_ = true;
+    step_.trajectory = &trajectory_;
+    step_.target_lane = planner_->road().lane_of_l(trajectory_.end.l);
+    const planning::ControlCommand c = planning::pure_pursuit(ego_bicycle(obs), trajectory_, obs.time + params_.control_preview, params_.pursuit);
+    command = sim::EgoCommand::continuous(c.acceleration, c.steering);
+  } else {
+    has_trajectory_ = false;
+    record_fallback(FallbackReason::kNoTrajectory);
+    step_.target_lane = obs.ego.lane;
+    command = emergency_command(obs, params_.emergency);
+  }
+  counters_.cycle_ms.push_back(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  return command;
+}
+
+}  // namespace lgl::agents

@@ -1,0 +1,158 @@
+#include "lgl/agents/lgl_agent.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <exception>
+#include <stdexcept>
+
+#include "lgl/agents/perception.hpp"
+#include "lgl/evaluation/evaluator.hpp"
+#include "lgl/guidance/measure.hpp"
+
+namespace lgl::agents {
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+}  // namespace
+
+LglLatticeAgent::LglLatticeAgent(LglAgentParams params)
+    : params_(std::move(params)), reasoner_(std::make_unique<reasoning::Reasoner>(params_.reasoning)) {
+  guidance::validate(params_.guidance);
+  htsl::validate(params_.rss);
+}
+
+LglLatticeAgent::~LglLatticeAgent() = default;
+
+void LglLatticeAgent::reset() {
+  executing_ = false;
+  exec_s0_ = {};
+  exec_s1_ = {};
+  area_.reset();
+  prev_area_.reset();
+  has_trajectory_ = false;
+  trajectory_.points.clear();
+  reasoning_ = {};
+  last_cons_ = 0.0;
+  counters_ = {};
+  step_ = {};
+}
+
+void LglLatticeAgent::ensure_planner(const sim::Road& road) {
+  if (planner_ && planner_road_.lanes == road.lanes && planner_road_.lane_width == road.lane_width) return;
+  planner_.emplace(params_.lattice, planning::RoadGeometry{road.lanes, road.lane_width});
+  planner_road_ = road;
+}
+
+bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Observation& obs) {
+  const GuidanceRegion region(area, planner_->road(), params_.region);
+  planning::PlanRequest request;
+  request.ego = planning::motion_state(ego_bicycle(obs), params_.lattice.ego_length);
+  request.region = &region;
+  request.obstacles = obstacles_;
+  request.previous = has_trajectory_ ? &trajectory_ : nullptr;
+  request.t_now = obs.time;
+  ++counters_.planner_calls;
+  const planning::PlanResult result = planner_->plan(request, scratch_);
+  if (!result.ok()) return false;
+  std::swap(scratch_, trajectory_);
+  has_trajectory_ = true;
+  return true;
+}
+
+sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
+  const auto cycle_start = std::chrono::steady_clock::now();
+  step_ = {};
+  ++counters_.cycles;
+  ensure_planner(obs.road);
+  to_htsl_cars(obs, cars_);
+  to_obstacles(obs, params_.obstacle_front_range, params_.obstacle_rear_range, obstacles_);
+  const std::vector<htsl::Car> selected = htsl::select_cars(cars_, obs.road.lanes, params_.selection);
+  htsl::Scenario snapshot = htsl::make_snapshot(selected, obs.road.lanes, params_.rss);
+
+  bool planned = false;
+  // Keep the executing S1 while the logical snapshot is unchanged (same cars, same lanes and classes).
+  if (executing_ && snapshot.cars == exec_s0_.cars && snapshot.states[0] == exec_s0_.states[0]) {
+    area_.emplace(guidance::compute_area(cars_, exec_s0_.cars, exec_s1_, obs.time, params_.rss, params_.guidance));
+    if (!area_->empty() && plan_in(*area_, obs)) {
+      planned = true;
+      ++counters_.reused_cycles;
+    }
+  }
+
+  if (!planned) {
+    executing_ = false;
+    const auto lgl_start = std::chrono::steady_clock::now();
+    step_.reasoned = true;
+    ++counters_.reasoning_calls;
+    bool reasoned_ok = true;
+    try {
+      reasoning::ReasoningProblem problem;
+      problem.snapshot = snapshot;
+      reasoning_ = reasoner_->solve(problem);
+    } catch (const std::exception&) {
+      reasoned_ok = false;
+      reasoning_ = {};
+    }
+    if (!reasoned_ok) {
+      counters_.lgl_ms.push_back(ms_since(lgl_start));
+      record_fallback(FallbackReason::kReasonerError);
+    } else if (reasoning_.candidates.empty()) {
+      counters_.lgl_ms.push_back(ms_since(lgl_start));
+      record_fallback(reasoning_.status == reasoning::ReasoningStatus::kTimeout ? FallbackReason::kTimeout
+                                                                                : FallbackReason::kUnsat);
+    } else {
+      // Areas and ranking (evaluation layer): utility + w3 * U_cons; an empty area is not admissible.
+      const auto& cands = reasoning_.candidates;
+      candidate_areas_.clear();
+      for (const reasoning::Candidate& c : cands)
+        candidate_areas_.push_back(
+            guidance::compute_area(cars_, snapshot.cars, c.next, obs.time, params_.rss, params_.guidance));
+      const auto consistency = [this](const reasoning::Candidate&, std::size_t i) -> std::optional<double> {
+        const guidance::GuidanceArea& area = candidate_areas_[i];
+        if (area.empty()) return std::nullopt;
+        return prev_area_ ? guidance::measure(area, *prev_area_) : 0.0;
+      };
+      ranked_ = evaluation::rank(cands, evaluation::evaluation_params(params_.reasoning), consistency);
+      counters_.empty_areas += static_cast<long>(cands.size() - ranked_.size());
+      counters_.lgl_ms.push_back(ms_since(lgl_start));
+      const bool any_nonempty = !ranked_.empty();
+      for (const evaluation::RankedCandidate& rc : ranked_) {
+        const std::size_t idx = rc.index;
+        const guidance::GuidanceArea& area = candidate_areas_[idx];
+        if (!plan_in(area, obs)) continue;
+        planned = true;
+        executing_ = true;
+        exec_s0_ = std::move(snapshot);
+        exec_s1_ = cands[idx].next;
+        area_.emplace(area);
+        last_cons_ = rc.u_cons;
+        break;
+      }
+      if (!planned) record_fallback(any_nonempty ? FallbackReason::kNoTrajectory : FallbackReason::kEmptyArea);
+    }
+  }
+
+  sim::EgoCommand command;
+  if (planned) {
+    prev_area_ = area_;
+    step_.trajectory = &trajectory_;
+    step_.area = &*area_;
+    step_.target_lane = area_->lane();
+    const planning::ControlCommand c =
+        planning::pure_pursuit(ego_bicycle(obs), trajectory_, obs.time + params_.control_preview, params_.pursuit);
+    command = sim::EgoCommand::continuous(c.acceleration, c.steering);
+  } else {
+    // The executing choice is dropped; the next cycle reasons again.
+    executing_ = false;
+    has_trajectory_ = false;
+    area_.reset();
+    step_.target_lane = obs.ego.lane;
+    command = emergency_command(obs, params_.emergency);
+  }
+  counters_.cycle_ms.push_back(ms_since(cycle_start));
+  return command;
+}
+
+}  // namespace lgl::agents

@@ -1,0 +1,86 @@
+// LGL+Lattice: HTSL reasoning picks a next logical snapshot, its guidance area bounds a lattice planner.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lgl/agents/agent.hpp"
+#include "lgl/agents/emergency.hpp"
+#include "lgl/agents/guidance_region.hpp"
+#include "lgl/evaluation/evaluator.hpp"
+#include "lgl/guidance/area.hpp"
+#include "lgl/htsl/model.hpp"
+#include "lgl/planning/lattice.hpp"
+#include "lgl/planning/pure_pursuit.hpp"
+#include "lgl/reasoning/reasoner.hpp"
+
+namespace lgl::agents {
+
+/// Everything LGL+Lattice is tuned by. The lattice, pursuit and emergency parameters are shared
+/// with the plain Lattice agent so that the two differ only in the sampling region.
+struct LglAgentParams {
+  htsl::RssParams rss;                  ///< RSS constants of the distance classes and the area
+  htsl::SelectionParams selection;      ///< which cars enter the reasoning (150 m / 30 m)
+  reasoning::ReasoningParams reasoning; ///< horizon, time budget, weights w1..w3
+  guidance::GuidanceParams guidance;    ///< extent of the guidance area
+  GuidanceRegionParams region;          ///< lattice samples inside the area
+  planning::LatticeParams lattice;      ///< planner hyper-parameters
+  planning::PurePursuitParams pursuit;  ///< tracking controller
+  EmergencyParams emergency;            ///< fallback controller
+  double obstacle_front_range = 200.0;  ///< cars further ahead are not given to the planner [m]
+  double obstacle_rear_range = 100.0;   ///< cars further behind are not given to the planner [m]
+  /// Pure pursuit follows the trajectory at (observation time + this) [s]: the command is held for
+  /// one policy period (1/15 s), so the reference at its middle is used. Tracking at the plan's first
+  /// point would return its initial acceleration, which is the last command (the plan starts from it):
+  /// a fixed point that holds the acceleration constant.
+  double control_preview = 1.0 / 30.0;
+};
+
+/// Each cycle: observation -> HTSL cars -> select_cars -> snapshot S0. If S0 equals the snapshot the
+/// executing S1 was chosen from, the executing S1's area is recomputed from the fresh state and the
+/// lattice re-plans in it; if that fails, or S0 changed, the reasoner runs (prototype §1.2). The
+/// candidates are ranked by evaluation::rank with U_cons = mu(area ∩ previous area) and tried in
+/// order: empty areas are skipped, the first whose area holds a lattice trajectory becomes the executing S1. Pure pursuit
+/// tracks the trajectory. No candidate / no trajectory -> the emergency policy, counted by reason.
+class LglLatticeAgent final : public Agent {
+ public:
+  explicit LglLatticeAgent(LglAgentParams params = {});
+  ~LglLatticeAgent() override;
+  void reset() override;
+  sim::EgoCommand act(const sim::Observation& observation) override;
+  [[nodiscard]] std::string_view name() const override { return "lgl"; }
+  [[nodiscard]] const LglAgentParams& params() const { return params_; }
+  /// The last reasoning result (candidates in the reasoner's order).
+  [[nodiscard]] const reasoning::ReasoningResult& last_reasoning() const { return reasoning_; }
+  /// U_cons of the executing candidate when it was chosen (guidance::measure, docs/guidance.md).
+  [[nodiscard]] double last_consistency() const { return last_cons_; }
+
+ private:
+  bool plan_in(const guidance::GuidanceArea& area, const sim::Observation& obs);
+  void ensure_planner(const sim::Road& road);
+
+  LglAgentParams params_;
+  std::unique_ptr<reasoning::Reasoner> reasoner_;
+  std::optional<planning::LatticePlanner> planner_;
+  sim::Road planner_road_;
+  // The executing choice.
+  bool executing_ = false;
+  htsl::Scenario exec_s0_;
+  htsl::LogicalState exec_s1_;
+  std::optional<guidance::GuidanceArea> area_;       ///< area of the executing S1, this cycle
+  std::optional<guidance::GuidanceArea> prev_area_;  ///< area used in the last planned cycle
+  planning::Trajectory trajectory_;                  ///< last planned trajectory
+  bool has_trajectory_ = false;
+  planning::Trajectory scratch_;
+  reasoning::ReasoningResult reasoning_;
+  double last_cons_ = 0.0;
+  // Buffers reused between cycles.
+  std::vector<htsl::Car> cars_;
+  std::vector<planning::Obstacle> obstacles_;
+  std::vector<guidance::GuidanceArea> candidate_areas_;
+  std::vector<evaluation::RankedCandidate> ranked_;
+};
+
+}  // namespace lgl::agents

@@ -1,0 +1,190 @@
+#include "lgl/guidance/area.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace lgl::guidance {
+
+void validate(const GuidanceParams& p) {
+  auto finite = [](double value, const char* name) {
+    if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("guidance.{} must be finite, got {}", name, value));
+  };
+  finite(p.t_min, "t_min");
+  finite(p.t_max, "t_max");
+  finite(p.v_min, "v_min");
+  finite(p.v_max, "v_max");
+  finite(p.lane_width, "lane_width");
+  finite(p.lane_band_half_width, "lane_band_half_width");
+  finite(p.reach_speed_min, "reach_speed_min");
+  finite(p.reach_speed_max, "reach_speed_max");
+  finite(p.min_width, "min_width");
+  if (p.t_min < 0.0 || !(p.t_min < p.t_max))
+    throw std::invalid_argument(fmt::format("guidance: need 0 <= t_min < t_max, got t_min = {}, t_max = {}", p.t_min, p.t_max));
+  if (p.v_min < 0.0 || !(p.v_min < p.v_max))
+    throw std::invalid_argument(fmt::format("guidance: need 0 <= v_min < v_max, got v_min = {}, v_max = {}", p.v_min, p.v_max));
+  if (!(p.lane_width > 0.0)) throw std::invalid_argument(fmt::format("guidance.lane_width must be > 0, got {}", p.lane_width));
+  if (!(p.lane_band_half_width > 0.0) || p.lane_band_half_width > 0.5 * p.lane_width)
+    throw std::invalid_argument(fmt::format("guidance.lane_band_half_width must be in (0, lane_width/2], got {}",
+                                            p.lane_band_half_width));
+  if (p.reach_speed_min > p.reach_speed_max)
+    throw std::invalid_argument(fmt::format("guidance: reach_speed_min {} > reach_speed_max {}", p.reach_speed_min,
+                                            p.reach_speed_max));
+  if (p.min_width < 0.0) throw std::invalid_argument(fmt::format("guidance.min_width must be >= 0, got {}", p.min_width));
+  if (p.measure_v_samples < 2)
+    throw std::invalid_argument(fmt::format("guidance.measure_v_samples must be >= 2, got {}", p.measure_v_samples));
+}
+
+double SBound::at(double tau, double v, const htsl::RssParams& rss_params) const {
+  double term = 0.0;
+  switch (rss) {
+    case RssTerm::kNone: break;
+    case RssTerm::kEgoBehind: term = htsl::rss_distance(car_speed, v, rss_params); break;
+    case RssTerm::kEgoAhead: term = htsl::rss_distance(v, car_speed, rss_params); break;
+  }
+  return s_at_origin + speed * tau + rss_sign * term;
+}
+
+GuidanceArea::GuidanceArea(int target_lane, double origin_time, std::vector<SBound> bounds,
+                           const htsl::RssParams& rss, const GuidanceParams& params)
+    : lane_(target_lane), origin_time_(origin_time), bounds_(std::move(bounds)), rss_(rss), params_(params) {
+  validate(params_);
+  htsl::validate(rss_);
+  if (target_lane < 0) throw std::invalid_argument(fmt::format("guidance: target lane {} is negative", target_lane));
+  if (!std::isfinite(origin_time)) throw std::invalid_argument("guidance: origin_time must be finite");
+  const double centre = target_lane * params_.lane_width;
+  l_min_ = centre - params_.lane_band_half_width;
+  l_max_ = centre + params_.lane_band_half_width;
+  const int n = params_.measure_v_samples;
+  empty_ = true;
+  for (int k = 0; k < n && empty_; ++k) {
+    const double v = params_.v_min + (params_.v_max - params_.v_min) * k / (n - 1);
+    if (feasible_times(v)) empty_ = false;
+  }
+}
+
+SInterval GuidanceArea::interval(double tau, double v) const {
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!(tau >= params_.t_min && tau <= params_.t_max && v >= params_.v_min && v <= params_.v_max)) return {inf, -inf};
+  SInterval out{-inf, inf};
+  for (const SBound& b : bounds_) {
+    const double s = b.at(tau, v, rss_);
+    if (b.side == SBound::Side::kUpper)
+      out.hi = std::min(out.hi, s);
+    else
+      out.lo = std::max(out.lo, s);
+  }
+  return out;
+}
+
+bool GuidanceArea::contains(double tau, double s, double l, double v) const {
+  if (!(l >= l_min_ && l <= l_max_)) return false;
+  const SInterval iv = interval(tau, v);
+  return !iv.empty() && s >= iv.lo && s <= iv.hi;
+}
+
+std::optional<SInterval> GuidanceArea::feasible_times(double v) const {
+  if (!(v >= params_.v_min && v <= params_.v_max)) return std::nullopt;
+  // width(tau) > min_width  <=>  for every (upper U, lower L): (U0 - L0 - min_width) + (mU - mL) tau > 0.
+  double lo = params_.t_min;
+  double hi = params_.t_max;
+  bool lo_open = false;  // whether tau = lo itself is excluded
+  bool hi_open = false;
+  for (const SBound& u : bounds_) {
+    if (u.side != SBound::Side::kUpper) continue;
+    const double u0 = u.at(0.0, v, rss_);
+    for (const SBound& l : bounds_) {
+      if (l.side != SBound::Side::kLower) continue;
+      const double c = u0 - l.at(0.0, v, rss_) - params_.min_width;
+      const double m = u.speed - l.speed;
+      if (m == 0.0) {
+        if (!(c > 0.0)) return std::nullopt;
+      } else if (m > 0.0) {  // tau > -c/m
+        const double root = -c / m;
+        if (root >= lo) {
+          lo = root;
+          lo_open = true;
+        }
+      } else {  // tau < -c/m
+        const double root = -c / m;
+        if (root <= hi) {
+          hi = root;
+          hi_open = true;
+        }
+      }
+    }
+  }
+  if (lo < hi || (lo == hi && !lo_open && !hi_open)) return SInterval{lo, hi};
+  return std::nullopt;
+}
+
+GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::string> car_ids,
+                          const htsl::LogicalState& s1, double origin_time, const htsl::RssParams& rss,
+                          const GuidanceParams& params) {
+  validate(params);
+  htsl::validate(rss);
+  const std::size_t n = car_ids.size();
+  if (n == 0 || car_ids[0] != htsl::kEgo) throw std::invalid_argument("guidance: car_ids[0] must be 'ego'");
+  if (s1.lane.size() != n || s1.dist.size() != n * n)
+    throw std::invalid_argument(fmt::format("guidance: S1 has {} lanes and {} classes for {} cars", s1.lane.size(),
+                                            s1.dist.size(), n));
+  std::vector<const htsl::Car*> state(n, nullptr);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const htsl::Car& c : cars)
+      if (c.id == car_ids[i]) {
+        state[i] = &c;
+        break;
+      }
+    if (!state[i]) throw std::invalid_argument(fmt::format("guidance: S1 car '{}' is not among the observed cars", car_ids[i]));
+    const htsl::Car& c = *state[i];
+    if (!std::isfinite(c.s) || !std::isfinite(c.v) || !std::isfinite(c.length) || c.length <= 0.0)
+      throw std::invalid_argument(fmt::format("guidance: car '{}': s, v must be finite and length positive", c.id));
+  }
+  const htsl::Car& ego = *state[0];
+  std::vector<SBound> bounds;
+  bounds.reserve(2 * n + 2);
+  using Side = SBound::Side;
+  using Term = SBound::RssTerm;
+  // The ego's reach: no reversing, no more than reach_speed_max.
+  bounds.push_back({Side::kLower, ego.s, params.reach_speed_min, Term::kNone, 0.0, 0.0, std::string(htsl::kEgo), 0});
+  bounds.push_back({Side::kUpper, ego.s, params.reach_speed_max, Term::kNone, 0.0, 0.0, std::string(htsl::kEgo), 0});
+  const int target_lane = s1.lane[0];
+  for (std::size_t i = 1; i < n; ++i) {
+    const htsl::Car& c = *state[i];
+    const int d = s1.d(i, 0);  // D(c, ego) in S1
+    if (d < -2 || d > 2) throw std::invalid_argument(fmt::format("guidance: D({}, ego) = {} is outside -2..2", c.id, d));
+    if (params.lane_scope == LaneScope::kNearbyLanes && std::abs(c.lane - ego.lane) > 1 &&
+        std::abs(c.lane - target_lane) > 1)
+      continue;
+    const double len12 = 0.5 * (c.length + ego.length);
+    auto add = [&](Side side, double offset, Term term, double sign) {
+      bounds.push_back({side, c.s + offset, c.v, term, sign, c.v, c.id, d});
+    };
+    // D(c, ego) = d with loc = s_c(t) - s_ego(t) (spec Def. 2), solved for s_ego; boundaries closed.
+    switch (d) {
+      case 2: add(Side::kUpper, -len12, Term::kEgoBehind, -1.0); break;
+      case 1:
+        add(Side::kUpper, -len12, Term::kNone, 0.0);
+        add(Side::kLower, -len12, Term::kEgoBehind, -1.0);
+        break;
+      case 0:
+        add(Side::kLower, -len12, Term::kNone, 0.0);
+        add(Side::kUpper, len12, Term::kNone, 0.0);
+        break;
+      case -1:
+        add(Side::kLower, len12, Term::kNone, 0.0);
+        add(Side::kUpper, len12, Term::kEgoAhead, 1.0);
+        break;
+      case -2: add(Side::kLower, len12, Term::kEgoAhead, 1.0); break;
+      default:
+        throw std::invalid_argument(fmt::format("guidance: D({}, ego) = {} is outside -2..2", c.id, d));
+    }
+  }
+  return GuidanceArea(s1.lane[0], origin_time, std::move(bounds), rss, params);
+}
+
+}  // namespace lgl::guidance

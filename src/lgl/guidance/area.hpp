@@ -1,0 +1,131 @@
+// The S-L-T-V guidance area (paper IV-C): where the ego may be when it realises a next logical snapshot S1.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "lgl/htsl/model.hpp"
+
+namespace lgl::guidance {
+
+/// Which cars of S1 bound the ego's s.
+enum class LaneScope : std::uint8_t {
+  kAllLanes,    ///< every car, whatever its lane: the class semantics is lane-independent (spec)
+  kNearbyLanes, ///< only cars on a lane within one of the ego's current or target lane (the
+                ///< prototype's own-and-adjacent-lanes set, widened to cover a lane change)
+};
+
+/// Extent and resolution of the guidance area. Defaults: the time and speed ranges of the authors'
+/// lattice samples (t in {1..4} s, v in {15..30} m/s), their 4 m lanes and +-0.5 m lateral band; the
+/// ego's reach speeds are documented choices (0 = no reversing, 40 m/s = the prototype's SPEED_MAX).
+struct GuidanceParams {
+  double t_min = 1.0;              ///< earliest time after the observation covered by the area [s]
+  double t_max = 4.0;              ///< latest time after the observation covered by the area [s]
+  double v_min = 15.0;             ///< lowest ego target speed [m/s]
+  double v_max = 30.0;             ///< highest ego target speed [m/s]
+  double lane_width = 4.0;         ///< lane width; lane k's centre is at l = k * lane_width [m]
+  double lane_band_half_width = 0.5;  ///< half width of the L band around the target lane centre [m]
+  double reach_speed_min = 0.0;    ///< the ego's s at time t is >= s_ego + reach_speed_min * t [m/s]
+  double reach_speed_max = 40.0;   ///< the ego's s at time t is <= s_ego + reach_speed_max * t [m/s]
+  double min_width = 1e-6;         ///< an s-interval counts as non-empty only if longer than this [m]
+  LaneScope lane_scope = LaneScope::kAllLanes;  ///< which cars constrain (docs/guidance.md)
+  int measure_v_samples = 16;      ///< speed nodes (uniform over [v_min, v_max]) for the measure and
+                                   ///< the emptiness test; the time axis is integrated exactly
+};
+
+/// Throws std::invalid_argument naming the field when a parameter is not finite or out of range
+/// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, lane_width > 0,
+/// 0 < lane_band_half_width <= lane_width / 2, reach_speed_min <= reach_speed_max, min_width >= 0,
+/// measure_v_samples >= 2).
+void validate(const GuidanceParams& params);
+
+/// A closed interval of the ego's longitudinal position [m]; empty when lo > hi.
+struct SInterval {
+  double lo = 0.0;  ///< [m]
+  double hi = 0.0;  ///< [m]
+  bool empty() const { return !(lo <= hi); }
+  double length() const { return empty() ? 0.0 : hi - lo; }
+};
+
+/// One bound on the ego's s as a function of time tau after the observation and target speed v:
+///   s_bound(tau, v) = s_at_origin + speed * tau + rss_sign * rss_term(v)
+/// where rss_term is rss(front = car at car_speed, rear = ego at v) (kEgoBehind),
+/// rss(front = ego at v, rear = car at car_speed) (kEgoAhead) or 0 (kNone).
+struct SBound {
+  enum class Side : std::uint8_t { kUpper, kLower };
+  enum class RssTerm : std::uint8_t { kNone, kEgoBehind, kEgoAhead };
+  Side side = Side::kUpper;
+  double s_at_origin = 0.0;  ///< bound at tau = 0 without the RSS term [m]
+  double speed = 0.0;        ///< slope in tau: the constraining car's speed (or the reach speed) [m/s]
+  RssTerm rss = RssTerm::kNone;
+  double rss_sign = 0.0;     ///< -1 (upper bound behind a car) or +1 (lower bound ahead of a car)
+  double car_speed = 0.0;    ///< the constraining car's speed used in the RSS term [m/s]
+  std::string car;           ///< id of the constraining car, "ego" for the reach bounds
+  int cls = 0;               ///< D(car, ego) in S1 (0 for the reach bounds)
+
+  /// The bound at time tau [s] for ego target speed v [m/s], in [m].
+  double at(double tau, double v, const htsl::RssParams& rss_params) const;
+};
+
+/// The guidance area of one candidate S1: the L band of the ego's target lane and, for every
+/// (tau, v) in [t_min, t_max] x [v_min, v_max], the closed s-interval allowed by every constraining
+/// car's class in S1 (cars predicted at constant speed) and by the ego's reach.
+/// Times tau are relative to the observation; origin_time() places the area on the absolute clock
+/// so that areas computed in different cycles can be intersected.
+class GuidanceArea {
+ public:
+  GuidanceArea(int target_lane, double origin_time, std::vector<SBound> bounds, const htsl::RssParams& rss,
+               const GuidanceParams& params);
+
+  int lane() const { return lane_; }
+  double l_min() const { return l_min_; }  ///< [m]
+  double l_max() const { return l_max_; }  ///< [m]
+  double l_center() const { return 0.5 * (l_min_ + l_max_); }  ///< [m]
+  double origin_time() const { return origin_time_; }  ///< absolute time of the observation [s]
+  const GuidanceParams& params() const { return params_; }
+  const htsl::RssParams& rss_params() const { return rss_; }
+  const std::vector<SBound>& bounds() const { return bounds_; }
+
+  /// The exact s-interval at time tau [s] after the observation for target speed v [m/s]
+  /// (max of the lower bounds, min of the upper bounds). Empty outside the (t, v) range.
+  SInterval interval(double tau, double v) const;
+
+  /// True iff (tau, s, l, v) lies in the closed area: tau in [t_min, t_max], v in [v_min, v_max],
+  /// l in the L band and s in interval(tau, v).
+  bool contains(double tau, double s, double l, double v) const;
+
+  /// The exact open range of tau in [t_min, t_max] where interval(tau, v) is longer than min_width,
+  /// or std::nullopt if there is none. Each bound is linear in tau for fixed v, so this is the
+  /// intersection of one half-line per (upper, lower) pair.
+  std::optional<SInterval> feasible_times(double v) const;
+
+  /// True iff no speed node of the measure grid has a feasible time: the candidate is discarded.
+  /// A non-empty area has a positive measure().
+  bool empty() const { return empty_; }
+
+ private:
+  int lane_;
+  double origin_time_;
+  double l_min_;
+  double l_max_;
+  std::vector<SBound> bounds_;
+  htsl::RssParams rss_;
+  GuidanceParams params_;
+  bool empty_ = true;
+};
+
+/// The guidance area of a candidate next snapshot `s1` over the cars `car_ids` (car_ids[0] == "ego",
+/// the order of s1's rows), with the continuous state of those cars taken from `cars` (looked up by
+/// id; extra cars are ignored) at absolute time `origin_time` [s]. With the default
+/// LaneScope::kAllLanes every car of S1 constrains the ego's s, whatever its lane (the class
+/// semantics is lane-independent); kNearbyLanes keeps only cars near the ego's current or target lane. Throws std::invalid_argument
+/// when a car id is unknown, car_ids[0] is not the ego, s1's size does not match car_ids, the target
+/// lane is negative, a car state is not finite or a parameter is invalid.
+GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::string> car_ids,
+                          const htsl::LogicalState& s1, double origin_time, const htsl::RssParams& rss,
+                          const GuidanceParams& params = {});
+
+}  // namespace lgl::guidance

@@ -1,0 +1,40 @@
+#include "lgl/htsl/formula.hpp"
+
+namespace lgl::htsl {
+
+const char* to_string(Sort sort) {
+  switch (sort) {
+    case Sort::kCar: return "car";
+    case Sort::kLane: return "lane";
+    case Sort::kDist: return "distance";
+    case Sort::kAction: return "action";
+  }
+  return "?";
+}
+
+bool equal(const Formula& a, const Formula& b) {
+  if (a.op != b.op || a.terms != b.terms || a.vars != b.vars || a.children.size() != b.children.size())
+    return false;
+  for (std::size_t i = 0; i < a.children.size(); ++i) {
+    const Formula* x = a.children[i].get();
+    const Formula* y = b.children[i].get();
+    if (x == y) continue;
+    if (!x || !y || !equal(*x, *y)) return false;
+  }
+  return true;
+}
+
+bool is_state_formula(const Formula& f) {
+  switch (f.op) {
+    case Formula::Op::kNext:
+    case Formula::Op::kFinally:
+    case Formula::Op::kGlobally:
+    case Formula::Op::kUntil: return false;
+    default: break;
+  }
+  for (const FormulaPtr& c : f.children)
+    if (c && !is_state_formula(*c)) return false;
+  return true;
+}
+
+}  // namespace lgl::htsl

@@ -1,0 +1,254 @@
+#include "lgl/planning/lattice.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "lgl/planning/geometry.hpp"
+
+namespace lgl::planning {
+
+const char* to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kOk: return "ok";
+    case PlanStatus::kNoCandidate: return "no candidate in region";
+    case PlanStatus::kAllInfeasible: return "all candidates infeasible (speed/acceleration/curvature/road limits)";
+    case PlanStatus::kAllColliding: return "all feasible candidates collide";
+  }
+  return "unknown";
+}
+
+namespace {
+
+int points_for(double T, const LatticeParams& p) {
+  return static_cast<int>(std::ceil(std::max(T, p.horizon) / p.dt - 1e-9)) + 1;
+}
+
+// Position of `prev` at absolute time t_abs by linear interpolation; false outside its span.
+// `hint` is a monotone cursor into prev.points (queries come in increasing time).
+bool previous_at(const Trajectory& prev, double t_abs, std::size_t& hint, double& x, double& y) {
+  const auto& pts = prev.points;
+  if (pts.size() < 2) return false;
+  const double t = t_abs - prev.t0;
+  if (t < pts.front().t || t > pts.back().t) return false;
+  while (hint + 2 < pts.size() && pts[hint + 1].t < t) ++hint;
+  const auto& a = pts[hint];
+  const auto& b = pts[hint + 1];
+  const double span = b.t - a.t;
+  const double u = span > 0 ? std::clamp((t - a.t) / span, 0.0, 1.0) : 0.0;
+  x = a.x + u * (b.x - a.x);
+  y = a.y + u * (b.y - a.y);
+  return true;
+}
+
+void validate(const LatticeParams& p) {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string("LatticeParams.") + name + ": must be finite and > 0");
+  };
+  positive(p.dt, "dt");
+  positive(p.ego_length, "ego_length");
+  positive(p.ego_width, "ego_width");
+  positive(p.speed_max, "speed_max");
+  positive(p.accel_max, "accel_max");
+  positive(p.decel_max, "decel_max");
+  positive(p.curvature_max, "curvature_max");
+  positive(p.lateral_accel_max, "lateral_accel_max");
+  if (!(p.horizon >= 0.0) || !std::isfinite(p.horizon))
+    throw std::invalid_argument("LatticeParams.horizon: must be finite and >= 0");
+  if (!(p.margin_lon >= 0.0) || !(p.margin_lat >= 0.0))
+    throw std::invalid_argument("LatticeParams.margin_lon/margin_lat: must be >= 0");
+}
+
+}  // namespace
+
+LatticePlanner::LatticePlanner(LatticeParams params, RoadGeometry road,
+                               std::shared_ptr<const ReferenceLine> reference)
+    : params_(params), road_(road), reference_(std::move(reference)) {
+  validate(params_);
+  if (road_.lanes_count < 1 || !(road_.lane_width > 0.0))
+    throw std::invalid_argument("LatticePlanner: road needs lanes_count >= 1 and lane_width > 0");
+  if (!reference_)
+    reference_ = std::make_shared<StraightReferenceLine>(highway_reference_line(road_.lane_width));
+  // Typical working size: the default region's 144 candidates at the 4 s horizon.
+  samples_.reserve(256);
+  candidates_.reserve(256);
+  order_.reserve(256);
+  obstacles_.reserve(64);
+  points_.reserve(256 * static_cast<std::size_t>(points_for(params_.horizon, params_)));
+}
+
+bool LatticePlanner::build(const FrenetState& f0, const PlanRequest& req, Candidate& cand,
+                           TrajectoryPoint* pts) {
+  const EndState& e = cand.end;
+  const double T = e.t;
+  const Polynomial lat = quintic(f0.l, f0.l_d, f0.l_dd, e.l, 0.0, 0.0, T);
+  const Polynomial lon = e.has_s ? quintic(f0.s, f0.s_d, f0.s_dd, e.s, e.v, 0.0, T)
+                                 : quartic(f0.s, f0.s_d, f0.s_dd, e.v, 0.0, T);
+  const double sT = lon.value(T), sdT = lon.d1(T), lT = lat.value(T);
+  const LatticeParams& p = params_;
+  const LatticeCostWeights& w = p.cost;
+
+  // Offsets in C_lat are from the centre of the ego's current lane (the authors' choice: it is what
+  // makes a lane change cost something).
+  const double l_ref = road_.lane_center_l(road_.lane_of_l(f0.l));
+  const double dl0 = f0.l - l_ref;
+
+  bool feasible = true;
+  double speed_num = 0.0, speed_den = 1e-6, lat_num = 0.0, lat_den = 1e-6;
+  double cons_sum = 0.0;
+  int cons_n = 0;
+  std::size_t hint = 0;
+  const int n = cand.n_points;
+  for (int k = 0; k < n; ++k) {
+    const double t = k * p.dt;
+    FrenetState f;
+    if (t <= T) {
+      f = FrenetState{lon.value(t), lon.d1(t), lon.d2(t), lat.value(t), lat.d1(t), lat.d2(t)};
+    } else {
+      f = FrenetState{sT + sdT * (t - T), sdT, 0.0, lT, 0.0, 0.0};
+    }
+    const CartesianState c = reference_->to_cartesian(f);
+    TrajectoryPoint& q = pts[k];
+    q = TrajectoryPoint{t, c.x, c.y, c.heading, c.speed, c.acceleration, c.curvature, f.s, f.l};
+
+    if (f.s_d < -1e-6 || c.speed > p.speed_max || c.acceleration > p.accel_max ||
+        c.acceleration < -p.decel_max ||
+        (c.speed > p.curvature_min_speed && std::abs(c.curvature) > p.curvature_max) ||
+        std::abs(c.curvature) * c.speed * c.speed > p.lateral_accel_max ||
+        (p.check_road && (f.l < 0.0 || f.l > road_.width()))) {
+      feasible = false;
+    }
+    if (t <= T + 1e-9) {
+      const double t2 = t * t;
+      speed_num += std::abs(f.s_d - w.target_speed) * t2;
+      speed_den += t2;
+      const double dl = (f.l - l_ref) / w.lat_offset_scale;
+      const double wk = (f.l - l_ref) * dl0 < 0.0 ? w.opposite_side_factor : 1.0;
+      lat_num += wk * dl * dl;
+      lat_den += wk * std::abs(dl);
+    }
+    if (req.previous && w.consistency != 0.0) {
+      double px, py;
+      if (previous_at(*req.previous, req.t_now + t, hint, px, py)) {
+        cons_sum += std::hypot(c.x - px, c.y - py);
+        ++cons_n;
+      }
+    }
+  }
+  cand.feasible = feasible;
+  const double c_speed = speed_num / speed_den;
+  const double c_progress = 1.0 / (1.0 + std::max(sT - f0.s, 0.0));
+  const double c_lat = lat_num / lat_den;
+  const double c_cons = cons_n > 0 ? cons_sum / cons_n : 0.0;
+  cand.cost = w.speed * c_speed + w.progress * c_progress + w.lat_offset * c_lat +
+              w.jerk_lat * lat.squared_jerk_integral(T) + w.jerk_lon * lon.squared_jerk_integral(T) +
+              w.time * T + w.consistency * c_cons;
+  return feasible;
+}
+
+bool LatticePlanner::collides(const TrajectoryPoint* pts, int n) const {
+  if (obstacles_.empty()) return false;
+  const double L = params_.ego_length + 2 * params_.margin_lon;
+  const double W = params_.ego_width + 2 * params_.margin_lat;
+  for (int k = 0; k < n; ++k) {
+    const TrajectoryPoint& q = pts[k];
+    const OrientedBox ego{q.x, q.y, q.heading, L, W};
+    const double ce = std::cos(q.heading), se = std::sin(q.heading);
+    for (const PredictedObstacle& o : obstacles_) {
+      const OrientedBox ob{o.x + o.vx * q.t, o.y + o.vy * q.t, 0.0, o.length, o.width};
+      if (boxes_overlap(ego, ce, se, ob, o.c, o.s)) return true;
+    }
+  }
+  return false;
+}
+
+PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
+  if (!req.region) throw std::invalid_argument("LatticePlanner::plan: request has no region");
+  const CartesianState& e = req.ego;
+  if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.heading) ||
+      !std::isfinite(e.speed) || !std::isfinite(e.acceleration) || !std::isfinite(e.curvature))
+    throw std::invalid_argument("LatticePlanner::plan: ego state has a non-finite field");
+  out.points.clear();
+  out.t0 = req.t_now;
+  PlanResult result;
+
+  const FrenetState f0 = reference_->to_frenet(e);
+  const PlanningContext ctx{f0, road_, params_.accel_max, params_.decel_max};
+  req.region->sample(ctx, samples_);
+  result.stats.candidates = static_cast<int>(samples_.size());
+  if (samples_.empty()) {
+    result.status = PlanStatus::kNoCandidate;
+    return result;
+  }
+
+  obstacles_.clear();
+  for (const Obstacle& o : req.obstacles) {
+    const double c = std::cos(o.heading), s = std::sin(o.heading);
+    obstacles_.push_back({o.x, o.y, o.speed * c, o.speed * s, c, s, o.length, o.width});
+  }
+
+  int max_n = 0;
+  candidates_.resize(samples_.size());
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    const EndState& s = samples_[i];
+    if (!(s.t > 0.0) || !std::isfinite(s.t) || !std::isfinite(s.l) || !std::isfinite(s.v) ||
+        (s.has_s && !std::isfinite(s.s)))
+      throw std::invalid_argument("LatticePlanner::plan: region proposed a non-finite or T <= 0 end state");
+    candidates_[i] = Candidate{s, 0.0, points_for(s.t, params_), false};
+    max_n = std::max(max_n, candidates_[i].n_points);
+  }
+  points_.resize(samples_.size() * static_cast<std::size_t>(max_n));
+
+  order_.clear();
+  for (std::size_t i = 0; i < candidates_.size(); ++i) {
+    if (build(f0, req, candidates_[i], &points_[i * max_n])) {
+      order_.push_back(static_cast<int>(i));
+    } else {
+      ++result.stats.infeasible;
+    }
+  }
+  if (order_.empty()) {
+    result.status = PlanStatus::kAllInfeasible;
+    return result;
+  }
+  // Cheapest first; ties by index keep the result independent of the sort implementation.
+  std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+    const double ca = candidates_[a].cost, cb = candidates_[b].cost;
+    return ca < cb || (ca == cb && a < b);
+  });
+  for (int i : order_) {
+    const Candidate& c = candidates_[i];
+    const TrajectoryPoint* pts = &points_[static_cast<std::size_t>(i) * max_n];
+    ++result.stats.collision_checked;
+    if (collides(pts, c.n_points)) {
+      ++result.stats.colliding;
+      continue;
+    }
+    out.points.assign(pts, pts + c.n_points);
+    out.end = c.end;
+    out.cost = c.cost;
+    result.status = PlanStatus::kOk;
+    return result;
+  }
+  result.status = PlanStatus::kAllColliding;
+  return result;
+}
+
+bool trajectory_collides(const Trajectory& trajectory, std::span<const Obstacle> obstacles,
+                         const LatticeParams& params) {
+  const double L = params.ego_length + 2 * params.margin_lon;
+  const double W = params.ego_width + 2 * params.margin_lat;
+  for (const TrajectoryPoint& q : trajectory.points) {
+    const OrientedBox ego{q.x, q.y, q.heading, L, W};
+    for (const Obstacle& o : obstacles) {
+      const OrientedBox ob{o.x + o.speed * std::cos(o.heading) * q.t,
+                           o.y + o.speed * std::sin(o.heading) * q.t, o.heading, o.length, o.width};
+      if (boxes_overlap(ego, ob)) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace lgl::planning

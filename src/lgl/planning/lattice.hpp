@@ -1,0 +1,139 @@
+// Frenet lattice planner (Werling et al. 2010 style; the paper's "Lattice") sampling end states in a region.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "lgl/planning/frenet.hpp"
+#include "lgl/planning/polynomial.hpp"
+#include "lgl/planning/sampling_region.hpp"
+#include "lgl/planning/trajectory.hpp"
+
+namespace lgl::planning {
+
+/// Cost weights. Total = speed*C_speed + progress*C_progress + lat_offset*C_lat + jerk_lat*J_lat +
+/// jerk_lon*J_lon + time*T + consistency*C_cons (terms defined in docs/planning.md). Sources:
+/// speed/progress/lat_offset and their shapes are the authors' final prototype (commit c8fd905:
+/// 20*C_lon_obj with C_lon_obj = (1*C_speed + 10*C_dist)/11, and 5*C_lat_offset); jerk, time and
+/// consistency are Werling-style terms the authors weight 0 or lack, set small here (documented).
+struct LatticeCostWeights {
+  double target_speed = 30.0;          ///< desired speed [m/s] (paper: 30 m/s)
+  double speed = 20.0 / 11.0;          ///< on C_speed [1/(m/s)]: authors 20 * 1/11
+  double progress = 200.0 / 11.0;      ///< on C_progress = 1/(1 + s(T) - s0) [m]: authors 20 * 10/11
+  double lat_offset = 5.0;             ///< on C_lat [-]: authors W_LAT_OFFSET
+  double lat_offset_scale = 3.0;       ///< offsets are divided by this in C_lat [m]: authors l/3
+  double opposite_side_factor = 10.0;  ///< C_lat weight where the offset flips sign: authors 10
+  double jerk_lat = 1e-3;              ///< on integral of lateral jerk^2 over [0, T] [s^5/m^2]
+  double jerk_lon = 1e-3;              ///< on integral of longitudinal jerk^2 over [0, T] [s^5/m^2]
+  double time = 0.1;                   ///< on the manoeuvre duration T [1/s]
+  double consistency = 0.1;            ///< on the mean distance to the previous trajectory [1/m]
+};
+
+/// Planner parameters (SI units). Defaults: HighwayEnv car (5 m x 2 m), the authors' collision
+/// buffers (box inflated to 7 m x 4 m) and declared limits, curvature limit from steering pi/4.
+struct LatticeParams {
+  double dt = 0.1;                 ///< sampling step of trajectories [s] (authors: 0.2)
+  double horizon = 4.0;            ///< every trajectory is sampled to max(T, horizon), holding the end
+                                   ///< speed and l after T [s]
+  double ego_length = 5.0;         ///< ego length [m]
+  double ego_width = 2.0;          ///< ego width [m]
+  double margin_lon = 1.0;         ///< safety margin added to each end of the ego box [m]
+  double margin_lat = 1.0;         ///< safety margin added to each side of the ego box [m]
+  double speed_max = 40.0;         ///< hard speed limit [m/s] (authors' SPEED_MAX)
+  double accel_max = 6.0;          ///< hard tangential acceleration limit [m/s^2] (authors' ACC_MAX)
+  double decel_max = 10.0;         ///< hard braking limit, positive [m/s^2] (authors' ACC_MIN = -10)
+  double curvature_max = 0.1789;   ///< hard |curvature| limit [1/m]: 2 sin(atan(tan(pi/4)/2)) / 5
+  double curvature_min_speed = 1.0;  ///< curvature is checked only above this speed [m/s]
+  double lateral_accel_max = 8.0;  ///< hard |speed^2 * curvature| limit [m/s^2]; not in the authors'
+                                   ///< code (their only filters are collision and road), a
+                                   ///< tyre-friction-like bound that rules out 1 s lane changes
+  bool check_road = true;          ///< reject trajectories whose centre leaves l in [0, road width]
+  LatticeCostWeights cost;         ///< cost weights
+};
+
+/// Outcome of one planning call.
+enum class PlanStatus {
+  kOk,             ///< a trajectory was found
+  kNoCandidate,    ///< the region proposed no end state
+  kAllInfeasible,  ///< every candidate broke a hard limit (speed, acceleration, curvature, road)
+  kAllColliding,   ///< every feasible candidate collides with a predicted obstacle
+};
+
+/// A short reason text for a status ("ok", "no candidate in region", ...).
+[[nodiscard]] const char* to_string(PlanStatus status);
+
+/// Counts of one planning call.
+struct PlanStats {
+  int candidates = 0;   ///< end states proposed by the region
+  int infeasible = 0;   ///< candidates rejected by a hard limit
+  int collision_checked = 0;  ///< feasible candidates checked for collision (cheapest first)
+  int colliding = 0;    ///< of those, the ones that collide
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kNoCandidate;  ///< outcome
+  PlanStats stats;                               ///< counts
+  [[nodiscard]] bool ok() const { return status == PlanStatus::kOk; }
+  [[nodiscard]] const char* reason() const { return to_string(status); }
+};
+
+/// Inputs of one planning call.
+struct PlanRequest {
+  CartesianState ego;                    ///< ego motion state at plan time (see motion_state())
+  const SamplingRegion* region = nullptr;  ///< where to sample end states (required)
+  std::span<const Obstacle> obstacles;   ///< other cars, predicted at constant speed
+  const Trajectory* previous = nullptr;  ///< last plan, for the consistency cost (optional)
+  double t_now = 0.0;                    ///< absolute plan time; becomes Trajectory::t0 [s]
+};
+
+/// Lattice planner with buffers reused between calls (no allocation once warmed up, except if a
+/// region proposes more candidates than ever before). Not thread-safe; one instance per thread.
+class LatticePlanner {
+ public:
+  /// `reference` defaults to highway_reference_line(road.lane_width).
+  explicit LatticePlanner(LatticeParams params = {}, RoadGeometry road = {},
+                          std::shared_ptr<const ReferenceLine> reference = nullptr);
+
+  /// Plans; on success writes the best trajectory into `out` (reusing its capacity), otherwise
+  /// leaves `out.points` empty. Throws std::invalid_argument if the request has no region or a
+  /// non-finite ego state.
+  PlanResult plan(const PlanRequest& request, Trajectory& out);
+
+  [[nodiscard]] const LatticeParams& params() const { return params_; }
+  [[nodiscard]] const RoadGeometry& road() const { return road_; }
+  [[nodiscard]] const ReferenceLine& reference() const { return *reference_; }
+
+ private:
+  struct Candidate {
+    EndState end;
+    double cost = 0.0;
+    int n_points = 0;
+    bool feasible = false;
+  };
+  struct PredictedObstacle {
+    double x, y, vx, vy, c, s, length, width;
+  };
+
+  // Fills points_[offset..offset+n) for the candidate and returns feasibility; computes its cost.
+  bool build(const FrenetState& f0, const PlanRequest& req, Candidate& cand, TrajectoryPoint* pts);
+  bool collides(const TrajectoryPoint* pts, int n) const;
+
+  LatticeParams params_;
+  RoadGeometry road_;
+  std::shared_ptr<const ReferenceLine> reference_;
+  int max_points_ = 0;
+  std::vector<EndStateSample> samples_;
+  std::vector<Candidate> candidates_;
+  std::vector<TrajectoryPoint> points_;
+  std::vector<int> order_;
+  std::vector<PredictedObstacle> obstacles_;
+};
+
+/// True if the ego box (inflated by the margins in `params`) at any point of `trajectory` overlaps an
+/// obstacle predicted at constant speed to the point's time. Same check as the planner's.
+[[nodiscard]] bool trajectory_collides(const Trajectory& trajectory,
+                                       std::span<const Obstacle> obstacles,
+                                       const LatticeParams& params);
+
+}  // namespace lgl::planning

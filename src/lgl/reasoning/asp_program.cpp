@@ -1,0 +1,381 @@
+#include "lgl/reasoning/asp_program.hpp"
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "lgl/util/error.hpp"
+
+namespace lgl::reasoning {
+namespace {
+
+using htsl::Formula;
+using htsl::Sort;
+using htsl::Term;
+using Op = Formula::Op;
+
+// The action model, transitions and safety rules (spec "Actions and transitions", "Safety constraints").
+constexpr const char* kBaseRules = R"(% ---- domains
+lane(0..M-1) :- lanes(M).
+other(C) :- car(C), C > 0.
+cls(-2..2).
+action(keep;inc_dist;dec_dist;cut_left;cut_right).
+% eff(A,X): X = +1 the car moves forward relative to the others (dec_dist closes in), -1 back (inc_dist)
+eff(keep,0). eff(inc_dist,-1). eff(dec_dist,1). eff(cut_left,0). eff(cut_right,0).
+% ldelta(A,X): lane change of an action (lanes are numbered from the left)
+ldelta(keep,0). ldelta(inc_dist,0). ldelta(dec_dist,0). ldelta(cut_left,-1). ldelta(cut_right,1).
+sg(-2,-1). sg(-1,-1). sg(0,0). sg(1,1). sg(2,1).
+#show do/3. #show on/3. #show d/4. #show psat/2.
+)";
+
+constexpr const char* kStateRules = R"(% ---- snapshot t
+time(t).
+dist(I,J,D,t) :- d(I,J,D,t).
+dist(J,I,-D,t) :- d(I,J,D,t).
+dist(C,C,0,t) :- car(C).
+% sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego)
+:- other(C1), other(C2), dist(C1,C2,D,t), D >= 1, dist(C1,0,D1,t), dist(C2,0,D2,t), sg(D1,S1), sg(D2,S2), S1 < S2.
+)";
+
+constexpr const char* kStepRules = R"(% ---- actions A_{t-1}: the ego chooses, other cars keep or follow their prediction
+1 { do(0,A,t-1) : action(A) } 1.
+do(C,A,t-1) :- pred(C,A,t-1).
+do(C,keep,t-1) :- other(C), not haspred(C,t-1).
+mv(C,t-1) :- do(C,A,t-1), eff(A,X), X != 0.
+act(C,t-1) :- do(C,A,t-1), A != keep.
+% ---- lanes
+on(C,L+X,t) :- on(C,L,t-1), do(C,A,t-1), ldelta(A,X).
+:- on(C,L,t), not lane(L).
+% ---- distances d(I,J,D,t), I < J, D = D(I,J): every class moves by at most one, in the direction of
+% net = eff(A_I) - eff(A_J); a pair of two non-moving cars keeps its class; two cars moving the same way
+% may change it by one either way
+net(I,J,X-Y,t-1) :- d(I,J,_,t-1), do(I,A,t-1), do(J,B,t-1), eff(A,X), eff(B,Y).
+d(I,J,D,t) :- d(I,J,D,t-1), not mv(I,t-1), not mv(J,t-1).
+1 { d(I,J,E,t) : cls(E), D <= E, E <= D+1 } 1 :- d(I,J,D,t-1), net(I,J,N,t-1), N > 0.
+1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D } 1 :- d(I,J,D,t-1), net(I,J,N,t-1), N < 0.
+1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D+1 } 1 :- d(I,J,D,t-1), net(I,J,0,t-1), mv(I,t-1), mv(J,t-1).
+% inc_dist / dec_dist change at least one distance of the moving car
+chg(I,t) :- d(I,J,D,t-1), d(I,J,E,t), E != D.
+chg(J,t) :- d(I,J,D,t-1), d(I,J,E,t), E != D.
+:- mv(C,t-1), not chg(C,t).
+% ---- safety
+% R0: the ego keeps the RSS distance to a car in front on its lane
+:- on(0,L,t), on(C,L,t), other(C), dist(C,0,1,t).
+% C: no collision with the ego; other same-lane pairs only when one of them moved
+:- on(0,L,t), on(C,L,t), other(C), dist(C,0,0,t).
+:- d(I,J,0,t), other(I), on(I,L,t), on(J,L,t), act(I,t-1).
+:- d(I,J,0,t), other(I), on(I,L,t), on(J,L,t), act(J,t-1).
+% R1: no dec_dist with a car in front on the same lane at class 0 or 1
+:- do(C2,dec_dist,t-1), on(C2,L,t-1), on(C1,L,t-1), C1 != C2, dist(C1,C2,D,t-1), 0 <= D, D <= 1.
+% R2, R3: no cut-in next to a car within class -1..1 on the target lane
+:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), dist(C1,C2,D,t-1), -1 <= D, D <= 1.
+:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), dist(C1,C2,D,t-1), -1 <= D, D <= 1.
+)";
+
+constexpr const char* kFirstRules = R"(% ---- projection onto the ego's first action and S1
+#project do(0,A,0) : action(A).
+#project on(C,L,1) : car(C), lane(L).
+#project d(I,J,E,1) : car(I), car(J), I < J, cls(E).
+)";
+
+constexpr const char* kCheckHeader = R"(% ---- horizon n: query(n) is true while n is the horizon, then released (false)
+#external query(n).
+)";
+
+struct Var {
+  int id = 0;
+  Sort sort = Sort::kCar;
+  bool operator<(const Var& o) const { return id < o.id; }
+  bool operator==(const Var& o) const { return id == o.id; }
+};
+
+struct Node {
+  std::string pred;
+  std::vector<Var> free;  // sorted by id
+  bool dep = false;       // depends on the horizon (temporal operator or occurs inside)
+};
+
+std::string var_name(int id) { return fmt::format("V{}", id); }
+
+const char* domain_pred(Sort s) {
+  switch (s) {
+    case Sort::kCar: return "car";
+    case Sort::kLane: return "lane";
+    case Sort::kDist: return "cls";
+    case Sort::kAction: return "action";
+  }
+  return "car";
+}
+
+std::vector<Var> merge(std::vector<Var> a, const std::vector<Var>& b) {
+  for (const Var& v : b)
+    if (std::find(a.begin(), a.end(), v) == a.end()) a.push_back(v);
+  std::sort(a.begin(), a.end());
+  return a;
+}
+
+class Compiler {
+ public:
+  Compiler(const htsl::Scenario& sc, std::string where) : sc_(sc), where_(std::move(where)) {}
+
+  // Compiles a closed formula; returns its node.
+  Node compile_closed(const Formula& f) {
+    std::map<std::string, Var> env;
+    Node n = compile(f, env);
+    if (!n.free.empty()) throw InputError(fmt::format("{}: formula has free variables", where_));
+    return n;
+  }
+  void set_where(std::string where) { where_ = std::move(where); }
+
+  std::string state_rules, check_rules;
+
+  // Reference to a node's atom at time expression `time` (inside a rule at time "t" or "T").
+  static std::string ref(const Node& n, const std::string& time) {
+    std::string s = n.pred + "(";
+    for (const Var& v : n.free) s += var_name(v.id) + ",";
+    s += time;
+    if (n.dep) s += ",n";
+    return s + ")";
+  }
+
+ private:
+  using Env = std::map<std::string, Var>;
+
+  std::string term(const Term& t, const Env& env, Sort expected, std::vector<Var>& free) {
+    switch (t.kind) {
+      case Term::Kind::kVariable: {
+        auto it = env.find(t.name);
+        if (it == env.end()) throw InputError(fmt::format("{}: free variable '{}'", where_, t.name));
+        if (it->second.sort != expected)
+          throw InputError(fmt::format("{}: variable '{}' is a {} but used as a {}", where_, t.name,
+                                       htsl::to_string(it->second.sort), htsl::to_string(expected)));
+        free = merge(free, {it->second});
+        return var_name(it->second.id);
+      }
+      case Term::Kind::kCar: {
+        auto idx = sc_.car_index(t.name);
+        if (!idx) throw InputError(fmt::format("{}: unknown car '{}'", where_, t.name));
+        return std::to_string(*idx);
+      }
+      case Term::Kind::kLane: return std::to_string(t.value);
+      case Term::Kind::kLeftmost: return "0";
+      case Term::Kind::kRightmost: return std::to_string(sc_.num_lanes - 1);
+      case Term::Kind::kDist: return std::to_string(t.value);
+      case Term::Kind::kAction:
+        if (!htsl::parse_action(t.name)) throw InputError(fmt::format("{}: unknown action '{}'", where_, t.name));
+        return t.name;
+    }
+    return "0";
+  }
+
+  Sort term_sort(const Term& t, const Env& env) {
+    switch (t.kind) {
+      case Term::Kind::kVariable: {
+        auto it = env.find(t.name);
+        if (it == env.end()) throw InputError(fmt::format("{}: free variable '{}'", where_, t.name));
+        return it->second.sort;
+      }
+      case Term::Kind::kCar: return Sort::kCar;
+      case Term::Kind::kLane:
+      case Term::Kind::kLeftmost:
+      case Term::Kind::kRightmost: return Sort::kLane;
+      case Term::Kind::kDist: return Sort::kDist;
+      case Term::Kind::kAction: return Sort::kAction;
+    }
+    return Sort::kCar;
+  }
+
+  std::string fresh_pred() { return fmt::format("f{}", ++counter_); }
+
+  // Emits `head :- body` for node n (at time t for state nodes, T in 0..n for horizon nodes).
+  void emit(const Node& n, std::vector<std::string> body, const std::vector<Var>& dom_vars) {
+    const std::string time = n.dep ? "T" : "t";
+    for (const Var& v : dom_vars) body.push_back(fmt::format("{}({})", domain_pred(v.sort), var_name(v.id)));
+    if (n.dep) {
+      body.push_back("time(T)");
+      body.push_back("T <= n");
+      body.push_back("query(n)");
+    }
+    std::string rule = ref(n, time);
+    if (!body.empty()) rule += " :- " + fmt::format("{}", fmt::join(body, ", "));
+    rule += ".\n";
+    (n.dep ? check_rules : state_rules) += rule;
+  }
+
+  std::string cref(const Node& parent, const Node& child, const std::string& offset = "") {
+    return ref(child, (parent.dep ? "T" : "t") + offset);
+  }
+
+  Node compile(const Formula& f, const Env& env) {
+    Node n;
+    n.pred = fresh_pred();
+    std::vector<std::string> body;
+    auto atom = [&](const char* pred, std::initializer_list<Sort> sorts, bool dep) {
+      std::vector<std::string> args;
+      std::size_t k = 0;
+      for (Sort s : sorts) args.push_back(term(f.terms.at(k++), env, s, n.free));
+      n.dep = dep;
+      args.push_back(dep ? "T" : "t");
+      body.push_back(fmt::format("{}({})", pred, fmt::join(args, ",")));
+      emit(n, body, n.free);
+    };
+    switch (f.op) {
+      case Op::kTrue: emit(n, {}, {}); return n;
+      case Op::kFalse: state_rules += fmt::format("% {}(t) is false\n", n.pred); return n;
+      case Op::kDist: atom("dist", {Sort::kCar, Sort::kCar, Sort::kDist}, false); return n;
+      case Op::kOn: atom("on", {Sort::kCar, Sort::kLane}, false); return n;
+      case Op::kOccurs: atom("do", {Sort::kCar, Sort::kAction}, true); return n;
+      case Op::kLeft: {
+        const std::string a = term(f.terms.at(0), env, Sort::kLane, n.free);
+        const std::string b = term(f.terms.at(1), env, Sort::kLane, n.free);
+        emit(n, {fmt::format("{}+1 == {}", a, b)}, n.free);
+        return n;
+      }
+      case Op::kEq: case Op::kNeq: case Op::kLe: case Op::kLt: case Op::kGe: case Op::kGt: {
+        Sort s = Sort::kDist;
+        if (f.op == Op::kEq || f.op == Op::kNeq) {
+          s = f.terms.at(0).kind == Term::Kind::kVariable ? term_sort(f.terms.at(0), env) : term_sort(f.terms.at(0), env);
+          if (f.terms.at(0).kind != Term::Kind::kVariable && f.terms.at(1).kind == Term::Kind::kVariable)
+            s = term_sort(f.terms.at(1), env);
+        }
+        const std::string a = term(f.terms.at(0), env, s, n.free);
+        const std::string b = term(f.terms.at(1), env, s, n.free);
+        const char* cmp = f.op == Op::kEq ? "==" : f.op == Op::kNeq ? "!=" : f.op == Op::kLe ? "<=" : f.op == Op::kLt ? "<"
+                        : f.op == Op::kGe ? ">=" : ">";
+        emit(n, {fmt::format("{} {} {}", a, cmp, b)}, n.free);
+        return n;
+      }
+      default: break;
+    }
+    // Composite nodes.
+    std::vector<Node> ch;
+    if (f.op == Op::kForall || f.op == Op::kExists) {
+      Env inner = env;
+      std::vector<Var> bound;
+      for (const auto& v : f.vars) {
+        Var var{++var_counter_, v.sort};
+        inner[v.name] = var;
+        bound.push_back(var);
+      }
+      Node c = compile(*f.children.at(0), inner);
+      n.dep = c.dep;
+      for (const Var& v : c.free)
+        if (std::find(bound.begin(), bound.end(), v) == bound.end()) n.free.push_back(v);
+      if (f.op == Op::kExists) {
+        emit(n, {cref(n, c)}, n.free);
+      } else {
+        Node neg = n;  // counterexample exists: some binding of the bound vars makes the body false
+        neg.pred = n.pred + "n";
+        std::vector<Var> dom = merge(c.free, n.free);  // neg's head has n's free variables only
+        emit(neg, {"not " + cref(neg, c)}, dom);
+        emit(n, {"not " + cref(n, neg)}, n.free);
+      }
+      return n;
+    }
+    for (const auto& c : f.children) ch.push_back(compile(*c, env));
+    for (const Node& c : ch) {
+      n.free = merge(n.free, c.free);
+      n.dep = n.dep || c.dep;
+    }
+    if (f.op == Op::kNext || f.op == Op::kFinally || f.op == Op::kGlobally || f.op == Op::kUntil) n.dep = true;
+    switch (f.op) {
+      case Op::kNot: emit(n, {"not " + cref(n, ch.at(0))}, n.free); break;
+      case Op::kAnd: emit(n, {cref(n, ch.at(0)), cref(n, ch.at(1))}, n.free); break;
+      case Op::kOr:
+        emit(n, {cref(n, ch.at(0))}, n.free);
+        emit(n, {cref(n, ch.at(1))}, n.free);
+        break;
+      case Op::kImplies:
+        emit(n, {"not " + cref(n, ch.at(0))}, n.free);
+        emit(n, {cref(n, ch.at(1))}, n.free);
+        break;
+      case Op::kIff:
+        emit(n, {cref(n, ch.at(0)), cref(n, ch.at(1))}, n.free);
+        emit(n, {"not " + cref(n, ch.at(0)), "not " + cref(n, ch.at(1))}, n.free);
+        break;
+      case Op::kNext: emit(n, {cref(n, ch.at(0), "+1"), "T < n"}, n.free); break;
+      case Op::kFinally:
+        emit(n, {cref(n, ch.at(0))}, n.free);
+        emit(n, {ref(n, "T+1"), "T < n"}, n.free);
+        break;
+      case Op::kGlobally:
+        emit(n, {cref(n, ch.at(0)), "T == n"}, n.free);
+        emit(n, {cref(n, ch.at(0)), ref(n, "T+1"), "T < n"}, n.free);
+        break;
+      case Op::kUntil:
+        emit(n, {cref(n, ch.at(1))}, n.free);
+        emit(n, {cref(n, ch.at(0)), ref(n, "T+1"), "T < n"}, n.free);
+        break;
+      default: throw InputError(fmt::format("{}: unsupported formula node", where_));
+    }
+    return n;
+  }
+
+  const htsl::Scenario& sc_;
+  std::string where_;
+  int counter_ = 0;
+  int var_counter_ = 0;
+};
+
+}  // namespace
+
+std::string AspProgram::full_text() const {
+  return "#program base.\n" + base + "\n#program state(t).\n" + state + "\n#program step(t).\n" + step +
+         "\n#program first.\n" + first + "\n#program check(n).\n" + check;
+}
+
+AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal) {
+  const htsl::Scenario& sc = problem.snapshot;
+  const htsl::LogicalState& s0 = sc.states.at(0);
+  const std::size_t n = sc.cars.size();
+  AspProgram p;
+  std::string& b = p.base;
+  b += "% ---- snapshot S0; car numbers:";
+  for (std::size_t i = 0; i < n; ++i) b += fmt::format(" {}={}", i, sc.cars[i]);
+  b += fmt::format("\nlanes({}).\ncar(0..{}).\n", sc.num_lanes, n - 1);
+  for (std::size_t i = 0; i < n; ++i) b += fmt::format("on({},{},0). ", i, s0.lane[i]);
+  b += "\n";
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) b += fmt::format("d({},{},{},0). ", i, j, s0.d(i, j));
+  b += "\n";
+  for (const auto& [car, acts] : problem.predictions) {
+    const auto idx = sc.car_index(car);
+    if (!idx) throw InputError(fmt::format("prediction: unknown car '{}'", car));
+    for (std::size_t t = 0; t < acts.size(); ++t)
+      b += fmt::format("pred({},{},{}). haspred({},{}). ", *idx, htsl::to_string(acts[t]), t, *idx, t);
+    b += "\n";
+  }
+  b += kBaseRules;
+
+  Compiler comp(sc, "goal");
+  p.state = kStateRules;
+  p.state += "% ---- HTSL state formulas at t\n";
+  p.check = kCheckHeader;
+  // Goal F phi: phi at the horizon n, and at no step 1..n-1 (those have query false).
+  const Node g = comp.compile_closed(*goal.children.at(0));
+  std::string goal_rules = "% ---- goal F phi\n";
+  if (!g.dep) {
+    goal_rules += fmt::format(":- query(n), not {}.\n:- {}, not query(n).\n", Compiler::ref(g, "n"), Compiler::ref(g, "n"));
+  } else {
+    goal_rules += fmt::format(":- query(n), not {}.\n:- query(n), {}, 1 <= T, T < n, time(T).\n", Compiler::ref(g, "n"),
+                              Compiler::ref(g, "T"));
+  }
+  std::string pref_rules = "% ---- preferences: psat(K,n) iff preference K holds at step 0 of this scenario\n";
+  for (std::size_t k = 0; k < problem.preferences.size(); ++k) {
+    const auto& pref = problem.preferences[k];
+    if (!pref.formula) throw InputError(fmt::format("preferences[{}]: no formula", k));
+    comp.set_where(pref.source.empty() ? fmt::format("preferences[{}]", k) : pref.source);
+    const Node pn = comp.compile_closed(*pref.formula);
+    pref_rules += fmt::format("psat({},n) :- query(n), {}.\n#project psat({},n).\n", k, Compiler::ref(pn, "0"), k);
+    p.pref_utility.push_back(pref.utility);
+  }
+  p.state += comp.state_rules;
+  p.check += "% ---- HTSL horizon-dependent formulas at T in 0..n\n" + comp.check_rules + goal_rules + pref_rules;
+  p.step = kStepRules;
+  p.first = kFirstRules;
+  return p;
+}
+
+}  // namespace lgl::reasoning

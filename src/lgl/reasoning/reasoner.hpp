@@ -1,0 +1,114 @@
+// Scenario reasoning: from one logical snapshot S0 to the distinct goal-reaching next snapshots S1 (clingo).
+//
+// The problem (spec/htsl.md) is compiled to an incremental ASP program (see asp_program.hpp and
+// docs/reasoning.md) and solved in-process, one horizon at a time (1..H). At horizon n the solver
+// enumerates, with projection, every distinct (first ego action, S1, set of satisfied preferences)
+// of scenarios that reach the goal exactly at S_n. From these the reasoner keeps, per
+// (first ego action, S1):
+//   - the minimal length n,
+//   - the best utility w1 * (-n) + w2 * U_pref over ALL lengths 1..H (a longer scenario may earn more
+//     preference utility; the per-horizon projection includes the preference atoms, so this is exact),
+//   - one witness attaining it: the shortest among the equally good ones, then the first one clingo's
+//     single-threaded, deterministic enumeration produces at that horizon.
+// Candidates are listed in order of discovery (horizon ascending, then enumeration order).
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lgl/htsl/formula.hpp"
+#include "lgl/htsl/model.hpp"
+
+namespace lgl::reasoning {
+
+/// Tuning of one reasoning call.
+struct ReasoningParams {
+  int horizon = 12;             ///< H: longest scenario considered [steps]
+  double time_budget = 0.020;   ///< wall-clock budget of one call, grounding + solving [s]; <= 0: none
+  double w1 = 1.0;              ///< weight of U_effi = -length
+  double w2 = 1.0;              ///< weight of U_pref
+  double w3 = 0.0;              ///< weight of U_cons (used by the evaluation layer, not here)
+};
+
+/// One reasoning problem: the observed snapshot and what to reach.
+struct ReasoningProblem {
+  htsl::Scenario snapshot;                         ///< S0: exactly one state, cars[0] == "ego"
+  htsl::FormulaPtr goal;                           ///< `F phi`, phi a closed state formula; null: overtake all
+  std::vector<htsl::Preference> preferences;       ///< `u : phi`, phi closed; earned when phi holds at step 0
+  /// Predicted actions of other cars, per step (entry i is the action A_i). Steps beyond the vector
+  /// and cars not listed do `keep`. The ego must not be listed.
+  std::map<std::string, std::vector<htsl::Action>> predictions;
+};
+
+enum class ReasoningStatus {
+  kGoal,      ///< candidates reach the goal within H
+  kFallback,  ///< no scenario reaches the goal within H; candidates are the safe one-step successors
+  kUnsat,     ///< not even a safe one-step successor exists
+  kTimeout,   ///< the time budget ran out; candidates are those found so far (possibly none)
+};
+const char* to_string(ReasoningStatus status);
+
+/// One distinct next snapshot S1 (with the ego action leading to it).
+struct Candidate {
+  htsl::Action action = htsl::Action::kKeep;  ///< the ego's first action A0(ego)
+  htsl::LogicalState next;                    ///< S1
+  int length = 0;                             ///< minimal length of a goal-reaching scenario through S1 [steps]
+  double u_effi = 0.0;                        ///< -length of the witness
+  int u_pref = 0;                             ///< preference utility of the witness
+  double utility = 0.0;                       ///< w1 * u_effi + w2 * u_pref of the witness (best over all lengths)
+  htsl::Scenario witness;                     ///< S0 .. S_n attaining `utility`
+};
+
+struct ReasoningStats {
+  double ground_ms = 0.0;  ///< time spent grounding [ms]
+  double solve_ms = 0.0;   ///< time spent solving, model extraction included [ms]
+  long models = 0;         ///< models enumerated (projected)
+  int horizons = 0;        ///< horizons solved
+};
+
+struct ReasoningResult {
+  ReasoningStatus status = ReasoningStatus::kUnsat;
+  std::vector<Candidate> candidates;
+  /// Index of the candidate with the highest utility (ties: shorter, then earlier in `candidates`);
+  /// -1 if there is none. The evaluation layer may re-rank with consistency.
+  int selected = -1;
+  ReasoningStats stats;
+};
+
+/// The default goal: `F forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 0)` (overtake all).
+htsl::FormulaPtr overtake_all_goal();
+
+/// Throws lgl::InputError naming the problem if the problem is ill-formed: not one state, an invalid
+/// scenario, an S0 that breaks the sign-order rule, a goal that is not `F phi`, a formula naming an
+/// unknown car or with free variables, a prediction for the ego or an unknown car.
+void validate(const ReasoningProblem& problem);
+
+/// Reusable reasoner. Keeps the compiled encoding and a watchdog thread between calls; not thread-safe
+/// (use one per thread).
+class Reasoner {
+ public:
+  explicit Reasoner(ReasoningParams params = {});
+  ~Reasoner();
+  Reasoner(const Reasoner&) = delete;
+  Reasoner& operator=(const Reasoner&) = delete;
+
+  const ReasoningParams& params() const { return params_; }
+  void set_params(const ReasoningParams& params) { params_ = params; }
+
+  /// Solves one problem. Throws lgl::InputError for an ill-formed problem (see validate()).
+  ReasoningResult solve(const ReasoningProblem& problem);
+
+  /// The full ASP program (all parts, with #program headers) for the problem, for --print-program.
+  std::string program_text(const ReasoningProblem& problem) const;
+
+ private:
+  struct Impl;
+  ReasoningParams params_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lgl::reasoning

@@ -1,0 +1,225 @@
+// YAML config and JSON initial-state loading for the highway simulator.
+#include "lgl/sim/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "lgl/util/error.hpp"
+
+namespace lgl::sim {
+
+std::string to_string(TrafficModel m) { return m == TrafficModel::Idm ? "idm" : "nde"; }
+
+TrafficModel traffic_model_from_string(const std::string& s, const std::string& where) {
+  if (s == "idm") return TrafficModel::Idm;
+  if (s == "nde") return TrafficModel::Nde;
+  throw InputError(where + ": expected \"idm\" or \"nde\", got \"" + s + "\"");
+}
+
+namespace {
+
+using Setter = std::function<void(const YAML::Node&, const std::string&)>;
+
+template <class T>
+T scalar_as(const YAML::Node& n, const std::string& where, const char* what) {
+  if (!n.IsScalar()) throw InputError(where + ": expected " + what);
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw InputError(where + ": expected " + what + ", got \"" + n.Scalar() + "\"");
+  }
+}
+
+Setter num(double& d) {
+  return [&d](const YAML::Node& n, const std::string& w) {
+    d = scalar_as<double>(n, w, "a number");
+    if (!std::isfinite(d)) throw InputError(w + ": expected a finite number");
+  };
+}
+Setter integer(int& i) {
+  return [&i](const YAML::Node& n, const std::string& w) { i = scalar_as<int>(n, w, "an integer"); };
+}
+
+void apply(const YAML::Node& node, const std::string& where, const std::map<std::string, Setter>& keys) {
+  if (!node.IsMap()) throw InputError(where + ": expected a mapping");
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    const auto it = keys.find(key);
+    if (it == keys.end()) throw InputError(where + ": unknown key \"" + key + "\"");
+    it->second(kv.second, where + "." + key);
+  }
+}
+
+}  // namespace
+
+SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where) {
+  SimConfig c;
+  if (!node || node.IsNull()) return c;
+  NdeParams& p = c.nde;
+  MetricsParams& mp = c.metrics;
+  const std::map<std::string, Setter> nde_keys{
+      {"v0_mean", num(p.v0_mean)}, {"v0_sd", num(p.v0_sd)}, {"v0_min", num(p.v0_min)}, {"v0_max", num(p.v0_max)},
+      {"headway_median", num(p.headway_median)}, {"headway_sigma_ln", num(p.headway_sigma_ln)},
+      {"headway_min", num(p.headway_min)}, {"jam_gap", num(p.jam_gap)}, {"acc_max", num(p.acc_max)},
+      {"comfort_brake", num(p.comfort_brake)}, {"acc_limit", num(p.acc_limit)}, {"noise_sd", num(p.noise_sd)},
+      {"noise_tau", num(p.noise_tau)}, {"lc_decision_period", num(p.lc_decision_period)},
+      {"lc_politeness", num(p.lc_politeness)}, {"lc_min_gain", num(p.lc_min_gain)},
+      {"lc_max_braking", num(p.lc_max_braking)}, {"lc_gain_scale", num(p.lc_gain_scale)},
+      {"lc_prob_max", num(p.lc_prob_max)}, {"lc_leader_range", num(p.lc_leader_range)},
+      {"lc_min_speed", num(p.lc_min_speed)}, {"spawn_cf_share", num(p.spawn_cf_share)},
+      {"spawn_ff_gap_min", num(p.spawn_ff_gap_min)}, {"spawn_ff_gap_span", num(p.spawn_ff_gap_span)}};
+  const std::map<std::string, Setter> metric_keys{
+      {"rss_rho", num(mp.rss_rho)}, {"rss_accel", num(mp.rss_accel)}, {"rss_brake_min", num(mp.rss_brake_min)},
+      {"rss_brake_max", num(mp.rss_brake_max)}, {"sandwich_headway", num(mp.sandwich_headway)},
+      {"sandwich_min_gap", num(mp.sandwich_min_gap)}};
+  const std::map<std::string, Setter> keys{
+      {"lanes", integer(c.lanes)},
+      {"lane_width", num(c.lane_width)},
+      {"speed_limit", num(c.speed_limit)},
+      {"vehicles_count", integer(c.vehicles_count)},
+      {"density", num(c.density)},
+      {"duration", num(c.duration)},
+      {"simulation_frequency", num(c.simulation_frequency)},
+      {"policy_frequency", num(c.policy_frequency)},
+      {"traffic",
+       [&c](const YAML::Node& n, const std::string& w) {
+         c.traffic = traffic_model_from_string(scalar_as<std::string>(n, w, "a string"), w);
+       }},
+      {"seed", [&c](const YAML::Node& n, const std::string& w) { c.seed = scalar_as<std::uint64_t>(n, w, "a non-negative integer"); }},
+      {"ego_initial_speed", num(c.ego_initial_speed)},
+      {"ego_initial_lane", integer(c.ego_initial_lane)},
+      {"ego_spacing", num(c.ego_spacing)},
+      {"max_acceleration", num(c.max_acceleration)},
+      {"max_steering", num(c.max_steering)},
+      {"float32_action", [&c](const YAML::Node& n, const std::string& w) { c.float32_action = scalar_as<bool>(n, w, "true or false"); }},
+      {"target_speeds",
+       [&c](const YAML::Node& n, const std::string& w) {
+         if (!n.IsSequence() || n.size() == 0) throw InputError(w + ": expected a non-empty list of numbers");
+         c.target_speeds.clear();
+         for (std::size_t i = 0; i < n.size(); ++i) {
+           double d = 0;
+           num(d)(n[i], w + "[" + std::to_string(i) + "]");
+           c.target_speeds.push_back(d);
+         }
+       }},
+      {"nde", [&nde_keys](const YAML::Node& n, const std::string& w) { apply(n, w, nde_keys); }},
+      {"metrics", [&metric_keys](const YAML::Node& n, const std::string& w) { apply(n, w, metric_keys); }},
+  };
+  apply(node, where, keys);
+  // Validate ranges here too, so a bad file is reported by name before a Simulator is built.
+  auto bad = [&where](const std::string& key, const std::string& why) { throw InputError(where + "." + key + ": " + why); };
+  if (c.lanes < 1) bad("lanes", "must be >= 1");
+  if (c.vehicles_count < 0) bad("vehicles_count", "must be >= 0");
+  if (!(c.density > 0)) bad("density", "must be > 0");
+  if (!(c.duration > 0)) bad("duration", "must be > 0");
+  if (!(c.simulation_frequency > 0)) bad("simulation_frequency", "must be > 0");
+  if (!(c.policy_frequency > 0) || c.policy_frequency > c.simulation_frequency)
+    bad("policy_frequency", "must be in (0, simulation_frequency]");
+  if (c.ego_initial_lane >= c.lanes) bad("ego_initial_lane", "must be < lanes (or -1 for random)");
+  return c;
+}
+
+SimConfig load_sim_config(const std::string& path) {
+  YAML::Node node;
+  try {
+    node = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path + ": cannot read file");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ": bad YAML: " + e.what());
+  }
+  return sim_config_from_yaml(node, path);
+}
+
+namespace {
+
+double jnum(const nlohmann::json& o, const char* key, const std::string& where, bool required, double dflt) {
+  const auto it = o.find(key);
+  if (it == o.end() || it->is_null()) {
+    if (required) throw InputError(where + "." + key + ": missing");
+    return dflt;
+  }
+  if (!it->is_number()) throw InputError(where + "." + key + ": expected a number");
+  const double d = it->get<double>();
+  if (!std::isfinite(d)) throw InputError(where + "." + key + ": expected a finite number");
+  return d;
+}
+
+int jint(const nlohmann::json& o, const char* key, const std::string& where, bool required, int dflt) {
+  const auto it = o.find(key);
+  if (it == o.end() || it->is_null()) {
+    if (required) throw InputError(where + "." + key + ": missing");
+    return dflt;
+  }
+  if (it->is_number_integer()) return it->get<int>();
+  if (it->is_string()) {  // ids are strings in the golden files
+    try {
+      std::size_t pos = 0;
+      const int v = std::stoi(it->get<std::string>(), &pos);
+      if (pos == it->get<std::string>().size()) return v;
+    } catch (const std::exception&) {
+    }
+  }
+  throw InputError(where + "." + key + ": expected an integer");
+}
+
+}  // namespace
+
+InitialState initial_state_from_json(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where + ": expected a JSON object");
+  InitialState s;
+  s.lanes = jint(j, "lanes", where, true, 4);
+  if (s.lanes < 1) throw InputError(where + ".lanes: must be >= 1");
+  const auto it = j.find("vehicles");
+  if (it == j.end() || !it->is_array()) throw InputError(where + ".vehicles: expected an array");
+  for (std::size_t k = 0; k < it->size(); ++k) {
+    const nlohmann::json& o = (*it)[k];
+    const std::string w = where + ".vehicles[" + std::to_string(k) + "]";
+    if (!o.is_object()) throw InputError(w + ": expected an object");
+    VehicleInit v;
+    v.id = jint(o, "id", w, true, 0);
+    const auto kind = o.find("kind");
+    if (kind == o.end() || !kind->is_string()) throw InputError(w + ".kind: expected \"ego\" or \"idm\"");
+    if (*kind == "ego") {
+      v.is_ego = true;
+    } else if (*kind != "idm") {
+      throw InputError(w + ".kind: expected \"ego\" or \"idm\", got " + kind->dump());
+    }
+    v.x = jnum(o, "x", w, true, 0);
+    v.y = jnum(o, "y", w, true, 0);
+    v.heading = jnum(o, "heading", w, false, 0);
+    v.speed = jnum(o, "speed", w, true, 0);
+    v.lane = jint(o, "lane", w, false, -1);
+    if (v.lane >= s.lanes) throw InputError(w + ".lane: out of range");
+    v.target_lane = jint(o, "target_lane", w, false, -1);
+    if (v.target_lane >= s.lanes) throw InputError(w + ".target_lane: out of range");
+    v.target_speed = jnum(o, "target_speed", w, false, -1.0);
+    v.delta = jnum(o, "delta", w, false, 4.0);
+    v.timer = jnum(o, "timer", w, false, -1.0);
+    v.length = jnum(o, "length", w, false, 5.0);
+    v.width = jnum(o, "width", w, false, 2.0);
+    if (!(v.length > 0)) throw InputError(w + ".length: must be > 0");
+    if (!(v.width > 0)) throw InputError(w + ".width: must be > 0");
+    s.vehicles.push_back(v);
+  }
+  return s;
+}
+
+InitialState load_initial_state(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read file");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": bad JSON: " + e.what());
+  }
+  return initial_state_from_json(j, path);
+}
+
+}  // namespace lgl::sim

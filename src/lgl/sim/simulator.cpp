@@ -1,0 +1,835 @@
+// Highway simulator: HighwayEnv highway-v0 semantics (act all, integrate all, collide all pairs, in
+// road order) plus the NDE-calibrated traffic model. See docs/sim.md for fidelity notes.
+#include "lgl/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "lgl/sim/dynamics.hpp"
+#include "lgl/util/error.hpp"
+
+namespace lgl::sim {
+
+double rss_safe_distance(double v_rear, double v_front, const MetricsParams& p) {
+  const double rho = p.rss_rho;
+  const double v_resp = v_rear + rho * p.rss_accel;
+  const double d = v_rear * rho + p.rss_accel * rho * rho / 2.0 + v_resp * v_resp / (2.0 * p.rss_brake_min) -
+                   v_front * v_front / (2.0 * p.rss_brake_max);
+  return std::max(0.0, d);
+}
+
+namespace {
+
+constexpr double kVehicleLength = 5.0;  // HighwayEnv Vehicle.LENGTH (lane margins, heading update)
+constexpr double kMaxSpeed = 40.0;
+constexpr double kMinSpeed = -40.0;
+constexpr double kKpA = 1.0 / 0.6;
+constexpr double kMaxSteering = kPi / 3.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+enum class Kind : unsigned char { Ego, Idm, Nde };
+
+// Internal vehicle state (all the HighwayEnv attributes the dynamics read).
+struct Veh {
+  int id = 0;
+  Kind kind = Kind::Idm;
+  double x = 0, y = 0, heading = 0, speed = 0;
+  double length = 5.0, width = 2.0, diagonal = 0.0;
+  int lane = 0;
+  int target_lane = 0;
+  double target_speed = 0;
+  bool has_target_speed = true;  // plain Vehicle (continuous ego) has none: IDM reads 0
+  double steering = 0, acceleration = 0;
+  bool crashed = false;
+  bool has_impact = false;
+  double impact_x = 0, impact_y = 0;
+  double delta = 4.0;
+  double timer = 0.0;
+  // Ego (MDPVehicle) state.
+  bool meta = false;
+  int speed_index = 0;
+  // NDE driver.
+  double v0 = 30.0, headway = 1.5, noise = 0.0;
+  int prev_lane = 0;
+};
+
+// Seeded generator with our own portable transforms (std distributions are implementation-defined).
+struct Rng {
+  std::mt19937_64 g;
+  void seed(std::uint64_t s) { g.seed(s); }
+  double uniform() { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
+  double uniform(double a, double b) { return a + (b - a) * uniform(); }
+  int integer(int n) { return static_cast<int>(g() % static_cast<std::uint64_t>(n)); }
+  double normal() {
+    const double u1 = 1.0 - uniform();
+    const double u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+  }
+};
+
+}  // namespace
+
+struct Simulator::Impl {
+  SimConfig cfg;
+  Road road;
+  IdmParams idm;
+  double dt = 1.0 / 15.0;
+  int frames_per_step = 1;
+  int max_frames = 600;
+  std::vector<Veh> v;
+  int ego = 0;
+  int frame = 0;
+  Rng rng;
+  // Metrics.
+  EpisodeMetrics m;
+  FrameMetrics fm;
+  double speed_sum = 0.0;
+  double start_x = 0.0;
+  int prev_ego_lane = 0;
+  std::vector<signed char> ahead;  // per vehicle: +1 ahead of the ego, -1 behind, 0 level
+  std::vector<int> lane_frames;
+  long traffic_lcs = 0;
+
+  explicit Impl(SimConfig c) : cfg(std::move(c)) { configure(); }
+
+  void configure() {
+    if (cfg.lanes < 1) throw InputError("sim config: lanes: must be >= 1");
+    if (!(cfg.simulation_frequency > 0)) throw InputError("sim config: simulation_frequency: must be > 0");
+    if (!(cfg.policy_frequency > 0) || cfg.policy_frequency > cfg.simulation_frequency)
+      throw InputError("sim config: policy_frequency: must be in (0, simulation_frequency]");
+    if (!(cfg.duration > 0)) throw InputError("sim config: duration: must be > 0");
+    if (cfg.vehicles_count < 0) throw InputError("sim config: vehicles_count: must be >= 0");
+    if (!(cfg.density > 0)) throw InputError("sim config: density: must be > 0");
+    if (cfg.target_speeds.empty()) throw InputError("sim config: target_speeds: must not be empty");
+    if (cfg.ego_initial_lane >= cfg.lanes) throw InputError("sim config: ego_initial_lane: out of range");
+    road.lanes = cfg.lanes;
+    road.lane_width = cfg.lane_width;
+    road.speed_limit = cfg.speed_limit;
+    dt = 1.0 / cfg.simulation_frequency;
+    frames_per_step = static_cast<int>(std::floor(cfg.simulation_frequency / cfg.policy_frequency));
+    max_frames = static_cast<int>(std::llround(cfg.duration * cfg.simulation_frequency));
+  }
+
+  // ---- road geometry (HighwayEnv StraightLane) ----
+  [[nodiscard]] double lane_y(int lane) const { return lane * road.lane_width; }
+
+  [[nodiscard]] int closest_lane(double x, double y, double heading) const {
+    const double ang = std::abs(wrap_to_pi(heading - 0.0));
+    const double ds = std::max(x - road.length, 0.0);
+    const double dn = std::max(0.0 - x, 0.0);
+    int best = 0;
+    double best_d = kInf;
+    for (int i = 0; i < road.lanes; ++i) {
+      const double d = std::abs(y - lane_y(i)) + ds + dn + 1.0 * ang;
+      if (d < best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    return best;
+  }
+
+  // Road.neighbour_vehicles(vehicles[i], lane): nearest on-lane (1 m margin) vehicle ahead / behind.
+  void neighbours(int i, int lane, int& front, int& rear) const {
+    const double s = v[i].x;
+    const double ly = lane_y(lane);
+    const double half = road.lane_width / 2.0 + 1.0;
+    const double s_hi = road.length + kVehicleLength;
+    front = rear = -1;
+    double s_front = 0, s_rear = 0;
+    const int n = static_cast<int>(v.size());
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const Veh& u = v[j];
+      if (!(std::abs(u.y - ly) <= half && -kVehicleLength <= u.x && u.x < s_hi)) continue;
+      const double su = u.x;
+      if (s <= su && (front < 0 || su <= s_front)) {
+        s_front = su;
+        front = j;
+      }
+      if (su < s && (rear < 0 || su > s_rear)) {
+        s_rear = su;
+        rear = j;
+      }
+    }
+  }
+
+  [[nodiscard]] static double projected_dv(const Veh& e, const Veh& f) {
+    const double c = std::cos(e.heading), s = std::sin(e.heading);
+    const double evx = e.speed * c, evy = e.speed * s;
+    const double fvx = f.speed * std::cos(f.heading), fvy = f.speed * std::sin(f.heading);
+    return (evx - fvx) * c + (evy - fvy) * s;
+  }
+
+  // IDMVehicle.acceleration evaluated by vehicle `self` for follower `e` and leader `f` (-1 = none).
+  [[nodiscard]] double hw_acc(int self, int e, int f) const {
+    if (e < 0) return 0.0;
+    const Veh& E = v[e];
+    double v0 = E.has_target_speed ? E.target_speed : 0.0;
+    v0 = std::clamp(v0, 0.0, road.speed_limit);
+    if (f < 0) return idm_acceleration(idm, v[self].delta, E.speed, v0, false, 0.0, 0.0);
+    const Veh& F = v[f];
+    return idm_acceleration(idm, v[self].delta, E.speed, v0, true, F.x - E.x, projected_dv(E, F));
+  }
+
+  [[nodiscard]] bool is_controlled(const Veh& u) const { return u.kind != Kind::Ego || u.meta; }
+
+  [[nodiscard]] bool reachable(int lane, const Veh& u) const {
+    return std::abs(u.y - lane_y(lane)) <= 2.0 * road.lane_width && 0.0 <= u.x && u.x < road.length + kVehicleLength;
+  }
+
+  // change_lane_policy part A: abort an ongoing change when a controlled car heads to the same lane close ahead.
+  void abort_check(int i) {
+    Veh& me = v[i];
+    const int n = static_cast<int>(v.size());
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const Veh& u = v[j];
+      if (u.lane != me.target_lane && is_controlled(u) && u.target_lane == me.target_lane) {
+        const double d = u.x - me.x;
+        const double d_star = idm_desired_gap(idm, me.speed, projected_dv(me, u));
+        if (0.0 < d && d < d_star) {
+          me.target_lane = me.lane;
+          break;
+        }
+      }
+    }
+  }
+
+  [[nodiscard]] bool mobil(int i, int lane) const {
+    int nf, nr;
+    neighbours(i, lane, nf, nr);
+    const double new_following_a = hw_acc(i, nr, nf);
+    const double new_following_pred_a = hw_acc(i, nr, i);
+    if (new_following_pred_a < -idm.lane_change_max_braking_imposed) return false;
+    int of, orr;
+    neighbours(i, v[i].lane, of, orr);
+    const double self_pred_a = hw_acc(i, i, nf);
+    const double self_a = hw_acc(i, i, of);
+    const double old_following_a = hw_acc(i, orr, i);
+    const double old_following_pred_a = hw_acc(i, orr, of);
+    const double jerk = self_pred_a - self_a + idm.politeness * (new_following_pred_a - new_following_a +
+                                                                 old_following_pred_a - old_following_a);
+    return !(jerk < idm.lane_change_min_acc_gain);
+  }
+
+  void idm_act(int i) {
+    Veh& me = v[i];
+    if (me.crashed) return;
+    if (me.lane != me.target_lane) {
+      abort_check(i);
+    } else if (idm.lane_change_delay < me.timer) {
+      me.timer = 0.0;
+      for (int cand : {me.lane - 1, me.lane + 1}) {
+        if (cand < 0 || cand >= road.lanes) continue;
+        if (!reachable(cand, me)) continue;
+        if (std::abs(me.speed) < 1.0) continue;
+        if (mobil(i, cand)) me.target_lane = cand;
+      }
+    }
+    const double steering = std::clamp(lane_steering_control(me.y, me.heading, me.speed, lane_y(me.target_lane)),
+                                       -kMaxSteering, kMaxSteering);
+    int front, rear;
+    neighbours(i, me.lane, front, rear);
+    double acc = hw_acc(i, i, front);
+    if (me.lane != me.target_lane) {
+      neighbours(i, me.target_lane, front, rear);
+      acc = std::min(acc, hw_acc(i, i, front));
+    }
+    acc = std::clamp(acc, -idm.acc_max, idm.acc_max);
+    me.steering = steering;
+    me.acceleration = acc;
+  }
+
+  // ---- NDE driver model ----
+  // IDM with bumper gaps and per-driver v0 and T; the ego as follower uses v0 = its speed (>= 1), T = median.
+  [[nodiscard]] double nde_acc(int e, int f) const {
+    if (e < 0) return 0.0;
+    const NdeParams& p = cfg.nde;
+    const Veh& E = v[e];
+    const double v0 = E.kind == Kind::Nde ? E.v0 : std::max(E.speed, 1.0);
+    const double T = E.kind == Kind::Nde ? E.headway : p.headway_median;
+    const double vv = std::max(E.speed, 0.0);
+    double acc = p.acc_max * (1.0 - std::pow(vv / v0, 4.0));
+    if (f >= 0) {
+      const Veh& F = v[f];
+      const double gap = std::max((F.x - E.x) - (F.length + E.length) / 2.0, 0.1);
+      const double s_star =
+          p.jam_gap + std::max(0.0, vv * T + vv * projected_dv(E, F) / (2.0 * std::sqrt(p.acc_max * p.comfort_brake)));
+      acc -= p.acc_max * (s_star / gap) * (s_star / gap);
+    }
+    return acc;
+  }
+
+  // MOBIL gain for moving vehicle i to `lane` with the NDE model; -inf if unsafe or blocked.
+  [[nodiscard]] double nde_gain(int i, int lane) const {
+    const NdeParams& p = cfg.nde;
+    int nf, nr;
+    neighbours(i, lane, nf, nr);
+    const Veh& me = v[i];
+    // A car overlapping us longitudinally in the target lane blocks the move.
+    if (nf >= 0 && v[nf].x - me.x < (v[nf].length + me.length) / 2.0) return -kInf;
+    if (nr >= 0 && me.x - v[nr].x < (v[nr].length + me.length) / 2.0) return -kInf;
+    const double new_following_a = nde_acc(nr, nf);
+    const double new_following_pred_a = nde_acc(nr, i);
+    if (new_following_pred_a < -p.lc_max_braking) return -kInf;
+    int of, orr;
+    neighbours(i, me.lane, of, orr);
+    const double self_pred_a = nde_acc(i, nf);
+    const double self_a = nde_acc(i, of);
+    const double old_following_a = nde_acc(orr, i);
+    const double old_following_pred_a = nde_acc(orr, of);
+    return self_pred_a - self_a +
+           p.lc_politeness * (new_following_pred_a - new_following_a + old_following_pred_a - old_following_a);
+  }
+
+  void nde_act(int i) {
+    const NdeParams& p = cfg.nde;
+    Veh& me = v[i];
+    if (me.crashed) return;
+    int front, rear;
+    neighbours(i, me.lane, front, rear);
+    if (me.lane != me.target_lane) {
+      abort_check(i);
+    } else if (p.lc_decision_period < me.timer) {
+      me.timer = 0.0;
+      const bool has_leader = front >= 0 && v[front].x - me.x <= p.lc_leader_range;
+      if (has_leader && me.speed >= p.lc_min_speed) {
+        double best_gain = -kInf;
+        int best = -1;
+        for (int cand : {me.lane - 1, me.lane + 1}) {
+          if (cand < 0 || cand >= road.lanes) continue;
+          const double g = nde_gain(i, cand);
+          if (g > best_gain) {
+            best_gain = g;
+            best = cand;
+          }
+        }
+        if (best >= 0 && best_gain >= p.lc_min_gain) {
+          const double prob = p.lc_prob_max * std::clamp(best_gain / p.lc_gain_scale, 0.0, 1.0);
+          if (rng.uniform() < prob) me.target_lane = best;
+        }
+      }
+    }
+    const double steering = std::clamp(lane_steering_control(me.y, me.heading, me.speed, lane_y(me.target_lane)),
+                                       -kMaxSteering, kMaxSteering);
+    double acc = nde_acc(i, front);
+    if (me.lane != me.target_lane) {
+      int f2, r2;
+      neighbours(i, me.target_lane, f2, r2);
+      acc = std::min(acc, nde_acc(i, f2));
+    }
+    // Ornstein-Uhlenbeck acceleration noise with stationary s.d. noise_sd.
+    const double phi = std::exp(-dt / p.noise_tau);
+    me.noise = me.noise * phi + p.noise_sd * std::sqrt(1.0 - phi * phi) * rng.normal();
+    acc += me.noise;
+    acc = std::clamp(acc, -p.acc_limit, p.acc_limit);
+    acc = std::max(acc, -std::max(me.speed, 0.0) / dt);  // never reverse
+    me.steering = steering;
+    me.acceleration = acc;
+  }
+
+  // ---- ego ----
+  [[nodiscard]] int speed_to_index(double speed) const {
+    const auto& ts = cfg.target_speeds;
+    const int n = static_cast<int>(ts.size());
+    if (n == 1) return 0;
+    const double x = (speed - ts.front()) / (ts.back() - ts.front());
+    const double r = std::nearbyint(x * (n - 1));  // round half to even (default FP mode), as numpy
+    return static_cast<int>(std::clamp(r, 0.0, static_cast<double>(n - 1)));
+  }
+
+  void ego_controller(Veh& e) {
+    const double steering = std::clamp(lane_steering_control(e.y, e.heading, e.speed, lane_y(e.target_lane)),
+                                       -kMaxSteering, kMaxSteering);
+    e.steering = std::clamp(steering, -kMaxSteering, kMaxSteering);
+    e.acceleration = kKpA * (e.target_speed - e.speed);
+  }
+
+  // HighwayEnv ContinuousAction with a float32 action: lo + (u - (-1)) * (hi - lo) / (1 - (-1)).
+  static double float32_lmap(double value, double range) {
+    if (!(range > 0)) return 0.0;
+    const auto u = static_cast<float>(value / range);
+    return -range + (static_cast<double>(u) - -1.0) * (range - -range) / (1.0 - -1.0);
+  }
+
+  void apply_command(const EgoCommand& c) {
+    Veh& e = v[ego];
+    if (c.kind == EgoCommand::Kind::Continuous) {
+      if (!std::isfinite(c.acceleration) || !std::isfinite(c.steering))
+        throw InputError("ego command: acceleration/steering must be finite");
+      e.meta = false;
+      e.has_target_speed = false;
+      e.acceleration = std::clamp(c.acceleration, -cfg.max_acceleration, cfg.max_acceleration);
+      e.steering = std::clamp(c.steering, -cfg.max_steering, cfg.max_steering);
+      if (cfg.float32_action) {
+        e.acceleration = float32_lmap(e.acceleration, cfg.max_acceleration);
+        e.steering = float32_lmap(e.steering, cfg.max_steering);
+      }
+      return;
+    }
+    if (!e.meta) {  // becoming an MDPVehicle: targets start from the current state
+      e.meta = true;
+      e.has_target_speed = true;
+      e.target_lane = e.lane;
+      e.speed_index = speed_to_index(e.speed);
+      e.target_speed = cfg.target_speeds[e.speed_index];
+    }
+    const int n = static_cast<int>(cfg.target_speeds.size());
+    switch (c.meta) {
+      case MetaAction::Faster:
+      case MetaAction::Slower: {
+        const int idx = speed_to_index(e.speed) + (c.meta == MetaAction::Faster ? 1 : -1);
+        e.speed_index = std::clamp(idx, 0, n - 1);
+        e.target_speed = cfg.target_speeds[e.speed_index];
+        break;
+      }
+      case MetaAction::LaneLeft:
+      case MetaAction::LaneRight: {
+        const int cand = std::clamp(e.target_lane + (c.meta == MetaAction::LaneRight ? 1 : -1), 0, road.lanes - 1);
+        if (reachable(cand, e)) e.target_lane = cand;
+        break;
+      }
+      case MetaAction::Idle:
+        break;
+      default:
+        throw InputError("ego command: unknown meta action " + std::to_string(static_cast<int>(c.meta)));
+    }
+    ego_controller(e);
+  }
+
+  // ---- one frame ----
+  void frame_step(const EgoCommand* command) {
+    if (command) apply_command(*command);
+    const int n = static_cast<int>(v.size());
+    // road.act(): every vehicle in list order.
+    for (int i = 0; i < n; ++i) {
+      switch (v[i].kind) {
+        case Kind::Ego:
+          if (v[i].meta) ego_controller(v[i]);
+          break;
+        case Kind::Idm:
+          idm_act(i);
+          break;
+        case Kind::Nde:
+          nde_act(i);
+          break;
+      }
+    }
+    // road.step(dt): integrate all, then collide all pairs.
+    for (int i = 0; i < n; ++i) integrate(v[i]);
+    collide_all();
+    ++frame;
+    measure();
+  }
+
+  void integrate(Veh& u) const {
+    if (u.kind != Kind::Ego) u.timer += dt;
+    // clip_actions (writes back into the stored action)
+    if (u.crashed) {
+      u.steering = 0.0;
+      u.acceleration = -1.0 * u.speed;
+    }
+    if (u.speed > kMaxSpeed) {
+      u.acceleration = std::min(u.acceleration, 1.0 * (kMaxSpeed - u.speed));
+    } else if (u.speed < kMinSpeed) {
+      u.acceleration = std::max(u.acceleration, 1.0 * (kMinSpeed - u.speed));
+    }
+    const double beta = std::atan(0.5 * std::tan(u.steering));
+    const double vx = u.speed * std::cos(u.heading + beta);
+    const double vy = u.speed * std::sin(u.heading + beta);
+    u.x += vx * dt;
+    u.y += vy * dt;
+    if (u.has_impact) {
+      u.x += u.impact_x;
+      u.y += u.impact_y;
+      u.crashed = true;
+      u.has_impact = false;
+    }
+    u.heading += u.speed * std::sin(beta) / (kVehicleLength / 2.0) * dt;
+    u.speed += u.acceleration * dt;
+    u.lane = closest_lane(u.x, u.y, u.heading);
+  }
+
+  void collide_all() {
+    const int n = static_cast<int>(v.size());
+    for (int i = 0; i < n; ++i) {
+      Veh& a = v[i];
+      const double reach = a.speed * dt;
+      for (int j = i + 1; j < n; ++j) {
+        Veh& b = v[j];
+        const double radius = (a.diagonal + b.diagonal) / 2.0 + reach;
+        const double dx = b.x - a.x;
+        if (std::abs(dx) > radius + 1e-9) continue;  // cheap reject, implied by the exact test below
+        const double dy = b.y - a.y;
+        if (std::sqrt(dx * dx + dy * dy) > radius) continue;
+        const Polygon pa = vehicle_polygon(a.x, a.y, a.heading, a.length, a.width);
+        const Polygon pb = vehicle_polygon(b.x, b.y, b.heading, b.length, b.width);
+        const CollisionTest t =
+            polygons_intersecting(pa, pb, a.speed * std::cos(a.heading) * dt, a.speed * std::sin(a.heading) * dt,
+                                  b.speed * std::cos(b.heading) * dt, b.speed * std::sin(b.heading) * dt);
+        if (t.will_intersect) {
+          a.has_impact = b.has_impact = true;
+          a.impact_x = t.tx / 2.0;
+          a.impact_y = t.ty / 2.0;
+          b.impact_x = -t.tx / 2.0;
+          b.impact_y = -t.ty / 2.0;
+        }
+        if (t.intersecting) a.crashed = b.crashed = true;
+      }
+    }
+  }
+
+  // ---- metrics ----
+  void reset_metrics() {
+    m = EpisodeMetrics{};
+    m.lane_time_share.assign(static_cast<std::size_t>(road.lanes), 0.0);
+    lane_frames.assign(static_cast<std::size_t>(road.lanes), 0);
+    fm = FrameMetrics{};
+    speed_sum = 0.0;
+    frame = 0;
+    traffic_lcs = 0;
+    const Veh& e = v[ego];
+    start_x = e.x;
+    prev_ego_lane = e.lane;
+    ahead.assign(v.size(), 0);
+    for (std::size_t j = 0; j < v.size(); ++j) {
+      v[j].prev_lane = v[j].lane;
+      ahead[j] = v[j].x > e.x ? 1 : (v[j].x < e.x ? -1 : 0);
+    }
+    fill_frame_metrics();
+  }
+
+  void fill_frame_metrics() {
+    const Veh& e = v[ego];
+    const MetricsParams& p = cfg.metrics;
+    fm = FrameMetrics{};
+    fm.speed = e.speed;
+    int front = -1, rear = -1;
+    const int n = static_cast<int>(v.size());
+    for (int j = 0; j < n; ++j) {  // same-lane (closest lane) leader/follower
+      if (j == ego || v[j].lane != e.lane) continue;
+      if (v[j].x >= e.x) {
+        if (front < 0 || v[j].x < v[front].x) front = j;
+      } else if (rear < 0 || v[j].x > v[rear].x) {
+        rear = j;
+      }
+    }
+    const double evx = e.speed * std::cos(e.heading);
+    if (front >= 0) {
+      const Veh& f = v[front];
+      const double fvx = f.speed * std::cos(f.heading);
+      fm.gap_front = (f.x - e.x) - (f.length + e.length) / 2.0;
+      const double closing = evx - fvx;
+      if (fm.gap_front <= 0.0) {
+        fm.ttc_front = 0.0;
+      } else if (closing > 0.0) {
+        fm.ttc_front = fm.gap_front / closing;
+      }
+      fm.rss_front = rss_safe_distance(evx, fvx, p);
+      fm.rss_violation = fm.gap_front < fm.rss_front;
+    }
+    if (rear >= 0) {
+      const Veh& r = v[rear];
+      const double rvx = r.speed * std::cos(r.heading);
+      fm.gap_rear = (e.x - r.x) - (r.length + e.length) / 2.0;
+      const double closing = rvx - evx;
+      if (fm.gap_rear <= 0.0) {
+        fm.ttc_rear = 0.0;
+      } else if (closing > 0.0) {
+        fm.ttc_rear = fm.gap_rear / closing;
+      }
+      fm.sandwiched = front >= 0 && fm.gap_front < std::max(p.sandwich_min_gap, p.sandwich_headway * evx) &&
+                      fm.gap_rear < std::max(p.sandwich_min_gap, p.sandwich_headway * rvx);
+    }
+  }
+
+  void measure() {
+    fill_frame_metrics();
+    const Veh& e = v[ego];
+    m.frames = frame;
+    m.time = frame * dt;
+    speed_sum += e.speed;
+    m.mean_speed = speed_sum / frame;
+    m.distance = e.x - start_x;
+    m.min_ttc_front = std::min(m.min_ttc_front, fm.ttc_front);
+    m.min_ttc_rear = std::min(m.min_ttc_rear, fm.ttc_rear);
+    m.crashed = e.crashed;
+    if (fm.rss_violation) ++m.rss_violation_frames;
+    if (fm.sandwiched) {
+      ++m.sandwiched_frames;
+      m.sandwiched_time = m.sandwiched_frames * dt;
+    }
+    if (e.lane != prev_ego_lane) ++m.lane_changes;
+    prev_ego_lane = e.lane;
+    ++lane_frames[static_cast<std::size_t>(e.lane)];
+    for (int l = 0; l < road.lanes; ++l)
+      m.lane_time_share[static_cast<std::size_t>(l)] = static_cast<double>(lane_frames[static_cast<std::size_t>(l)]) / frame;
+    const int n = static_cast<int>(v.size());
+    for (int j = 0; j < n; ++j) {
+      Veh& u = v[j];
+      if (j != ego && u.lane != u.prev_lane) ++traffic_lcs;
+      u.prev_lane = u.lane;
+      if (j == ego) continue;
+      const signed char now = u.x > e.x ? 1 : (u.x < e.x ? -1 : 0);
+      if (now == 0) continue;  // level: keep the previous side
+      if (ahead[static_cast<std::size_t>(j)] == 1 && now == -1) {
+        if (e.lane < u.lane) ++m.overtakes_left;
+        if (e.lane > u.lane) ++m.overtakes_right;
+      }
+      ahead[static_cast<std::size_t>(j)] = now;
+    }
+    m.success = !e.crashed && frame >= max_frames;
+  }
+
+  // ---- spawning ----
+  Veh make_vehicle(int id, Kind kind, double x, double y, double speed) const {
+    Veh u;
+    u.id = id;
+    u.kind = kind;
+    u.x = x;
+    u.y = y;
+    u.speed = speed;
+    u.diagonal = std::sqrt(u.length * u.length + u.width * u.width);
+    u.lane = closest_lane(x, y, 0.0);
+    u.target_lane = u.lane;
+    u.target_speed = speed;
+    u.prev_lane = u.lane;
+    return u;
+  }
+
+  void init_ego(Veh& e) {
+    e.meta = false;
+    e.has_target_speed = false;
+    e.speed_index = speed_to_index(e.speed);
+    e.target_lane = e.lane;
+    e.target_speed = cfg.target_speeds[static_cast<std::size_t>(e.speed_index)];
+  }
+
+  void spawn_idm() {
+    const double factor = std::exp(-5.0 / 40.0 * road.lanes);
+    // Ego: Vehicle.create_random(speed = ego_initial_speed, lane = initial, spacing = ego_spacing).
+    const int ego_lane = cfg.ego_initial_lane >= 0 ? cfg.ego_initial_lane : rng.integer(road.lanes);
+    const double ego_speed = cfg.ego_initial_speed;
+    double offset = cfg.ego_spacing * (12.0 + 1.0 * ego_speed) * factor;
+    double x0 = 3.0 * offset;
+    x0 += offset * rng.uniform(0.9, 1.1);
+    v.push_back(make_vehicle(0, Kind::Ego, x0, lane_y(ego_lane), ego_speed));
+    double max_x = x0;
+    for (int k = 1; k <= cfg.vehicles_count; ++k) {
+      const int lane = rng.integer(road.lanes);
+      const double speed = rng.uniform(0.7 * road.speed_limit, 0.8 * road.speed_limit);
+      offset = (1.0 / cfg.density) * (12.0 + 1.0 * speed) * factor;
+      const double x = max_x + offset * rng.uniform(0.9, 1.1);
+      Veh u = make_vehicle(k, Kind::Idm, x, lane_y(lane), speed);
+      u.delta = rng.uniform(3.5, 4.5);
+      u.timer = py_mod((u.x + u.y) * kPi, idm.lane_change_delay);
+      v.push_back(u);
+      max_x = std::max(max_x, x);
+    }
+  }
+
+  double sample_v0() {
+    const NdeParams& p = cfg.nde;
+    for (int k = 0; k < 100; ++k) {
+      const double s = p.v0_mean + p.v0_sd * rng.normal();
+      if (s >= p.v0_min && s <= p.v0_max) return s;
+    }
+    return p.v0_mean;
+  }
+
+  // NDE-style initialisation: per lane, forward from a start point, car-following gaps with the
+  // driver's headway (share spawn_cf_share) or free-flow gaps; nothing behind the ego in its lane.
+  void spawn_nde() {
+    const NdeParams& p = cfg.nde;
+    const int ego_lane = cfg.ego_initial_lane >= 0 ? cfg.ego_initial_lane : rng.integer(road.lanes);
+    const double ego_x = 200.0;
+    v.push_back(make_vehicle(0, Kind::Ego, ego_x, lane_y(ego_lane), cfg.ego_initial_speed));
+    std::vector<double> last_x(static_cast<std::size_t>(road.lanes));
+    std::vector<double> last_v(static_cast<std::size_t>(road.lanes));
+    std::vector<double> last_len(static_cast<std::size_t>(road.lanes), 5.0);
+    std::vector<bool> started(static_cast<std::size_t>(road.lanes), false);
+    last_x[static_cast<std::size_t>(ego_lane)] = ego_x;
+    last_v[static_cast<std::size_t>(ego_lane)] = cfg.ego_initial_speed;
+    started[static_cast<std::size_t>(ego_lane)] = true;
+    for (int k = 1; k <= cfg.vehicles_count; ++k) {
+      // Fill the lane whose last vehicle is furthest behind, so that lanes grow evenly.
+      int lane = 0;
+      double best = kInf;
+      for (int l = 0; l < road.lanes; ++l) {
+        const double lx = started[static_cast<std::size_t>(l)] ? last_x[static_cast<std::size_t>(l)] : ego_x - 100.0;
+        if (lx < best) {
+          best = lx;
+          lane = l;
+        }
+      }
+      const auto L = static_cast<std::size_t>(lane);
+      const double v0 = sample_v0();
+      const double T = std::max(p.headway_min, p.headway_median * std::exp(p.headway_sigma_ln * rng.normal()));
+      double x, speed;
+      if (!started[L]) {
+        x = ego_x - 100.0 + rng.uniform(0.0, 50.0);
+        speed = std::clamp(v0 - std::abs(rng.normal()), 20.0, 40.0);
+        started[L] = true;
+      } else if (rng.uniform() < p.spawn_cf_share) {
+        speed = std::clamp(last_v[L] + std::clamp(0.2 + rng.normal(), -2.0, 2.0), 20.0, 40.0);
+        speed = std::min(speed, v0);
+        const double gap = (p.jam_gap + last_v[L] * T) / cfg.density;
+        x = last_x[L] + gap + (last_len[L] + 5.0) / 2.0;
+      } else {
+        speed = std::clamp(v0 - std::abs(rng.normal()), 20.0, 40.0);
+        const double gap = (p.spawn_ff_gap_min + rng.uniform(0.0, p.spawn_ff_gap_span)) / cfg.density;
+        x = last_x[L] + gap + (last_len[L] + 5.0) / 2.0;
+      }
+      Veh u = make_vehicle(k, Kind::Nde, x, lane_y(lane), speed);
+      u.v0 = v0;
+      u.headway = T;
+      u.timer = rng.uniform(0.0, p.lc_decision_period);
+      u.noise = p.noise_sd * rng.normal();
+      v.push_back(u);
+      last_x[L] = x;
+      last_v[L] = speed;
+      last_len[L] = u.length;
+    }
+  }
+
+  void reset_random(std::uint64_t seed) {
+    rng.seed(seed);
+    v.clear();
+    v.reserve(static_cast<std::size_t>(cfg.vehicles_count) + 1);
+    if (cfg.traffic == TrafficModel::Idm) {
+      spawn_idm();
+    } else {
+      spawn_nde();
+    }
+    ego = 0;
+    init_ego(v[0]);
+    reset_metrics();
+  }
+
+  void reset_state(const InitialState& s) {
+    if (s.lanes < 1) throw InputError("initial state: lanes: must be >= 1");
+    cfg.lanes = s.lanes;
+    configure();
+    rng.seed(cfg.seed);
+    v.clear();
+    int egos = 0;
+    for (std::size_t k = 0; k < s.vehicles.size(); ++k) {
+      const VehicleInit& w = s.vehicles[k];
+      const std::string where = "initial state: vehicles[" + std::to_string(k) + "]";
+      for (double q : {w.x, w.y, w.heading, w.speed, w.length, w.width, w.delta})
+        if (!std::isfinite(q)) throw InputError(where + ": non-finite number");
+      if (!(w.length > 0) || !(w.width > 0)) throw InputError(where + ": length/width must be > 0");
+      for (const Veh& u : v)
+        if (u.id == w.id) throw InputError(where + ".id: duplicate id " + std::to_string(w.id));
+      Veh u = make_vehicle(w.id, w.is_ego ? Kind::Ego : Kind::Idm, w.x, w.y, w.speed);
+      u.heading = w.heading;
+      u.length = w.length;
+      u.width = w.width;
+      u.diagonal = std::sqrt(u.length * u.length + u.width * u.width);
+      u.lane = closest_lane(u.x, u.y, u.heading);
+      u.prev_lane = u.lane;
+      if (w.target_lane >= road.lanes) throw InputError(where + ".target_lane: out of range");
+      u.target_lane = w.target_lane >= 0 ? w.target_lane : u.lane;
+      u.target_speed = w.target_speed >= 0 ? w.target_speed : w.speed;
+      u.delta = w.delta;
+      u.timer = w.timer >= 0 ? w.timer : py_mod((u.x + u.y) * kPi, idm.lane_change_delay);
+      if (w.is_ego) {
+        ++egos;
+        ego = static_cast<int>(v.size());
+        init_ego(u);
+      }
+      v.push_back(u);
+    }
+    if (egos != 1) throw InputError("initial state: vehicles: need exactly one vehicle of kind \"ego\", got " +
+                                    std::to_string(egos));
+    reset_metrics();
+  }
+
+  void fill_state(VehicleState& o, const Veh& u) const {
+    o.id = u.id;
+    o.x = u.x;
+    o.y = u.y;
+    o.heading = u.heading;
+    o.speed = u.speed;
+    o.lane = u.lane;
+    o.length = u.length;
+    o.width = u.width;
+    o.crashed = u.crashed;
+  }
+
+  void observe(Observation& o) const {
+    o.time = frame * dt;
+    o.frame = frame;
+    o.road = road;
+    const Veh& e = v[ego];
+    fill_state(o.ego, e);
+    o.ego_target_lane = e.meta ? e.target_lane : e.lane;
+    o.ego_target_speed = e.meta ? e.target_speed : e.speed;
+    o.ego_acceleration = e.acceleration;
+    o.ego_steering = e.steering;
+    o.others.resize(v.size() - 1);
+    std::size_t k = 0;
+    for (std::size_t j = 0; j < v.size(); ++j) {
+      if (static_cast<int>(j) == ego) continue;
+      fill_state(o.others[k++], v[j]);
+    }
+  }
+};
+
+Simulator::Simulator(SimConfig config) : impl_(std::make_unique<Impl>(std::move(config))) { reset(); }
+Simulator::~Simulator() = default;
+Simulator::Simulator(Simulator&&) noexcept = default;
+Simulator& Simulator::operator=(Simulator&&) noexcept = default;
+
+void Simulator::reset() { impl_->reset_random(impl_->cfg.seed); }
+void Simulator::reset(std::uint64_t seed) { impl_->reset_random(seed); }
+void Simulator::reset(const InitialState& state) { impl_->reset_state(state); }
+
+Observation Simulator::observe() const {
+  Observation o;
+  impl_->observe(o);
+  return o;
+}
+void Simulator::observe(Observation& out) const { impl_->observe(out); }
+
+void Simulator::step(const EgoCommand& command) {
+  if (done()) return;
+  impl_->frame_step(&command);
+  for (int k = 1; k < impl_->frames_per_step && !done(); ++k) impl_->frame_step(nullptr);
+}
+
+void Simulator::step_frame(const EgoCommand* command) {
+  if (done()) return;
+  impl_->frame_step(command);
+}
+
+bool Simulator::done() const { return crashed() || truncated(); }
+bool Simulator::crashed() const { return impl_->v[impl_->ego].crashed; }
+bool Simulator::truncated() const { return impl_->frame >= impl_->max_frames; }
+double Simulator::time() const { return impl_->frame * impl_->dt; }
+int Simulator::frame() const { return impl_->frame; }
+int Simulator::frames_per_step() const { return impl_->frames_per_step; }
+
+double Simulator::reward() const {
+  const auto& I = *impl_;
+  const Veh& e = I.v[I.ego];
+  const int lane = e.meta ? e.target_lane : e.lane;
+  const double right = static_cast<double>(lane) / std::max(I.road.lanes - 1, 1);
+  const double forward = e.speed * std::cos(e.heading);
+  const double high_speed = std::clamp((forward - 20.0) / (30.0 - 20.0), 0.0, 1.0);
+  const double raw = -1.0 * (e.crashed ? 1.0 : 0.0) + 0.1 * right + 0.4 * high_speed;
+  const double r = (raw - -1.0) / (0.4 + 0.1 - -1.0);
+  const bool on_road = std::abs(e.y - I.lane_y(e.lane)) <= I.road.lane_width / 2.0 && -kVehicleLength <= e.x &&
+                       e.x < I.road.length + kVehicleLength;
+  return on_road ? r : 0.0;
+}
+
+const EpisodeMetrics& Simulator::metrics() const { return impl_->m; }
+const FrameMetrics& Simulator::frame_metrics() const { return impl_->fm; }
+const SimConfig& Simulator::config() const { return impl_->cfg; }
+long Simulator::traffic_lane_changes() const { return impl_->traffic_lcs; }
+
+}  // namespace lgl::sim

@@ -1,0 +1,28 @@
+// Draws a Scene into an RGB image with cairo and writes PNG files.
+#pragma once
+
+#include <string>
+
+#include "lgl/viz/scene.hpp"
+
+namespace lgl::viz {
+
+/// World (x, y) of the image's top-left corner for this scene and camera.
+[[nodiscard]] Point camera_origin(const Scene& scene, const Camera& camera);
+
+/// Pixel (column, row) of a world point: floor((world - origin) * px_per_m), as HighwayEnv.
+[[nodiscard]] Point world_to_pixel(const Point& world, const Point& origin, const Camera& camera);
+
+/// Renders: road and lane markings, areas, trajectory, cars (ego last), labels, text.
+/// Throws std::invalid_argument for a non-positive image size or scale.
+[[nodiscard]] Image render(const Scene& scene, const Camera& camera = {});
+
+/// Writes `image` as PNG to `path` (via a temporary file renamed into place).
+/// Throws std::runtime_error naming the path on failure.
+void write_png(const Image& image, const std::string& path);
+
+/// Reads a PNG file (any cairo-readable format) into an RGB image (alpha dropped).
+/// Throws std::runtime_error naming the path if it cannot be read.
+[[nodiscard]] Image read_png(const std::string& path);
+
+}  // namespace lgl::viz

@@ -1,0 +1,120 @@
+#include "lgl/viz/video.hpp"
+
+#include <pthread.h>
+#include <signal.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <ctime>
+#include <stdexcept>
+#include <string>
+#include <sys/wait.h>
+
+namespace lgl::viz {
+namespace {
+
+// Single-quotes a string for /bin/sh.
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') q += "'\\''";
+    else q += c;
+  }
+  return q + "'";
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// Writes to the pipe with SIGPIPE blocked for this thread, so a dead ffmpeg gives EPIPE instead of
+// killing the process; a pending SIGPIPE is consumed before the mask is restored.
+bool write_all(std::FILE* pipe, const void* data, std::size_t n) {
+  sigset_t block, old;
+  sigemptyset(&block);
+  sigaddset(&block, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &block, &old);
+  const std::size_t written = std::fwrite(data, 1, n, pipe);
+  const bool ok = written == n && std::fflush(pipe) == 0;
+  if (!ok) {
+    const timespec zero{0, 0};
+    while (sigtimedwait(&block, nullptr, &zero) > 0) {
+    }
+  }
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  return ok;
+}
+
+}  // namespace
+
+bool ffmpeg_available() {
+  return std::system("command -v ffmpeg >/dev/null 2>&1") == 0;
+}
+
+VideoFormat video_format_for(const std::string& path) {
+  if (ends_with(path, ".gif")) return VideoFormat::kGif;
+  if (ends_with(path, ".mp4")) return VideoFormat::kMp4;
+  throw std::invalid_argument("viz: " + path + ": unknown video extension (expected .gif or .mp4)");
+}
+
+VideoWriter::VideoWriter(std::string path, int width, int height, double fps, VideoFormat format)
+    : path_(std::move(path)), part_(path_ + ".part"), width_(width), height_(height) {
+  if (width <= 0 || height <= 0) throw std::invalid_argument("viz::VideoWriter: " + path_ + ": bad frame size");
+  if (!(fps > 0.0) || !std::isfinite(fps)) throw std::invalid_argument("viz::VideoWriter: " + path_ + ": fps must be > 0");
+  if (!ffmpeg_available())
+    throw std::runtime_error("ffmpeg not found on PATH: it is needed to write " + path_ +
+                             " (install the ffmpeg package)");
+  std::string cmd = "ffmpeg -nostdin -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " +
+                    std::to_string(width) + "x" + std::to_string(height) + " -r " + std::to_string(fps) +
+                    " -i - ";
+  if (format == VideoFormat::kGif) {
+    cmd += "-vf \"split[a][b];[a]palettegen[p];[b][p]paletteuse\" -loop 0 -f gif ";
+  } else {
+    cmd += "-vf \"pad=ceil(iw/2)*2:ceil(ih/2)*2\" -c:v libx264 -pix_fmt yuv420p -movflags +faststart -f mp4 ";
+  }
+  cmd += shell_quote(part_);
+  pipe_ = popen(cmd.c_str(), "w");
+  if (!pipe_) throw std::runtime_error("viz::VideoWriter: " + path_ + ": cannot start ffmpeg");
+}
+
+VideoWriter::~VideoWriter() {
+  try {
+    close();
+  } catch (...) {
+  }
+}
+
+void VideoWriter::add(const Image& frame) {
+  if (!pipe_) throw std::runtime_error("viz::VideoWriter: " + path_ + ": writer is closed");
+  if (frame.width != width_ || frame.height != height_ ||
+      frame.rgb.size() != static_cast<std::size_t>(width_) * height_ * 3)
+    throw std::invalid_argument("viz::VideoWriter: " + path_ + ": frame " + std::to_string(frames_) +
+                                " has size " + std::to_string(frame.width) + "x" +
+                                std::to_string(frame.height) + ", expected " + std::to_string(width_) +
+                                "x" + std::to_string(height_));
+  if (!write_all(pipe_, frame.rgb.data(), frame.rgb.size())) {
+    pclose(pipe_);
+    pipe_ = nullptr;
+    std::remove(part_.c_str());
+    throw std::runtime_error("viz::VideoWriter: " + path_ + ": ffmpeg stopped accepting frames");
+  }
+  ++frames_;
+}
+
+void VideoWriter::close() {
+  if (!pipe_) return;
+  const int status = pclose(pipe_);
+  pipe_ = nullptr;
+  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || frames_ == 0) {
+    std::remove(part_.c_str());
+    throw std::runtime_error("viz::VideoWriter: " + path_ + ": ffmpeg failed" +
+                             (frames_ == 0 ? std::string(" (no frames were added)") : std::string()));
+  }
+  if (std::rename(part_.c_str(), path_.c_str()) != 0) {
+    std::remove(part_.c_str());
+    throw std::runtime_error("viz::VideoWriter: cannot rename into " + path_);
+  }
+}
+
+}  // namespace lgl::viz

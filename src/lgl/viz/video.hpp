@@ -1,0 +1,49 @@
+// Animated GIF / MP4 writer that pipes raw RGB frames into the `ffmpeg` command.
+#pragma once
+
+#include <cstdio>
+#include <string>
+
+#include "lgl/viz/scene.hpp"
+
+namespace lgl::viz {
+
+/// True if an `ffmpeg` executable is on PATH.
+[[nodiscard]] bool ffmpeg_available();
+
+enum class VideoFormat {
+  kGif,  ///< palettegen/paletteuse two-pass palette, loops forever
+  kMp4,  ///< H.264 (libx264), yuv420p, even-padded size
+};
+
+/// Streams frames to ffmpeg, which writes `path + ".part"`; close() renames it to `path` on success.
+/// The destructor closes (and swallows errors); call close() to see them.
+class VideoWriter {
+ public:
+  /// Starts ffmpeg. Throws std::runtime_error if ffmpeg is missing ("ffmpeg not found on PATH ...")
+  /// and std::invalid_argument for a bad size or fps.
+  VideoWriter(std::string path, int width, int height, double fps, VideoFormat format);
+  ~VideoWriter();
+  VideoWriter(const VideoWriter&) = delete;
+  VideoWriter& operator=(const VideoWriter&) = delete;
+
+  /// Appends a frame; throws std::invalid_argument if its size differs, std::runtime_error if ffmpeg
+  /// stopped accepting data.
+  void add(const Image& frame);
+  /// Finishes the file. Throws std::runtime_error if ffmpeg failed (the partial file is removed).
+  void close();
+  [[nodiscard]] int frames() const { return frames_; }
+
+ private:
+  std::string path_;
+  std::string part_;
+  int width_;
+  int height_;
+  int frames_ = 0;
+  std::FILE* pipe_ = nullptr;
+};
+
+/// Format from the file extension (.gif or .mp4); throws std::invalid_argument otherwise.
+[[nodiscard]] VideoFormat video_format_for(const std::string& path);
+
+}  // namespace lgl::viz

@@ -1,0 +1,93 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lgl/agents/dqn/highway_env.hpp"
+#include "lgl/agents/dqn/rng.hpp"
+#include "lgl/util/error.hpp"
+
+using namespace lgl::agents::dqn;
+
+// Two independent implementations of highway-v0's reward must agree: ours (lgl::agents::
+// highway_reward on the Observation) and the simulator's own Simulator::reward().
+TEST(HighwayDqnEnv, RewardAgreesWithTheSimulatorsOwnAndEpisodesEndLikeHighwayV0) {
+  HighwayDqnEnv env(lgl::sim::SimConfig{});
+  std::vector<float> obs(env.observation_size());
+  ASSERT_EQ(obs.size(), 25u);
+  Rng rng(5);
+  int steps = 0, crashes = 0;
+  for (std::uint64_t seed = 0; seed < 6; ++seed) {
+    env.reset(seed, obs);
+    EXPECT_EQ(obs[0], 1.0f);                          // ego presence
+    EXPECT_NEAR(obs[3], 25.0 / 80.0, 1e-6);           // ego starts at 25 m/s, heading 0
+    for (int t = 0; t < 100; ++t) {
+      const int a = static_cast<int>(uniform_index(rng, 5));
+      const EnvStep s = env.step(a, obs);
+      ++steps;
+      EXPECT_NEAR(s.reward, env.simulator().reward(), 1e-9) << "seed " << seed << " step " << t;
+      EXPECT_EQ(s.terminated, env.simulator().crashed());
+      if (s.terminated || s.truncated) {
+        crashes += s.terminated;
+        EXPECT_LE(t + 1, 40);  // 40 decisions of 1 s at most
+        break;
+      }
+    }
+  }
+  EXPECT_GT(steps, 6);
+  EXPECT_GT(crashes, 0);  // random driving in density-1 traffic crashes sometimes
+  EXPECT_THROW(env.step(5, obs), lgl::InputError);
+}
+
+TEST(HighwayDqnEnv, SameSeedSameObservations) {
+  HighwayDqnEnv a(lgl::sim::SimConfig{}), b(lgl::sim::SimConfig{});
+  std::vector<float> oa(25), ob(25);
+  a.reset(17, oa);
+  b.reset(17, ob);
+  EXPECT_EQ(oa, ob);
+  for (int t = 0; t < 10; ++t) {
+    a.step(t % 5, oa);
+    b.step(t % 5, ob);
+    EXPECT_EQ(oa, ob);
+  }
+}
+
+#ifdef LGL_DQN_CLI
+namespace {
+int run_cli(const std::string& args, std::string* out = nullptr) {
+  const std::string cmd = std::string(LGL_DQN_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) text += buf;
+  const int status = pclose(p);
+  if (out != nullptr) *out = text;
+  return WEXITSTATUS(status);
+}
+}  // namespace
+
+TEST(LglDqnCli, TrainThenRunPrintsMetricsAndBadInputExitsTwo) {
+  const auto dir = std::filesystem::temp_directory_path() / "lgl_dqn_cli_test";
+  std::filesystem::remove_all(dir);
+  const std::string model = (dir / "m.pt").string();
+  std::string out;
+  ASSERT_EQ(run_cli("train-dqn --steps 300 --seed 1 --quiet --checkpoint-every 100 --out " + model, &out), 0) << out;
+  EXPECT_TRUE(std::filesystem::exists(model));
+  EXPECT_TRUE(std::filesystem::exists(model + ".ckpt"));
+  EXPECT_NE(out.find("trained 300 steps"), std::string::npos) << out;
+  ASSERT_EQ(run_cli("run --agent dqn --model " + model + " --episodes 2 --seed 3 --density 0.5", &out), 0) << out;
+  EXPECT_NE(out.find("summary agent=dqn episodes=2 density=0.5 success_rate="), std::string::npos) << out;
+  // Resume to a larger total from the checkpoint.
+  ASSERT_EQ(run_cli("train-dqn --steps 400 --quiet --out " + model + " --resume " + model + ".ckpt", &out), 0) << out;
+  EXPECT_NE(out.find("trained 400 steps (100 this run)"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("run --agent dqn --model " + (dir / "missing.pt").string(), &out), 2) << out;
+  EXPECT_NE(out.find("missing.pt"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("run --agent dqn --model " + model + " --density -1", &out), 2) << out;
+  EXPECT_EQ(run_cli("run --agent lattice", &out), 2) << out;
+  std::filesystem::remove_all(dir);
+}
+#endif

@@ -1,0 +1,230 @@
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "lgl/guidance/area.hpp"
+
+using namespace lgl;
+using namespace lgl::guidance;
+using htsl::Car;
+using htsl::LogicalState;
+
+namespace {
+
+// S1 over `cars` (ego first) with the given lanes and D(car i, ego) for i >= 1; other pairs 0
+// (they do not matter for the ego's area).
+LogicalState make_s1(const std::vector<int>& lanes, const std::vector<int>& d_to_ego) {
+  LogicalState s;
+  s.lane = lanes;
+  s.dist.assign(lanes.size() * lanes.size(), 0);
+  for (std::size_t i = 1; i < lanes.size(); ++i) s.set_d(i, 0, d_to_ego[i - 1]);
+  return s;
+}
+
+std::vector<std::string> ids_of(const std::vector<Car>& cars) {
+  std::vector<std::string> ids;
+  for (const Car& c : cars) ids.push_back(c.id);
+  return ids;
+}
+
+GuidanceParams wide_reach() {
+  GuidanceParams p;
+  p.reach_speed_max = 200.0;  // so that hand-computed cases see only the cars' bounds
+  return p;
+}
+
+GuidanceArea area_of(const std::vector<Car>& cars, const std::vector<int>& d, int ego_lane = 0,
+                     GuidanceParams p = wide_reach()) {
+  std::vector<int> lanes;
+  for (const Car& c : cars) lanes.push_back(c.lane);
+  lanes[0] = ego_lane;
+  const auto ids = ids_of(cars);
+  return compute_area(cars, ids, make_s1(lanes, d), 0.0, htsl::RssParams{}, p);
+}
+
+const Car kEgo{"ego", 0, 0.0, 25.0, 5.0};
+
+}  // namespace
+
+TEST(GuidanceArea, CarAheadClass2GivesUpperBoundBehindRssAtEveryTime) {
+  const std::vector<Car> cars{kEgo, {"a", 0, 50.0, 20.0, 5.0}};
+  const GuidanceArea g = area_of(cars, {2});
+  // tau = 2, v = 25: s_a(2) = 90; rss(front 20, rear 25) = 2.5 + 0.025 + 65.025 - 40 = 27.55.
+  SInterval iv = g.interval(2.0, 25.0);
+  EXPECT_NEAR(iv.hi, 90.0 - 5.0 - 27.55, 1e-9);
+  EXPECT_NEAR(iv.lo, 0.0, 1e-12);  // reach: no reversing
+  // tau = 1, v = 30: s_a(1) = 70; rss(20, 30) = 3 + 0.025 + 93.025 - 40 = 56.05.
+  iv = g.interval(1.0, 30.0);
+  EXPECT_NEAR(iv.hi, 70.0 - 5.0 - 56.05, 1e-9);
+  // tau = 4, v = 15: rss(20, 15) = 1.5 + 0.025 + 24.025 - 40 < 0 -> 0.
+  EXPECT_NEAR(g.interval(4.0, 15.0).hi, 130.0 - 5.0, 1e-9);
+  EXPECT_FALSE(g.empty());
+  EXPECT_EQ(g.lane(), 0);
+}
+
+TEST(GuidanceArea, CarAheadClass1GivesBandBetweenLengthAndRss) {
+  const std::vector<Car> cars{kEgo, {"a", 1, 50.0, 20.0, 4.0}};
+  const GuidanceArea g = area_of(cars, {1});
+  // len12 = 4.5; tau = 2, v = 25: [90 - 4.5 - 27.55, 90 - 4.5].
+  const SInterval iv = g.interval(2.0, 25.0);
+  EXPECT_NEAR(iv.lo, 85.5 - 27.55, 1e-9);
+  EXPECT_NEAR(iv.hi, 85.5, 1e-9);
+}
+
+TEST(GuidanceArea, Class0IsTheOverlapOnBothSides) {
+  const std::vector<Car> cars{kEgo, {"a", 1, 3.0, 26.0, 5.0}};
+  const GuidanceArea g = area_of(cars, {0});
+  const SInterval iv = g.interval(1.5, 20.0);
+  EXPECT_NEAR(iv.lo, 3.0 + 39.0 - 5.0, 1e-9);
+  EXPECT_NEAR(iv.hi, 3.0 + 39.0 + 5.0, 1e-9);
+}
+
+TEST(GuidanceArea, RearCarClassMinus2GivesLowerBoundAheadOfItsRss) {
+  const std::vector<Car> cars{kEgo, {"b", 0, -20.0, 30.0, 5.0}};
+  const GuidanceArea g = area_of(cars, {-2});
+  // tau = 2, v = 25: s_b(2) = 40; rss(front = ego 25, rear = b 30) = 33.55 (prototype §3.2 example).
+  const SInterval iv = g.interval(2.0, 25.0);
+  EXPECT_NEAR(iv.lo, 40.0 + 5.0 + 33.55, 1e-9);
+  EXPECT_NEAR(iv.hi, 0.0 + 200.0 * 2.0, 1e-9);
+  // Class -1: between the length and the RSS distance ahead of b.
+  const GuidanceArea g1 = area_of(cars, {-1});
+  const SInterval iv1 = g1.interval(2.0, 25.0);
+  EXPECT_NEAR(iv1.lo, 45.0, 1e-9);
+  EXPECT_NEAR(iv1.hi, 45.0 + 33.55, 1e-9);
+}
+
+TEST(GuidanceArea, SeveralCarsIntersectAndCarsOnEveryLaneConstrain) {
+  // a ahead on lane 2 (two lanes away from the target lane 0) at class 2, b behind on lane 1 at -2.
+  const std::vector<Car> cars{kEgo, {"a", 2, 120.0, 20.0, 5.0}, {"b", 1, -20.0, 30.0, 5.0}};
+  const GuidanceArea g = area_of(cars, {2, -2});
+  const SInterval iv = g.interval(2.0, 25.0);
+  EXPECT_NEAR(iv.lo, 78.55, 1e-9);           // from b
+  EXPECT_NEAR(iv.hi, 160.0 - 5.0 - 27.55, 1e-9);  // from a, although a is on another lane
+  EXPECT_EQ(g.bounds().size(), 4u);          // two reach bounds + one per car
+}
+
+TEST(GuidanceArea, ReachBoundsTheUnconstrainedSide) {
+  GuidanceParams p;  // defaults: reach speeds 0 .. 40 m/s
+  const std::vector<Car> cars{{"ego", 1, 10.0, 25.0, 5.0}};
+  const GuidanceArea g = area_of(cars, {}, 1, p);
+  const SInterval iv = g.interval(3.0, 20.0);
+  EXPECT_NEAR(iv.lo, 10.0, 1e-12);
+  EXPECT_NEAR(iv.hi, 10.0 + 120.0, 1e-12);
+  EXPECT_NEAR(g.l_min(), 3.5, 1e-12);
+  EXPECT_NEAR(g.l_max(), 4.5, 1e-12);
+}
+
+TEST(GuidanceArea, SqueezedBetweenFrontAndRearIsEmpty) {
+  // For all tau in [1, 4], v in [15, 30]: upper - lower <= 20 - rss(20, v) - rss(v, 30) < 0
+  // (the two RSS terms add up to at least 58 m), so the candidate is discarded.
+  const std::vector<Car> cars{kEgo, {"a", 0, 30.0, 20.0, 5.0}, {"b", 1, -10.0, 30.0, 5.0}};
+  const GuidanceArea g = area_of(cars, {2, -2});
+  EXPECT_TRUE(g.empty());
+  for (double v = 15.0; v <= 30.0; v += 0.5) {
+    EXPECT_FALSE(g.feasible_times(v).has_value()) << v;
+    for (double t = 1.0; t <= 4.0; t += 0.25) EXPECT_TRUE(g.interval(t, v).empty()) << t << " " << v;
+  }
+}
+
+TEST(GuidanceArea, FeasibleTimesMatchAScanOfTheIntervals) {
+  // a slow car ahead at class 1 the ego must stay close behind of, a fast car behind at -2:
+  // the lower bound from b catches up with the upper bound from a at some tau.
+  const std::vector<Car> cars{kEgo, {"a", 0, 60.0, 22.0, 5.0}, {"b", 1, -5.0, 28.0, 5.0}};
+  const GuidanceArea g = area_of(cars, {1, -2});
+  int checked = 0;
+  for (double v = 15.0; v <= 30.0; v += 1.0) {
+    const auto ft = g.feasible_times(v);
+    for (double t = 1.0; t <= 4.0; t += 1e-3) {
+      const bool wide = g.interval(t, v).length() > g.params().min_width;
+      const bool in = ft && t > ft->lo && t < ft->hi;
+      if (ft && (std::abs(t - ft->lo) < 1e-6 || std::abs(t - ft->hi) < 1e-6)) continue;
+      EXPECT_EQ(wide, in) << "t=" << t << " v=" << v;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 40000);
+  EXPECT_FALSE(g.empty());
+}
+
+TEST(GuidanceArea, ContainsAgreesWithTheDistanceClassesOfThePredictedCars) {
+  // Oracle: a point (tau, s, v) is in the area iff, with every car moved at constant speed to tau
+  // and the ego placed at (s, v), htsl::distance_class gives back S1's class for every car.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> pos(-40.0, 120.0), speed(15.0, 32.0), len(4.0, 6.0);
+  std::uniform_int_distribution<int> cls(-2, 2), lane(0, 3);
+  std::uniform_real_distribution<double> tau_d(1.0, 4.0), v_d(15.0, 30.0), s_d(-50.0, 250.0);
+  const htsl::RssParams rss;
+  int inside = 0, outside = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<Car> cars{{"ego", lane(rng), 0.0, speed(rng), 5.0}};
+    std::vector<int> d;
+    const int others = 1 + trial % 4;
+    for (int i = 0; i < others; ++i) {
+      cars.push_back({std::string("c") + std::to_string(i), lane(rng), pos(rng), speed(rng), len(rng)});
+      d.push_back(cls(rng));
+    }
+    const GuidanceArea g = area_of(cars, d, cars[0].lane);
+    for (int k = 0; k < 300; ++k) {
+      const double tau = tau_d(rng), v = v_d(rng), s = s_d(rng);
+      bool expected = s >= cars[0].s && s <= cars[0].s + 200.0 * tau;  // reach (wide_reach)
+      bool near_boundary = false;
+      for (int i = 0; i < others; ++i) {
+        const Car& c = cars[i + 1];
+        const Car moved{c.id, c.lane, c.s + c.v * tau, c.v, c.length};
+        const Car ego_at{"ego", cars[0].lane, s, v, cars[0].length};
+        if (htsl::distance_class(moved, ego_at, rss) != d[i]) expected = false;
+        // Skip points within 1e-6 m of a class boundary (the area is the closure).
+        for (double eps : {-1e-6, 1e-6}) {
+          const Car shifted{"ego", cars[0].lane, s + eps, v, cars[0].length};
+          if (htsl::distance_class(moved, shifted, rss) != htsl::distance_class(moved, ego_at, rss))
+            near_boundary = true;
+        }
+      }
+      if (near_boundary) continue;
+      const double l = g.l_center();
+      EXPECT_EQ(g.contains(tau, s, l, v), expected) << "trial " << trial << " tau " << tau << " s " << s << " v " << v;
+      (expected ? inside : outside)++;
+      EXPECT_FALSE(g.contains(tau, s, l + 1.0, v));  // outside the L band
+    }
+  }
+  EXPECT_GT(inside, 500);
+  EXPECT_GT(outside, 500);
+}
+
+TEST(GuidanceArea, OutsideTheTimeOrSpeedRangeIsNotInTheArea) {
+  const std::vector<Car> cars{kEgo};
+  const GuidanceArea g = area_of(cars, {});
+  EXPECT_TRUE(g.contains(2.0, 10.0, 0.0, 20.0));
+  EXPECT_FALSE(g.contains(0.5, 10.0, 0.0, 20.0));
+  EXPECT_FALSE(g.contains(4.5, 10.0, 0.0, 20.0));
+  EXPECT_FALSE(g.contains(2.0, 10.0, 0.0, 31.0));
+  EXPECT_TRUE(g.interval(2.0, 14.0).empty());
+}
+
+TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
+  const std::vector<Car> cars{kEgo, {"a", 0, 50.0, 20.0, 5.0}};
+  const std::vector<std::string> unknown{"ego", "zz"};
+  const LogicalState s1 = make_s1({0, 0}, {2});
+  try {
+    compute_area(cars, unknown, s1, 0.0, htsl::RssParams{});
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'zz'"), std::string::npos) << e.what();
+  }
+  const std::vector<std::string> no_ego{"a", "ego"};
+  EXPECT_THROW(compute_area(cars, no_ego, s1, 0.0, htsl::RssParams{}), std::invalid_argument);
+  const std::vector<std::string> three{"ego", "a", "a"};
+  EXPECT_THROW(compute_area(cars, three, s1, 0.0, htsl::RssParams{}), std::invalid_argument);
+  GuidanceParams bad;
+  bad.t_max = 0.5;
+  const auto ids = ids_of(cars);
+  EXPECT_THROW(compute_area(cars, ids, s1, 0.0, htsl::RssParams{}, bad), std::invalid_argument);
+  std::vector<Car> nan_cars = cars;
+  nan_cars[1].v = std::nan("");
+  EXPECT_THROW(compute_area(nan_cars, ids, s1, 0.0, htsl::RssParams{}), std::invalid_argument);
+  LogicalState bad_class = s1;
+  bad_class.dist[2] = 3;
+  EXPECT_THROW(compute_area(cars, ids, bad_class, 0.0, htsl::RssParams{}), std::invalid_argument);
+}

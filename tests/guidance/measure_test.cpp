@@ -1,0 +1,165 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "lgl/guidance/measure.hpp"
+
+using namespace lgl;
+using namespace lgl::guidance;
+using htsl::Car;
+using htsl::LogicalState;
+
+namespace {
+
+GuidanceArea area_of(const std::vector<Car>& cars, const std::vector<int>& d, int ego_lane, double origin = 0.0,
+                     GuidanceParams p = {}) {
+  LogicalState s;
+  std::vector<std::string> ids;
+  for (const Car& c : cars) {
+    s.lane.push_back(c.lane);
+    ids.push_back(c.id);
+  }
+  s.lane[0] = ego_lane;
+  s.dist.assign(cars.size() * cars.size(), 0);
+  for (std::size_t i = 1; i < cars.size(); ++i) s.set_d(i, 0, d[i - 1]);
+  return compute_area(cars, ids, s, origin, htsl::RssParams{}, p);
+}
+
+// Independent oracle: midpoint rule in absolute time with many steps, the same trapezoid nodes in v,
+// using only GuidanceArea::interval.
+double brute_measure(const GuidanceArea& a, const GuidanceArea& b, int t_steps = 20000) {
+  const double l = std::min(a.l_max(), b.l_max()) - std::max(a.l_min(), b.l_min());
+  if (l <= 0.0) return 0.0;
+  const double t0 = std::max(a.origin_time() + a.params().t_min, b.origin_time() + b.params().t_min);
+  const double t1 = std::min(a.origin_time() + a.params().t_max, b.origin_time() + b.params().t_max);
+  if (t1 <= t0) return 0.0;
+  const double v0 = std::max(a.params().v_min, b.params().v_min);
+  const double v1 = std::min(a.params().v_max, b.params().v_max);
+  const int nv = std::max(a.params().measure_v_samples, b.params().measure_v_samples);
+  const double dv = (v1 - v0) / (nv - 1), dt = (t1 - t0) / t_steps;
+  double total = 0.0;
+  for (int k = 0; k < nv; ++k) {
+    const double v = k == nv - 1 ? v1 : v0 + k * dv;
+    double inner = 0.0;
+    for (int i = 0; i < t_steps; ++i) {
+      const double t = t0 + (i + 0.5) * dt;
+      const SInterval ia = a.interval(t - a.origin_time(), v), ib = b.interval(t - b.origin_time(), v);
+      inner += std::max(0.0, std::min(ia.hi, ib.hi) - std::max(ia.lo, ib.lo)) * dt;
+    }
+    total += (k == 0 || k == nv - 1 ? 0.5 : 1.0) * dv * inner;
+  }
+  return l * total;
+}
+
+const Car kEgo{"ego", 1, 0.0, 25.0, 5.0};
+
+std::vector<Car> random_cars(std::mt19937_64& rng, int others, std::vector<int>& d) {
+  std::uniform_real_distribution<double> pos(-30.0, 110.0), speed(15.0, 32.0);
+  std::uniform_int_distribution<int> cls(-2, 2), lane(0, 3);
+  std::uniform_real_distribution<double> ego_s(20.0, 90.0), ego_v(15.0, 30.0);
+  std::vector<Car> cars{kEgo};
+  d.clear();
+  // Most random classes contradict each other (empty areas); take the classes the cars would have
+  // at tau = 2 s with the ego at a random (s, v) instead, so the area holds that point.
+  const Car ego_at{"ego", kEgo.lane, ego_s(rng), ego_v(rng), kEgo.length};
+  const bool consistent = std::uniform_int_distribution<int>(0, 3)(rng) != 0;
+  for (int i = 0; i < others; ++i) {
+    Car c{std::string("c") + std::to_string(i), lane(rng), pos(rng), speed(rng), 5.0};
+    const Car moved{c.id, c.lane, c.s + 2.0 * c.v, c.v, c.length};
+    d.push_back(consistent ? htsl::distance_class(moved, ego_at, htsl::RssParams{}) : cls(rng));
+    cars.push_back(c);
+  }
+  return cars;
+}
+
+}  // namespace
+
+TEST(GuidanceMeasure, UnconstrainedAreaHasTheHandComputedVolume) {
+  // Only the reach bounds: |S(t)| = 40 t, ∫_1^4 40 t dt = 300 m*s, times 15 m/s (v range, the
+  // trapezoid rule is exact for a v-independent integrand) times 1 m (L band) = 4500.
+  const GuidanceArea g = area_of({kEgo}, {}, 1);
+  EXPECT_NEAR(measure(g), 4500.0, 1e-9);
+}
+
+TEST(GuidanceMeasure, ClassTwoAheadMatchesAHandIntegral) {
+  // Car ahead at class 2, v = 30 only (degenerate speed range is not allowed; use [29, 30] and
+  // check against the closed form of the trapezoid rule on 2 nodes).
+  GuidanceParams p;
+  p.v_min = 29.0;
+  p.v_max = 30.0;
+  p.measure_v_samples = 2;
+  p.reach_speed_max = 200.0;
+  const Car a{"a", 1, 100.0, 20.0, 5.0};
+  const GuidanceArea g = area_of({kEgo, a}, {2}, 1, 0.0, p);
+  // |S(t, v)| = 100 + 20 t - 5 - rss(20, v) - 0, positive on [1, 4]; ∫_1^4 = 3 (95 - rss) + 150.
+  const htsl::RssParams rss;
+  const double i29 = 3.0 * (95.0 - htsl::rss_distance(20.0, 29.0, rss)) + 150.0;
+  const double i30 = 3.0 * (95.0 - htsl::rss_distance(20.0, 30.0, rss)) + 150.0;
+  EXPECT_NEAR(measure(g), 0.5 * (i29 + i30) * 1.0, 1e-9);
+}
+
+TEST(GuidanceMeasure, MatchesBruteForceOnRandomAreas) {
+  std::mt19937_64 rng(11);
+  int nonzero = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    std::vector<int> da, db;
+    const auto cars_a = random_cars(rng, 1 + trial % 5, da);
+    const auto cars_b = random_cars(rng, 1 + trial % 3, db);
+    const GuidanceArea a = area_of(cars_a, da, 1);
+    const GuidanceArea b = area_of(cars_b, db, 1, 0.7);  // a later cycle: shifted time window
+    for (const auto& [x, y] : {std::pair{&a, &a}, std::pair{&a, &b}}) {
+      const double exact = measure(*x, *y);
+      const double brute = brute_measure(*x, *y);
+      EXPECT_NEAR(exact, brute, 1e-3 * std::max(1.0, brute)) << "trial " << trial;
+      if (exact > 0.0) ++nonzero;
+    }
+  }
+  EXPECT_GT(nonzero, 10);
+}
+
+TEST(GuidanceMeasure, SelfIntersectionIsTheMeasureAndEmptyAreasHaveNone) {
+  std::mt19937_64 rng(3);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<int> d;
+    const auto cars = random_cars(rng, 1 + trial % 6, d);
+    const GuidanceArea g = area_of(cars, d, 1);
+    const GuidanceArea same = area_of(cars, d, 1);
+    EXPECT_DOUBLE_EQ(measure(g, same), measure(g));
+    if (g.empty()) EXPECT_EQ(measure(g), 0.0);
+    else EXPECT_GT(measure(g), 0.0);
+  }
+}
+
+TEST(GuidanceMeasure, SymmetricZeroAcrossLanesAndMonotone) {
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<int> da, dh;
+    const auto cars = random_cars(rng, 4, da);
+    const auto cars_h = random_cars(rng, 2, dh);
+    const GuidanceArea a = area_of(cars, da, 1);
+    const GuidanceArea h = area_of(cars_h, dh, 1, 0.4);
+    const double ah = measure(a, h);
+    EXPECT_NEAR(ah, measure(h, a), 1e-9 * std::max(1.0, ah));
+    EXPECT_LE(ah, measure(a) + 1e-9);
+    EXPECT_LE(ah, measure(h) + 1e-9);
+    // Dropping constraining cars can only enlarge the area, and so its intersection with h.
+    const std::vector<Car> fewer(cars.begin(), cars.begin() + 3);
+    const std::vector<int> d_fewer(da.begin(), da.begin() + 2);
+    const GuidanceArea bigger = area_of(fewer, d_fewer, 1);
+    EXPECT_LE(ah, measure(bigger, h) + 1e-9);
+    EXPECT_LE(measure(a), measure(bigger) + 1e-9);
+    // A different target lane: disjoint L bands.
+    const GuidanceArea other_lane = area_of(cars, da, 2);
+    EXPECT_EQ(measure(a, other_lane), 0.0);
+  }
+}
+
+TEST(GuidanceMeasure, DisjointTimeWindowsHaveNoIntersection) {
+  const GuidanceArea a = area_of({kEgo}, {}, 1, 0.0);
+  const GuidanceArea late = area_of({kEgo}, {}, 1, 10.0);  // covers [11, 14] s vs [1, 4] s
+  EXPECT_EQ(measure(a, late), 0.0);
+  EXPECT_GT(measure(late), 0.0);
+}

@@ -1,0 +1,244 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "lgl/planning/geometry.hpp"
+#include "lgl/planning/lattice.hpp"
+
+using namespace lgl::planning;
+
+namespace {
+
+const RoadGeometry kRoad{4, 4.0};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+CartesianState ego_at(double x, int lane, double v) {
+  return CartesianState{x, 4.0 * lane, 0.0, v, 0.0, 0.0};
+}
+
+// Random traffic that does not overlap the ego now (HighwayEnv frame: lane k at y = 4k).
+std::vector<Obstacle> random_traffic(std::mt19937_64& rng, int n) {
+  std::uniform_int_distribution<int> lane(0, 3);
+  std::uniform_real_distribution<double> x(-60.0, 160.0), v(15.0, 30.0);
+  std::vector<Obstacle> obs;
+  while (static_cast<int>(obs.size()) < n) {
+    Obstacle o{x(rng), 4.0 * lane(rng), 0.0, v(rng), 5.0, 2.0};
+    bool clash = std::abs(o.y - 4.0) < 0.1 && std::abs(o.x) < 15.0;
+    for (const auto& q : obs) clash = clash || (std::abs(q.y - o.y) < 0.1 && std::abs(q.x - o.x) < 8.0);
+    if (!clash) obs.push_back(o);
+  }
+  return obs;
+}
+
+// Independent collision oracle: actual (un-inflated) boxes, trajectory linearly interpolated at
+// 4x the planner's time resolution, obstacles at constant speed.
+bool oracle_collides(const Trajectory& tr, const std::vector<Obstacle>& obs) {
+  const auto& p = tr.points;
+  for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+    for (int k = 0; k < 4; ++k) {
+      const double u = k / 4.0;
+      const double t = p[i].t + u * (p[i + 1].t - p[i].t);
+      const OrientedBox ego{p[i].x + u * (p[i + 1].x - p[i].x), p[i].y + u * (p[i + 1].y - p[i].y),
+                            p[i].heading + u * (p[i + 1].heading - p[i].heading), 5.0, 2.0};
+      for (const auto& o : obs) {
+        const OrientedBox b{o.x + o.speed * t, o.y, 0.0, o.length, o.width};
+        if (boxes_overlap(ego, b)) return true;
+      }
+    }
+  }
+  return false;
+}
+
+SltvBoxRegion guidance_like_region(int lane, double leader_s, double leader_v) {
+  SltvBoxParams p;
+  p.l_band = {kRoad.lane_width * lane, kRoad.lane_width * (lane + 1)};
+  p.min_s_length = 2.0;
+  // Stay behind a leader (centre s(t) = leader_s + leader_v t) by length + an RSS-like gap.
+  p.s_interval = [=](double t, double v) {
+    const double gap = 5.0 + 0.1 * v + std::max(0.0, (v * v - leader_v * leader_v) / 10.0);
+    return Interval{-std::numeric_limits<double>::infinity(), leader_s + leader_v * t - gap};
+  };
+  return SltvBoxRegion(p);
+}
+
+}  // namespace
+
+TEST(Lattice, EndStatesInsideRegionAndNoCollisionsOverRandomScenes) {
+  std::mt19937_64 rng(42);
+  LatticePlanner planner({}, kRoad);
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  Trajectory out;
+  int ok_default = 0, ok_guided = 0;
+  for (int scene = 0; scene < 60; ++scene) {
+    const auto obs = random_traffic(rng, 10);
+    const CartesianState ego = ego_at(0.0, 1, 25.0);
+    // The planner's frame: l = y + 2, s = x.
+    const auto guided = guidance_like_region(std::uniform_int_distribution<int>(0, 3)(rng), 60.0, 20.0);
+    for (const SamplingRegion* region : {static_cast<const SamplingRegion*>(&def),
+                                         static_cast<const SamplingRegion*>(&guided)}) {
+      const PlanResult r = planner.plan({ego, region, obs, nullptr, 0.0}, out);
+      if (!r.ok()) {
+        EXPECT_TRUE(out.points.empty());
+        continue;
+      }
+      (region == &def ? ok_default : ok_guided)++;
+      const EndState& e = out.end;
+      EXPECT_TRUE(region->contains(e.t, e.has_s ? e.s : kNaN, e.l, e.v)) << "scene " << scene;
+      // The trajectory really reaches the end state it claims.
+      const std::size_t kT = static_cast<std::size_t>(std::lround(e.t / planner.params().dt));
+      ASSERT_LT(kT, out.points.size());
+      EXPECT_NEAR(out.points[kT].l, e.l, 1e-6);
+      EXPECT_NEAR(out.points[kT].speed, std::abs(e.v), 1e-6);
+      if (e.has_s) {
+        EXPECT_NEAR(out.points[kT].s, e.s, 1e-6);
+      }
+      EXPECT_FALSE(trajectory_collides(out, obs, planner.params())) << "scene " << scene;
+      EXPECT_FALSE(oracle_collides(out, obs)) << "scene " << scene;
+    }
+  }
+  // The scenes are not all impossible: most plans succeed.
+  EXPECT_GT(ok_default, 40);
+  EXPECT_GT(ok_guided, 20);
+}
+
+TEST(Lattice, LimitsRespectedOnReturnedTrajectories) {
+  std::mt19937_64 rng(7);
+  LatticeParams params;
+  LatticePlanner planner(params, kRoad);
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  Trajectory out;
+  for (int scene = 0; scene < 40; ++scene) {
+    const auto obs = random_traffic(rng, 10);
+    const double v0 = std::uniform_real_distribution<double>(10.0, 35.0)(rng);
+    if (!planner.plan({ego_at(0.0, 1, v0), &def, obs, nullptr, 0.0}, out).ok()) continue;
+    for (const auto& q : out.points) {
+      EXPECT_LE(q.speed, params.speed_max + 1e-9);
+      EXPECT_LE(q.acceleration, params.accel_max + 1e-9);
+      EXPECT_GE(q.acceleration, -params.decel_max - 1e-9);
+      if (q.speed > params.curvature_min_speed) {
+        EXPECT_LE(std::abs(q.curvature), params.curvature_max);
+      }
+      EXPECT_GE(q.l, 0.0);
+      EXPECT_LE(q.l, kRoad.width());
+    }
+  }
+}
+
+TEST(Lattice, BlockedLaneMakesThePlannerChangeLane) {
+  LatticePlanner planner({}, kRoad);
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  Trajectory out;
+  // Free road: the planner keeps its lane (a lane change costs lateral offset).
+  PlanResult r = planner.plan({ego_at(0.0, 1, 30.0), &def, {}, nullptr, 0.0}, out);
+  ASSERT_TRUE(r.ok());
+  EXPECT_DOUBLE_EQ(out.end.l, kRoad.lane_center_l(1));
+  // A stopped car 50 m ahead in the ego lane: stopping from 30 m/s in 50 m needs more than the
+  // braking limit with a quartic profile, so the planner must leave lane 1.
+  const std::vector<Obstacle> obs{{50.0, 4.0, 0.0, 0.0, 5.0, 2.0}};
+  r = planner.plan({ego_at(0.0, 1, 30.0), &def, obs, nullptr, 0.0}, out);
+  ASSERT_TRUE(r.ok()) << r.reason();
+  EXPECT_NE(out.end.l, kRoad.lane_center_l(1));
+  EXPECT_GT(r.stats.colliding, 0);
+  EXPECT_FALSE(oracle_collides(out, obs));
+  // Block lane 2 too (a car alongside there at the same speed): the only way out is lane 0.
+  const std::vector<Obstacle> obs2{{50.0, 4.0, 0.0, 0.0, 5.0, 2.0}, {0.0, 8.0, 0.0, 30.0, 5.0, 2.0}};
+  r = planner.plan({ego_at(0.0, 1, 30.0), &def, obs2, nullptr, 0.0}, out);
+  ASSERT_TRUE(r.ok()) << r.reason();
+  EXPECT_DOUBLE_EQ(out.end.l, kRoad.lane_center_l(0));
+  EXPECT_FALSE(oracle_collides(out, obs2));
+  // And with lane 0 blocked as well, every candidate collides or is infeasible.
+  const std::vector<Obstacle> obs3{{50.0, 4.0, 0.0, 0.0, 5.0, 2.0}, {0.0, 8.0, 0.0, 30.0, 5.0, 2.0},
+                                   {0.0, 0.0, 0.0, 30.0, 5.0, 2.0}};
+  r = planner.plan({ego_at(0.0, 1, 30.0), &def, obs3, nullptr, 0.0}, out);
+  EXPECT_EQ(r.status, PlanStatus::kAllColliding);
+}
+
+TEST(Lattice, EmptyRegionFailsWithReason) {
+  LatticePlanner planner({}, kRoad);
+  SltvBoxParams p;
+  p.s_interval = [](double, double) { return Interval{1.0, 0.0}; };
+  const SltvBoxRegion empty(p);
+  Trajectory out;
+  out.points.resize(3);
+  const PlanResult r = planner.plan({ego_at(0.0, 1, 25.0), &empty, {}, nullptr, 0.0}, out);
+  EXPECT_EQ(r.status, PlanStatus::kNoCandidate);
+  EXPECT_STREQ(r.reason(), "no candidate in region");
+  EXPECT_EQ(r.stats.candidates, 0);
+  EXPECT_TRUE(out.points.empty());
+}
+
+TEST(Lattice, AllInfeasibleAndAllCollidingAreDistinguished) {
+  LatticePlanner planner({}, kRoad);
+  Trajectory out;
+  // Stop from 40 m/s within 1 s: 40 m/s^2 > decel_max.
+  DefaultRegionParams dp{kRoad};
+  dp.t = {1.0, 1.0, 1};
+  dp.v = {0.0, 0.0, 1};
+  const DefaultRegion stop(dp);
+  PlanResult r = planner.plan({ego_at(0.0, 1, 40.0), &stop, {}, nullptr, 0.0}, out);
+  EXPECT_EQ(r.status, PlanStatus::kAllInfeasible);
+  EXPECT_EQ(r.stats.infeasible, r.stats.candidates);
+  // A car overlapping the ego now: every candidate collides at t = 0.
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  const std::vector<Obstacle> obs{{1.0, 4.0, 0.0, 25.0, 5.0, 2.0}};
+  r = planner.plan({ego_at(0.0, 1, 25.0), &def, obs, nullptr, 0.0}, out);
+  EXPECT_EQ(r.status, PlanStatus::kAllColliding);
+  EXPECT_EQ(r.stats.colliding, r.stats.candidates - r.stats.infeasible);
+  EXPECT_GT(r.stats.colliding, 0);
+}
+
+TEST(Lattice, GuidanceRegionKeepsTheEgoBehindTheLeader) {
+  LatticePlanner planner({}, kRoad);
+  const SltvBoxRegion region = guidance_like_region(1, 50.0, 20.0);
+  const std::vector<Obstacle> obs{{50.0, 4.0, 0.0, 20.0, 5.0, 2.0}};
+  Trajectory out;
+  const PlanResult r = planner.plan({ego_at(0.0, 1, 25.0), &region, obs, nullptr, 0.0}, out);
+  ASSERT_TRUE(r.ok()) << r.reason();
+  EXPECT_TRUE(out.end.has_s);
+  EXPECT_LE(out.end.s, 50.0 + 20.0 * out.end.t - 5.0);
+  EXPECT_DOUBLE_EQ(out.end.l, kRoad.lane_center_l(1));
+}
+
+TEST(Lattice, DeterministicAndConsistencyPullsTowardsPrevious) {
+  std::mt19937_64 rng(3);
+  const auto obs = random_traffic(rng, 10);
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  LatticePlanner a({}, kRoad), b({}, kRoad);
+  Trajectory ta, tb;
+  ASSERT_TRUE(a.plan({ego_at(0.0, 1, 25.0), &def, obs, nullptr, 0.0}, ta).ok());
+  ASSERT_TRUE(b.plan({ego_at(0.0, 1, 25.0), &def, obs, nullptr, 0.0}, tb).ok());
+  ASSERT_EQ(ta.points.size(), tb.points.size());
+  for (std::size_t i = 0; i < ta.points.size(); ++i) {
+    EXPECT_EQ(ta.points[i].x, tb.points[i].x);
+    EXPECT_EQ(ta.points[i].y, tb.points[i].y);
+  }
+  // A previous plan to lane 2 with a large consistency weight makes the free-road planner follow it
+  // instead of keeping lane 1.
+  LatticeParams params;
+  params.cost.consistency = 50.0;
+  LatticePlanner c(params, kRoad);
+  Trajectory prev;
+  SltvBoxParams to2;
+  to2.l_band = {8.0, 12.0};
+  const SltvBoxRegion lane2(to2);
+  ASSERT_TRUE(c.plan({ego_at(0.0, 1, 30.0), &lane2, {}, nullptr, 0.0}, prev).ok());
+  Trajectory now;
+  ASSERT_TRUE(c.plan({ego_at(0.0, 1, 30.0), &def, {}, &prev, 0.0}, now).ok());
+  EXPECT_DOUBLE_EQ(now.end.l, kRoad.lane_center_l(2));
+}
+
+TEST(Lattice, RejectsBadRequests) {
+  LatticePlanner planner({}, kRoad);
+  Trajectory out;
+  EXPECT_THROW(planner.plan({ego_at(0, 1, 20), nullptr, {}, nullptr, 0.0}, out), std::invalid_argument);
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  CartesianState bad = ego_at(0, 1, 20);
+  bad.speed = kNaN;
+  EXPECT_THROW(planner.plan({bad, &def, {}, nullptr, 0.0}, out), std::invalid_argument);
+  LatticeParams p;
+  p.dt = 0.0;
+  EXPECT_THROW(LatticePlanner(p, kRoad), std::invalid_argument);
+}

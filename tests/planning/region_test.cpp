@@ -1,0 +1,89 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "lgl/planning/sampling_region.hpp"
+
+using namespace lgl::planning;
+
+namespace {
+PlanningContext ctx_at(double s, double v) {
+  PlanningContext c;
+  c.ego = FrenetState{s, v, 0, 6.0, 0, 0};
+  return c;
+}
+}  // namespace
+
+TEST(DefaultRegion, ProposesEveryLaneCentreTimeAndSpeed) {
+  const DefaultRegion region;
+  const auto c = region.candidates(ctx_at(0, 25));
+  const auto& p = region.params();
+  EXPECT_EQ(static_cast<int>(c.size()), p.road.lanes_count * p.t.count * p.v.count);
+  for (const auto& e : c) {
+    EXPECT_FALSE(e.has_s);
+    EXPECT_TRUE(region.contains(e.t, std::numeric_limits<double>::quiet_NaN(), e.l, e.v));
+    EXPECT_NEAR(std::fmod(e.l - 2.0, 4.0), 0.0, 1e-12);  // lane centres 2, 6, 10, 14
+  }
+  EXPECT_FALSE(region.contains(2.0, 0.0, 4.0, 20.0));   // lane boundary, not a centre
+  EXPECT_FALSE(region.contains(5.0, 0.0, 6.0, 20.0));   // T beyond grid
+  EXPECT_FALSE(region.contains(2.0, 0.0, 6.0, 45.0));   // speed beyond grid
+  EXPECT_TRUE(region.contains(2.5, 1e9, 6.0, 22.0));    // inside the hulls, s free
+}
+
+TEST(SltvBoxRegion, CandidatesInsideIntervalAndReach) {
+  SltvBoxParams p;
+  p.l_band = {4.0, 8.0};
+  // Allowed s behind a leader at 80 m moving at 20 m/s, minus a speed-dependent gap.
+  p.s_interval = [](double t, double v) { return Interval{-1e9, 80.0 + 20.0 * t - 0.5 * v}; };
+  const SltvBoxRegion region(p);
+  const PlanningContext ctx = ctx_at(10.0, 25.0);
+  const auto c = region.candidates(ctx);
+  ASSERT_FALSE(c.empty());
+  for (const auto& e : c) {
+    EXPECT_TRUE(e.has_s);
+    EXPECT_DOUBLE_EQ(e.l, 6.0);
+    EXPECT_TRUE(region.contains(e.t, e.s, e.l, e.v));
+    const Interval reach = reachable_s(ctx.ego, e.t, ctx.max_accel, ctx.max_decel);
+    EXPECT_GE(e.s, reach.lo - 1e-9);
+    EXPECT_LE(e.s, reach.hi + 1e-9);
+  }
+  EXPECT_FALSE(region.contains(2.0, 200.0, 6.0, 20.0));  // beyond the leader
+  EXPECT_FALSE(region.contains(2.0, 50.0, 9.0, 20.0));   // outside the band
+}
+
+TEST(SltvBoxRegion, EmptyIntervalsGiveNoCandidates) {
+  SltvBoxParams p;
+  p.s_interval = [](double, double) { return Interval{10.0, 5.0}; };
+  EXPECT_TRUE(SltvBoxRegion(p).candidates(ctx_at(0, 20)).empty());
+  // An interval entirely behind the ego is dropped, not collapsed onto a point outside it.
+  p.s_interval = [](double, double) { return Interval{-50.0, -10.0}; };
+  EXPECT_TRUE(SltvBoxRegion(p).candidates(ctx_at(0, 20)).empty());
+}
+
+TEST(SltvBoxRegion, MinLengthDropsShortCells) {
+  SltvBoxParams p;
+  p.min_s_length = 2.0;
+  p.s_interval = [](double t, double) { return Interval{20.0 * t, 20.0 * t + (t < 2.5 ? 1.0 : 5.0)}; };
+  const auto c = SltvBoxRegion(p).candidates(ctx_at(0, 20));
+  ASSERT_FALSE(c.empty());
+  for (const auto& e : c) EXPECT_GT(e.t, 2.5);
+}
+
+TEST(ReachableS, HandComputed) {
+  const FrenetState ego{100.0, 20.0, 0, 0, 0, 0};
+  const Interval r = reachable_s(ego, 2.0, 5.0, 10.0);
+  EXPECT_DOUBLE_EQ(r.hi, 100 + 40 + 10);
+  EXPECT_DOUBLE_EQ(r.lo, 100 + 20.0 * 20.0 / 20.0);  // stops after 2 s: 20 m
+  const Interval r2 = reachable_s(ego, 1.0, 5.0, 10.0);
+  EXPECT_DOUBLE_EQ(r2.lo, 100 + 20 - 5);
+}
+
+TEST(Regions, RejectBadParameters) {
+  DefaultRegionParams d;
+  d.t = {0.0, 4.0, 4};
+  EXPECT_THROW(DefaultRegion{d}, std::invalid_argument);
+  SltvBoxParams s;
+  s.s_count = 0;
+  EXPECT_THROW(SltvBoxRegion{s}, std::invalid_argument);
+}

@@ -1,0 +1,123 @@
+// Differential test: the clingo reasoner against the brute-force oracle on seeded random instances.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "lgl/htsl/evaluator.hpp"
+#include "lgl/reasoning/reasoner.hpp"
+#include "oracle.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+using lgl::htsl::Action;
+using lgl::reasoning::ReasoningStatus;
+
+struct Config {
+  int pref = 0;  // 0: none, 1..5: Pf k
+  double w2 = 1.0;
+};
+
+oracle::Problem random_problem(std::mt19937_64& rng, const Config& cfg) {
+  oracle::Problem p;
+  p.s0 = testutil::random_snapshot(rng, 5);
+  p.goal_phi = testutil::default_phi();
+  if (cfg.pref > 0) p.prefs = testutil::paper_preference(cfg.pref);
+  p.horizon = std::uniform_int_distribution<int>(1, 8)(rng);
+  if (p.s0.cars.size() > 1 && std::uniform_real_distribution<double>(0, 1)(rng) < 0.25) {
+    const int car = std::uniform_int_distribution<int>(1, static_cast<int>(p.s0.cars.size()) - 1)(rng);
+    const int len = std::uniform_int_distribution<int>(1, 3)(rng);
+    std::vector<Action> acts;
+    for (int i = 0; i < len; ++i) acts.push_back(lgl::htsl::kAllActions[std::uniform_int_distribution<int>(0, 4)(rng)]);
+    p.pred[p.s0.cars[car]] = acts;
+  }
+  return p;
+}
+
+std::vector<int> utilities(const oracle::Problem& p) {
+  std::vector<int> u;
+  for (const auto& pf : p.prefs) u.push_back(pf.utility);
+  return u;
+}
+
+// Runs one instance; returns the number of candidates checked.
+std::size_t run_instance(std::uint64_t seed, const Config& cfg) {
+  std::mt19937_64 rng(seed);
+  const oracle::Problem p = random_problem(rng, cfg);
+  lgl::reasoning::ReasoningParams params;
+  params.horizon = p.horizon;
+  params.time_budget = 0.0;  // no budget: exact answers
+  params.w2 = cfg.w2;
+  lgl::reasoning::Reasoner reasoner(params);
+  const lgl::reasoning::ReasoningProblem rp = testutil::to_problem(p);
+  const auto res = reasoner.solve(rp);
+  SCOPED_TRACE(::testing::Message() << "seed " << seed << " pref " << cfg.pref << " H " << p.horizon << "\n"
+                                    << reasoner.program_text(rp).substr(0, 400));
+
+  auto expected = oracle::solve(p);
+  bool goal = !expected.empty();
+  if (!goal) {
+    expected = oracle::one_step(p);
+    EXPECT_EQ(res.status, expected.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback);
+  } else {
+    EXPECT_EQ(res.status, ReasoningStatus::kGoal);
+  }
+  EXPECT_EQ(res.candidates.size(), expected.size());
+  const auto u = utilities(p);
+  for (const auto& c : res.candidates) {
+    const auto it = expected.find(oracle::key_of(c.action, c.next));
+    if (it == expected.end()) {
+      ADD_FAILURE() << "candidate not in the oracle's set: " << lgl::htsl::to_string(c.action);
+      continue;
+    }
+    EXPECT_EQ(c.length, it->second.min_length());
+    EXPECT_DOUBLE_EQ(c.utility, it->second.best_utility(u, params.w1, params.w2));
+    // The witness: legal, safe, reaches the goal exactly at its end, attains the reported utility.
+    EXPECT_EQ(oracle::check_scenario(p, c.witness, goal), "");
+    EXPECT_EQ(c.witness.states.at(1), c.next);
+    EXPECT_EQ(c.witness.actions.at(0).at(0), c.action);
+    const unsigned mask = oracle::preference_mask(p, c.witness);
+    int up = 0;
+    for (std::size_t k = 0; k < u.size(); ++k)
+      if (mask & (1u << k)) up += u[k];
+    EXPECT_EQ(c.u_pref, up);
+    EXPECT_EQ(c.u_pref, lgl::htsl::preference_utility(p.prefs, c.witness));  // the htsl evaluator agrees
+    EXPECT_DOUBLE_EQ(c.u_effi, -static_cast<double>(c.witness.length()));
+    EXPECT_DOUBLE_EQ(c.utility, params.w1 * c.u_effi + params.w2 * c.u_pref);
+    if (goal) {
+      const std::size_t n = c.witness.length();
+      EXPECT_TRUE(lgl::htsl::holds(*p.goal_phi, c.witness, n));
+      for (std::size_t i = 1; i < n; ++i) EXPECT_FALSE(lgl::htsl::holds(*p.goal_phi, c.witness, i));
+    }
+    // Among equally good scenarios the witness is a shortest one.
+    for (const auto& [n, m] : it->second.achievable) {
+      int upm = 0;
+      for (std::size_t k = 0; k < u.size(); ++k)
+        if (m & (1u << k)) upm += u[k];
+      if (params.w1 * -n + params.w2 * upm == c.utility) {
+        EXPECT_LE(static_cast<int>(c.witness.length()), n);
+        break;
+      }
+    }
+  }
+  return res.candidates.size();
+}
+
+// 6 configurations (no preference, Pf1..Pf5) x 60 seeds = 360 instances; w2 alternates 1 and 3 so that
+// longer scenarios sometimes earn more.
+class Differential : public ::testing::TestWithParam<int> {};
+
+TEST_P(Differential, MatchesOracle) {
+  const int pref = GetParam();
+  std::size_t total = 0;
+  for (int i = 0; i < 60; ++i) {
+    const Config cfg{pref, i % 2 == 0 ? 1.0 : 3.0};
+    total += run_instance(1000003ULL * (pref + 1) + static_cast<std::uint64_t>(i), cfg);
+    if (HasFailure()) break;
+  }
+  EXPECT_GT(total, 0u);  // the instances are not all trivially empty
+}
+
+INSTANTIATE_TEST_SUITE_P(PrefNoneAndPf1to5, Differential, ::testing::Values(0, 1, 2, 3, 4, 5));
+
+}  // namespace

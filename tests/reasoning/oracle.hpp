@@ -1,0 +1,56 @@
+// Brute-force reference for scenario reasoning, written from spec/htsl.md alone (not from the ASP code).
+//
+// Explicit states, transitions straight from the spec's rules, a memoised depth-first search over all
+// scenarios up to H, and LTLf progression of the (grounded) preference formulas along each scenario.
+#pragma once
+
+#include <map>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "lgl/htsl/formula.hpp"
+#include "lgl/htsl/model.hpp"
+
+namespace oracle {
+
+using lgl::htsl::Action;
+using lgl::htsl::LogicalState;
+using lgl::htsl::Scenario;
+
+struct Problem {
+  Scenario s0;                                        ///< one state
+  lgl::htsl::FormulaPtr goal_phi;                     ///< phi of `F phi`, a state formula without occurs
+  std::vector<lgl::htsl::Preference> prefs;           ///< at most 16
+  std::map<std::string, std::vector<Action>> pred;    ///< predicted actions of other cars per step
+  int horizon = 8;
+};
+
+/// One distinct (first ego action, S1) with every achievable (length, bitmask of satisfied preferences).
+struct Outcome {
+  Action action = Action::kKeep;
+  LogicalState s1;
+  std::set<std::pair<int, unsigned>> achievable;
+  int min_length() const { return achievable.begin()->first; }
+  /// max over achievable of w1 * (-n) + w2 * sum of utilities in the mask
+  double best_utility(const std::vector<int>& utilities, double w1, double w2) const;
+};
+
+/// All goal-reaching outcomes, keyed by (ego action, S1 lanes, S1 classes).
+std::map<std::vector<int>, Outcome> solve(const Problem& p);
+
+/// The safe one-step successors (fallback), keyed as above; achievable holds (1, mask).
+std::map<std::vector<int>, Outcome> one_step(const Problem& p);
+
+/// Key of an (action, S1) pair as used by solve().
+std::vector<int> key_of(Action a, const LogicalState& s1);
+
+/// "" if `w` is a legal, safe scenario from p.s0 whose goal holds at its end and at no step 1..n-1;
+/// otherwise what is wrong. `require_goal` = false checks only the transitions and safety.
+std::string check_scenario(const Problem& p, const Scenario& w, bool require_goal = true);
+
+/// Preference mask of a finite scenario, by the oracle's own progression.
+unsigned preference_mask(const Problem& p, const Scenario& w);
+
+}  // namespace oracle

@@ -1,0 +1,181 @@
+// The paper's situations by hand: lane change forced by a blocked lane, RSS rules 1-3, UNSAT, fallback, timeout.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "lgl/evaluation/evaluator.hpp"
+#include "lgl/htsl/parser.hpp"
+#include "lgl/reasoning/reasoner.hpp"
+#include "oracle.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+using lgl::htsl::Action;
+using lgl::reasoning::ReasoningStatus;
+
+// A logical snapshot: lanes per car (ego first) and D(car i, car j) for i < j.
+lgl::htsl::Scenario snapshot(int lanes, std::vector<std::pair<std::string, int>> cars,
+                             std::vector<std::tuple<int, int, int>> dist) {
+  lgl::htsl::Scenario sc;
+  sc.num_lanes = lanes;
+  lgl::htsl::LogicalState s;
+  for (auto& [id, lane] : cars) {
+    sc.cars.push_back(id);
+    s.lane.push_back(lane);
+  }
+  s.dist.assign(cars.size() * cars.size(), 0);
+  for (auto [i, j, d] : dist) s.set_d(i, j, d);
+  sc.states.push_back(s);
+  return sc;
+}
+
+lgl::reasoning::ReasoningResult run(const lgl::htsl::Scenario& sc, const std::string& goal = "", int horizon = 12) {
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = sc;
+  if (!goal.empty()) p.goal = lgl::htsl::parse_formula(goal);
+  lgl::reasoning::ReasoningParams params;
+  params.horizon = horizon;
+  params.time_budget = 0.0;
+  lgl::reasoning::Reasoner r(params);
+  return r.solve(p);
+}
+
+bool has_action(const lgl::reasoning::ReasoningResult& r, Action a) {
+  return std::any_of(r.candidates.begin(), r.candidates.end(), [&](const auto& c) { return c.action == a; });
+}
+
+TEST(PaperCases, BlockedEgoLaneForcesLaneChange) {
+  // ego on lane 1 of 3, a car ahead on the same lane: passing it in-lane would need class 1 or 0 (R0, C).
+  const auto sc = snapshot(3, {{"ego", 1}, {"f", 1}}, {{0, 1, -2}});
+  const auto r = run(sc);
+  ASSERT_EQ(r.status, ReasoningStatus::kGoal);
+  ASSERT_FALSE(r.candidates.empty());
+  for (const auto& c : r.candidates) {
+    bool cut = false;
+    for (const auto& a : c.witness.actions) cut = cut || a[0] == Action::kCutLeft || a[0] == Action::kCutRight;
+    EXPECT_TRUE(cut) << "a witness overtakes without leaving the blocked lane";
+    // Shortest possible: cut (1), dec 2->1 (2), dec 1->0 (3).
+  }
+  const auto best = std::min_element(r.candidates.begin(), r.candidates.end(),
+                                     [](const auto& a, const auto& b) { return a.length < b.length; });
+  EXPECT_EQ(best->length, 3);
+  ASSERT_GE(r.selected, 0);
+  EXPECT_EQ(r.candidates[r.selected].length, 3);
+}
+
+TEST(PaperCases, CloseCarInLeftLaneForbidsCutLeft) {
+  for (int d : {-1, 0, 1}) {
+    // car l on lane 0 next to the ego (lane 1): D(l, ego) = d.
+    const auto sc = snapshot(3, {{"ego", 1}, {"l", 0}}, {{0, 1, -d}});
+    const auto r = run(sc, "F true", 1);  // all safe one-step successors
+    ASSERT_EQ(r.status, ReasoningStatus::kGoal);
+    EXPECT_FALSE(has_action(r, Action::kCutLeft)) << "D(l, ego) = " << d;
+    EXPECT_TRUE(has_action(r, Action::kCutRight)) << "D(l, ego) = " << d;
+  }
+  const auto far = run(snapshot(3, {{"ego", 1}, {"l", 0}}, {{0, 1, -2}}), "F true", 1);
+  EXPECT_TRUE(has_action(far, Action::kCutLeft));
+}
+
+TEST(PaperCases, FrontCarWithinRssForbidsDecDist) {
+  // ego and f on lane 1, D(f, ego) = 1; r on lane 0 behind the ego (so dec_dist could change D(r, ego)).
+  const auto sc = snapshot(2, {{"ego", 1}, {"f", 1}, {"r", 0}}, {{0, 1, -1}, {0, 2, 1}, {1, 2, 2}});
+  const auto r = run(sc, "F true", 1);
+  EXPECT_FALSE(has_action(r, Action::kDecDist));
+  EXPECT_FALSE(has_action(r, Action::kKeep));  // keep leaves class 1 in front (R0)
+  EXPECT_TRUE(has_action(r, Action::kIncDist));
+  // Control: with f at class 2, dec_dist is possible (it closes in on r's side only: D(r, ego) -1 -> -2).
+  const auto far = run(snapshot(2, {{"ego", 1}, {"f", 1}, {"r", 0}}, {{0, 1, -2}, {0, 2, 1}, {1, 2, 2}}), "F true", 1);
+  ASSERT_TRUE(has_action(far, Action::kDecDist));
+  for (const auto& c : far.candidates)
+    if (c.action == Action::kDecDist) {
+      EXPECT_EQ(c.next.d(1, 0), 2);
+      EXPECT_EQ(c.next.d(2, 0), -2);
+    }
+}
+
+TEST(PaperCases, UnsatWhenOverlappingOnSingleLane) {
+  // One lane, a car overlapping the ego (class 0): keep/inc collide or violate R0, dec breaks R1, no cuts.
+  const auto r = run(snapshot(1, {{"ego", 0}, {"f", 0}}, {{0, 1, 0}}));
+  EXPECT_EQ(r.status, ReasoningStatus::kUnsat);
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_EQ(r.selected, -1);
+}
+
+TEST(PaperCases, FallbackWhenGoalUnreachable) {
+  // One lane, a car ahead: it can never be overtaken, but keeping is safe.
+  const auto r = run(snapshot(1, {{"ego", 0}, {"f", 0}}, {{0, 1, -2}}), "", 6);
+  EXPECT_EQ(r.status, ReasoningStatus::kFallback);
+  ASSERT_FALSE(r.candidates.empty());
+  EXPECT_TRUE(has_action(r, Action::kKeep));
+  EXPECT_FALSE(has_action(r, Action::kIncDist));  // every D(c, ego) is 2: nothing can rise
+  EXPECT_FALSE(has_action(r, Action::kDecDist));  // 2 -> 1 in front breaks R0
+  for (const auto& c : r.candidates) EXPECT_EQ(c.length, 1);
+}
+
+TEST(PaperCases, TimeoutWithTinyBudget) {
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = snapshot(3, {{"ego", 1}, {"f", 1}}, {{0, 1, -2}});
+  lgl::reasoning::ReasoningParams params;
+  params.time_budget = 1e-7;
+  lgl::reasoning::Reasoner r(params);
+  const auto res = r.solve(p);
+  EXPECT_EQ(res.status, ReasoningStatus::kTimeout);
+  // The same reasoner with a budget again solves the whole problem.
+  params.time_budget = 0.0;
+  r.set_params(params);
+  EXPECT_EQ(r.solve(p).status, ReasoningStatus::kGoal);
+}
+
+TEST(PaperCases, BadProblemsAreInputErrors) {
+  lgl::reasoning::Reasoner r;
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = snapshot(3, {{"ego", 1}, {"f", 1}}, {{0, 1, -2}});
+  p.goal = lgl::htsl::parse_formula("G on(ego, 0)");
+  EXPECT_THROW(r.solve(p), lgl::InputError);
+  p.goal = lgl::htsl::parse_formula("F on(nobody, 0)");
+  EXPECT_THROW(r.solve(p), lgl::InputError);
+  p.goal = nullptr;
+  p.predictions["ego"] = {Action::kKeep};
+  EXPECT_THROW(r.solve(p), lgl::InputError);
+  p.predictions.clear();
+  // Inconsistent order: a ahead of b, but a behind the ego and b ahead of it.
+  p.snapshot = snapshot(3, {{"ego", 1}, {"a", 0}, {"b", 2}}, {{0, 1, 2}, {0, 2, -2}, {1, 2, 2}});
+  EXPECT_THROW(r.solve(p), lgl::InputError);
+}
+
+TEST(Evaluation, RanksByUtilityThenLengthThenIndex) {
+  std::vector<lgl::reasoning::Candidate> c(4);
+  auto set = [&](int i, int len, int up) {
+    c[i].length = len;
+    c[i].u_effi = -len;
+    c[i].u_pref = up;
+    c[i].witness.states.resize(len + 1);
+    c[i].witness.actions.resize(len);
+  };
+  set(0, 4, 0);  // U = -4
+  set(1, 3, 0);  // U = -3
+  set(2, 5, 2);  // U = -3, longer
+  set(3, 3, 0);  // U = -3, later index
+  const lgl::evaluation::EvaluationParams w{1.0, 1.0, 0.0};
+  const auto r = lgl::evaluation::rank(c, w);
+  ASSERT_EQ(r.size(), 4u);
+  EXPECT_EQ(r[0].index, 1u);
+  EXPECT_EQ(r[1].index, 3u);
+  EXPECT_EQ(r[2].index, 2u);
+  EXPECT_EQ(r[3].index, 0u);
+  // Consistency: weight 1, candidate 0 gets +2 (best now), candidate 1 is discarded.
+  const lgl::evaluation::EvaluationParams w3{1.0, 1.0, 1.0};
+  auto cons = [](const lgl::reasoning::Candidate&, std::size_t i) -> std::optional<double> {
+    if (i == 1) return std::nullopt;
+    return i == 0 ? 2.0 : 0.0;
+  };
+  const auto r2 = lgl::evaluation::rank(c, w3, cons);
+  ASSERT_EQ(r2.size(), 3u);
+  EXPECT_EQ(r2[0].index, 0u);
+  EXPECT_DOUBLE_EQ(r2[0].utility, -2.0);
+  EXPECT_EQ(lgl::evaluation::select_best(c, w3, cons), 0);
+  EXPECT_EQ(lgl::evaluation::select_best({}, w), -1);
+}
+
+}  // namespace

@@ -1,0 +1,178 @@
+// Config loading (YAML / JSON state) and the `lgl sim` command: errors name the key, traces match.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "lgl/sim/config.hpp"
+#include "lgl/util/error.hpp"
+
+namespace {
+
+using namespace lgl::sim;
+
+std::string repo_file(const std::string& rel) { return std::string(LGL_SHARED_DIR) + "/../main/" + rel; }
+
+void expect_error_names(const std::string& yaml, const std::string& needle) {
+  try {
+    sim_config_from_yaml(YAML::Load(yaml), "t.yaml");
+    ADD_FAILURE() << "no error for: " << yaml;
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(SimConfigYaml, ShippedConfigsLoadAndMirrorDefaults) {
+  const SimConfig c = load_sim_config(repo_file("config/sim.yaml"));
+  const SimConfig d;
+  EXPECT_EQ(c.lanes, d.lanes);
+  EXPECT_EQ(c.vehicles_count, d.vehicles_count);
+  EXPECT_EQ(c.duration, d.duration);
+  EXPECT_EQ(c.policy_frequency, d.policy_frequency);
+  EXPECT_EQ(c.nde.v0_mean, d.nde.v0_mean);
+  EXPECT_EQ(c.nde.lc_prob_max, d.nde.lc_prob_max);
+  EXPECT_EQ(c.metrics.sandwich_headway, d.metrics.sandwich_headway);
+  EXPECT_EQ(c.target_speeds, d.target_speeds);
+  const SimConfig p = load_sim_config(repo_file("config/sim_paper.yaml"));
+  EXPECT_EQ(p.duration, 60.0);
+  EXPECT_EQ(p.policy_frequency, 15.0);
+  EXPECT_EQ(p.traffic, TrafficModel::Nde);
+  EXPECT_NO_THROW(load_sim_config(repo_file("config/sim_highway_v0.yaml")));
+}
+
+TEST(SimConfigYaml, EveryKeyOfTheFileIsKnown) {
+  // Every key in config/sim.yaml carries a unit comment.
+  std::ifstream in(repo_file("config/sim.yaml"));
+  std::string line;
+  int keys = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    ++keys;
+    EXPECT_NE(line.find('#'), std::string::npos) << "no comment: " << line;
+  }
+  EXPECT_GT(keys, 40);
+}
+
+TEST(SimConfigYaml, BadInputNamesTheKey) {
+  expect_error_names("lanes: 4\nlanez: 3\n", "lanez");
+  expect_error_names("duration: fast\n", "t.yaml.duration");
+  expect_error_names("traffic: sumo\n", "traffic");
+  expect_error_names("nde:\n  v0_mean: 30\n  bogus: 1\n", "bogus");
+  expect_error_names("nde:\n  v0_sd: [1]\n", "nde.v0_sd");
+  expect_error_names("metrics: 3\n", "metrics");
+  expect_error_names("policy_frequency: 30\n", "policy_frequency");
+  expect_error_names("target_speeds: [20, x]\n", "target_speeds[1]");
+  expect_error_names("lanes: 2.5\n", "lanes");
+  EXPECT_THROW(load_sim_config("/nonexistent/sim.yaml"), lgl::InputError);
+}
+
+TEST(InitialStateJson, ParsesGoldenFormatAndRejectsBadFields) {
+  const InitialState s = load_initial_state(std::string(LGL_SHARED_DIR) + "/data/highway_env/seed_0.init.json");
+  EXPECT_EQ(s.lanes, 4);
+  ASSERT_EQ(s.vehicles.size(), 51u);
+  EXPECT_TRUE(s.vehicles[0].is_ego);
+  EXPECT_EQ(s.vehicles[1].id, 1);
+  EXPECT_NEAR(s.vehicles[1].delta, 4.313270239200272, 0);
+  auto bad = [](const char* text, const std::string& needle) {
+    try {
+      initial_state_from_json(nlohmann::json::parse(text), "s.json");
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const lgl::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": "a", "y": 0, "speed": 1}]})", "vehicles[0].x");
+  bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "car", "x": 0, "y": 0, "speed": 1}]})", "vehicles[0].kind");
+  bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0}]})", "vehicles[0].speed");
+  bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 1, "target_lane": 7}]})", "target_lane");
+  bad(R"({"vehicles": []})", "lanes");
+}
+
+int run(const std::string& args, std::string* err = nullptr) {
+  const std::string log = ::testing::TempDir() + "lgl_sim_err.txt";
+  const int rc = std::system((std::string(LGL_CLI) + " " + args + " 2>" + log + " >/dev/null").c_str());
+  if (err) {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *err = ss.str();
+  }
+  return WEXITSTATUS(rc);
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(SimCli, InitReplaysGoldenTraceRowsExactly) {
+  const std::string golden = std::string(LGL_SHARED_DIR) + "/data/highway_env/seed_0";
+  const std::string out = ::testing::TempDir() + "lgl_sim_seed0.csv";
+  ASSERT_EQ(run("sim --init " + golden + ".init.json --steps 30 --float32-action --trace " + out), 0);
+  // Same header, same ids/lanes/flags per row, positions equal to ~1e-13 (printed shortest round-trip).
+  std::istringstream a(read_all(out)), b(read_all(golden + ".trace.csv"));
+  std::string la, lb;
+  int rows = 0;
+  while (std::getline(a, la)) {
+    ASSERT_TRUE(static_cast<bool>(std::getline(b, lb)));
+    if (!lb.empty() && lb.back() == '\r') lb.pop_back();
+    if (rows == 0) {
+      EXPECT_EQ(la, lb);
+    } else {
+      std::istringstream ra(la), rb(lb);
+      std::string fa, fb;
+      for (int col = 0; col < 8; ++col) {
+        std::getline(ra, fa, ',');
+        std::getline(rb, fb, ',');
+        if (col == 2 || col == 3 || col == 5) {
+          EXPECT_NEAR(std::stod(fa), std::stod(fb), 1e-9) << la;
+        } else if (col != 4) {
+          EXPECT_EQ(fa, fb) << la;
+        }
+      }
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 1 + 31 * 51);
+}
+
+TEST(SimCli, RandomEpisodeWithControllers) {
+  const std::string out = ::testing::TempDir() + "lgl_sim_ep.csv";
+  std::remove(out.c_str());
+  ASSERT_EQ(run("sim --config " + repo_file("config/sim.yaml") + " --seed 3 --controller idm --trace " + out), 0);
+  const std::string text = read_all(out);
+  EXPECT_EQ(text.rfind("frame,id,x,y,heading,speed,lane,crashed\n", 0), 0u);
+  EXPECT_GT(std::count(text.begin(), text.end(), '\n'), 51 * 100);
+  EXPECT_EQ(run("sim --seed 3 --controller idle --trace " + out), 0);
+}
+
+TEST(SimCli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
+  const std::string out = ::testing::TempDir() + "lgl_sim_bad.csv";
+  std::remove(out.c_str());
+  std::string err;
+  const std::string init = std::string(LGL_SHARED_DIR) + "/data/highway_env/seed_0.init.json";
+  EXPECT_EQ(run("sim --init " + init + " --steps 5 --ego-action 1,x --trace " + out, &err), 2);
+  EXPECT_NE(err.find("--ego-action"), std::string::npos) << err;
+  EXPECT_EQ(run("sim --seed 1 --controller fancy --trace " + out, &err), 2);
+  EXPECT_NE(err.find("--controller"), std::string::npos) << err;
+  const std::string yaml = ::testing::TempDir() + "lgl_sim_bad.yaml";
+  std::ofstream(yaml) << "lanes: 4\nvehicle_count: 3\n";
+  EXPECT_EQ(run("sim --config " + yaml + " --trace " + out, &err), 2);
+  EXPECT_NE(err.find("vehicle_count"), std::string::npos) << err;
+  const std::string js = ::testing::TempDir() + "lgl_sim_bad.json";
+  std::ofstream(js) << R"({"lanes": 4, "vehicles": [{"id": "0", "kind": "ego", "x": 1, "y": 0, "speed": null}]})";
+  EXPECT_EQ(run("sim --init " + js + " --steps 3 --trace " + out, &err), 2);
+  EXPECT_NE(err.find("vehicles[0].speed"), std::string::npos) << err;
+  EXPECT_FALSE(std::ifstream(out).good());  // nothing written
+}
+
+}  // namespace

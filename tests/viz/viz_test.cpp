@@ -1,0 +1,162 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "lgl/viz/render.hpp"
+#include "lgl/viz/video.hpp"
+
+using namespace lgl::viz;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("lgl_viz_test_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+Scene sample_scene(double ego_x) {
+  Scene s;
+  CarShape ego;
+  ego.x = ego_x;
+  ego.y = 4.0;
+  ego.color = colors::kEgo;
+  ego.ego = true;
+  ego.label = "ego";
+  s.cars.push_back(CarShape{ego_x + 30.0, 8.0, 0.0, 5.0, 2.0, colors::kCar, false, "v1"});
+  s.cars.push_back(ego);
+  for (int i = 0; i <= 40; ++i) s.trajectory.push_back(Point{ego_x + i * 1.5, 4.0 + 4.0 * i / 40.0});
+  s.areas.push_back(AreaOverlay{{{ego_x + 40, 6}, {ego_x + 60, 6}, {ego_x + 60, 10}, {ego_x + 40, 10}},
+                                Color{255, 200, 0, 80}, Color{255, 200, 0, 220}, "area"});
+  s.text = "t = 1.0 s\nv = 25.0 m/s";
+  return s;
+}
+
+bool same(const std::uint8_t* p, const Color& c) { return p[0] == c.r && p[1] == c.g && p[2] == c.b; }
+
+std::string head_bytes(const fs::path& p, std::size_t n) {
+  std::ifstream f(p, std::ios::binary);
+  std::string b(n, '\0');
+  f.read(b.data(), static_cast<std::streamsize>(n));
+  return b;
+}
+
+}  // namespace
+
+TEST(Viz, PngHasExpectedSizeAndEgoColourAtEgoPixel) {
+  const fs::path dir = temp_dir("png");
+  const Camera cam;  // 1000 x 160 at 5.5 px/m, ego at 30 % of the width
+  const Scene scene = sample_scene(123.0);
+  const fs::path file = dir / "frame.png";
+  write_png(render(scene, cam), file.string());
+  ASSERT_TRUE(fs::exists(file));
+  EXPECT_FALSE(fs::exists(file.string() + ".part"));
+  EXPECT_EQ(head_bytes(file, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const Image img = read_png(file.string());
+  ASSERT_EQ(img.width, 1000);
+  ASSERT_EQ(img.height, 160);
+  // Hand-computed: column 0.3 * 1000 = 300; the road's middle (y = 6) is the image's middle row
+  // (80), so y = 4 is 2 m * 5.5 px/m = 11 rows above: row 69.
+  EXPECT_TRUE(same(img.at(300, 69), colors::kEgo));
+  // The other car: 30 m ahead (165 px) and 2 m below the middle (11 px).
+  EXPECT_TRUE(same(img.at(465, 91), colors::kCar));
+  // Far from any car the road is grey, and there is no ego colour.
+  EXPECT_TRUE(same(img.at(900, 150), colors::kRoad));
+  // Ego colour appears only around the ego (a 5 m x 2 m box is 27.5 x 11 px).
+  int ego_px = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      if (same(img.at(x, y), colors::kEgo)) {
+        ++ego_px;
+        EXPECT_LT(std::abs(x - 300), 16);
+        EXPECT_LT(std::abs(y - 69), 8);
+      }
+  EXPECT_GT(ego_px, 150);
+  // The trajectory is drawn in its colour somewhere ahead of the ego.
+  bool red = false;
+  for (int x = 320; x < 600 && !red; ++x)
+    for (int y = 0; y < img.height && !red; ++y) red = same(img.at(x, y), colors::kTrajectory);
+  EXPECT_TRUE(red);
+  fs::remove_all(dir);
+}
+
+TEST(Viz, CameraFollowsTheEgo) {
+  const Camera cam;
+  for (double x : {0.0, 500.0, 9000.0}) {
+    const Image img = render(sample_scene(x), cam);
+    EXPECT_TRUE(same(img.at(300, 69), colors::kEgo)) << "ego at x = " << x;
+  }
+  Camera follow = cam;
+  follow.follow_y = true;
+  const Image img = render(sample_scene(10.0), follow);
+  EXPECT_TRUE(same(img.at(300, 80), colors::kEgo));
+}
+
+TEST(Viz, WritePngFailsClearly) {
+  const Image img = render(sample_scene(0.0));
+  try {
+    write_png(img, "/nonexistent-dir/x.png");
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-dir/x.png"), std::string::npos);
+  }
+  EXPECT_THROW(render(sample_scene(0.0), Camera{0, 10}), std::invalid_argument);
+}
+
+TEST(Viz, GifWriterProducesAnimatedGif) {
+  if (!ffmpeg_available()) GTEST_SKIP() << "ffmpeg not on PATH";
+  const fs::path dir = temp_dir("gif");
+  const fs::path file = dir / "run.gif";
+  Camera cam;
+  cam.width = 300;
+  cam.height = 80;
+  {
+    VideoWriter w(file.string(), cam.width, cam.height, 15.0, video_format_for(file.string()));
+    for (int k = 0; k < 10; ++k) w.add(render(sample_scene(2.0 * k), cam));
+    EXPECT_FALSE(fs::exists(file));  // only the .part exists until close()
+    w.close();
+    EXPECT_EQ(w.frames(), 10);
+  }
+  ASSERT_TRUE(fs::exists(file));
+  EXPECT_FALSE(fs::exists(file.string() + ".part"));
+  EXPECT_EQ(head_bytes(file, 6), "GIF89a");
+  EXPECT_GT(fs::file_size(file), 500u);
+  fs::remove_all(dir);
+}
+
+TEST(Viz, Mp4WriterProducesMp4) {
+  if (!ffmpeg_available()) GTEST_SKIP() << "ffmpeg not on PATH";
+  const fs::path dir = temp_dir("mp4");
+  const fs::path file = dir / "run.mp4";
+  Camera cam;
+  cam.width = 301;  // odd: the writer pads to even for yuv420p
+  cam.height = 81;
+  VideoWriter w(file.string(), cam.width, cam.height, 15.0, VideoFormat::kMp4);
+  for (int k = 0; k < 10; ++k) w.add(render(sample_scene(2.0 * k), cam));
+  w.close();
+  ASSERT_TRUE(fs::exists(file));
+  EXPECT_EQ(head_bytes(file, 8).substr(4, 4), "ftyp");
+  fs::remove_all(dir);
+}
+
+TEST(Viz, VideoWriterRejectsBadInput) {
+  EXPECT_THROW((void)video_format_for("x.avi"), std::invalid_argument);
+  if (!ffmpeg_available()) GTEST_SKIP() << "ffmpeg not on PATH";
+  const fs::path dir = temp_dir("bad");
+  const fs::path file = dir / "bad.gif";
+  {
+    VideoWriter w(file.string(), 300, 80, 15.0, VideoFormat::kGif);
+    Camera cam;
+    cam.width = 200;
+    cam.height = 80;
+    EXPECT_THROW(w.add(render(sample_scene(0.0), cam)), std::invalid_argument);
+    EXPECT_THROW(w.close(), std::runtime_error);  // no frames: nothing written
+  }
+  EXPECT_FALSE(fs::exists(file));
+  EXPECT_FALSE(fs::exists(file.string() + ".part"));
+  fs::remove_all(dir);
+}
