@@ -12,6 +12,9 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// Counting replacement of the global allocator (malloc/free underneath; GCC 12's mismatch warning
+// does not apply to a replaced operator new/delete pair).
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;

@@ -17,6 +17,16 @@ max_acceleration: 10.0        # clip of continuous acceleration commands [m/s^2]
 max_steering: 0.7853981633974483  # clip of continuous steering commands [rad] (+-pi/4)
 float32_action: false         # quantise continuous commands like HighwayEnv's float32 action [-]
 target_speeds: [20.0, 25.0, 30.0]  # MDPVehicle target speeds for FASTER/SLOWER [m/s]
+idm:                          # HighwayEnv IDMVehicle constants (used when traffic: idm)
+  comfort_acc_max: 3.0        # IDM a [m/s^2]
+  comfort_acc_min: -5.0       # IDM b (negative) [m/s^2]
+  distance_wanted: 10.0       # IDM s0, centre-to-centre (5 m + one car length) [m]
+  time_wanted: 1.5            # IDM T [s]
+  acc_max: 6.0                # clip of the executed acceleration [m/s^2]
+  politeness: 0.0             # MOBIL p [-]
+  lane_change_min_acc_gain: 0.2         # MOBIL incentive threshold [m/s^2]
+  lane_change_max_braking_imposed: 2.0  # MOBIL safety limit [m/s^2]
+  lane_change_delay: 1.0      # MOBIL decision period [s]
 nde:                          # naturalistic traffic model (used when traffic: nde); see docs/sim.md
   v0_mean: 34.6               # mean per-driver desired speed [m/s]
   v0_sd: 4.4                  # s.d. of the desired speed [m/s]

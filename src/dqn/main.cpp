@@ -9,6 +9,7 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -16,7 +17,9 @@
 #include <fmt/core.h>
 #include <yaml-cpp/exceptions.h>
 
+#include "lgl/agents/dqn/dqn_agent.hpp"
 #include "lgl/agents/dqn/highway_env.hpp"
+#include "lgl/agents/episode.hpp"
 #include "lgl/agents/dqn/params.hpp"
 #include "lgl/agents/dqn/q_learner.hpp"
 #include "lgl/agents/dqn/trainer.hpp"
@@ -29,28 +32,41 @@ using namespace lgl::agents::dqn;
 namespace {
 
 struct EnvOptions {
-  std::string config;      // optional SimConfig YAML
+  std::string env;          // "highway-v0" | "paper"
+  std::string config;       // optional SimConfig YAML (replaces the env's base config)
   double density = 1.0;
   std::optional<double> duration;
-  std::string traffic = "idm";
+  std::optional<std::string> traffic;
 };
 
-void add_env_options(CLI::App* cmd, EnvOptions& o) {
-  cmd->add_option("--config", o.config, "Simulator config YAML (defaults: highway-v0)");
+void add_env_options(CLI::App* cmd, EnvOptions& o, const std::string& default_env) {
+  o.env = default_env;
+  cmd->add_option("--env", o.env,
+                  "highway-v0 (40 s, IDM, 1 Hz) | paper (the paper's experiment: 60 s, NDE traffic; DQN decides at 1 Hz)")
+      ->capture_default_str();
+  cmd->add_option("--config", o.config, "Simulator config YAML (replaces the --env base config)");
   cmd->add_option("--density", o.density, "Traffic density (HighwayEnv vehicles_density)")->capture_default_str();
-  cmd->add_option("--duration", o.duration, "Episode length [s] (default: the config's, 40 s for highway-v0)");
-  cmd->add_option("--traffic", o.traffic, "Traffic model: idm | nde")->capture_default_str();
+  cmd->add_option("--duration", o.duration, "Episode length [s] (default: the env's)");
+  cmd->add_option("--traffic", o.traffic, "Traffic model idm | nde (default: the env's)");
 }
 
-lgl::sim::SimConfig make_config(const EnvOptions& o) {
-  lgl::sim::SimConfig c = o.config.empty() ? lgl::sim::SimConfig{} : lgl::sim::load_sim_config(o.config);
+lgl::sim::SimConfig make_config(const EnvOptions& o, std::uint64_t seed) {
   if (!(o.density > 0.0) || !std::isfinite(o.density)) throw lgl::InputError("--density: must be a positive number");
+  lgl::sim::SimConfig c;
+  if (!o.config.empty()) {
+    c = lgl::sim::load_sim_config(o.config);
+  } else if (o.env == "paper") {
+    c = lgl::agents::paper_sim_config(o.density, seed);
+  } else if (o.env != "highway-v0") {
+    throw lgl::InputError("--env: '" + o.env + "' is not highway-v0 or paper");
+  }
   c.density = o.density;
+  c.policy_frequency = 1.0;  // the DQN's decision rate (DiscreteMetaAction at 1 Hz, as trained)
   if (o.duration) {
     if (!(*o.duration > 0.0)) throw lgl::InputError("--duration: must be > 0");
     c.duration = *o.duration;
   }
-  c.traffic = lgl::sim::traffic_model_from_string(o.traffic, "--traffic");
+  if (o.traffic) c.traffic = lgl::sim::traffic_model_from_string(*o.traffic, "--traffic");
   return c;
 }
 
@@ -100,7 +116,7 @@ struct TrainArgs {
 
 int train(const TrainArgs& a) {
   if (a.out.empty()) throw lgl::InputError("--out: required");
-  HighwayDqnEnv env(make_config(a.env));
+  HighwayDqnEnv env(make_config(a.env, a.seed));
   TrainOptions o;
   o.total_timesteps = a.steps;
   o.seed = a.seed;
@@ -149,15 +165,16 @@ int run(const RunArgs& a) {
   if (a.agent != "dqn" && a.agent != "random" && a.agent != "dqn-untrained")
     throw lgl::InputError("--agent: '" + a.agent + "' is not handled by lgl-dqn (dqn | dqn-untrained | random)");
   if (a.episodes < 1) throw lgl::InputError("--episodes: must be >= 1");
-  HighwayDqnEnv env(make_config(a.env));
-  std::optional<QLearner> q;
+  const lgl::sim::SimConfig config = make_config(a.env, a.seed);
+  HighwayDqnEnv env(config);
+  std::shared_ptr<QLearner> q;
   if (a.agent == "dqn") {
     if (a.model.empty()) throw lgl::InputError("--model: required with --agent dqn");
-    q.emplace(QLearner::load_model(a.model));
+    q = std::make_shared<QLearner>(QLearner::load_model(a.model));
     if (q->obs_dim() != env.observation_size() || q->n_actions() != env.action_count())
       throw lgl::InputError(a.model + ": model dimensions do not match the Kinematics observation");
   } else if (a.agent == "dqn-untrained") {
-    q.emplace(env.observation_size(), env.action_count(), DqnParams{}, mix_seed(a.seed, 0xA11CE));
+    q = std::make_shared<QLearner>(env.observation_size(), env.action_count(), DqnParams{}, mix_seed(a.seed, 0xA11CE));
   }
   Rng rng(mix_seed(a.seed, 0xE7A1));
   int successes = 0, crashes = 0;
@@ -182,11 +199,20 @@ int run(const RunArgs& a) {
                                m.crashed ? 1 : 0, m.success ? 1 : 0, m.mean_speed, m.distance, m.lane_changes,
                                m.rss_violation_frames);
   }
+  if (a.episodes == 1 && q && !a.quiet) {
+    // The same episode through the shared agent runner, printed like `lgl run` prints other agents.
+    lgl::sim::Simulator sim(config);
+    DqnAgent agent(q);
+    lgl::agents::EpisodeResult r = lgl::agents::run_episode(sim, agent, a.seed);
+    r.agent = a.agent;
+    r.density = a.env.density;
+    lgl::agents::print_summary(std::cout, r);
+  }
   const double n = a.episodes;
   std::cout << fmt::format(
-      "summary agent={} episodes={} density={} success_rate={:.4f} crash_rate={:.4f} mean_speed_mps={:.3f} "
+      "summary agent={} env={} episodes={} density={} success_rate={:.4f} crash_rate={:.4f} mean_speed_mps={:.3f} "
       "mean_reward={:.4f} mean_distance_m={:.1f} lane_changes_per_episode={:.2f} rss_violation_share={:.4f}\n",
-      a.agent, a.episodes, a.env.density, successes / n, crashes / n, sum_speed / n, sum_reward / n,
+      a.agent, a.env.config.empty() ? a.env.env : a.env.config, a.episodes, a.env.density, successes / n, crashes / n, sum_speed / n, sum_reward / n,
       sum_distance / n, lane_changes / n, frames ? static_cast<double>(rss_frames) / static_cast<double>(frames) : 0.0);
   return 0;
 }
@@ -206,7 +232,7 @@ int main(int argc, char** argv) {
   tr->add_option("--checkpoint-every", ta.checkpoint_every, "Env steps between checkpoints")->capture_default_str();
   tr->add_option("--resume", ta.resume, "Resume from this checkpoint");
   tr->add_flag("--quiet", ta.quiet, "No progress bar");
-  add_env_options(tr, ta.env);
+  add_env_options(tr, ta.env, "highway-v0");
   RunArgs ra;
   auto* rn = app.add_subcommand("run", "Evaluate the greedy DQN policy (or a baseline) and print metrics");
   rn->add_option("--agent", ra.agent, "dqn | dqn-untrained | random")->capture_default_str();
@@ -214,7 +240,7 @@ int main(int argc, char** argv) {
   rn->add_option("--seed", ra.seed, "Seed of the first episode (episode i uses seed + i)")->capture_default_str();
   rn->add_option("--episodes", ra.episodes, "Episodes to run")->capture_default_str();
   rn->add_flag("--quiet", ra.quiet, "Summary line only");
-  add_env_options(rn, ra.env);
+  add_env_options(rn, ra.env, "paper");
   try {
     app.parse(argc, argv);
     if (app.got_subcommand(tr)) return train(ta);

@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "lgl/agents/dqn/dqn_agent.hpp"
 #include "lgl/agents/dqn/highway_env.hpp"
+#include "lgl/agents/episode.hpp"
 #include "lgl/agents/dqn/rng.hpp"
 #include "lgl/util/error.hpp"
 
@@ -56,6 +58,25 @@ TEST(HighwayDqnEnv, SameSeedSameObservations) {
   }
 }
 
+// The DqnAgent (lgl::agents::Agent, for the shared episode runner) drives exactly like the training
+// environment's greedy loop: same seed -> same simulator metrics.
+TEST(DqnAgent, SameEpisodeAsTheEnvGreedyLoop) {
+  auto q = std::make_shared<QLearner>(25, 5, DqnParams{}, 21);
+  lgl::sim::SimConfig c;
+  c.density = 0.7;
+  HighwayDqnEnv env(c);
+  const EpisodeResult mine = run_greedy_episode(*q, env, 8);
+  const lgl::sim::EpisodeMetrics want = env.simulator().metrics();
+  lgl::sim::Simulator sim(c);
+  DqnAgent agent(q);
+  const lgl::agents::EpisodeResult r = lgl::agents::run_episode(sim, agent, 8);
+  EXPECT_EQ(r.metrics.frames, want.frames);
+  EXPECT_EQ(r.metrics.crashed, want.crashed);
+  EXPECT_EQ(r.metrics.mean_speed, want.mean_speed);
+  EXPECT_EQ(r.metrics.lane_changes, want.lane_changes);
+  EXPECT_EQ(agent.counters().cycles, mine.steps);
+}
+
 #ifdef LGL_DQN_CLI
 namespace {
 int run_cli(const std::string& args, std::string* out = nullptr) {
@@ -80,7 +101,7 @@ TEST(LglDqnCli, TrainThenRunPrintsMetricsAndBadInputExitsTwo) {
   EXPECT_TRUE(std::filesystem::exists(model + ".ckpt"));
   EXPECT_NE(out.find("trained 300 steps"), std::string::npos) << out;
   ASSERT_EQ(run_cli("run --agent dqn --model " + model + " --episodes 2 --seed 3 --density 0.5", &out), 0) << out;
-  EXPECT_NE(out.find("summary agent=dqn episodes=2 density=0.5 success_rate="), std::string::npos) << out;
+  EXPECT_NE(out.find("summary agent=dqn env=paper episodes=2 density=0.5 success_rate="), std::string::npos) << out;
   // Resume to a larger total from the checkpoint.
   ASSERT_EQ(run_cli("train-dqn --steps 400 --quiet --out " + model + " --resume " + model + ".ckpt", &out), 0) << out;
   EXPECT_NE(out.find("trained 400 steps (100 this run)"), std::string::npos) << out;

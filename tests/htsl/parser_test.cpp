@@ -299,8 +299,9 @@ TEST(Parser, NestingLimitIsAnErrorNotACrash) {
   EXPECT_NO_THROW(parse_formula(std::string(400, '(') + "true" + std::string(400, ')')));
   // A maximal-depth tree whose printed form needs extra parentheses still parses back.
   std::string quants = "ego = c1";
-  for (int i = 0; i < 49; ++i) quants = "!(forall x" + std::to_string(i) + ": on(x" + std::to_string(i) + ", 0) & " + quants + ")";
-  const FormulaPtr deep = parse_formula(quants);
+  for (int i = 0; i < 33; ++i) quants = "!(forall x" + std::to_string(i) + ": on(x" + std::to_string(i) + ", 0) & " + quants + ")";
+  const FormulaPtr deep = parse_formula(quants);  // depth 1 + 3 * 33 = 100, the limit
+  EXPECT_THROW(parse_formula("!" + quants), ParseError);
   EXPECT_TRUE(round_trips(*deep));
 }
 

@@ -37,6 +37,8 @@ TEST(SimConfigYaml, ShippedConfigsLoadAndMirrorDefaults) {
   EXPECT_EQ(c.duration, d.duration);
   EXPECT_EQ(c.policy_frequency, d.policy_frequency);
   EXPECT_EQ(c.nde.v0_mean, d.nde.v0_mean);
+  EXPECT_EQ(c.idm.time_wanted, d.idm.time_wanted);
+  EXPECT_EQ(c.idm.lane_change_max_braking_imposed, d.idm.lane_change_max_braking_imposed);
   EXPECT_EQ(c.nde.lc_prob_max, d.nde.lc_prob_max);
   EXPECT_EQ(c.metrics.sandwich_headway, d.metrics.sandwich_headway);
   EXPECT_EQ(c.target_speeds, d.target_speeds);
@@ -67,13 +69,14 @@ TEST(SimConfigYaml, BadInputNamesTheKey) {
   expect_error_names("nde:\n  v0_mean: 30\n  bogus: 1\n", "bogus");
   expect_error_names("nde:\n  v0_sd: [1]\n", "nde.v0_sd");
   expect_error_names("metrics: 3\n", "metrics");
+  expect_error_names("idm:\n  time_wanted: slow\n", "idm.time_wanted");
   expect_error_names("policy_frequency: 30\n", "policy_frequency");
   expect_error_names("target_speeds: [20, x]\n", "target_speeds[1]");
   expect_error_names("lanes: 2.5\n", "lanes");
   EXPECT_THROW(load_sim_config("/nonexistent/sim.yaml"), lgl::InputError);
 }
 
-TEST(InitialStateJson, ParsesGoldenFormatAndRejectsBadFields) {
+TEST(SimInitialStateJson, ParsesGoldenFormatAndRejectsBadFields) {
   const InitialState s = load_initial_state(std::string(LGL_SHARED_DIR) + "/data/highway_env/seed_0.init.json");
   EXPECT_EQ(s.lanes, 4);
   ASSERT_EQ(s.vehicles.size(), 51u);

@@ -25,7 +25,7 @@ TEST(SimMath, NotZeroSignRule) {
   EXPECT_EQ(not_zero(-0.005), -0.01);
 }
 
-TEST(Bicycle, StraightLineIsExactEuler) {
+TEST(SimBicycle, StraightLineIsExactEuler) {
   Kinematics k{10.0, 4.0, 0.0, 20.0};
   bicycle_step(k, 3.0, 0.0, 0.1);
   EXPECT_DOUBLE_EQ(k.x, 12.0);
@@ -34,7 +34,7 @@ TEST(Bicycle, StraightLineIsExactEuler) {
   EXPECT_DOUBLE_EQ(k.heading, 0.0);
 }
 
-TEST(Bicycle, SteeringHandComputed) {
+TEST(SimBicycle, SteeringHandComputed) {
   // delta = 0.2: tan 0.2 = 0.2027100355, beta = atan(0.1013550178) = 0.1010100526 rad.
   // Position uses the old heading + beta; heading rate = v sin(beta) / 2.5 = 10 * 0.1008384 / 2.5.
   Kinematics k{0.0, 0.0, 0.0, 10.0};
@@ -45,7 +45,7 @@ TEST(Bicycle, SteeringHandComputed) {
   EXPECT_DOUBLE_EQ(k.speed, 10.0);
 }
 
-TEST(Idm, WorkedExampleFromHighwayEnv) {
+TEST(SimIdm, WorkedExampleFromHighwayEnv) {
   // Follower v = 25 (target 25), leader 50 m ahead at 20 m/s: d* = 10 + 37.5 + 25*5/(2 sqrt 15).
   const IdmParams p;
   EXPECT_NEAR(idm_desired_gap(p, 25.0, 5.0), 63.637431, 1e-6);
@@ -56,7 +56,7 @@ TEST(Idm, WorkedExampleFromHighwayEnv) {
   EXPECT_LT(idm_acceleration(p, 4.0, 25.0, 0.0, false, 0, 0), -1e13);
 }
 
-TEST(Idm, SimulatorAppliesIdmAndClip) {
+TEST(SimIdm, SimulatorAppliesIdmAndClip) {
   // One-lane road: IDM follower behind a leader (same numbers); one frame changes the follower's
   // speed by acc * dt. The leader (target = own speed, free road) keeps its speed exactly.
   InitialState s;
@@ -104,7 +104,7 @@ double mobil_heading(double lead_x, double timer, double right_blocker_x = -1e9,
   return sim.observe().others[0].heading;
 }
 
-TEST(Mobil, HandComputedIncentive) {
+TEST(SimMobil, HandComputedIncentive) {
   // Leader 200 m ahead at equal speed: self_a = -3 (47.5/200)^2 = -0.1692 -> gain 0.169 < 0.2: stay.
   EXPECT_EQ(mobil_heading(200.0, 1.01), 0.0);
   // Leader 150 m ahead: self_a = -3 (47.5/150)^2 = -0.3008 -> gain 0.301 >= 0.2: change.
@@ -112,17 +112,17 @@ TEST(Mobil, HandComputedIncentive) {
   EXPECT_GT(mobil_heading(150.0, 1.01), 0.0);
 }
 
-TEST(Mobil, TimerComparisonIsStrict) {
+TEST(SimMobil, TimerComparisonIsStrict) {
   EXPECT_EQ(mobil_heading(150.0, 1.0), 0.0);  // 1.0 < timer is false: no decision this frame
 }
 
-TEST(Mobil, SafetyCriterionRejectsRightLane) {
+TEST(SimMobil, SafetyCriterionRejectsRightLane) {
   // A car in the right lane 8 m behind would have to brake at
   // 3 (1 - 1) - 3 ((10 + 37.5) / 8)^2 << -2 m/s^2, so only the left lane is accepted.
   EXPECT_LT(mobil_heading(150.0, 1.01, -8.0), 0.0);
 }
 
-TEST(Mobil, ContinuousEgoBehindBlocksChangesIntoItsLane) {
+TEST(SimMobil, ContinuousEgoBehindBlocksChangesIntoItsLane) {
   // HighwayEnv quirk: the ContinuousAction ego is a plain Vehicle without target_speed, so IDM
   // predicts its acceleration with v0 = not_zero(0) = 0.01 -> hugely negative -> "unsafe".
   // With the ego 900 m behind in lane 0 and the right lane blocked, A stays in its lane.
@@ -130,7 +130,7 @@ TEST(Mobil, ContinuousEgoBehindBlocksChangesIntoItsLane) {
   EXPECT_LT(mobil_heading(150.0, 1.01, -8.0, 5000.0), 0.0);  // ego elsewhere: the left lane is taken
 }
 
-TEST(Collision, TouchingCountsApartDoesNot) {
+TEST(SimCollision, TouchingCountsApartDoesNot) {
   const Polygon a = vehicle_polygon(0, 0, 0, 5, 2);
   const Polygon touching = vehicle_polygon(5, 0, 0, 5, 2);
   EXPECT_TRUE(polygons_intersecting(a, touching, 0, 0, 0, 0).intersecting);
@@ -143,7 +143,7 @@ TEST(Collision, TouchingCountsApartDoesNot) {
   EXPECT_FALSE(polygons_intersecting(a, vehicle_polygon(0, 2.01, 0, 5, 2), 0, 0, 0, 0).intersecting);
 }
 
-TEST(Collision, RotatedRectangles) {
+TEST(SimCollision, RotatedRectangles) {
   // B rotated 90 degrees: its half-extent along x is 1 m, so centres 3.5 m apart touch (2.5 + 1).
   const Polygon a = vehicle_polygon(0, 0, 0, 5, 2);
   EXPECT_TRUE(polygons_intersecting(a, vehicle_polygon(3.4, 0, kPi / 2, 5, 2), 0, 0, 0, 0).intersecting);
@@ -160,7 +160,7 @@ TEST(Collision, RotatedRectangles) {
   EXPECT_FALSE(polygons_intersecting(a, vehicle_polygon(cx - 1e-6, cy + 1.01, kPi / 4, 5, 2), 0, 0, 0, 0).intersecting);
 }
 
-TEST(Collision, SweptTestGivesTranslationAwayFromB) {
+TEST(SimCollision, SweptTestGivesTranslationAwayFromB) {
   // A at 0 moving +2 m, B at 6.5 moving +4/3 m: overlap after the sweep = 5 - (6.5 - 2/3) ... = 0.5 m.
   const Polygon a = vehicle_polygon(0, 0, 0, 5, 2);
   const Polygon b = vehicle_polygon(5.5, 0, 0, 5, 2);
@@ -171,7 +171,7 @@ TEST(Collision, SweptTestGivesTranslationAwayFromB) {
   EXPECT_NEAR(t.ty, 0.0, 1e-12);
 }
 
-TEST(Collision, ImpactTimingMatchesHighwayEnv) {
+TEST(SimCollision, ImpactTimingMatchesHighwayEnv) {
   // highway_env.md 7.2 (run): follower x = 0, v = 30; leader x = 6.5, v = 20; dt = 1/15.
   // Frame 2: impacts -/+0.25 set, not crashed; frame 3: both displaced by the impact and crashed.
   InitialState s;
@@ -198,7 +198,7 @@ TEST(Collision, ImpactTimingMatchesHighwayEnv) {
   EXPECT_TRUE(o.others[0].crashed);
 }
 
-TEST(MetaActions, LaneRightResponseMatchesHighwayEnvRun) {
+TEST(SimMetaActions, LaneRightResponseMatchesHighwayEnvRun) {
   // highway_env.md 5 (run): ego alone in lane 1, v = 25, LANE_RIGHT at t = 0.
   InitialState s;
   s.lanes = 4;
@@ -230,7 +230,7 @@ TEST(MetaActions, LaneRightResponseMatchesHighwayEnvRun) {
   }
 }
 
-TEST(MetaActions, FasterTracksThirtyWithKpOneOverTau) {
+TEST(SimMetaActions, FasterTracksThirtyWithKpOneOverTau) {
   InitialState s;
   VehicleInit e;
   e.id = 0; e.is_ego = true; e.x = 180.76; e.y = 4; e.speed = 25;
@@ -253,7 +253,7 @@ TEST(MetaActions, FasterTracksThirtyWithKpOneOverTau) {
   EXPECT_EQ(sim.observe().ego_target_speed, 25.0);
 }
 
-TEST(MetaActions, LaneLeftAtTheEdgeIsANoOp) {
+TEST(SimMetaActions, LaneLeftAtTheEdgeIsANoOp) {
   InitialState s;
   VehicleInit e;
   e.id = 0; e.is_ego = true; e.x = 180; e.y = 0; e.speed = 25;

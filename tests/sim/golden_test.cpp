@@ -60,6 +60,8 @@ struct Replay {
   int crash_mismatches = 0;
   int frames = 0;
   bool ego_crashed = false;
+  int lane_changes = 0;         // lane-index changes in our replay (golden: 26/12/15/27/22)
+  int golden_lane_changes = 0;
 };
 
 Replay replay(int seed, bool float32_action) {
@@ -79,6 +81,7 @@ Replay replay(int seed, bool float32_action) {
   Replay r;
   const int last = g.rbegin()->first;
   Observation o;
+  std::map<int, int> prev_lane, prev_golden;
   for (int f = 0; f <= last; ++f) {
     if (f > 0) sim.step_frame(f == 1 ? &cmd : nullptr);
     sim.observe(o);
@@ -91,6 +94,12 @@ Replay replay(int seed, bool float32_action) {
       if (f <= 150) r.max_err_150 = std::max(r.max_err_150, e);
       r.max_err_all = std::max(r.max_err_all, e);
       r.lane_mismatches += u.lane != w.lane;
+      if (f > 0) {
+        r.lane_changes += u.lane != prev_lane[u.id];
+        r.golden_lane_changes += w.lane != prev_golden[u.id];
+      }
+      prev_lane[u.id] = u.lane;
+      prev_golden[u.id] = w.lane;
       r.crash_mismatches += u.crashed != w.crashed;
     }
   }
@@ -99,27 +108,29 @@ Replay replay(int seed, bool float32_action) {
   return r;
 }
 
-class GoldenTrace : public ::testing::TestWithParam<int> {};
+class SimGoldenTrace : public ::testing::TestWithParam<int> {};
 
-TEST_P(GoldenTrace, MatchesHighwayEnvWithinOneMicrometre) {
+TEST_P(SimGoldenTrace, MatchesHighwayEnvWithinOneMicrometre) {
   const Replay r = replay(GetParam(), /*float32_action=*/true);
   EXPECT_LT(r.max_err_150, 1e-6);
   EXPECT_LT(r.max_err_all, 1e-6);  // in practice ~1e-13 over the whole trace
   EXPECT_EQ(r.lane_mismatches, 0);  // every lane-change decision matches, whole trace
+  EXPECT_GE(r.golden_lane_changes, 10);  // the traces do exercise MOBIL
+  EXPECT_EQ(r.lane_changes, r.golden_lane_changes);
   EXPECT_EQ(r.crash_mismatches, 0);
   EXPECT_TRUE(r.ego_crashed);  // the ego's crash is detected on the golden trace's last frame
 }
 
-TEST_P(GoldenTrace, PlainDoubleActionStillWithinToleranceFor150Frames) {
+TEST_P(SimGoldenTrace, PlainDoubleActionStillWithinToleranceFor150Frames) {
   // Without float32 quantisation of the action (0.5 vs 0.50000000745 m/s^2) seeds 3/4 drift by ~4e-7 m.
   const Replay r = replay(GetParam(), /*float32_action=*/false);
   EXPECT_LT(r.max_err_150, 1e-6);
   EXPECT_EQ(r.lane_mismatches, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, GoldenTrace, ::testing::Values(0, 1, 2, 3, 4));
+INSTANTIATE_TEST_SUITE_P(Seeds, SimGoldenTrace, ::testing::Values(0, 1, 2, 3, 4));
 
-TEST(GoldenTrace, CrashFrameMatches) {
+TEST(SimGoldenTrace, CrashFrameMatches) {
   // The simulator stops (done) exactly on the frame where HighwayEnv detected the ego crash.
   for (int seed : {0, 2}) {
     std::ifstream in(golden(seed, ".init.json"));

@@ -12,7 +12,7 @@ namespace {
 
 using namespace lgl::sim;
 
-TEST(Spawn, CreateRandomStatisticsOverManySeeds) {
+TEST(SimSpawn, CreateRandomStatisticsOverManySeeds) {
   // highway_env.md 3.3: ego x0 = 3 offset + offset U(0.9, 1.1), offset = 2 * 37 * exp(-0.5);
   // others each 0.9..1.1 x (12 + v) exp(-0.5) beyond the furthest so far, v ~ U(21, 24), random lane.
   Simulator sim;
@@ -55,7 +55,7 @@ TEST(Spawn, CreateRandomStatisticsOverManySeeds) {
   EXPECT_NEAR(last_x_sum / seeds, 4.0 * ego_off + 50 * 34.5 * f, 3.0);  // ~1226 m
 }
 
-TEST(Spawn, DensityScalesGaps) {
+TEST(SimSpawn, DensityScalesGaps) {
   SimConfig cfg;
   cfg.density = 0.5;
   Simulator sim(cfg);
@@ -87,7 +87,7 @@ std::vector<double> run_trace(SimConfig cfg, std::uint64_t seed, int policy_step
   return out;
 }
 
-TEST(Determinism, SameSeedSameEpisodeBitForBit) {
+TEST(SimDeterminism, SameSeedSameEpisodeBitForBit) {
   for (TrafficModel m : {TrafficModel::Idm, TrafficModel::Nde}) {
     SimConfig cfg;
     cfg.traffic = m;
@@ -110,7 +110,7 @@ TEST(Determinism, SameSeedSameEpisodeBitForBit) {
   for (std::size_t i = 0; i < first.others.size(); ++i) EXPECT_EQ(first.others[i].x, second.others[i].x);
 }
 
-TEST(Episode, DurationAndPolicyFrequency) {
+TEST(SimEpisode, DurationAndPolicyFrequency) {
   SimConfig cfg;
   cfg.vehicles_count = 0;
   cfg.duration = 40;
@@ -136,7 +136,7 @@ TEST(Episode, DurationAndPolicyFrequency) {
   EXPECT_NEAR(sim.reward(), expected, 1e-12);
 }
 
-TEST(Metrics, RssFormula) {
+TEST(SimMetrics, RssFormula) {
   EXPECT_NEAR(rss_safe_distance(25, 25), 5.05, 1e-9);    // authors_prototype.md 3.2
   EXPECT_NEAR(rss_safe_distance(30, 25), 33.55, 1e-9);
   EXPECT_EQ(rss_safe_distance(10, 30), 0.0);            // clipped at 0
@@ -158,7 +158,7 @@ Simulator two_car(int ego_lane, double ve, int car_lane, double car_x, double vc
   return sim;
 }
 
-TEST(Metrics, TimeToCollisionAndRssViolation) {
+TEST(SimMetrics, TimeToCollisionAndRssViolation) {
   // Same lane, leader 30 m ahead (bumper gap 25 m), closing at 5 m/s.
   Simulator sim = two_car(1, 25, 1, 130, 20);
   sim.step(EgoCommand::continuous(0, 0));
@@ -185,7 +185,7 @@ TEST(Metrics, TimeToCollisionAndRssViolation) {
   EXPECT_NEAR(rear.frame_metrics().ttc_rear, (r.ego.x - r.others[0].x - 5.0) / (r.others[0].speed - r.ego.speed), 1e-12);
 }
 
-TEST(Metrics, OvertakesOnTheLeftAndRight) {
+TEST(SimMetrics, OvertakesOnTheLeftAndRight) {
   // Ego in lane 0 at 30 m/s passes a 20 m/s car in lane 1: overtaking on the left.
   Simulator left = two_car(0, 30, 1, 120, 20);
   while (left.time() < 5) left.step(EgoCommand::continuous(0, 0));
@@ -201,7 +201,7 @@ TEST(Metrics, OvertakesOnTheLeftAndRight) {
   EXPECT_NEAR(right.metrics().lane_time_share[2], 1.0, 0);
 }
 
-TEST(Metrics, LaneChangesAndLaneShare) {
+TEST(SimMetrics, LaneChangesAndLaneShare) {
   Simulator sim = two_car(1, 25, 3, 1000, 25);
   sim.step(EgoCommand::meta_action(MetaAction::LaneRight));
   for (int k = 0; k < 44; ++k) sim.step(EgoCommand::meta_action(MetaAction::Idle));  // 3 s total
@@ -214,7 +214,7 @@ TEST(Metrics, LaneChangesAndLaneShare) {
   EXPECT_LE(m.lane_time_share[1], 7.0 / 45.0 + 1e-12);
 }
 
-TEST(Metrics, Sandwiched) {
+TEST(SimMetrics, Sandwiched) {
   // Leader 20 m and follower 20 m away (bumper gaps 15 m < 1 s x 25 m/s): sandwiched.
   InitialState s;
   VehicleInit e;
@@ -236,7 +236,7 @@ TEST(Metrics, Sandwiched) {
   EXPECT_FALSE(sim.frame_metrics().sandwiched);
 }
 
-TEST(Observation, IsACompleteSnapshot) {
+TEST(SimObservation, IsACompleteSnapshot) {
   Simulator sim;
   sim.reset(3);
   sim.step(EgoCommand::continuous(1.0, 0.0));
@@ -254,7 +254,7 @@ TEST(Observation, IsACompleteSnapshot) {
   EXPECT_EQ(o.road.lane_at(2.0001), 1);
 }
 
-TEST(Nde, CalibratedToPublicStatistics) {
+TEST(SimNde, CalibratedToPublicStatistics) {
   SimConfig cfg;
   cfg.traffic = TrafficModel::Nde;
   cfg.duration = 60;

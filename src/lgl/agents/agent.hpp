@@ -30,6 +30,7 @@ struct AgentCounters {
   long reused_cycles = 0;     ///< cycles that kept the executing S1 (logical snapshot unchanged)
   long planner_calls = 0;     ///< LatticePlanner::plan calls
   long empty_areas = 0;       ///< candidates skipped because their guidance area was empty
+  long rss_rejected_plans = 0;  ///< LGL: planned trajectories rejected for breaking R0 on the way
   long lane_change_commands = 0;  ///< IDM+MOBIL: lane changes decided
   long fallback_cycles = 0;   ///< cycles driven by the emergency policy
   std::array<long, kFallbackReasonCount> fallbacks{};  ///< fallback_cycles by reason

@@ -118,6 +118,7 @@ void print_summary(std::ostream& out, const EpisodeResult& r) {
   if (c.reasoning_calls > 0)
     fmt::print(out, "LGL latency     p50 {:.2f} ms  p99 {:.2f} ms  ({} reasoning calls, {} cycles reused S1, {} empty areas)\n",
                percentile(c.lgl_ms, 0.5), percentile(c.lgl_ms, 0.99), c.reasoning_calls, c.reused_cycles, c.empty_areas);
+  if (c.rss_rejected_plans > 0) fmt::print(out, "R0-rejected     {} planned trajectories\n", c.rss_rejected_plans);
   fmt::print(out, "fallbacks       {} cycles:", c.fallback_cycles);
   for (int i = 0; i < kFallbackReasonCount; ++i)
     fmt::print(out, " {}={}", to_string(static_cast<FallbackReason>(i)), c.fallbacks[i]);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "lgl/agents/perception.hpp"
+#include "lgl/agents/rss_check.hpp"
 #include "lgl/evaluation/evaluator.hpp"
 #include "lgl/guidance/measure.hpp"
 
@@ -56,6 +57,12 @@ bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Obs
   ++counters_.planner_calls;
   const planning::PlanResult result = planner_->plan(request, scratch_);
   if (!result.ok()) return false;
+  if (params_.check_rss_on_the_way &&
+      !keeps_rss_front(scratch_, obstacles_, obs.road, params_.rss, params_.lattice.ego_length,
+                       params_.lattice.ego_width)) {
+    ++counters_.rss_rejected_plans;
+    return false;
+  }
   std::swap(scratch_, trajectory_);
   has_trajectory_ = true;
   return true;

@@ -36,6 +36,9 @@ struct LglAgentParams {
   /// point would return its initial acceleration, which is the last command (the plan starts from it):
   /// a fixed point that holds the acceleration constant.
   double control_preview = 1.0 / 30.0;
+  /// Reject a planned trajectory that breaks R0 between now and its end (keeps_rss_front); the area
+  /// itself bounds only the end state.
+  bool check_rss_on_the_way = true;
 };
 
 /// Each cycle: observation -> HTSL cars -> select_cars -> snapshot S0. If S0 equals the snapshot the

@@ -28,6 +28,8 @@ eff(keep,0). eff(inc_dist,-1). eff(dec_dist,1). eff(cut_left,0). eff(cut_right,0
 ldelta(keep,0). ldelta(inc_dist,0). ldelta(dec_dist,0). ldelta(cut_left,-1). ldelta(cut_right,1).
 sg(-2,-1). sg(-1,-1). sg(0,0). sg(1,1). sg(2,1).
 #show do/3. #show on/3. #show d/4. #show psat/2.
+% goal_on is false only for the goal-free one-step enumeration (fallback and the S1 classes)
+#external goal_on.
 )";
 
 constexpr const char* kStateRules = R"(% ---- snapshot t
@@ -36,7 +38,8 @@ dist(I,J,D,t) :- d(I,J,D,t).
 dist(J,I,-D,t) :- d(I,J,D,t).
 dist(C,C,0,t) :- car(C).
 % sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego)
-:- other(C1), other(C2), dist(C1,C2,D,t), D >= 1, dist(C1,0,D1,t), dist(C2,0,D2,t), sg(D1,S1), sg(D2,S2), S1 < S2.
+egosign(C,-S,t) :- d(0,C,E,t), sg(E,S).
+:- other(C1), other(C2), dist(C1,C2,D,t), D >= 1, egosign(C1,S1,t), egosign(C2,S2,t), S1 < S2.
 )";
 
 constexpr const char* kStepRules = R"(% ---- actions A_{t-1}: the ego chooses, other cars keep or follow their prediction
@@ -57,8 +60,8 @@ d(I,J,D,t) :- d(I,J,D,t-1), not mv(I,t-1), not mv(J,t-1).
 1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D } 1 :- d(I,J,D,t-1), net(I,J,N,t-1), N < 0.
 1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D+1 } 1 :- d(I,J,D,t-1), net(I,J,0,t-1), mv(I,t-1), mv(J,t-1).
 % inc_dist / dec_dist change at least one distance of the moving car
-chg(I,t) :- d(I,J,D,t-1), d(I,J,E,t), E != D.
-chg(J,t) :- d(I,J,D,t-1), d(I,J,E,t), E != D.
+chg(I,t) :- mv(I,t-1), d(I,J,D,t-1), not d(I,J,D,t).
+chg(J,t) :- mv(J,t-1), d(I,J,D,t-1), not d(I,J,D,t).
 :- mv(C,t-1), not chg(C,t).
 % ---- safety
 % R0: the ego keeps the RSS distance to a car in front on its lane
@@ -357,9 +360,11 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   const Node g = comp.compile_closed(*goal.children.at(0));
   std::string goal_rules = "% ---- goal F phi\n";
   if (!g.dep) {
-    goal_rules += fmt::format(":- query(n), not {}.\n:- {}, not query(n).\n", Compiler::ref(g, "n"), Compiler::ref(g, "n"));
+    goal_rules += fmt::format(":- query(n), goal_on, not {}.\n:- {}, goal_on, not query(n).\n", Compiler::ref(g, "n"),
+                              Compiler::ref(g, "n"));
   } else {
-    goal_rules += fmt::format(":- query(n), not {}.\n:- query(n), {}, 1 <= T, T < n, time(T).\n", Compiler::ref(g, "n"),
+    goal_rules += fmt::format(":- query(n), goal_on, not {}.\n:- query(n), goal_on, {}, 1 <= T, T < n, time(T).\n",
+                              Compiler::ref(g, "n"),
                               Compiler::ref(g, "T"));
   }
   std::string pref_rules = "% ---- preferences: psat(K,n) iff preference K holds at step 0 of this scenario\n";

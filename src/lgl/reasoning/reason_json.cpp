@@ -14,6 +14,8 @@ namespace {
 
 using nlohmann::json;
 
+constexpr std::size_t kMaxCars = 33;  // what select_cars can return for 16 lanes
+
 void check_keys(const json& obj, const std::string& where, std::initializer_list<const char*> allowed) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     bool ok = false;
@@ -101,6 +103,7 @@ htsl::Scenario snapshot_from_logical(const json& snap, int lanes) {
       sc.cars.push_back(it.key());
     }
   const std::size_t n = sc.cars.size();
+  if (n > kMaxCars) throw InputError(fmt::format("snapshot.lanes: at most {} cars, got {}", kMaxCars, n));
   htsl::LogicalState s;
   s.lane.resize(n);
   s.dist.assign(n * n, 0);
@@ -247,7 +250,7 @@ json result_to_json(const ReasoningResult& r) {
   out["candidates"] = cands;
   out["selected"] = r.selected >= 0 ? json(r.selected) : json();
   out["stats"] = {{"ground_ms", r.stats.ground_ms}, {"solve_ms", r.stats.solve_ms}, {"models", r.stats.models},
-                  {"horizons", r.stats.horizons}};
+                  {"horizons", r.stats.horizons}, {"cache_hit", r.stats.cache_hit}};
   return out;
 }
 

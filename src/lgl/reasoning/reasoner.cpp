@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -143,6 +144,11 @@ class Watchdog {
 
 struct Reasoner::Impl {
   Watchdog watchdog;
+  // Results of recent problems, keyed by program text and weights: in a closed loop the logical snapshot
+  // often stays the same for many cycles, and then the answer is reused instead of re-solved.
+  std::map<std::string, ReasoningResult> cache;
+  std::deque<std::string> cache_order;
+  static constexpr std::size_t kCacheSize = 32;
 };
 
 Reasoner::Reasoner(ReasoningParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
@@ -232,19 +238,28 @@ struct Collector {
 };
 
 struct RunOutcome {
-  std::vector<Candidate> candidates;
+  std::vector<Candidate> candidates;  ///< goal-reaching
+  std::vector<Candidate> one_step;    ///< goal-free safe one-step successors (the fallback)
   bool timed_out = false;
 };
 
-RunOutcome run_clingo(const ReasoningProblem& problem, const htsl::Formula& goal, const ReasoningParams& params,
+// One incremental run over horizons 1..horizon. At horizon 1 it first enumerates the goal-free one-step
+// successors (goal_on false); every goal-reaching S1 is one of them, so each gets an atom s1class(K). A class
+// that is already found and cannot improve any more (-w1*n + w2*max_pref <= its best utility) is excluded
+// by an assumption at later horizons, and the run stops once every class is excluded. This prunes only
+// scenarios that cannot change the result, so it is exact.
+RunOutcome run_clingo(const ReasoningProblem& problem, const AspProgram& prog, const ReasoningParams& params,
                       int horizon, std::optional<Clock::time_point> deadline, Watchdog& watchdog,
                       ReasoningStats& stats) {
   RunOutcome out;
-  const AspProgram prog = compile_program(problem, goal);
-  Collector col;
-  col.params = &params;
-  col.prog = &prog;
-  col.s0 = &problem.snapshot;
+  Collector col, col1;
+  for (Collector* c : {&col, &col1}) {
+    c->params = &params;
+    c->prog = &prog;
+    c->s0 = &problem.snapshot;
+  }
+  int max_pref = 0;
+  for (int u : prog.pref_utility) max_pref += std::max(0, u);
 
   auto t0 = Clock::now();
   std::string messages;  // clingo's errors (warnings are expected: e.g. atoms never defined)
@@ -255,53 +270,100 @@ RunOutcome run_clingo(const ReasoningProblem& problem, const htsl::Formula& goal
       },
       20);
   try {
-  ctl.add("base", {}, prog.base.c_str());
-  ctl.add("state", {"t"}, prog.state.c_str());
-  ctl.add("step", {"t"}, prog.step.c_str());
-  ctl.add("first", {}, prog.first.c_str());
-  ctl.add("check", {"n"}, prog.check.c_str());
-  {
-    const Clingo::Symbol zero = Clingo::Number(0);
-    std::vector<Clingo::Part> parts{{"base", {}}, {"state", {&zero, 1}}};
-    ctl.ground(parts);
-  }
-  stats.ground_ms += ms_since(t0);
-
-  for (int n = 1; n <= horizon; ++n) {
-    if (deadline && Clock::now() >= *deadline) {
-      out.timed_out = true;
-      break;
+    ctl.add("base", {}, prog.base.c_str());
+    ctl.add("state", {"t"}, prog.state.c_str());
+    ctl.add("step", {"t"}, prog.step.c_str());
+    ctl.add("first", {}, prog.first.c_str());
+    ctl.add("check", {"n"}, prog.check.c_str());
+    {
+      const Clingo::Symbol zero = Clingo::Number(0);
+      std::vector<Clingo::Part> parts{{"base", {}}, {"state", {&zero, 1}}};
+      ctl.ground(parts);
     }
-    t0 = Clock::now();
-    const Clingo::Symbol sym_n = Clingo::Number(n);
-    if (n > 1) ctl.release_external(Clingo::Function("query", {Clingo::Number(n - 1)}));
-    std::vector<Clingo::Part> parts{{"step", {&sym_n, 1}}, {"state", {&sym_n, 1}}, {"check", {&sym_n, 1}}};
-    if (n == 1) parts.emplace_back("first", Clingo::SymbolSpan{});
-    ctl.ground(parts);
-    ctl.assign_external(Clingo::Function("query", {sym_n}), Clingo::TruthValue::True);
     stats.ground_ms += ms_since(t0);
 
-    t0 = Clock::now();
-    if (deadline) watchdog.arm(ctl.to_c(), *deadline);
-    bool interrupted = false;
-    {
-      auto handle = ctl.solve();
-      for (const Clingo::Model& m : handle) col.add(m, n);
-      interrupted = handle.get().is_interrupted();
+    // Solves the current program; returns false if interrupted.
+    auto solve_into = [&](Collector& c, int n, const std::vector<Clingo::SymbolicLiteral>& assumptions) {
+      const auto ts = Clock::now();
+      if (deadline) watchdog.arm(ctl.to_c(), *deadline);
+      bool interrupted = false;
+      {
+        auto handle = ctl.solve(Clingo::SymbolicLiteralSpan{assumptions.data(), assumptions.size()});
+        for (const Clingo::Model& m : handle) c.add(m, n);
+        interrupted = handle.get().is_interrupted();
+      }
+      if (deadline) watchdog.disarm();
+      stats.solve_ms += ms_since(ts);
+      return !interrupted;
+    };
+
+    const Clingo::Symbol goal_on = Clingo::Function("goal_on", {});
+    std::vector<std::vector<int>> class_keys;
+    for (int n = 1; n <= horizon; ++n) {
+      if (deadline && Clock::now() >= *deadline) {
+        out.timed_out = true;
+        break;
+      }
+      t0 = Clock::now();
+      const Clingo::Symbol sym_n = Clingo::Number(n);
+      if (n > 1) ctl.release_external(Clingo::Function("query", {Clingo::Number(n - 1)}));
+      std::vector<Clingo::Part> parts{{"step", {&sym_n, 1}}, {"state", {&sym_n, 1}}, {"check", {&sym_n, 1}}};
+      if (n == 1) parts.emplace_back("first", Clingo::SymbolSpan{});
+      ctl.ground(parts);
+      ctl.assign_external(Clingo::Function("query", {sym_n}), Clingo::TruthValue::True);
+      stats.ground_ms += ms_since(t0);
+
+      if (n == 1) {
+        ctl.assign_external(goal_on, Clingo::TruthValue::False);
+        if (!solve_into(col1, 1, {})) {
+          out.timed_out = true;
+          break;
+        }
+        ++stats.horizons;
+        t0 = Clock::now();
+        std::string classes;
+        for (std::size_t k = 0; k < col1.candidates.size(); ++k) {
+          const Candidate& c = col1.candidates[k];
+          class_keys.push_back(candidate_key(c.action, c.next));
+          classes += fmt::format("s1class({}) :- do(0,{},0)", k, htsl::to_string(c.action));
+          const std::size_t nc = c.next.lane.size();
+          for (std::size_t i = 0; i < nc; ++i) classes += fmt::format(", on({},{},1)", i, c.next.lane[i]);
+          for (std::size_t i = 0; i < nc; ++i)
+            for (std::size_t j = i + 1; j < nc; ++j) classes += fmt::format(", d({},{},{},1)", i, j, c.next.d(i, j));
+          classes += ".\n";
+        }
+        ctl.add("classes", {}, classes.c_str());
+        ctl.ground({{"classes", {}}});
+        ctl.assign_external(goal_on, Clingo::TruthValue::True);
+        stats.ground_ms += ms_since(t0);
+        if (col1.candidates.empty()) break;  // no safe successor at all
+      }
+
+      std::vector<Clingo::SymbolicLiteral> assumptions;
+      for (std::size_t k = 0; k < class_keys.size(); ++k) {
+        const auto it = col.index.find(class_keys[k]);
+        if (it == col.index.end()) continue;
+        const double bound = params.w1 * -static_cast<double>(n) + params.w2 * max_pref;
+        if (bound <= col.candidates[it->second].utility)
+          assumptions.emplace_back(Clingo::Function("s1class", {Clingo::Number(static_cast<int>(k))}), false);
+      }
+      if (!class_keys.empty() && assumptions.size() == class_keys.size()) break;  // nothing can improve
+      if (!solve_into(col, n, assumptions)) {
+        out.timed_out = true;
+        break;
+      }
+      ++stats.horizons;
+      if (deadline && Clock::now() >= *deadline && n < horizon) {
+        out.timed_out = true;
+        break;
+      }
     }
-    if (deadline) watchdog.disarm();
-    stats.solve_ms += ms_since(t0);
-    ++stats.horizons;
-    if (interrupted || (deadline && Clock::now() >= *deadline && n < horizon)) {
-      out.timed_out = true;
-      break;
-    }
-  }
   } catch (const std::exception& e) {
     throw std::runtime_error(fmt::format("clingo: {}: {}", e.what(), messages));
   }
-  stats.models += col.models;
+  stats.models += col.models + col1.models;
   out.candidates = std::move(col.candidates);
+  out.one_step = std::move(col1.candidates);
   return out;
 }
 
@@ -313,15 +375,6 @@ int select_best(const std::vector<Candidate>& cands) {
       best = static_cast<int>(i);
   }
   return best;
-}
-
-htsl::FormulaPtr true_goal() {
-  auto t = std::make_shared<htsl::Formula>();
-  t->op = htsl::Formula::Op::kTrue;
-  auto f = std::make_shared<htsl::Formula>();
-  f->op = htsl::Formula::Op::kFinally;
-  f->children.push_back(t);
-  return f;
 }
 
 }  // namespace
@@ -341,23 +394,37 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.time_budget));
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
 
+  const AspProgram prog = compile_program(problem, *goal);
+  std::string key = fmt::format("H{} w{} {}\n", params_.horizon, params_.w1, params_.w2);
+  key += prog.full_text();
+  if (auto it = impl_->cache.find(key); it != impl_->cache.end()) {
+    ReasoningResult hit = it->second;
+    hit.stats = ReasoningStats{};
+    hit.stats.cache_hit = true;
+    return hit;
+  }
+
   ReasoningResult res;
-  RunOutcome main = run_clingo(problem, *goal, params_, params_.horizon, deadline, impl_->watchdog, res.stats);
-  res.candidates = std::move(main.candidates);
-  if (main.timed_out) {
+  RunOutcome run = run_clingo(problem, prog, params_, params_.horizon, deadline, impl_->watchdog, res.stats);
+  if (!run.candidates.empty()) {
+    res.candidates = std::move(run.candidates);
+    res.status = run.timed_out ? ReasoningStatus::kTimeout : ReasoningStatus::kGoal;
+  } else if (run.timed_out) {
     res.status = ReasoningStatus::kTimeout;
-  } else if (!res.candidates.empty()) {
-    res.status = ReasoningStatus::kGoal;
   } else {
-    // Fallback: goal-free safe one-step successors = scenarios of length 1 reaching `F true`.
-    RunOutcome fb = run_clingo(problem, *true_goal(), params_, 1, deadline, impl_->watchdog, res.stats);
-    res.candidates = std::move(fb.candidates);
-    if (fb.timed_out)
-      res.status = ReasoningStatus::kTimeout;
-    else
-      res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
+    // No scenario reaches the goal within H: the goal-free safe one-step successors.
+    res.candidates = std::move(run.one_step);
+    res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
   }
   res.selected = select_best(res.candidates);
+  if (res.status != ReasoningStatus::kTimeout) {
+    if (impl_->cache_order.size() >= Impl::kCacheSize) {
+      impl_->cache.erase(impl_->cache_order.front());
+      impl_->cache_order.pop_front();
+    }
+    impl_->cache.emplace(key, res);
+    impl_->cache_order.push_back(std::move(key));
+  }
   return res;
 }
 

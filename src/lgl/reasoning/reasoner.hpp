@@ -68,6 +68,7 @@ struct ReasoningStats {
   double solve_ms = 0.0;   ///< time spent solving, model extraction included [ms]
   long models = 0;         ///< models enumerated (projected)
   int horizons = 0;        ///< horizons solved
+  bool cache_hit = false;  ///< the result was reused from an earlier call with the same problem
 };
 
 struct ReasoningResult {
@@ -87,8 +88,9 @@ htsl::FormulaPtr overtake_all_goal();
 /// unknown car or with free variables, a prediction for the ego or an unknown car.
 void validate(const ReasoningProblem& problem);
 
-/// Reusable reasoner. Keeps the compiled encoding and a watchdog thread between calls; not thread-safe
-/// (use one per thread).
+/// Reusable reasoner. Keeps a watchdog thread and the results of the last 32 distinct problems (keyed by
+/// program text, horizon and weights; timeouts are not kept), so an unchanged snapshot costs only the
+/// compilation to text. Not thread-safe (use one per thread).
 class Reasoner {
  public:
   explicit Reasoner(ReasoningParams params = {});

@@ -73,6 +73,14 @@ SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where)
       {"lc_prob_max", num(p.lc_prob_max)}, {"lc_leader_range", num(p.lc_leader_range)},
       {"lc_min_speed", num(p.lc_min_speed)}, {"spawn_cf_share", num(p.spawn_cf_share)},
       {"spawn_ff_gap_min", num(p.spawn_ff_gap_min)}, {"spawn_ff_gap_span", num(p.spawn_ff_gap_span)}};
+  IdmParams& ip = c.idm;
+  const std::map<std::string, Setter> idm_keys{
+      {"comfort_acc_max", num(ip.comfort_acc_max)}, {"comfort_acc_min", num(ip.comfort_acc_min)},
+      {"distance_wanted", num(ip.distance_wanted)}, {"time_wanted", num(ip.time_wanted)},
+      {"acc_max", num(ip.acc_max)}, {"politeness", num(ip.politeness)},
+      {"lane_change_min_acc_gain", num(ip.lane_change_min_acc_gain)},
+      {"lane_change_max_braking_imposed", num(ip.lane_change_max_braking_imposed)},
+      {"lane_change_delay", num(ip.lane_change_delay)}};
   const std::map<std::string, Setter> metric_keys{
       {"rss_rho", num(mp.rss_rho)}, {"rss_accel", num(mp.rss_accel)}, {"rss_brake_min", num(mp.rss_brake_min)},
       {"rss_brake_max", num(mp.rss_brake_max)}, {"sandwich_headway", num(mp.sandwich_headway)},
@@ -107,6 +115,7 @@ SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where)
            c.target_speeds.push_back(d);
          }
        }},
+      {"idm", [&idm_keys](const YAML::Node& n, const std::string& w) { apply(n, w, idm_keys); }},
       {"nde", [&nde_keys](const YAML::Node& n, const std::string& w) { apply(n, w, nde_keys); }},
       {"metrics", [&metric_keys](const YAML::Node& n, const std::string& w) { apply(n, w, metric_keys); }},
   };

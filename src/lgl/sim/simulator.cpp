@@ -74,7 +74,7 @@ struct Rng {
 struct Simulator::Impl {
   SimConfig cfg;
   Road road;
-  IdmParams idm;
+  IdmParams idm;  // = cfg.idm
   double dt = 1.0 / 15.0;
   int frames_per_step = 1;
   int max_frames = 600;
@@ -104,6 +104,7 @@ struct Simulator::Impl {
     if (!(cfg.density > 0)) throw InputError("sim config: density: must be > 0");
     if (cfg.target_speeds.empty()) throw InputError("sim config: target_speeds: must not be empty");
     if (cfg.ego_initial_lane >= cfg.lanes) throw InputError("sim config: ego_initial_lane: out of range");
+    idm = cfg.idm;
     road.lanes = cfg.lanes;
     road.lane_width = cfg.lane_width;
     road.speed_limit = cfg.speed_limit;
@@ -116,7 +117,7 @@ struct Simulator::Impl {
   [[nodiscard]] double lane_y(int lane) const { return lane * road.lane_width; }
 
   [[nodiscard]] int closest_lane(double x, double y, double heading) const {
-    const double ang = std::abs(wrap_to_pi(heading - 0.0));
+    const double ang = heading == 0.0 ? 0.0 : std::abs(wrap_to_pi(heading - 0.0));
     const double ds = std::max(x - road.length, 0.0);
     const double dn = std::max(0.0 - x, 0.0);
     int best = 0;
@@ -156,10 +157,23 @@ struct Simulator::Impl {
     }
   }
 
+  // cos/sin with an exact fast path for the common heading 0 (cos 0 = 1, sin 0 = 0 bit for bit).
+  static void cos_sin(double h, double& c, double& s) {
+    if (h == 0.0) {
+      c = 1.0;
+      s = 0.0;
+    } else {
+      c = std::cos(h);
+      s = std::sin(h);
+    }
+  }
+
   [[nodiscard]] static double projected_dv(const Veh& e, const Veh& f) {
-    const double c = std::cos(e.heading), s = std::sin(e.heading);
+    double c, s, fc, fs;
+    cos_sin(e.heading, c, s);
+    cos_sin(f.heading, fc, fs);
     const double evx = e.speed * c, evy = e.speed * s;
-    const double fvx = f.speed * std::cos(f.heading), fvy = f.speed * std::sin(f.heading);
+    const double fvx = f.speed * fc, fvy = f.speed * fs;
     return (evx - fvx) * c + (evy - fvy) * s;
   }
 
@@ -229,7 +243,7 @@ struct Simulator::Impl {
         if (mobil(i, cand)) me.target_lane = cand;
       }
     }
-    const double steering = std::clamp(lane_steering_control(me.y, me.heading, me.speed, lane_y(me.target_lane)),
+    const double steering = std::clamp(steer_to(me, me.target_lane),
                                        -kMaxSteering, kMaxSteering);
     int front, rear;
     neighbours(i, me.lane, front, rear);
@@ -313,7 +327,7 @@ struct Simulator::Impl {
         }
       }
     }
-    const double steering = std::clamp(lane_steering_control(me.y, me.heading, me.speed, lane_y(me.target_lane)),
+    const double steering = std::clamp(steer_to(me, me.target_lane),
                                        -kMaxSteering, kMaxSteering);
     double acc = nde_acc(i, front);
     if (me.lane != me.target_lane) {
@@ -332,6 +346,13 @@ struct Simulator::Impl {
   }
 
   // ---- ego ----
+  // lane_steering_control with an exact fast path: centred (r = 0) and heading 0 give steering 0.
+  [[nodiscard]] double steer_to(const Veh& u, int lane) const {
+    const double ly = lane_y(lane);
+    if (u.y == ly && u.heading == 0.0) return 0.0;
+    return lane_steering_control(u.y, u.heading, u.speed, ly);
+  }
+
   [[nodiscard]] int speed_to_index(double speed) const {
     const auto& ts = cfg.target_speeds;
     const int n = static_cast<int>(ts.size());
@@ -342,7 +363,7 @@ struct Simulator::Impl {
   }
 
   void ego_controller(Veh& e) {
-    const double steering = std::clamp(lane_steering_control(e.y, e.heading, e.speed, lane_y(e.target_lane)),
+    const double steering = std::clamp(steer_to(e, e.target_lane),
                                        -kMaxSteering, kMaxSteering);
     e.steering = std::clamp(steering, -kMaxSteering, kMaxSteering);
     e.acceleration = kKpA * (e.target_speed - e.speed);
@@ -437,9 +458,11 @@ struct Simulator::Impl {
     } else if (u.speed < kMinSpeed) {
       u.acceleration = std::max(u.acceleration, 1.0 * (kMinSpeed - u.speed));
     }
-    const double beta = std::atan(0.5 * std::tan(u.steering));
-    const double vx = u.speed * std::cos(u.heading + beta);
-    const double vy = u.speed * std::sin(u.heading + beta);
+    const double beta = u.steering == 0.0 ? 0.0 : std::atan(0.5 * std::tan(u.steering));
+    double c, s;
+    cos_sin(u.heading + beta, c, s);
+    const double vx = u.speed * c;
+    const double vy = u.speed * s;
     u.x += vx * dt;
     u.y += vy * dt;
     if (u.has_impact) {
@@ -448,7 +471,7 @@ struct Simulator::Impl {
       u.crashed = true;
       u.has_impact = false;
     }
-    u.heading += u.speed * std::sin(beta) / (kVehicleLength / 2.0) * dt;
+    u.heading += u.speed * (beta == 0.0 ? 0.0 : std::sin(beta)) / (kVehicleLength / 2.0) * dt;
     u.speed += u.acceleration * dt;
     u.lane = closest_lane(u.x, u.y, u.heading);
   }

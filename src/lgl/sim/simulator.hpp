@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "lgl/sim/dynamics.hpp"
 #include "lgl/sim/observation.hpp"
 
 namespace lgl::sim {
@@ -102,6 +103,7 @@ struct SimConfig {
   /// then cmd = lmap(u, [-1, 1], [-max, max]) in double (used to replay the golden traces exactly).
   bool float32_action = false;
   std::vector<double> target_speeds{20.0, 25.0, 30.0};  ///< MDPVehicle target speeds [m/s]
+  IdmParams idm;                       ///< HighwayEnv IDM/MOBIL constants (traffic: idm)
   NdeParams nde;                       ///< naturalistic model parameters
   MetricsParams metrics;               ///< metric parameters
 };

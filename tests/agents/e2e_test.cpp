@@ -1,0 +1,105 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "lgl/agents/episode.hpp"
+#include "lgl/agents/idm_mobil_agent.hpp"
+#include "lgl/agents/lgl_agent.hpp"
+#include "lgl/sim/simulator.hpp"
+
+using namespace lgl;
+
+namespace {
+agents::LglAgentParams lgl_params() {
+  agents::LglAgentParams p;
+  p.reasoning.horizon = 8;        // the CLI default (docs/agents.md)
+  p.reasoning.time_budget = 0.0;  // no wall-clock cut-off: the episode is the same on every machine
+  return p;
+}
+}  // namespace
+
+// The paper's high-density setting: 60 s, NDE traffic, density 1.0, 15 Hz control. The full
+// 10-episode check is `scripts`-free: `for s in $(seq 1 10); do lgl run --agent lgl --seed $s; done`.
+TEST(EndToEnd, LglLatticeAtHighDensityNeverCollidesNorBreaksR0) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    sim::Simulator simulator(agents::paper_sim_config(1.0, seed));
+    agents::LglLatticeAgent agent(lgl_params());
+    const agents::EpisodeResult r = agents::run_episode(simulator, agent, seed);
+    EXPECT_FALSE(r.metrics.crashed) << "seed " << seed;
+    EXPECT_TRUE(r.metrics.success) << "seed " << seed;
+    EXPECT_NEAR(r.metrics.time, 60.0, 1e-6) << "seed " << seed;
+    EXPECT_EQ(r.metrics.rss_violation_frames, 0) << "seed " << seed;
+    EXPECT_GT(r.metrics.mean_speed, 20.0) << "seed " << seed;
+    // Bookkeeping: every cycle either kept S1, reasoned, or both (a failed reuse reasons again).
+    const agents::AgentCounters& c = r.counters;
+    EXPECT_EQ(c.cycles, static_cast<long>(r.trace.size()));
+    EXPECT_GE(c.reused_cycles + c.reasoning_calls, c.cycles);
+    long by_reason = 0;
+    for (long n : c.fallbacks) by_reason += n;
+    EXPECT_EQ(by_reason, c.fallback_cycles);
+    long traced_fallbacks = 0;
+    for (const auto& row : r.trace) traced_fallbacks += row.fallback.empty() ? 0 : 1;
+    EXPECT_EQ(traced_fallbacks, c.fallback_cycles);
+    EXPECT_LT(c.fallback_cycles, c.cycles / 2) << "seed " << seed;
+  }
+}
+
+TEST(EndToEnd, SameSeedGivesTheSameEpisode) {
+  auto once = [] {
+    sim::Simulator simulator(agents::paper_sim_config(1.0, 4));
+    agents::LglLatticeAgent agent(lgl_params());
+    return agents::run_episode(simulator, agent, 4);
+  };
+  const auto a = once();
+  const auto b = once();
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t i = 0; i < a.trace.size(); ++i) {
+    ASSERT_EQ(a.trace[i].x, b.trace[i].x) << i;
+    ASSERT_EQ(a.trace[i].acceleration, b.trace[i].acceleration) << i;
+  }
+}
+
+TEST(EndToEnd, IdmMobilBaselineDrivesWithoutCrashing) {
+  sim::Simulator simulator(agents::paper_sim_config(1.0, 1));
+  agents::IdmMobilAgent agent;
+  const auto r = agents::run_episode(simulator, agent, 1);
+  EXPECT_FALSE(r.metrics.crashed);
+  EXPECT_GT(r.metrics.mean_speed, 15.0);
+  EXPECT_LE(r.metrics.mean_speed, 30.5);  // IDM never aims above its 30 m/s target
+  EXPECT_EQ(r.counters.fallback_cycles, 0);
+}
+
+TEST(EndToEnd, LatticeBaselineRunsAndCountsItsFallbacks) {
+  sim::Simulator simulator(agents::paper_sim_config(1.0, 1));
+  auto agent = agents::make_agent("lattice");
+  const auto r = agents::run_episode(simulator, *agent, 1);
+  EXPECT_EQ(r.counters.planner_calls, r.counters.cycles);
+  long traced = 0;
+  for (const auto& row : r.trace) traced += row.fallback == "no_trajectory" ? 1 : 0;
+  EXPECT_EQ(traced, r.counters.fallbacks[static_cast<int>(agents::FallbackReason::kNoTrajectory)]);
+  EXPECT_GT(r.trace.size(), 10u);
+}
+
+TEST(Cli, RunWritesATraceAndRejectsBadInput) {
+  const std::string dir = std::string(::testing::TempDir()) + "lgl_run_test";
+  const std::string cmd = std::string(LGL_CLI) + " run --agent idm-mobil --seed 2 --out " + dir + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream trace(dir + "/trace.csv");
+  ASSERT_TRUE(trace.good());
+  std::string header;
+  std::getline(trace, header);
+  EXPECT_EQ(header.rfind("frame,time,x,y,speed", 0), 0u);
+  int rows = 0;
+  for (std::string line; std::getline(trace, line);) ++rows;
+  EXPECT_EQ(rows, 900);  // 60 s at 15 Hz
+  const std::string bad = std::string(LGL_CLI) + " run --agent nope > /dev/null 2>&1";
+  const int rc = std::system(bad.c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  const std::string bad_density = std::string(LGL_CLI) + " run --agent idm-mobil --density -1 > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad_density.c_str())), 2);
+}

@@ -1,0 +1,109 @@
+// `lgl reason` end to end: example scenes, --print-program, and bad input (exit 2 naming the field).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out;
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = std::string(LGL_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  Run r;
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string scene(const std::string& name) { return std::string(LGL_DATA_DIR) + "/scenes/" + name; }
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(ReasonCli, BlockedLaneSceneReachesGoalWithLaneChange) {
+  const Run r = run("reason " + scene("blocked_lane.json") + " --time-budget 0");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "goal");
+  ASSERT_FALSE(j["candidates"].empty());
+  ASSERT_TRUE(j["selected"].is_number_integer());
+  for (const auto& c : j["candidates"]) {
+    const auto& w = c["witness"];
+    ASSERT_EQ(w.size(), c["length"].get<std::size_t>() + 1);  // no preferences: the witness is a shortest one
+    EXPECT_EQ(w[0]["lane"], 1);                                 // S0: the ego on lane 1
+    EXPECT_EQ(w[1]["lane"], c["next"]["lane"]);
+    EXPECT_EQ(w[0]["action"], c["action"]);
+    EXPECT_TRUE(w.back()["action"].is_null());
+    for (auto& [car, d] : w.back()["dist"].items()) EXPECT_LE(d.get<int>(), 0) << car;  // overtaken all
+    bool cut = false;
+    for (const auto& s : w) cut = cut || s["action"] == "cut_left" || s["action"] == "cut_right";
+    EXPECT_TRUE(cut);  // the car ahead on the ego's lane cannot be passed in-lane
+  }
+}
+
+TEST(ReasonCli, ExampleScenesRun) {
+  EXPECT_EQ(nlohmann::json::parse(run("reason " + scene("snapshot_fallback.json")).out)["status"], "fallback");
+  const Run p = run("reason " + scene("preferences.json") + " --time-budget 0");
+  ASSERT_EQ(p.code, 0) << p.out;
+  EXPECT_EQ(nlohmann::json::parse(p.out)["status"], "goal");
+  const Run q = run("reason " + scene("prediction.json") + " --time-budget 0");
+  ASSERT_EQ(q.code, 0) << q.out;
+  EXPECT_EQ(nlohmann::json::parse(q.out)["status"], "goal");
+}
+
+TEST(ReasonCli, PrintProgram) {
+  const Run r = run("reason " + scene("blocked_lane.json") + " --print-program");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* part : {"#program base.", "#program state(t).", "#program step(t).", "#program check(n).",
+                           "#external query(n).", "d(0,1,"})
+    EXPECT_NE(r.out.find(part), std::string::npos) << part;
+}
+
+TEST(ReasonCli, BadInputNamesTheField) {
+  const std::string base = R"({"lanes": 3, "cars": [{"id": "ego", "lane": 1, "s": 0, "v": 20},
+      {"id": "a", "lane": 1, "s": 30, "v": 20}, {"id": "b", "lane": 0, "s": 10, "v": BAD}]})";
+  auto with = [&](const std::string& bad) {
+    std::string t = base;
+    t.replace(t.find("BAD"), 3, bad);
+    return t;
+  };
+  struct Case {
+    std::string text, expect;
+  };
+  const std::vector<Case> cases = {
+      {with("\"fast\""), "cars[2].v: expected a number"},
+      {with("20, \"colour\": 1"), "cars[2].colour: unknown key"},
+      {R"({"lanes": 3, "cars": [{"id": "ego", "lane": 7, "s": 0, "v": 20}]})", "cars[0].lane"},
+      {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0, "x": 1}, "dist": []}})", "missing pair"},
+      {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "goal": "F on(ego,"})", "goal"},
+      {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "prediction": {"zz": ["keep"]}})", "prediction.zz"},
+      {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "horizons": 3})", "horizons: unknown key"},
+      {"{not json", "bad JSON"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string path = write_temp("bad_" + std::to_string(i) + ".json", cases[i].text);
+    const Run r = run("reason " + path);
+    EXPECT_EQ(r.code, 2) << cases[i].text << "\n" << r.out;
+    EXPECT_NE(r.out.find(cases[i].expect), std::string::npos) << r.out;
+  }
+  EXPECT_EQ(run("reason /nonexistent/file.json").code, 2);
+}
+
+}  // namespace
