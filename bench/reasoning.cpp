@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <ctime>
 #include <chrono>
 #include <fstream>
 #include <random>
@@ -54,6 +55,14 @@ std::vector<lgl::htsl::Preference> all_prefs() {
   return out;
 }
 
+// CPU time of the calling thread [ms]: clingo solves synchronously in it, so this is the call's own cost,
+// robust against other jobs on a shared machine (wall latency is reported too).
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 double pct(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
@@ -67,7 +76,7 @@ void run(benchmark::State& state, bool prefs, double budget) {
   lgl::reasoning::ReasoningParams params;
   params.time_budget = budget;
   lgl::reasoning::Reasoner reasoner(params);
-  std::vector<double> lat;
+  std::vector<double> lat, cpu;
   long timeouts = 0, goals = 0;
   double ground = 0, solve = 0, models = 0, cands = 0;
   for (auto _ : state) {
@@ -76,9 +85,11 @@ void run(benchmark::State& state, bool prefs, double budget) {
       p.snapshot = s;
       p.preferences = pf;
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = thread_cpu_ms();
       auto res = reasoner.solve(p);
       res.selected = lgl::evaluation::select_best(res.candidates, lgl::evaluation::evaluation_params(params));
       lat.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      cpu.push_back(thread_cpu_ms() - c0);
       benchmark::DoNotOptimize(res.selected);
       timeouts += res.status == lgl::reasoning::ReasoningStatus::kTimeout;
       goals += res.status == lgl::reasoning::ReasoningStatus::kGoal;
@@ -92,6 +103,9 @@ void run(benchmark::State& state, bool prefs, double budget) {
   state.counters["p95_ms"] = pct(lat, 0.95);
   state.counters["p99_ms"] = pct(lat, 0.99);
   state.counters["max_ms"] = pct(lat, 1.0);
+  state.counters["cpu_p50_ms"] = pct(cpu, 0.50);
+  state.counters["cpu_p95_ms"] = pct(cpu, 0.95);
+  state.counters["cpu_p99_ms"] = pct(cpu, 0.99);
   state.counters["mean_ground_ms"] = ground / static_cast<double>(lat.size());
   state.counters["mean_solve_ms"] = solve / static_cast<double>(lat.size());
   state.counters["mean_models"] = models / static_cast<double>(lat.size());

@@ -377,3 +377,26 @@ TEST(Preferences, DetectsPreferenceFiles) {
   EXPECT_FALSE(looks_like_preferences("$$$"));
   EXPECT_FALSE(looks_like_preferences(""));
 }
+
+TEST(Formula, EqualDistinguishesNamesSortsAndShape) {
+  EXPECT_TRUE(same("forall x: on(x, 1)", "forall x: (on(x, 1))"));
+  EXPECT_FALSE(same("forall x: on(x, 1)", "forall y: on(y, 1)"));          // variable names
+  EXPECT_FALSE(same("exists x: on(ego, x)", "exists x: on(x, 0)"));        // sorts differ
+  EXPECT_FALSE(same("on(ego, 1)", "on(ego, 2)"));                          // constants
+  EXPECT_FALSE(same("on(ego, 0)", "on(ego, leftmost)"));                   // same lane, other term
+  EXPECT_FALSE(same("forall x, y: on(x, 1) & on(y, 1)", "forall x: forall y: on(x, 1) & on(y, 1)"));
+  EXPECT_FALSE(same("true & false", "true | false"));
+  EXPECT_STREQ(to_string(Sort::kCar), "car");
+  EXPECT_STREQ(to_string(Sort::kLane), "lane");
+  EXPECT_STREQ(to_string(Sort::kDist), "distance");
+  EXPECT_STREQ(to_string(Sort::kAction), "action");
+}
+
+TEST(Formula, StateFormulaHasNoTemporalOperator) {
+  EXPECT_TRUE(is_state_formula(*parse_formula("forall c: c != ego -> exists d: dist(c, ego, d) & d <= 0")));
+  EXPECT_TRUE(is_state_formula(*parse_formula("occurs(ego, keep) <-> !true")));
+  EXPECT_FALSE(is_state_formula(*parse_formula("forall c: X on(c, 1)")));
+  EXPECT_FALSE(is_state_formula(*parse_formula("true & (true U false)")));
+  EXPECT_FALSE(is_state_formula(*parse_formula("!G true")));
+  EXPECT_FALSE(is_state_formula(*parse_formula("exists l: on(ego, l) | F on(ego, 0)")));
+}

@@ -11,15 +11,15 @@
 
 namespace {
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out;
 };
 
-Run run(const std::string& args) {
+CliRun run(const std::string& args) {
   const std::string cmd = std::string(LGL_CLI) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
-  Run r;
+  CliRun r;
   if (!p) return r;
   std::array<char, 4096> buf{};
   std::size_t n = 0;
@@ -38,7 +38,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
 }
 
 TEST(ReasonCli, BlockedLaneSceneReachesGoalWithLaneChange) {
-  const Run r = run("reason " + scene("blocked_lane.json") + " --time-budget 0");
+  const CliRun r = run("reason " + scene("blocked_lane.json") + " --time-budget 0");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["status"], "goal");
@@ -59,17 +59,17 @@ TEST(ReasonCli, BlockedLaneSceneReachesGoalWithLaneChange) {
 }
 
 TEST(ReasonCli, ExampleScenesRun) {
-  EXPECT_EQ(nlohmann::json::parse(run("reason " + scene("snapshot_fallback.json")).out)["status"], "fallback");
-  const Run p = run("reason " + scene("preferences.json") + " --time-budget 0");
+  EXPECT_EQ(nlohmann::json::parse(run("reason " + scene("snapshot_fallback.json") + " --time-budget 0").out)["status"], "fallback");
+  const CliRun p = run("reason " + scene("preferences.json") + " --time-budget 0");
   ASSERT_EQ(p.code, 0) << p.out;
   EXPECT_EQ(nlohmann::json::parse(p.out)["status"], "goal");
-  const Run q = run("reason " + scene("prediction.json") + " --time-budget 0");
+  const CliRun q = run("reason " + scene("prediction.json") + " --time-budget 0");
   ASSERT_EQ(q.code, 0) << q.out;
   EXPECT_EQ(nlohmann::json::parse(q.out)["status"], "goal");
 }
 
 TEST(ReasonCli, PrintProgram) {
-  const Run r = run("reason " + scene("blocked_lane.json") + " --print-program");
+  const CliRun r = run("reason " + scene("blocked_lane.json") + " --print-program");
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* part : {"#program base.", "#program state(t).", "#program step(t).", "#program check(n).",
                            "#external query(n).", "d(0,1,"})
@@ -99,7 +99,7 @@ TEST(ReasonCli, BadInputNamesTheField) {
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string path = write_temp("bad_" + std::to_string(i) + ".json", cases[i].text);
-    const Run r = run("reason " + path);
+    const CliRun r = run("reason " + path);
     EXPECT_EQ(r.code, 2) << cases[i].text << "\n" << r.out;
     EXPECT_NE(r.out.find(cases[i].expect), std::string::npos) << r.out;
   }

@@ -121,3 +121,31 @@ TEST_P(Differential, MatchesOracle) {
 INSTANTIATE_TEST_SUITE_P(PrefNoneAndPf1to5, Differential, ::testing::Values(0, 1, 2, 3, 4, 5));
 
 }  // namespace
+
+namespace {
+
+// The comparison is sensitive: a reasoner run with H-1 disagrees with the oracle at H on some instances
+// (guards against a differential test that would pass whatever the reasoner returns).
+TEST(DifferentialSanity, DetectsHorizonOffByOne) {
+  int differing = 0;
+  for (int i = 0; i < 40 && differing == 0; ++i) {
+    std::mt19937_64 rng(777 + i);
+    oracle::Problem p = random_problem(rng, Config{0, 1.0});
+    p.horizon = std::max(p.horizon, 3);
+    lgl::reasoning::ReasoningParams params;
+    params.horizon = p.horizon - 1;
+    params.time_budget = 0.0;
+    lgl::reasoning::Reasoner r(params);
+    const auto res = r.solve(testutil::to_problem(p));
+    const auto expected = oracle::solve(p);
+    bool same = res.status == ReasoningStatus::kGoal && res.candidates.size() == expected.size();
+    for (const auto& c : res.candidates) {
+      const auto it = expected.find(oracle::key_of(c.action, c.next));
+      same = same && it != expected.end() && it->second.min_length() == c.length;
+    }
+    differing += !same;
+  }
+  EXPECT_GT(differing, 0);
+}
+
+}  // namespace

@@ -113,7 +113,7 @@ class SimGoldenTrace : public ::testing::TestWithParam<int> {};
 TEST_P(SimGoldenTrace, MatchesHighwayEnvWithinOneMicrometre) {
   const Replay r = replay(GetParam(), /*float32_action=*/true);
   EXPECT_LT(r.max_err_150, 1e-6);
-  EXPECT_LT(r.max_err_all, 1e-6);  // in practice ~1e-13 over the whole trace
+  EXPECT_LT(r.max_err_all, 1e-9);  // measured <= 2.3e-13 over every whole trace
   EXPECT_EQ(r.lane_mismatches, 0);  // every lane-change decision matches, whole trace
   EXPECT_GE(r.golden_lane_changes, 10);  // the traces do exercise MOBIL
   EXPECT_EQ(r.lane_changes, r.golden_lane_changes);

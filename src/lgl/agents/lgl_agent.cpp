@@ -47,25 +47,30 @@ void LglLatticeAgent::ensure_planner(const sim::Road& road) {
 }
 
 bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Observation& obs) {
-  const GuidanceRegion region(area, planner_->road(), params_.region);
+  GuidanceRegion region(area, planner_->road(), params_.region);
   planning::PlanRequest request;
   request.ego = planning::motion_state(ego_bicycle(obs), params_.lattice.ego_length);
   request.region = &region;
   request.obstacles = obstacles_;
   request.previous = has_trajectory_ ? &trajectory_ : nullptr;
   request.t_now = obs.time;
-  ++counters_.planner_calls;
-  const planning::PlanResult result = planner_->plan(request, scratch_);
-  if (!result.ok()) return false;
-  if (params_.check_rss_on_the_way &&
-      !keeps_rss_front(scratch_, obstacles_, obs.road, params_.rss, params_.lattice.ego_length,
-                       params_.lattice.ego_width)) {
+  // The planner returns its cheapest trajectory; if that one breaks R0 on the way, its end state is
+  // excluded and the planner runs again, at most rss_replans more times.
+  for (int attempt = 0; attempt <= params_.rss_replans; ++attempt) {
+    ++counters_.planner_calls;
+    const planning::PlanResult result = planner_->plan(request, scratch_);
+    if (!result.ok()) return false;
+    if (!params_.check_rss_on_the_way ||
+        keeps_rss_front(scratch_, obstacles_, obs.road, params_.rss, params_.lattice.ego_length,
+                        params_.lattice.ego_width, params_.rss_check_extra_gap)) {
+      std::swap(scratch_, trajectory_);
+      has_trajectory_ = true;
+      return true;
+    }
     ++counters_.rss_rejected_plans;
-    return false;
+    region.exclude(scratch_.end);
   }
-  std::swap(scratch_, trajectory_);
-  has_trajectory_ = true;
-  return true;
+  return false;
 }
 
 sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {

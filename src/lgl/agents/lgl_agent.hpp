@@ -39,6 +39,9 @@ struct LglAgentParams {
   /// Reject a planned trajectory that breaks R0 between now and its end (keeps_rss_front); the area
   /// itself bounds only the end state.
   bool check_rss_on_the_way = true;
+  double rss_check_extra_gap = 3.0;  ///< margin over the RSS distance in that check [m] (tracking error,
+                                     ///< leaders braking below constant speed); 0 gave 1-7 R0 frames/episode
+  int rss_replans = 6;  ///< re-plans per candidate without the rejected end state(s)
 };
 
 /// Each cycle: observation -> HTSL cars -> select_cars -> snapshot S0. If S0 equals the snapshot the

@@ -13,7 +13,8 @@ bool shares_lane(const sim::Road& road, double y_ego, double ego_width, double y
 }  // namespace
 
 bool keeps_rss_front(const planning::Trajectory& traj, std::span<const planning::Obstacle> obstacles,
-                     const sim::Road& road, const htsl::RssParams& rss, double ego_length, double ego_width) {
+                     const sim::Road& road, const htsl::RssParams& rss, double ego_length, double ego_width,
+                     double extra_gap) {
   if (traj.points.size() < 2) return true;
   const planning::TrajectoryPoint& p0 = traj.points.front();
   for (const planning::Obstacle& o : obstacles) {
@@ -24,7 +25,7 @@ bool keeps_rss_front(const planning::Trajectory& traj, std::span<const planning:
       const double dt = p.t - p0.t;
       const double xo = o.x + vx * dt, yo = o.y + vy * dt;
       relevant = xo >= p.x && shares_lane(road, p.y, ego_width, yo);
-      return (xo - p.x - half) - htsl::rss_distance(vx, p.speed * std::cos(p.heading), rss);
+      return (xo - p.x - half) - htsl::rss_distance(vx, p.speed * std::cos(p.heading), rss) - extra_gap;
     };
     bool relevant0 = false;
     const double m0 = margin_at(p0, relevant0);

@@ -11,11 +11,13 @@ namespace lgl::agents {
 
 /// True if at every point of `trajectory` after the first, every obstacle (predicted at constant
 /// velocity) that is ahead of the ego on a lane the ego's body overlaps has a bumper gap of at least
-/// rss(front = obstacle, rear = ego at the point's speed). A car that already breaks it at the first
+/// rss(front = obstacle, rear = ego at the point's speed) + extra_gap [m] (a margin for tracking
+/// errors and the leader's deviation from constant speed). A car that already breaks it at the first
 /// point (a cut-in) is exempt while its margin (gap - rss) does not shrink. Why: the guidance area
 /// bounds only the end state (t in [t_min, t_max]); R0 must also hold on the way there, e.g. while
 /// leaving a lane behind a slower car.
 bool keeps_rss_front(const planning::Trajectory& trajectory, std::span<const planning::Obstacle> obstacles,
-                     const sim::Road& road, const htsl::RssParams& rss, double ego_length, double ego_width);
+                     const sim::Road& road, const htsl::RssParams& rss, double ego_length, double ego_width,
+                     double extra_gap = 0.0);
 
 }  // namespace lgl::agents
