@@ -69,6 +69,8 @@ TEST(EndToEnd, IdmMobilBaselineDrivesWithoutCrashing) {
   agents::IdmMobilAgent agent;
   const auto r = agents::run_episode(simulator, agent, 1);
   EXPECT_FALSE(r.metrics.crashed);
+  EXPECT_NEAR(r.metrics.time, 60.0, 1e-6);
+  EXPECT_EQ(r.trace.size(), 900u);
   EXPECT_GT(r.metrics.mean_speed, 15.0);
   EXPECT_LE(r.metrics.mean_speed, 30.5);  // IDM never aims above its 30 m/s target
   EXPECT_EQ(r.counters.fallback_cycles, 0);

@@ -27,19 +27,26 @@ eff(keep,0). eff(inc_dist,-1). eff(dec_dist,1). eff(cut_left,0). eff(cut_right,0
 % ldelta(A,X): lane change of an action (lanes are numbered from the left)
 ldelta(keep,0). ldelta(inc_dist,0). ldelta(dec_dist,0). ldelta(cut_left,-1). ldelta(cut_right,1).
 sg(-2,-1). sg(-1,-1). sg(0,0). sg(1,1). sg(2,1).
+% pairs of two cars that never do inc_dist/dec_dist keep their class: sd(I,J,D) (I < J), time-free
+sdist(I,J,D) :- sd(I,J,D).
+sdist(J,I,-D) :- sd(I,J,D).
+sdist(C,C,0) :- car(C).
 #show do/3. #show on/3. #show d/4. #show psat/2.
 % goal_on is false only for the goal-free one-step enumeration (fallback and the S1 classes)
 #external goal_on.
 )";
 
-constexpr const char* kStateRules = R"(% ---- snapshot t
+constexpr const char* kStateRules = R"(% ---- snapshot t; query(t) is true while t is the horizon, then released (false)
+#external query(t).
 time(t).
 dist(I,J,D,t) :- d(I,J,D,t).
 dist(J,I,-D,t) :- d(I,J,D,t).
-dist(C,C,0,t) :- car(C).
-% sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego)
+% sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego);
+% ahead(C1,C2): the fixed such pairs (transitively reduced); pairs with a moving other car use d/4
 egosign(C,-S,t) :- d(0,C,E,t), sg(E,S).
-:- other(C1), other(C2), dist(C1,C2,D,t), D >= 1, egosign(C1,S1,t), egosign(C2,S2,t), S1 < S2.
+:- ahead(C1,C2), egosign(C1,S1,t), egosign(C2,S2,t), S1 < S2.
+:- d(I,J,D,t), I > 0, D >= 1, egosign(I,S1,t), egosign(J,S2,t), S1 < S2.
+:- d(I,J,D,t), I > 0, D <= -1, egosign(J,S1,t), egosign(I,S2,t), S1 < S2.
 )";
 
 constexpr const char* kStepRules = R"(% ---- actions A_{t-1}: the ego chooses, other cars keep or follow their prediction
@@ -51,40 +58,51 @@ act(C,t-1) :- do(C,A,t-1), A != keep.
 % ---- lanes
 on(C,L+X,t) :- on(C,L,t-1), do(C,A,t-1), ldelta(A,X).
 :- on(C,L,t), not lane(L).
-% ---- distances d(I,J,D,t), I < J, D = D(I,J): every class moves by at most one, in the direction of
+% ---- distances d(I,J,D,t), I < J, D = D(I,J), only for pairs with a car that may do inc_dist/dec_dist.
+% Pairs (ego, J) with J never moving (ef(J)): D(ego,J) moves by eff(A_ego) or stays; ch(J,t): it moves.
+edir(X,t-1) :- do(0,A,t-1), eff(A,X), X != 0.
+d(0,J,D,t) :- d(0,J,D,t-1), ef(J), not mv(0,t-1).
+{ ch(J,t) } :- ef(J), d(0,J,D,t-1), edir(X,t-1), cls(D+X).
+d(0,J,D+X,t) :- d(0,J,D,t-1), ch(J,t), edir(X,t-1).
+d(0,J,D,t) :- d(0,J,D,t-1), ef(J), mv(0,t-1), not ch(J,t).
+chg(0,t) :- ch(J,t).
+% Other varying pairs gp(I,J): every class moves by at most one, in the direction of
 % net = eff(A_I) - eff(A_J); a pair of two non-moving cars keeps its class; two cars moving the same way
 % may change it by one either way
-net(I,J,X-Y,t-1) :- d(I,J,_,t-1), do(I,A,t-1), do(J,B,t-1), eff(A,X), eff(B,Y).
-d(I,J,D,t) :- d(I,J,D,t-1), not mv(I,t-1), not mv(J,t-1).
-1 { d(I,J,E,t) : cls(E), D <= E, E <= D+1 } 1 :- d(I,J,D,t-1), net(I,J,N,t-1), N > 0.
-1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D } 1 :- d(I,J,D,t-1), net(I,J,N,t-1), N < 0.
-1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D+1 } 1 :- d(I,J,D,t-1), net(I,J,0,t-1), mv(I,t-1), mv(J,t-1).
+net(I,J,X-Y,t-1) :- gp(I,J), do(I,A,t-1), do(J,B,t-1), eff(A,X), eff(B,Y).
+d(I,J,D,t) :- gp(I,J), d(I,J,D,t-1), not mv(I,t-1), not mv(J,t-1).
+1 { d(I,J,E,t) : cls(E), D <= E, E <= D+1 } 1 :- gp(I,J), d(I,J,D,t-1), net(I,J,N,t-1), N > 0.
+1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D } 1 :- gp(I,J), d(I,J,D,t-1), net(I,J,N,t-1), N < 0.
+1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D+1 } 1 :- gp(I,J), d(I,J,D,t-1), net(I,J,0,t-1), mv(I,t-1), mv(J,t-1).
 % inc_dist / dec_dist change at least one distance of the moving car
-chg(I,t) :- mv(I,t-1), d(I,J,D,t-1), not d(I,J,D,t).
-chg(J,t) :- mv(J,t-1), d(I,J,D,t-1), not d(I,J,D,t).
+chg(I,t) :- gp(I,J), mv(I,t-1), d(I,J,D,t-1), not d(I,J,D,t).
+chg(J,t) :- gp(I,J), mv(J,t-1), d(I,J,D,t-1), not d(I,J,D,t).
 :- mv(C,t-1), not chg(C,t).
 % ---- safety
-% R0: the ego keeps the RSS distance to a car in front on its lane
-:- on(0,L,t), on(C,L,t), other(C), dist(C,0,1,t).
+% R0: the ego keeps the RSS distance to a car in front on its lane (D(C,ego) = -D(ego,C) = 1)
+:- d(0,C,-1,t), on(0,L,t), on(C,L,t).
 % C: no collision with the ego; other same-lane pairs only when one of them moved
-:- on(0,L,t), on(C,L,t), other(C), dist(C,0,0,t).
-:- d(I,J,0,t), other(I), on(I,L,t), on(J,L,t), act(I,t-1).
-:- d(I,J,0,t), other(I), on(I,L,t), on(J,L,t), act(J,t-1).
-% R1: no dec_dist with a car in front on the same lane at class 0 or 1
+:- d(0,C,0,t), on(0,L,t), on(C,L,t).
+:- d(I,J,0,t), I > 0, on(I,L,t), on(J,L,t), act(I,t-1).
+:- d(I,J,0,t), I > 0, on(I,L,t), on(J,L,t), act(J,t-1).
+:- sd(I,J,0), on(I,L,t), on(J,L,t), act(I,t-1).
+:- sd(I,J,0), on(I,L,t), on(J,L,t), act(J,t-1).
+% R1: no dec_dist with a car in front on the same lane at class 0 or 1 (the mover's pairs all vary)
 :- do(C2,dec_dist,t-1), on(C2,L,t-1), on(C1,L,t-1), C1 != C2, dist(C1,C2,D,t-1), 0 <= D, D <= 1.
 % R2, R3: no cut-in next to a car within class -1..1 on the target lane
 :- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), dist(C1,C2,D,t-1), -1 <= D, D <= 1.
+:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), sdist(C1,C2,D), -1 <= D, D <= 1.
 :- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), dist(C1,C2,D,t-1), -1 <= D, D <= 1.
+:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), sdist(C1,C2,D), -1 <= D, D <= 1.
 )";
 
-constexpr const char* kFirstRules = R"(% ---- projection onto the ego's first action and S1
+constexpr const char* kFirstRules = R"(% ---- projection onto the ego's first action and S1 (varying pairs only; the others are fixed)
 #project do(0,A,0) : action(A).
 #project on(C,L,1) : car(C), lane(L).
-#project d(I,J,E,1) : car(I), car(J), I < J, cls(E).
+#project d(I,J,E,1) : d(I,J,E,1).
 )";
 
-constexpr const char* kCheckHeader = R"(% ---- horizon n: query(n) is true while n is the horizon, then released (false)
-#external query(n).
+constexpr const char* kCheckHeader = R"(% ---- horizon n (query(n) is declared in state(n))
 )";
 
 struct Var {
