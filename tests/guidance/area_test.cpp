@@ -228,3 +228,18 @@ TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
   bad_class.dist[2] = 3;
   EXPECT_THROW(compute_area(cars, ids, bad_class, 0.0, htsl::RssParams{}), std::invalid_argument);
 }
+
+TEST(GuidanceArea, NearbyLaneScopeDropsCarsFarFromTheCurrentAndTargetLanes) {
+  // Ego on lane 0 keeping lane 0; a on lane 3 (three lanes away) at class 2 would cap s.
+  const std::vector<Car> cars{kEgo, {"a", 3, 50.0, 20.0, 5.0}, {"b", 1, 60.0, 20.0, 5.0}};
+  GuidanceParams nearby = wide_reach();
+  nearby.lane_scope = LaneScope::kNearbyLanes;
+  const GuidanceArea all = area_of(cars, {1, 2});
+  const GuidanceArea near = area_of(cars, {1, 2}, 0, nearby);
+  EXPECT_EQ(all.bounds().size(), 5u);   // reach x2, a x2 (class 1), b x1
+  EXPECT_EQ(near.bounds().size(), 3u);  // reach x2, b x1 (lane 1 is adjacent)
+  EXPECT_NEAR(near.interval(2.0, 25.0).hi, 100.0 - 5.0 - 27.55, 1e-9);
+  // Cutting to lane 2 brings lane 3 within one lane of the target: a constrains again.
+  const GuidanceArea cut = area_of(cars, {1, 2}, 2, nearby);
+  EXPECT_EQ(cut.bounds().size(), 5u);
+}

@@ -72,7 +72,7 @@ TEST(ReasonCli, PrintProgram) {
   const CliRun r = run("reason " + scene("blocked_lane.json") + " --print-program");
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* part : {"#program base.", "#program state(t).", "#program step(t).", "#program check(n).",
-                           "#external query(n).", "d(0,1,"})
+                           "#external query(t).", "d(0,1,"})
     EXPECT_NE(r.out.find(part), std::string::npos) << part;
 }
 

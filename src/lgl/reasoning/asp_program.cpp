@@ -115,7 +115,6 @@ struct Var {
 struct Node {
   std::string pred;
   std::vector<Var> free;  // sorted by id
-  bool dep = false;       // depends on the horizon (temporal operator or occurs inside)
 };
 
 std::string var_name(int id) { return fmt::format("V{}", id); }
@@ -137,6 +136,11 @@ std::vector<Var> merge(std::vector<Var> a, const std::vector<Var>& b) {
   return a;
 }
 
+// Compiles HTSL formulas to rules of state(t): one predicate fK(Vars, t) per subformula, grounded once per
+// step. What a formula at t needs from t+1 (X, F, G, U, and occurs, whose do/3 atoms at t are made by
+// step(t+1)) goes through a placeholder xK(Vars, t): a free choice at t, fixed at the horizon by query(t)
+// (false; true for G: the finite-trace end) and, once step t+1 exists, made equal to its target at t+1.
+// This is Telingo's future-literal construction at the level of rules (reference/clingo.md §3, item 5).
 class Compiler {
  public:
   Compiler(const htsl::Scenario& sc, std::string where) : sc_(sc), where_(std::move(where)) {}
@@ -150,15 +154,14 @@ class Compiler {
   }
   void set_where(std::string where) { where_ = std::move(where); }
 
-  std::string state_rules, check_rules;
+  std::string state_rules;
 
-  // Reference to a node's atom at time expression `time` (inside a rule at time "t" or "T").
-  static std::string ref(const Node& n, const std::string& time) {
-    std::string s = n.pred + "(";
-    for (const Var& v : n.free) s += var_name(v.id) + ",";
-    s += time;
-    if (n.dep) s += ",n";
-    return s + ")";
+  // Reference to a node's atom at time expression `time`.
+  static std::string ref(const Node& n, const std::string& time) { return ref(n.pred, n.free, time); }
+  static std::string ref(const std::string& pred, const std::vector<Var>& free, const std::string& time) {
+    std::string s = pred + "(";
+    for (const Var& v : free) s += var_name(v.id) + ",";
+    return s + time + ")";
   }
 
  private:
@@ -210,44 +213,68 @@ class Compiler {
 
   std::string fresh_pred() { return fmt::format("f{}", ++counter_); }
 
-  // Emits `head :- body` for node n (at time t for state nodes, T in 0..n for horizon nodes).
-  void emit(const Node& n, std::vector<std::string> body, const std::vector<Var>& dom_vars) {
-    const std::string time = n.dep ? "T" : "t";
-    for (const Var& v : dom_vars) body.push_back(fmt::format("{}({})", domain_pred(v.sort), var_name(v.id)));
-    if (n.dep) {
-      body.push_back("time(T)");
-      body.push_back("T <= n");
-      body.push_back("query(n)");
-    }
-    std::string rule = ref(n, time);
-    if (!body.empty()) rule += " :- " + fmt::format("{}", fmt::join(body, ", "));
-    rule += ".\n";
-    (n.dep ? check_rules : state_rules) += rule;
+  static std::vector<std::string> domains(const std::vector<Var>& vars) {
+    std::vector<std::string> out;
+    for (const Var& v : vars) out.push_back(fmt::format("{}({})", domain_pred(v.sort), var_name(v.id)));
+    return out;
   }
 
-  std::string cref(const Node& parent, const Node& child, const std::string& offset = "") {
-    return ref(child, (parent.dep ? "T" : "t") + offset);
+  void line(const std::string& head, std::vector<std::string> body, const std::vector<Var>& dom_vars) {
+    for (auto& d : domains(dom_vars)) body.push_back(std::move(d));
+    std::string rule = head;
+    if (!body.empty()) rule += (head.empty() ? ":- " : " :- ") + fmt::format("{}", fmt::join(body, ", "));
+    state_rules += rule + ".\n";
+  }
+
+  // Emits `n(Vars,t) :- body` with the domains of dom_vars.
+  void emit(const Node& n, std::vector<std::string> body, const std::vector<Var>& dom_vars) {
+    line(ref(n, "t"), std::move(body), dom_vars);
+  }
+
+  // A placeholder x(Vars,t) for `target` at t+1 (target: an atom text over Vars at time "t", e.g. "f3(V1,t)").
+  // Returns x's atom at t.
+  std::string future(const Node& n, const std::string& target_at_t, bool value_at_end) {
+    const std::string x = "x" + n.pred.substr(1);
+    const std::string xt = ref(x, n.free, "t"), xp = ref(x, n.free, "t-1");
+    line("{ " + xt + " }", {}, n.free);
+    line("", {"query(t)", value_at_end ? "not " + xt : xt}, value_at_end ? n.free : std::vector<Var>{});
+    line("", {xp, "not " + target_at_t}, {});
+    line("", {target_at_t, "not " + xp, "t > 0"}, {});
+    return xt;
   }
 
   Node compile(const Formula& f, const Env& env) {
     Node n;
     n.pred = fresh_pred();
-    std::vector<std::string> body;
-    auto atom = [&](const char* pred, std::initializer_list<Sort> sorts, bool dep) {
+    auto args_of = [&](std::initializer_list<Sort> sorts) {
       std::vector<std::string> args;
       std::size_t k = 0;
       for (Sort s : sorts) args.push_back(term(f.terms.at(k++), env, s, n.free));
-      n.dep = dep;
-      args.push_back(dep ? "T" : "t");
-      body.push_back(fmt::format("{}({})", pred, fmt::join(args, ",")));
-      emit(n, body, n.free);
+      return args;
     };
     switch (f.op) {
       case Op::kTrue: emit(n, {}, {}); return n;
       case Op::kFalse: state_rules += fmt::format("% {}(t) is false\n", n.pred); return n;
-      case Op::kDist: atom("dist", {Sort::kCar, Sort::kCar, Sort::kDist}, false); return n;
-      case Op::kOn: atom("on", {Sort::kCar, Sort::kLane}, false); return n;
-      case Op::kOccurs: atom("do", {Sort::kCar, Sort::kAction}, true); return n;
+      case Op::kDist: {
+        const auto a = args_of({Sort::kCar, Sort::kCar, Sort::kDist});
+        emit(n, {fmt::format("dist({},t)", fmt::join(a, ","))}, n.free);
+        emit(n, {fmt::format("sdist({})", fmt::join(a, ","))}, n.free);  // pairs that never change
+        return n;
+      }
+      case Op::kOn: {
+        const auto a = args_of({Sort::kCar, Sort::kLane});
+        emit(n, {fmt::format("on({},t)", fmt::join(a, ","))}, n.free);
+        return n;
+      }
+      case Op::kOccurs: {
+        // do(C,A,t) is made by step(t+1): false at the horizon, else equal to do(C,A,t) (checked at t+1,
+        // where the placeholder's t-1 is this t).
+        const auto a = args_of({Sort::kCar, Sort::kAction});
+        const std::string x = future(n, fmt::format("do({},t-1)", fmt::join(a, ",")), false);
+        // future() linked x(t-1) with its target written at t-1 already; the node is x at t.
+        emit(n, {x}, {});
+        return n;
+      }
       case Op::kLeft: {
         const std::string a = term(f.terms.at(0), env, Sort::kLane, n.free);
         const std::string b = term(f.terms.at(1), env, Sort::kLane, n.free);
@@ -257,7 +284,7 @@ class Compiler {
       case Op::kEq: case Op::kNeq: case Op::kLe: case Op::kLt: case Op::kGe: case Op::kGt: {
         Sort s = Sort::kDist;
         if (f.op == Op::kEq || f.op == Op::kNeq) {
-          s = f.terms.at(0).kind == Term::Kind::kVariable ? term_sort(f.terms.at(0), env) : term_sort(f.terms.at(0), env);
+          s = term_sort(f.terms.at(0), env);
           if (f.terms.at(0).kind != Term::Kind::kVariable && f.terms.at(1).kind == Term::Kind::kVariable)
             s = term_sort(f.terms.at(1), env);
         }
@@ -281,54 +308,58 @@ class Compiler {
         bound.push_back(var);
       }
       Node c = compile(*f.children.at(0), inner);
-      n.dep = c.dep;
       for (const Var& v : c.free)
         if (std::find(bound.begin(), bound.end(), v) == bound.end()) n.free.push_back(v);
       if (f.op == Op::kExists) {
-        emit(n, {cref(n, c)}, n.free);
+        emit(n, {ref(c, "t")}, n.free);
       } else {
         Node neg = n;  // counterexample exists: some binding of the bound vars makes the body false
         neg.pred = n.pred + "n";
         std::vector<Var> dom = merge(c.free, n.free);  // neg's head has n's free variables only
-        emit(neg, {"not " + cref(neg, c)}, dom);
-        emit(n, {"not " + cref(n, neg)}, n.free);
+        emit(neg, {"not " + ref(c, "t")}, dom);
+        emit(n, {"not " + ref(neg, "t")}, n.free);
       }
       return n;
     }
     for (const auto& c : f.children) ch.push_back(compile(*c, env));
-    for (const Node& c : ch) {
-      n.free = merge(n.free, c.free);
-      n.dep = n.dep || c.dep;
-    }
-    if (f.op == Op::kNext || f.op == Op::kFinally || f.op == Op::kGlobally || f.op == Op::kUntil) n.dep = true;
+    for (const Node& c : ch) n.free = merge(n.free, c.free);
     switch (f.op) {
-      case Op::kNot: emit(n, {"not " + cref(n, ch.at(0))}, n.free); break;
-      case Op::kAnd: emit(n, {cref(n, ch.at(0)), cref(n, ch.at(1))}, n.free); break;
+      case Op::kNot: emit(n, {"not " + ref(ch.at(0), "t")}, n.free); break;
+      case Op::kAnd: emit(n, {ref(ch.at(0), "t"), ref(ch.at(1), "t")}, n.free); break;
       case Op::kOr:
-        emit(n, {cref(n, ch.at(0))}, n.free);
-        emit(n, {cref(n, ch.at(1))}, n.free);
+        emit(n, {ref(ch.at(0), "t")}, n.free);
+        emit(n, {ref(ch.at(1), "t")}, n.free);
         break;
       case Op::kImplies:
-        emit(n, {"not " + cref(n, ch.at(0))}, n.free);
-        emit(n, {cref(n, ch.at(1))}, n.free);
+        emit(n, {"not " + ref(ch.at(0), "t")}, n.free);
+        emit(n, {ref(ch.at(1), "t")}, n.free);
         break;
       case Op::kIff:
-        emit(n, {cref(n, ch.at(0)), cref(n, ch.at(1))}, n.free);
-        emit(n, {"not " + cref(n, ch.at(0)), "not " + cref(n, ch.at(1))}, n.free);
+        emit(n, {ref(ch.at(0), "t"), ref(ch.at(1), "t")}, n.free);
+        emit(n, {"not " + ref(ch.at(0), "t"), "not " + ref(ch.at(1), "t")}, n.free);
         break;
-      case Op::kNext: emit(n, {cref(n, ch.at(0), "+1"), "T < n"}, n.free); break;
-      case Op::kFinally:
-        emit(n, {cref(n, ch.at(0))}, n.free);
-        emit(n, {ref(n, "T+1"), "T < n"}, n.free);
+      case Op::kNext: {  // X phi: phi at t+1; false at the last step
+        const std::string x = future(n, ref(ch.at(0), "t"), false);
+        emit(n, {x}, {});
         break;
-      case Op::kGlobally:
-        emit(n, {cref(n, ch.at(0)), "T == n"}, n.free);
-        emit(n, {cref(n, ch.at(0)), ref(n, "T+1"), "T < n"}, n.free);
+      }
+      case Op::kFinally: {  // F phi = phi | X F phi
+        const std::string x = future(n, ref(n, "t"), false);
+        emit(n, {ref(ch.at(0), "t")}, n.free);
+        emit(n, {x}, {});
         break;
-      case Op::kUntil:
-        emit(n, {cref(n, ch.at(1))}, n.free);
-        emit(n, {cref(n, ch.at(0)), ref(n, "T+1"), "T < n"}, n.free);
+      }
+      case Op::kGlobally: {  // G phi = phi & (last step | X G phi)
+        const std::string x = future(n, ref(n, "t"), true);
+        emit(n, {ref(ch.at(0), "t"), x}, {});
         break;
+      }
+      case Op::kUntil: {  // a U b = b | (a & X (a U b))
+        const std::string x = future(n, ref(n, "t"), false);
+        emit(n, {ref(ch.at(1), "t")}, n.free);
+        emit(n, {ref(ch.at(0), "t"), x}, {});
+        break;
+      }
       default: throw InputError(fmt::format("{}: unsupported formula node", where_));
     }
     return n;
@@ -358,12 +389,52 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   b += fmt::format("\nlanes({}).\ncar(0..{}).\n", sc.num_lanes, n - 1);
   for (std::size_t i = 0; i < n; ++i) b += fmt::format("on({},{},0). ", i, s0.lane[i]);
   b += "\n";
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j) b += fmt::format("d({},{},{},0). ", i, j, s0.d(i, j));
-  b += "\n";
+  // Cars whose distances may change: the ego and other cars with a predicted inc_dist/dec_dist. A pair
+  // of two others cars that never do either keeps its class (spec: "a pair of two cars that both do keep
+  // or cuts keeps its class"), so it is a time-free fact sd/3 instead of per-step atoms and rules.
+  p.moves.assign(n, 0);
+  p.moves[0] = 1;
   for (const auto& [car, acts] : problem.predictions) {
     const auto idx = sc.car_index(car);
     if (!idx) throw InputError(fmt::format("prediction: unknown car '{}'", car));
+    for (htsl::Action a : acts)
+      if (a == htsl::Action::kIncDist || a == htsl::Action::kDecDist) p.moves[*idx] = 1;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (!p.moves[i] && !p.moves[j]) {
+        b += fmt::format("sd({},{},{}). ", i, j, s0.d(i, j));
+      } else {
+        b += fmt::format("d({},{},{},0). ", i, j, s0.d(i, j));
+        b += i == 0 && !p.moves[j] ? fmt::format("ef({}). ", j) : fmt::format("gp({},{}). ", i, j);
+      }
+    }
+  b += "\n";
+  // Fixed ordered pairs for the sign-order rule: ahead(a,b) iff D(a,b) >= 1, both fixed other cars. If the
+  // relation is acyclic (always for real geometry) a pair implied by a chain a -> c -> b is dropped.
+  {
+    std::vector<std::vector<char>> ahead(n, std::vector<char>(n, 0)), reach;
+    for (std::size_t i = 1; i < n; ++i)
+      for (std::size_t j = 1; j < n; ++j)
+        ahead[i][j] = i != j && !p.moves[i] && !p.moves[j] && s0.d(i, j) >= 1;
+    reach = ahead;
+    for (std::size_t k = 1; k < n; ++k)
+      for (std::size_t i = 1; i < n; ++i)
+        for (std::size_t j = 1; j < n; ++j)
+          if (reach[i][k] && reach[k][j]) reach[i][j] = 1;
+    bool acyclic = true;
+    for (std::size_t i = 1; i < n; ++i) acyclic = acyclic && !reach[i][i];
+    for (std::size_t i = 1; i < n; ++i)
+      for (std::size_t j = 1; j < n; ++j) {
+        if (!ahead[i][j]) continue;
+        bool implied = false;
+        for (std::size_t k = 1; acyclic && k < n && !implied; ++k) implied = k != i && k != j && ahead[i][k] && ahead[k][j];
+        if (!implied) b += fmt::format("ahead({},{}). ", i, j);
+      }
+    b += "\n";
+  }
+  for (const auto& [car, acts] : problem.predictions) {
+    const auto idx = sc.car_index(car);
     for (std::size_t t = 0; t < acts.size(); ++t)
       b += fmt::format("pred({},{},{}). haspred({},{}). ", *idx, htsl::to_string(acts[t]), t, *idx, t);
     b += "\n";
@@ -372,19 +443,13 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
 
   Compiler comp(sc, "goal");
   p.state = kStateRules;
-  p.state += "% ---- HTSL state formulas at t\n";
+  p.state += "% ---- HTSL formulas at t\n";
   p.check = kCheckHeader;
   // Goal F phi: phi at the horizon n, and at no step 1..n-1 (those have query false).
   const Node g = comp.compile_closed(*goal.children.at(0));
   std::string goal_rules = "% ---- goal F phi\n";
-  if (!g.dep) {
-    goal_rules += fmt::format(":- query(n), goal_on, not {}.\n:- {}, goal_on, not query(n).\n", Compiler::ref(g, "n"),
-                              Compiler::ref(g, "n"));
-  } else {
-    goal_rules += fmt::format(":- query(n), goal_on, not {}.\n:- query(n), goal_on, {}, 1 <= T, T < n, time(T).\n",
-                              Compiler::ref(g, "n"),
-                              Compiler::ref(g, "T"));
-  }
+  goal_rules += fmt::format(":- query(n), goal_on, not {}.\n:- {}, goal_on, not query(n).\n", Compiler::ref(g, "n"),
+                            Compiler::ref(g, "n"));
   std::string pref_rules = "% ---- preferences: psat(K,n) iff preference K holds at step 0 of this scenario\n";
   for (std::size_t k = 0; k < problem.preferences.size(); ++k) {
     const auto& pref = problem.preferences[k];
@@ -395,7 +460,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     p.pref_utility.push_back(pref.utility);
   }
   p.state += comp.state_rules;
-  p.check += "% ---- HTSL horizon-dependent formulas at T in 0..n\n" + comp.check_rules + goal_rules + pref_rules;
+  p.check += goal_rules + pref_rules;
   p.step = kStepRules;
   p.first = kFirstRules;
   return p;

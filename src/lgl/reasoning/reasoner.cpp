@@ -306,12 +306,16 @@ RunOutcome run_clingo(const ReasoningProblem& problem, const AspProgram& prog, c
       }
       t0 = Clock::now();
       const Clingo::Symbol sym_n = Clingo::Number(n);
-      if (n > 1) ctl.release_external(Clingo::Function("query", {Clingo::Number(n - 1)}));
+      ctl.release_external(Clingo::Function("query", {Clingo::Number(n - 1)}));
       std::vector<Clingo::Part> parts{{"step", {&sym_n, 1}}, {"state", {&sym_n, 1}}, {"check", {&sym_n, 1}}};
       if (n == 1) parts.emplace_back("first", Clingo::SymbolSpan{});
       ctl.ground(parts);
       ctl.assign_external(Clingo::Function("query", {sym_n}), Clingo::TruthValue::True);
       stats.ground_ms += ms_since(t0);
+      if (deadline && Clock::now() >= *deadline) {  // grounding is not interruptible: check after it too
+        out.timed_out = true;
+        break;
+      }
 
       if (n == 1) {
         ctl.assign_external(goal_on, Clingo::TruthValue::False);
@@ -329,7 +333,8 @@ RunOutcome run_clingo(const ReasoningProblem& problem, const AspProgram& prog, c
           const std::size_t nc = c.next.lane.size();
           for (std::size_t i = 0; i < nc; ++i) classes += fmt::format(", on({},{},1)", i, c.next.lane[i]);
           for (std::size_t i = 0; i < nc; ++i)
-            for (std::size_t j = i + 1; j < nc; ++j) classes += fmt::format(", d({},{},{},1)", i, j, c.next.d(i, j));
+            for (std::size_t j = i + 1; j < nc; ++j)
+              if (prog.moves[i] || prog.moves[j]) classes += fmt::format(", d({},{},{},1)", i, j, c.next.d(i, j));
           classes += ".\n";
         }
         ctl.add("classes", {}, classes.c_str());
