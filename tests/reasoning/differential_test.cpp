@@ -4,6 +4,7 @@
 #include <random>
 
 #include "lgl/htsl/evaluator.hpp"
+#include "lgl/htsl/parser.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 #include "oracle.hpp"
 #include "test_util.hpp"
@@ -16,6 +17,7 @@ using lgl::reasoning::ReasoningStatus;
 struct Config {
   int pref = 0;  // 0: none, 1..5: Pf k
   double w2 = 1.0;
+  const char* extra = nullptr;  // instead of Pf k: this preference text
 };
 
 oracle::Problem random_problem(std::mt19937_64& rng, const Config& cfg) {
@@ -23,6 +25,7 @@ oracle::Problem random_problem(std::mt19937_64& rng, const Config& cfg) {
   p.s0 = testutil::random_snapshot(rng, 5);
   p.goal_phi = testutil::default_phi();
   if (cfg.pref > 0) p.prefs = testutil::paper_preference(cfg.pref);
+  if (cfg.extra) p.prefs = lgl::htsl::parse_preferences(cfg.extra, "extra");
   p.horizon = std::uniform_int_distribution<int>(1, 8)(rng);
   if (p.s0.cars.size() > 1 && std::uniform_real_distribution<double>(0, 1)(rng) < 0.25) {
     const int car = std::uniform_int_distribution<int>(1, static_cast<int>(p.s0.cars.size()) - 1)(rng);
@@ -119,6 +122,32 @@ TEST_P(Differential, MatchesOracle) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PrefNoneAndPf1to5, Differential, ::testing::Values(0, 1, 2, 3, 4, 5));
+
+// The temporal operators and atoms the paper's preferences do not use (X, U, occurs, G over occurs, a
+// distance between two other cars, forall over G), each as a preference, 40 instances apiece.
+const char* const kOperatorPrefs[] = {
+    "2 : (exists c: c != ego & dist(c, ego, 1)) U on(ego, leftmost)",
+    "-2 : X X (exists a: occurs(ego, a) & a != keep)",
+    "1 : G (occurs(ego, keep) | on(ego, leftmost))",
+    "-1 : exists c1, c2: c1 != ego & c2 != ego & c1 != c2 & dist(c1, c2, 1) & F dist(c1, ego, -1)",
+    "1 : forall c: c != ego -> G !(dist(c, ego, 0) & (exists l: on(c, l) & on(ego, l)))",
+    "1 : X (occurs(ego, dec_dist) -> X on(ego, rightmost))",
+};
+
+class DifferentialOperators : public ::testing::TestWithParam<int> {};
+
+TEST_P(DifferentialOperators, MatchesOracle) {
+  const int k = GetParam();
+  std::size_t total = 0;
+  for (int i = 0; i < 40; ++i) {
+    const Config cfg{0, i % 2 == 0 ? 1.0 : 3.0, kOperatorPrefs[k]};
+    total += run_instance(5000011ULL * (k + 1) + static_cast<std::uint64_t>(i), cfg);
+    if (HasFailure()) break;
+  }
+  EXPECT_GT(total, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(XUOccursG, DifferentialOperators, ::testing::Range(0, 6));
 
 }  // namespace
 

@@ -36,11 +36,10 @@ sdist(C,C,0) :- car(C).
 #external goal_on.
 )";
 
-constexpr const char* kStateRules = R"(% ---- snapshot t; query(t) is true while t is the horizon, then released (false)
+constexpr const char* kStateRules = R"(% ---- snapshot t; query(t) is true while t is the horizon, then released (false). D(I,J) of a varying
+% pair is d(I,J,D,t) with I < J (no view for the other orientation: rules match d/4 both ways)
 #external query(t).
 time(t).
-dist(I,J,D,t) :- d(I,J,D,t).
-dist(J,I,-D,t) :- d(I,J,D,t).
 % sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego);
 % ahead(C1,C2): the fixed such pairs (transitively reduced); pairs with a moving other car use d/4
 egosign(C,-S,t) :- d(0,C,E,t), sg(E,S).
@@ -56,15 +55,15 @@ do(C,keep,t-1) :- other(C), not haspred(C,t-1).
 mv(C,t-1) :- do(C,A,t-1), eff(A,X), X != 0.
 act(C,t-1) :- do(C,A,t-1), A != keep.
 % ---- lanes
-on(C,L+X,t) :- on(C,L,t-1), do(C,A,t-1), ldelta(A,X).
-:- on(C,L,t), not lane(L).
+on(C,L+X,t) :- on(C,L,t-1), do(C,A,t-1), ldelta(A,X), lane(L+X).
+:- on(C,L,t-1), do(C,A,t-1), ldelta(A,X), not lane(L+X).
 % ---- distances d(I,J,D,t), I < J, D = D(I,J), only for pairs with a car that may do inc_dist/dec_dist.
 % Pairs (ego, J) with J never moving (ef(J)): D(ego,J) moves by eff(A_ego) or stays; ch(J,t): it moves.
 edir(X,t-1) :- do(0,A,t-1), eff(A,X), X != 0.
-d(0,J,D,t) :- d(0,J,D,t-1), ef(J), not mv(0,t-1).
-{ ch(J,t) } :- ef(J), d(0,J,D,t-1), edir(X,t-1), cls(D+X).
-d(0,J,D+X,t) :- d(0,J,D,t-1), ch(J,t), edir(X,t-1).
-d(0,J,D,t) :- d(0,J,D,t-1), ef(J), mv(0,t-1), not ch(J,t).
+{ ch(J,t) } :- ef(J), mv(0,t-1).
+:- ch(J,t), d(0,J,D,t-1), edir(X,t-1), not cls(D+X).
+d(0,J,D+X,t) :- d(0,J,D,t-1), ch(J,t), edir(X,t-1), cls(D+X).
+d(0,J,D,t) :- d(0,J,D,t-1), ef(J), not ch(J,t).
 chg(0,t) :- ch(J,t).
 % Other varying pairs gp(I,J): every class moves by at most one, in the direction of
 % net = eff(A_I) - eff(A_J); a pair of two non-moving cars keeps its class; two cars moving the same way
@@ -88,12 +87,15 @@ chg(J,t) :- gp(I,J), mv(J,t-1), d(I,J,D,t-1), not d(I,J,D,t).
 :- sd(I,J,0), on(I,L,t), on(J,L,t), act(I,t-1).
 :- sd(I,J,0), on(I,L,t), on(J,L,t), act(J,t-1).
 % R1: no dec_dist with a car in front on the same lane at class 0 or 1 (the mover's pairs all vary)
-:- do(C2,dec_dist,t-1), on(C2,L,t-1), on(C1,L,t-1), C1 != C2, dist(C1,C2,D,t-1), 0 <= D, D <= 1.
+:- do(C2,dec_dist,t-1), on(C2,L,t-1), on(C1,L,t-1), C1 != C2, d(C1,C2,D,t-1), 0 <= D, D <= 1.
+:- do(C2,dec_dist,t-1), on(C2,L,t-1), on(C1,L,t-1), C1 != C2, d(C2,C1,D,t-1), -1 <= D, D <= 0.
 % R2, R3: no cut-in next to a car within class -1..1 on the target lane
-:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), dist(C1,C2,D,t-1), -1 <= D, D <= 1.
-:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), sdist(C1,C2,D), -1 <= D, D <= 1.
-:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), dist(C1,C2,D,t-1), -1 <= D, D <= 1.
-:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), sdist(C1,C2,D), -1 <= D, D <= 1.
+:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), C1 != C2, d(C1,C2,D,t-1), -1 <= D, D <= 1.
+:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), C1 != C2, d(C2,C1,D,t-1), -1 <= D, D <= 1.
+:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), C1 != C2, sdist(C1,C2,D), -1 <= D, D <= 1.
+:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), C1 != C2, d(C1,C2,D,t-1), -1 <= D, D <= 1.
+:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), C1 != C2, d(C2,C1,D,t-1), -1 <= D, D <= 1.
+:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), C1 != C2, sdist(C1,C2,D), -1 <= D, D <= 1.
 )";
 
 constexpr const char* kFirstRules = R"(% ---- projection onto the ego's first action and S1 (varying pairs only; the others are fixed)
@@ -154,7 +156,7 @@ class Compiler {
   }
   void set_where(std::string where) { where_ = std::move(where); }
 
-  std::string state_rules;
+  std::string state_rules, pos_rules;
 
   // Reference to a node's atom at time expression `time`.
   static std::string ref(const Node& n, const std::string& time) { return ref(n.pred, n.free, time); }
@@ -226,18 +228,56 @@ class Compiler {
     state_rules += rule + ".\n";
   }
 
-  // Emits `n(Vars,t) :- body` with the domains of dom_vars.
+  // Time-free over-approximation of a body literal (empty: dropped), for the possibility rules pK(Vars):
+  // a binding of node K can be true at some step only if pK holds for it. Negations are dropped, lanes
+  // and classes widen to every value a car or pair can take (don/2, ddist/3 in base).
+  std::string pos_of(const std::string& lit) const {
+    if (lit.rfind("not ", 0) == 0) return "";
+    auto untimed = [](std::string s) {
+      if (s.size() >= 3 && s.compare(s.size() - 3, 3, "(t)") == 0) return s.substr(0, s.size() - 3);
+      if (s.size() >= 3 && s.compare(s.size() - 3, 3, ",t)") == 0) return s.substr(0, s.size() - 3) + ")";
+      return s;
+    };
+    if (lit.rfind("d(", 0) == 0) return "ddist(" + untimed(lit).substr(2);
+    if (lit.rfind("on(", 0) == 0) return "d" + untimed(lit);
+    if (!lit.empty() && lit[0] == 'x') {
+      const auto it = xpos_.find(lit.substr(0, lit.find('(')));
+      return it == xpos_.end() ? "" : it->second;
+    }
+    if (!lit.empty() && lit[0] == 'f' && lit.find('(') != std::string::npos) return "p" + untimed(lit).substr(1);
+    return lit;  // comparisons, sdist/3, domains
+  }
+
+  // Emits `n(Vars,t) :- body` with the domains of dom_vars, and its possibility rule into pos_rules.
   void emit(const Node& n, std::vector<std::string> body, const std::vector<Var>& dom_vars) {
+    std::vector<std::string> pbody;
+    for (const auto& l : body)
+      if (std::string p = pos_of(l); !p.empty()) pbody.push_back(std::move(p));
+    for (auto& d : domains(n.free)) pbody.push_back(std::move(d));
+    std::string prule = "p" + ref(n, "t").substr(1);
+    prule = prule.size() >= 3 && prule.compare(prule.size() - 3, 3, "(t)") == 0 ? prule.substr(0, prule.size() - 3)
+                                                                                 : prule.substr(0, prule.size() - 3) + ")";
+    if (!pbody.empty()) prule += fmt::format(" :- {}", fmt::join(pbody, ", "));
+    pos_rules += prule + ".\n";
     line(ref(n, "t"), std::move(body), dom_vars);
   }
 
-  // A placeholder x(Vars,t) for `target` at t+1 (target: an atom text over Vars at time "t", e.g. "f3(V1,t)").
+  // A placeholder x(Vars,t) for `target` at t+1 (target: an atom text over Vars at time "t", e.g. "f3(V1,t)"),
+  // chosen only for bindings where the target is possible (`pos`: its possibility atom; empty: any binding).
   // Returns x's atom at t.
-  std::string future(const Node& n, const std::string& target_at_t, bool value_at_end) {
+  std::string future(const Node& n, const std::string& target_at_t, bool value_at_end, const std::string& pos) {
     const std::string x = "x" + n.pred.substr(1);
     const std::string xt = ref(x, n.free, "t"), xp = ref(x, n.free, "t-1");
-    line("{ " + xt + " }", {}, n.free);
-    line("", {"query(t)", value_at_end ? "not " + xt : xt}, value_at_end ? n.free : std::vector<Var>{});
+    xpos_[x] = pos;
+    std::vector<std::string> dom;
+    if (!pos.empty()) dom.push_back(pos);
+    line("{ " + xt + " }", dom, n.free);
+    if (value_at_end) {
+      line("", pos.empty() ? std::vector<std::string>{"query(t)", "not " + xt}
+                           : std::vector<std::string>{"query(t)", pos, "not " + xt}, n.free);
+    } else {
+      line("", {"query(t)", xt}, {});
+    }
     line("", {xp, "not " + target_at_t}, {});
     line("", {target_at_t, "not " + xp, "t > 0"}, {});
     return xt;
@@ -257,7 +297,9 @@ class Compiler {
       case Op::kFalse: state_rules += fmt::format("% {}(t) is false\n", n.pred); return n;
       case Op::kDist: {
         const auto a = args_of({Sort::kCar, Sort::kCar, Sort::kDist});
-        emit(n, {fmt::format("dist({},t)", fmt::join(a, ","))}, n.free);
+        // d/4 holds each varying pair once (I < J): match it in both orientations
+        emit(n, {fmt::format("d({},{},{},t)", a[0], a[1], a[2])}, n.free);
+        emit(n, {fmt::format("d({},{},DE,t)", a[1], a[0]), fmt::format("{} = -DE", a[2])}, n.free);
         emit(n, {fmt::format("sdist({})", fmt::join(a, ","))}, n.free);  // pairs that never change
         return n;
       }
@@ -270,7 +312,7 @@ class Compiler {
         // do(C,A,t) is made by step(t+1): false at the horizon, else equal to do(C,A,t) (checked at t+1,
         // where the placeholder's t-1 is this t).
         const auto a = args_of({Sort::kCar, Sort::kAction});
-        const std::string x = future(n, fmt::format("do({},t-1)", fmt::join(a, ",")), false);
+        const std::string x = future(n, fmt::format("do({},t-1)", fmt::join(a, ",")), false, "");
         // future() linked x(t-1) with its target written at t-1 already; the node is x at t.
         emit(n, {x}, {});
         return n;
@@ -339,23 +381,23 @@ class Compiler {
         emit(n, {"not " + ref(ch.at(0), "t"), "not " + ref(ch.at(1), "t")}, n.free);
         break;
       case Op::kNext: {  // X phi: phi at t+1; false at the last step
-        const std::string x = future(n, ref(ch.at(0), "t"), false);
+        const std::string x = future(n, ref(ch.at(0), "t"), false, pos_of(ref(ch.at(0), "t")));
         emit(n, {x}, {});
         break;
       }
       case Op::kFinally: {  // F phi = phi | X F phi
-        const std::string x = future(n, ref(n, "t"), false);
+        const std::string x = future(n, ref(n, "t"), false, pos_of(ref(n, "t")));
         emit(n, {ref(ch.at(0), "t")}, n.free);
         emit(n, {x}, {});
         break;
       }
       case Op::kGlobally: {  // G phi = phi & (last step | X G phi)
-        const std::string x = future(n, ref(n, "t"), true);
+        const std::string x = future(n, ref(n, "t"), true, pos_of(ref(ch.at(0), "t")));
         emit(n, {ref(ch.at(0), "t"), x}, {});
         break;
       }
       case Op::kUntil: {  // a U b = b | (a & X (a U b))
-        const std::string x = future(n, ref(n, "t"), false);
+        const std::string x = future(n, ref(n, "t"), false, pos_of(ref(n, "t")));
         emit(n, {ref(ch.at(1), "t")}, n.free);
         emit(n, {ref(ch.at(0), "t"), x}, {});
         break;
@@ -365,6 +407,7 @@ class Compiler {
     return n;
   }
 
+  std::map<std::string, std::string> xpos_;  // placeholder predicate -> possibility atom of its target
   const htsl::Scenario& sc_;
   std::string where_;
   int counter_ = 0;
@@ -433,6 +476,16 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
       }
     b += "\n";
   }
+  b += "lanemover(0). ";  // cars that may change lanes: the ego and predicted cutters
+  for (const auto& [car, acts] : problem.predictions) {
+    const auto idx = sc.car_index(car);
+    for (htsl::Action a : acts)
+      if (a == htsl::Action::kCutLeft || a == htsl::Action::kCutRight) {
+        b += fmt::format("lanemover({}). ", *idx);
+        break;
+      }
+  }
+  b += "\n";
   for (const auto& [car, acts] : problem.predictions) {
     const auto idx = sc.car_index(car);
     for (std::size_t t = 0; t < acts.size(); ++t)
@@ -460,6 +513,10 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     p.pref_utility.push_back(pref.utility);
   }
   p.state += comp.state_rules;
+  p.base += "% ---- where HTSL subformulas can possibly hold (time-free over-approximation)\n";
+  p.base += "don(C,L) :- on(C,L,0).\ndon(C,L) :- lanemover(C), lane(L).\n";
+  p.base += "ddist(I,J,D) :- sdist(I,J,D).\nddist(I,J,D) :- d(I,J,_,0), cls(D).\nddist(J,I,D) :- d(I,J,_,0), cls(D).\n";
+  p.base += comp.pos_rules;
   p.check += goal_rules + pref_rules;
   p.step = kStepRules;
   p.first = kFirstRules;

@@ -283,12 +283,13 @@ RunOutcome run_clingo(const ReasoningProblem& problem, const AspProgram& prog, c
     stats.ground_ms += ms_since(t0);
 
     // Solves the current program; returns false if interrupted.
-    auto solve_into = [&](Collector& c, int n, const std::vector<Clingo::SymbolicLiteral>& assumptions) {
+    auto solve_into = [&](Collector& c, int n, std::vector<Clingo::literal_t> assumptions) {
+      assumptions.erase(std::remove(assumptions.begin(), assumptions.end(), 0), assumptions.end());
       const auto ts = Clock::now();
       if (deadline) watchdog.arm(ctl.to_c(), *deadline);
       bool interrupted = false;
       {
-        auto handle = ctl.solve(Clingo::SymbolicLiteralSpan{assumptions.data(), assumptions.size()});
+        auto handle = ctl.solve(Clingo::LiteralSpan{assumptions.data(), assumptions.size()});
         for (const Clingo::Model& m : handle) c.add(m, n);
         interrupted = handle.get().is_interrupted();
       }
@@ -299,6 +300,7 @@ RunOutcome run_clingo(const ReasoningProblem& problem, const AspProgram& prog, c
 
     const Clingo::Symbol goal_on = Clingo::Function("goal_on", {});
     std::vector<std::vector<int>> class_keys;
+    std::vector<Clingo::literal_t> class_lits;  // s1class atom of class K (0: none)
     for (int n = 1; n <= horizon; ++n) {
       if (deadline && Clock::now() >= *deadline) {
         out.timed_out = true;
@@ -325,32 +327,53 @@ RunOutcome run_clingo(const ReasoningProblem& problem, const AspProgram& prog, c
         }
         ++stats.horizons;
         t0 = Clock::now();
-        std::string classes;
-        for (std::size_t k = 0; k < col1.candidates.size(); ++k) {
-          const Candidate& c = col1.candidates[k];
-          class_keys.push_back(candidate_key(c.action, c.next));
-          classes += fmt::format("s1class({}) :- do(0,{},0)", k, htsl::to_string(c.action));
-          const std::size_t nc = c.next.lane.size();
-          for (std::size_t i = 0; i < nc; ++i) classes += fmt::format(", on({},{},1)", i, c.next.lane[i]);
-          for (std::size_t i = 0; i < nc; ++i)
-            for (std::size_t j = i + 1; j < nc; ++j)
-              if (prog.moves[i] || prog.moves[j]) classes += fmt::format(", d({},{},{},1)", i, j, c.next.d(i, j));
-          classes += ".\n";
+        // s1class atom K :- <S1 number K>, added through the backend (no parsing or grounding).
+        {
+          const Clingo::SymbolicAtoms atoms = ctl.symbolic_atoms();
+          std::vector<Clingo::literal_t> body;
+          auto lit = [&](Clingo::Symbol s) {
+            auto it = atoms.find(s);
+            if (it == atoms.end()) return false;
+            body.push_back((*it).literal());
+            return true;
+          };
+          const Clingo::Symbol one = Clingo::Number(1);
+          Clingo::Backend backend = ctl.backend();
+          for (std::size_t k = 0; k < col1.candidates.size(); ++k) {
+            const Candidate& c = col1.candidates[k];
+            class_keys.push_back(candidate_key(c.action, c.next));
+            body.clear();
+            bool ok = lit(Clingo::Function("do", {Clingo::Number(0), Clingo::Id(std::string(htsl::to_string(c.action)).c_str()), Clingo::Number(0)}));
+            const std::size_t nc = c.next.lane.size();
+            for (std::size_t i = 0; ok && i < nc; ++i)
+              ok = lit(Clingo::Function("on", {Clingo::Number(static_cast<int>(i)), Clingo::Number(c.next.lane[i]), one}));
+            for (std::size_t i = 0; ok && i < nc; ++i)
+              for (std::size_t j = i + 1; ok && j < nc; ++j)
+                if (prog.moves[i] || prog.moves[j])
+                  ok = lit(Clingo::Function("d", {Clingo::Number(static_cast<int>(i)), Clingo::Number(static_cast<int>(j)),
+                                                  Clingo::Number(c.next.d(i, j)), one}));
+            // A class whose atoms are not all there (cannot happen for an enumerated S1) is just never excluded.
+            if (!ok) {
+              class_lits.push_back(0);
+              continue;
+            }
+            const Clingo::atom_t a = backend.add_atom();
+            backend.rule(false, {&a, 1}, Clingo::LiteralSpan{body.data(), body.size()});
+            class_lits.push_back(static_cast<Clingo::literal_t>(a));
+          }
         }
-        ctl.add("classes", {}, classes.c_str());
-        ctl.ground({{"classes", {}}});
         ctl.assign_external(goal_on, Clingo::TruthValue::True);
         stats.ground_ms += ms_since(t0);
         if (col1.candidates.empty()) break;  // no safe successor at all
       }
 
-      std::vector<Clingo::SymbolicLiteral> assumptions;
+      std::vector<Clingo::literal_t> assumptions;
       for (std::size_t k = 0; k < class_keys.size(); ++k) {
         const auto it = col.index.find(class_keys[k]);
         if (it == col.index.end()) continue;
         const double bound = params.w1 * -static_cast<double>(n) + params.w2 * max_pref;
         if (bound <= col.candidates[it->second].utility)
-          assumptions.emplace_back(Clingo::Function("s1class", {Clingo::Number(static_cast<int>(k))}), false);
+          assumptions.push_back(class_lits[k] != 0 ? -class_lits[k] : 0);
       }
       if (!class_keys.empty() && assumptions.size() == class_keys.size()) break;  // nothing can improve
       if (!solve_into(col, n, assumptions)) {
