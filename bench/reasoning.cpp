@@ -14,6 +14,8 @@
 #include <sstream>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "lgl/evaluation/evaluator.hpp"
 #include "lgl/htsl/model.hpp"
 #include "lgl/htsl/parser.hpp"
@@ -31,7 +33,7 @@ std::vector<lgl::htsl::Scenario> scenes(int count, std::uint64_t seed) {
     std::vector<lgl::htsl::Car> cars{{"ego", lane_d(rng), 0.0, ev_d(rng), 5.0}};
     const int n = count_d(rng);
     for (int i = 0; i < 3 * n; ++i) {
-      lgl::htsl::Car c{"v" + std::to_string(i), lane_d(rng), s_d(rng), v_d(rng), 5.0};
+      lgl::htsl::Car c{fmt::format("v{}", i), lane_d(rng), s_d(rng), v_d(rng), 5.0};
       bool overlap = false;  // realistic: no two cars overlap on one lane
       for (const auto& o : cars) overlap = overlap || (o.lane == c.lane && std::abs(o.s - c.s) < 8.0);
       if (!overlap) cars.push_back(c);

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "cmd_dqn.hpp"
 #include "commands.hpp"
 #include "lgl/agents/episode.hpp"
 #include "lgl/sim/simulator.hpp"
@@ -30,6 +31,11 @@ struct RunOptions {
   // H = 8, not the spec's 12: with no time budget a call at H = 12 takes ~0.5 s here (p50), ~0.15 s at 8.
   int horizon = 8;
   std::string lane_scope = "all";
+  bool no_commit = false;  // LGL: re-reason on every snapshot change, even mid-lane-change
+  bool no_hold = false;    // LGL: IDM fallback only (no tracking of the last trajectory)
+  double w3 = 0.0;         // LGL: consistency weight
+  std::string model;       // dqn: model file (forwarded to lgl-dqn)
+  int episodes = 1;        // dqn: episodes (forwarded to lgl-dqn)
 };
 
 // The scene of one step: lanes, cars, ego, the planned trajectory and the guidance area (the
@@ -78,6 +84,10 @@ void run(const RunOptions& opt) {
   agents::AgentOptions agent_options;
   agent_options.time_budget = opt.time_budget;
   agent_options.horizon = opt.horizon;
+  agent_options.commit_lane_change = !opt.no_commit;
+  agent_options.hold_last_trajectory = !opt.no_hold;
+  if (!std::isfinite(opt.w3) || opt.w3 < 0.0) throw InputError(fmt::format("--w3: must be >= 0, got {}", opt.w3));
+  agent_options.w3 = opt.w3;
   if (opt.lane_scope == "all") agent_options.lane_scope = guidance::LaneScope::kAllLanes;
   else if (opt.lane_scope == "nearby") agent_options.lane_scope = guidance::LaneScope::kNearbyLanes;
   else throw InputError(fmt::format("--lane-scope: expected 'all' or 'nearby', got '{}'", opt.lane_scope));
@@ -142,7 +152,7 @@ void run(const RunOptions& opt) {
 void add_run_commands(CLI::App& app) {
   auto opt = std::make_shared<RunOptions>();
   CLI::App* run_cmd = app.add_subcommand("run", "run one 60 s episode (NDE traffic, 4 lanes, 15 Hz) with an agent");
-  run_cmd->add_option("--agent", opt->agent, "lgl | lattice | idm-mobil")->capture_default_str();
+  run_cmd->add_option("--agent", opt->agent, "lgl | lattice | idm-mobil | dqn (runs lgl-dqn)")->capture_default_str();
   run_cmd->add_option("--density", opt->density, "vehicles density (paper: 1.0 high, 0.5 low)")->capture_default_str();
   run_cmd->add_option("--seed", opt->seed, "episode seed")->capture_default_str();
   run_cmd->add_option("--out", opt->out, "directory for trace.csv (and drawings)");
@@ -153,7 +163,22 @@ void add_run_commands(CLI::App& app) {
   run_cmd->add_option("--lane-scope", opt->lane_scope,
                       "LGL: cars bounding the guidance area: all (spec) | nearby (current/target lane +-1)")
       ->capture_default_str();
-  run_cmd->callback([opt] { run(*opt); });
+  run_cmd->add_flag("--no-commit", opt->no_commit, "LGL: do not commit to a started lane change (re-reason on any snapshot change)");
+  run_cmd->add_flag("--no-hold", opt->no_hold, "LGL: on fallback use IDM lane keeping only, not the last trajectory");
+  run_cmd->add_option("--w3", opt->w3, "LGL: weight of U_cons (consistency) in the ranking")->capture_default_str();
+  run_cmd->add_option("--model", opt->model, "dqn: model file from train-dqn (the run is done by lgl-dqn)");
+  run_cmd->add_option("--episodes", opt->episodes, "dqn: episodes to run (lgl-dqn)");
+  // `--agent dqn` hands the whole command line to lgl-dqn (libtorch stays out of lgl); its other
+  // options (--env, --config, --duration, --traffic, --quiet) are accepted only for that agent.
+  run_cmd->allow_extras();
+  run_cmd->callback([opt, run_cmd] {
+    if (opt->agent == "dqn") exec_lgl_dqn();
+    if (!run_cmd->remaining().empty())
+      throw InputError(fmt::format("run: unknown argument '{}' (only --agent dqn forwards extra options)",
+                                   run_cmd->remaining().front()));
+    if (!opt->model.empty()) throw InputError("--model: only for --agent dqn");
+    run(*opt);
+  });
 
   auto demo = std::make_shared<RunOptions>();
   CLI::App* demo_cmd = app.add_subcommand("demo", "one 60 s LGL+Lattice episode at density 1.0; writes out/demo/");

@@ -26,6 +26,7 @@ agents::LglAgentParams lgl_params() {
 // The paper's high-density setting: 60 s, NDE traffic, density 1.0, 15 Hz control. The full
 // 10-episode check is `scripts`-free: `for s in $(seq 1 10); do lgl run --agent lgl --seed $s; done`.
 TEST(EndToEnd, LglLatticeAtHighDensityNeverCollidesNorBreaksR0) {
+  int lane_changes = 0;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     sim::Simulator simulator(agents::paper_sim_config(1.0, seed));
     agents::LglLatticeAgent agent(lgl_params());
@@ -46,7 +47,11 @@ TEST(EndToEnd, LglLatticeAtHighDensityNeverCollidesNorBreaksR0) {
     for (const auto& row : r.trace) traced_fallbacks += row.fallback.empty() ? 0 : 1;
     EXPECT_EQ(traced_fallbacks, c.fallback_cycles);
     EXPECT_LT(c.fallback_cycles, c.cycles / 2) << "seed " << seed;
+    lane_changes += r.metrics.lane_changes;
   }
+  // Before lane-change commitment the LGL ego completed no lane change on these seeds (abandoned
+  // mid-change); the simulator counts changes of the ego's lane index.
+  EXPECT_GE(lane_changes, 2);
 }
 
 TEST(EndToEnd, SameSeedGivesTheSameEpisode) {

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "lgl/htsl/model.hpp"
 #include "lgl/htsl/parser.hpp"
 #include "lgl/reasoning/reasoner.hpp"
@@ -38,7 +40,7 @@ inline lgl::htsl::Scenario random_snapshot(std::mt19937_64& rng, int max_others,
   std::vector<lgl::htsl::Car> cars;
   cars.push_back({"ego", lane_d(rng), 0.0, std::uniform_real_distribution<double>(20.0, 30.0)(rng), 5.0});
   const int count = std::uniform_int_distribution<int>(0, 2 * max_others)(rng);
-  for (int i = 0; i < count; ++i) cars.push_back({"c" + std::to_string(i), lane_d(rng), s_d(rng), v_d(rng), len_d(rng)});
+  for (int i = 0; i < count; ++i) cars.push_back({fmt::format("c{}", i), lane_d(rng), s_d(rng), v_d(rng), len_d(rng)});
   auto sel = lgl::htsl::select_cars(cars, lanes);
   if (static_cast<int>(sel.size()) > max_others + 1) sel.resize(max_others + 1);
   return lgl::htsl::make_snapshot(sel, lanes, lgl::htsl::RssParams{});

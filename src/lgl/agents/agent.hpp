@@ -23,6 +23,14 @@ enum class FallbackReason : int {
 inline constexpr int kFallbackReasonCount = 5;
 const char* to_string(FallbackReason reason);
 
+/// Why one planning attempt in a guidance area failed (index into AgentCounters::plan_failures).
+enum PlanFailure : int {
+  kPlanFailureNoCandidate = 0,  ///< the area proposed no end state (every cell too short / unreachable)
+  kPlanFailureInfeasible,       ///< every end state broke a hard limit
+  kPlanFailureColliding,        ///< every feasible end state collides with a predicted car
+  kPlanFailureRss,              ///< collision-free trajectories, all rejected by the R0 re-check
+};
+
 /// Running counts of one agent since construction (reset() clears them too).
 struct AgentCounters {
   long cycles = 0;            ///< act() calls
@@ -32,8 +40,14 @@ struct AgentCounters {
   long empty_areas = 0;       ///< candidates skipped because their guidance area was empty
   long rss_rejected_plans = 0;  ///< LGL: planned trajectories rejected for breaking R0 on the way
   long lane_change_commands = 0;  ///< IDM+MOBIL: lane changes decided
-  long fallback_cycles = 0;   ///< cycles driven by the emergency policy
+  long fallback_cycles = 0;   ///< cycles with no new plan (the emergency policy or a held trajectory)
+  long committed_cycles = 0;  ///< LGL: reused cycles that followed the trajectory of a lane change under way
+  long shield_cycles = 0;     ///< LGL: cycles whose acceleration the R0 shield lowered
+  long held_cycles = 0;       ///< LGL: of those, cycles that kept tracking the last accepted trajectory
   std::array<long, kFallbackReasonCount> fallbacks{};  ///< fallback_cycles by reason
+  /// LGL: failed plan_in calls by cause (kPlanFailure*), for areas on the ego's lane [0] / another lane [1].
+  std::array<std::array<long, 4>, 2> plan_failures{};
+  std::array<long, 2> plan_attempts{};  ///< LGL: plan_in calls, areas on the ego's lane [0] / another lane [1]
   std::vector<double> cycle_ms;  ///< wall time of every act() [ms]
   std::vector<double> lgl_ms;    ///< LGL+Lattice: wall time of reasoning + guidance + ranking, on cycles that reasoned [ms]
 };

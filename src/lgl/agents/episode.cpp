@@ -34,6 +34,9 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const AgentOptions& opt
     p.reasoning.time_budget = options.time_budget;
     p.reasoning.horizon = options.horizon;
     p.guidance.lane_scope = options.lane_scope;
+    p.commit_lane_change = options.commit_lane_change;
+    p.hold_last_trajectory = options.hold_last_trajectory;
+    p.reasoning.w3 = options.w3;
     return std::make_unique<LglLatticeAgent>(p);
   }
   if (name == "lattice") return std::make_unique<LatticeAgent>();
@@ -112,17 +115,33 @@ void print_summary(std::ostream& out, const EpisodeResult& r) {
   fmt::print(out, "min TTC rear    {:.2f} s\n", m.min_ttc_rear);
   fmt::print(out, "success         {}  (crashed: {})\n", m.success ? "yes" : "no", m.crashed ? "yes" : "no");
   fmt::print(out, "lane changes    {}\n", m.lane_changes);
+  fmt::print(out, "overtakes       {}  (left {}, right {})\n", m.overtakes_left + m.overtakes_right, m.overtakes_left,
+             m.overtakes_right);
   fmt::print(out, "R0 violation    {} frames\n", m.rss_violation_frames);
   fmt::print(out, "cycle latency   p50 {:.2f} ms  p99 {:.2f} ms  max {:.2f} ms  ({} cycles)\n", percentile(c.cycle_ms, 0.5),
              percentile(c.cycle_ms, 0.99), percentile(c.cycle_ms, 1.0), c.cycles);
   if (c.reasoning_calls > 0)
     fmt::print(out, "LGL latency     p50 {:.2f} ms  p99 {:.2f} ms  ({} reasoning calls, {} cycles reused S1, {} empty areas)\n",
                percentile(c.lgl_ms, 0.5), percentile(c.lgl_ms, 0.99), c.reasoning_calls, c.reused_cycles, c.empty_areas);
+  if (c.shield_cycles > 0) fmt::print(out, "R0 shield       braked in {} cycles\n", c.shield_cycles);
   if (c.rss_rejected_plans > 0) fmt::print(out, "R0-rejected     {} planned trajectories\n", c.rss_rejected_plans);
   fmt::print(out, "fallbacks       {} cycles:", c.fallback_cycles);
   for (int i = 0; i < kFallbackReasonCount; ++i)
     fmt::print(out, " {}={}", to_string(static_cast<FallbackReason>(i)), c.fallbacks[i]);
+  if (c.held_cycles > 0) fmt::print(out, " (held last trajectory in {})", c.held_cycles);
+  if (c.committed_cycles > 0) fmt::print(out, "; {} cycles followed a lane change under way", c.committed_cycles);
   fmt::print(out, "\n");
+  long failures = 0;
+  for (const auto& by_lane : c.plan_failures)
+    for (long n : by_lane) failures += n;
+  if (failures > 0) {
+    static constexpr const char* kCause[] = {"no_candidate", "infeasible", "colliding", "r0_recheck"};
+    for (int lane = 0; lane < 2; ++lane) {
+      fmt::print(out, "plan failures   {} ({} attempts):", lane == 0 ? "keep lane " : "other lane", c.plan_attempts[lane]);
+      for (int i = 0; i < 4; ++i) fmt::print(out, " {}={}", kCause[i], c.plan_failures[lane][i]);
+      fmt::print(out, "\n");
+    }
+  }
 }
 
 }  // namespace lgl::agents

@@ -24,6 +24,9 @@ struct AgentOptions {
                              ///< episode is the same on every machine (latency is measured, not enforced)
   int horizon = 12;          ///< LGL: reasoning horizon H [steps]
   guidance::LaneScope lane_scope = guidance::LaneScope::kAllLanes;  ///< LGL: which cars bound the area
+  bool commit_lane_change = true;    ///< LGL: LglAgentParams::commit_lane_change
+  bool hold_last_trajectory = true;  ///< LGL: LglAgentParams::hold_last_trajectory
+  double w3 = 0.0;                   ///< LGL: weight of U_cons in the ranking [-]
 };
 
 /// The agents by CLI name: "lgl" (LGL+Lattice), "lattice", "idm-mobil". Throws lgl::InputError otherwise.

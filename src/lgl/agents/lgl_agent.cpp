@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <stdexcept>
 
@@ -30,6 +31,7 @@ void LglLatticeAgent::reset() {
   executing_ = false;
   exec_s0_ = {};
   exec_s1_ = {};
+  exec_start_lane_ = -1;
   area_.reset();
   prev_area_.reset();
   has_trajectory_ = false;
@@ -46,23 +48,70 @@ void LglLatticeAgent::ensure_planner(const sim::Road& road) {
   planner_road_ = road;
 }
 
+bool LglLatticeAgent::can_hold(const sim::Observation& obs) {
+  if (!params_.hold_last_trajectory || !has_trajectory_ || trajectory_.points.empty()) return false;
+  const double now = obs.time - trajectory_.t0;
+  remaining_.points.clear();
+  remaining_.t0 = obs.time;
+  remaining_.end = trajectory_.end;
+  for (const planning::TrajectoryPoint& p : trajectory_.points) {
+    if (p.t < now - 1e-9) continue;
+    planning::TrajectoryPoint q = p;
+    q.t -= now;
+    remaining_.points.push_back(q);
+  }
+  if (remaining_.points.size() < 2 || remaining_.points.back().t < params_.hold_min_remaining) return false;
+  // The ego must still be on the trajectory (else pursuit would not follow what was checked).
+  const planning::TrajectoryPoint& p0 = remaining_.points.front();
+  if (std::hypot(p0.x - obs.ego.x, p0.y - obs.ego.y) > params_.hold_max_deviation) return false;
+  // Check from the ego's actual position (the first point is replaced by it).
+  remaining_.points.front().x = obs.ego.x;
+  remaining_.points.front().y = obs.ego.y;
+  remaining_.points.front().speed = obs.ego.speed;
+  if (planning::trajectory_collides(remaining_, obstacles_, params_.lattice)) return false;
+  return keeps_rss_front(remaining_, obstacles_, obs.road, params_.rss, params_.lattice.ego_length,
+                         params_.lattice.ego_width, params_.rss_check_extra_gap, /*exempt_cut_ins=*/false);
+}
+
 bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Observation& obs) {
   GuidanceRegion region(area, planner_->road(), params_.region);
   planning::PlanRequest request;
   request.ego = planning::motion_state(ego_bicycle(obs), params_.lattice.ego_length);
+  if (params_.clamp_initial_state) {
+    // The plan's first point is the ego's state; a command outside the planner's limits (the
+    // emergency IDM brakes below -10 m/s^2; lane-keeping steering of 0.05 rad at 30 m/s is 9 m/s^2
+    // lateral) made every candidate infeasible at t = 0 and the next cycle fell back again. The plan
+    // starts from the nearest state inside the limits instead; pursuit absorbs the difference.
+    const planning::LatticeParams& lp = params_.lattice;
+    const double f = params_.clamp_factor;
+    request.ego.acceleration = std::clamp(request.ego.acceleration, -f * lp.decel_max, f * lp.accel_max);
+    double kappa_max = f * lp.curvature_max;
+    const double v2 = request.ego.speed * request.ego.speed;
+    if (v2 > 1e-6) kappa_max = std::min(kappa_max, f * lp.lateral_accel_max / v2);
+    request.ego.curvature = std::clamp(request.ego.curvature, -kappa_max, kappa_max);
+  }
   request.region = &region;
   request.obstacles = obstacles_;
   request.previous = has_trajectory_ ? &trajectory_ : nullptr;
   request.t_now = obs.time;
+  ++counters_.plan_attempts[area.lane() == obs.ego.lane ? 0 : 1];
   // The planner returns its cheapest trajectory; if that one breaks R0 on the way, its end state is
   // excluded and the planner runs again, at most rss_replans more times.
   for (int attempt = 0; attempt <= params_.rss_replans; ++attempt) {
     ++counters_.planner_calls;
     const planning::PlanResult result = planner_->plan(request, scratch_);
-    if (!result.ok()) return false;
+    if (!result.ok()) {
+      auto& by_cause = counters_.plan_failures[area.lane() == obs.ego.lane ? 0 : 1];
+      // After an R0 rejection the cause is the R0 re-check, whatever the reduced region then gives.
+      if (attempt > 0) ++by_cause[kPlanFailureRss];
+      else if (result.status == planning::PlanStatus::kNoCandidate) ++by_cause[kPlanFailureNoCandidate];
+      else if (result.status == planning::PlanStatus::kAllInfeasible) ++by_cause[kPlanFailureInfeasible];
+      else ++by_cause[kPlanFailureColliding];
+      return false;
+    }
     if (!params_.check_rss_on_the_way ||
         keeps_rss_front(scratch_, obstacles_, obs.road, params_.rss, params_.lattice.ego_length,
-                        params_.lattice.ego_width, params_.rss_check_extra_gap)) {
+                        params_.lattice.ego_width, params_.rss_check_extra_gap, true, params_.rss_recover_time)) {
       std::swap(scratch_, trajectory_);
       has_trajectory_ = true;
       return true;
@@ -70,6 +119,7 @@ bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Obs
     ++counters_.rss_rejected_plans;
     region.exclude(scratch_.end);
   }
+  ++counters_.plan_failures[area.lane() == obs.ego.lane ? 0 : 1][kPlanFailureRss];
   return false;
 }
 
@@ -84,10 +134,23 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
   htsl::Scenario snapshot = htsl::make_snapshot(selected, obs.road.lanes, params_.rss);
 
   bool planned = false;
-  // Keep the executing S1 while the logical snapshot is unchanged (same cars, same lanes and classes).
-  if (executing_ && snapshot.cars == exec_s0_.cars && snapshot.states[0] == exec_s0_.states[0]) {
+  // Keep the executing S1 while the logical snapshot is unchanged (same cars, same lanes and classes),
+  // and, with commit_lane_change, while the lane change it started is not complete.
+  const bool same_snapshot =
+      executing_ && snapshot.cars == exec_s0_.cars && snapshot.states[0] == exec_s0_.states[0];
+  const bool changing_lane =
+      executing_ && params_.commit_lane_change && area_ && area_->lane() != exec_start_lane_ &&
+      std::abs(obs.ego.y - obs.road.lane_center_y(area_->lane())) > params_.settle_offset;
+  if (same_snapshot || changing_lane) {
     area_.emplace(guidance::compute_area(cars_, exec_s0_.cars, exec_s1_, obs.time, params_.rss, params_.guidance));
-    if (!area_->empty() && plan_in(*area_, obs)) {
+    if (changing_lane && can_hold(obs)) {
+      // Mid-lane-change: follow the manoeuvre already under way. Re-planning from each new state
+      // re-starts it with the area's (moving) T in [1, 4] s, so the ego crept sideways (0.3 m in 1 s)
+      // and never reached the target lane before the next snapshot change.
+      planned = true;
+      ++counters_.reused_cycles;
+      ++counters_.committed_cycles;
+    } else if (!area_->empty() && plan_in(*area_, obs)) {
       planned = true;
       ++counters_.reused_cycles;
     }
@@ -138,6 +201,7 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
         executing_ = true;
         exec_s0_ = std::move(snapshot);
         exec_s1_ = cands[idx].next;
+        exec_start_lane_ = obs.ego.lane;
         area_.emplace(area);
         last_cons_ = rc.u_cons;
         break;
@@ -155,6 +219,18 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
     const planning::ControlCommand c =
         planning::pure_pursuit(ego_bicycle(obs), trajectory_, obs.time + params_.control_preview, params_.pursuit);
     command = sim::EgoCommand::continuous(c.acceleration, c.steering);
+  } else if (can_hold(obs)) {
+    // Still a fallback cycle (counted by reason), but driven by the last accepted trajectory, which is
+    // collision-free and keeps R0 from the fresh state: no swerve back to the nearest lane centre.
+    // A lane change under way stays the executing choice; otherwise the next cycle reasons again.
+    executing_ = changing_lane;
+    if (!changing_lane) area_.reset();
+    ++counters_.held_cycles;
+    step_.trajectory = &trajectory_;
+    step_.target_lane = obs.road.lane_at(trajectory_.points.back().y);
+    const planning::ControlCommand c =
+        planning::pure_pursuit(ego_bicycle(obs), trajectory_, obs.time + params_.control_preview, params_.pursuit);
+    command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   } else {
     // The executing choice is dropped; the next cycle reasons again.
     executing_ = false;
@@ -162,6 +238,14 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
     area_.reset();
     step_.target_lane = obs.ego.lane;
     command = emergency_command(obs, params_.emergency);
+  }
+  if (params_.shield) {
+    const double dt = 1.0 / 15.0;  // one policy period of the paper's setting
+    if (rss_front_margin_after(obs, command.acceleration, dt, params_.rss) < params_.shield_margin &&
+        command.acceleration > -params_.rss.a_brake_min) {
+      command.acceleration = -params_.rss.a_brake_min;
+      ++counters_.shield_cycles;
+    }
   }
   counters_.cycle_ms.push_back(ms_since(cycle_start));
   return command;

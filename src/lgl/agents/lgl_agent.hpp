@@ -41,7 +41,30 @@ struct LglAgentParams {
   bool check_rss_on_the_way = true;
   double rss_check_extra_gap = 3.0;  ///< margin over the RSS distance in that check [m] (tracking error,
                                      ///< leaders braking below constant speed); 0 gave 1-7 R0 frames/episode
+  double rss_recover_time = 2.0;  ///< a car already inside the margin must see it restored within this [s]
   int rss_replans = 6;  ///< re-plans per candidate without the rejected end state(s)
+  /// Commit to a lane change once started: while the executing S1's target lane differs from the lane
+  /// the ego was in when it was chosen and the ego is not yet within `settle_offset` of the target
+  /// lane's centre, the executing S1 is kept (its area recomputed from the fresh state, the lattice
+  /// re-planning in it) even if the logical snapshot changed; the reasoner runs only if that fails.
+  /// Safety is unchanged: the planner checks collisions with every car and the R0 re-check holds.
+  bool commit_lane_change = true;
+  double settle_offset = 0.5;  ///< |y - target lane centre| below which a lane change is complete [m]
+  /// When no area holds a trajectory, keep tracking the last accepted trajectory while its remaining
+  /// part (at least `hold_min_remaining` long) is collision-free and keeps R0 for the fresh state,
+  /// instead of the IDM lane-keeping fallback (which steers back to the nearest lane centre).
+  bool hold_last_trajectory = true;
+  /// Plan from the ego's state with its acceleration and curvature clamped to clamp_factor x the
+  /// planner's limits (else a state beyond them makes every candidate infeasible at t = 0).
+  bool clamp_initial_state = true;
+  /// Last-line R0 shield: if the command would leave less than `shield_margin` [m] of R0 margin to a
+  /// car ahead on a lane the ego overlaps one policy period later, brake at least at rss.a_brake_min.
+  /// Why: the plan's R0 check assumes exact tracking and leaders at constant speed.
+  bool shield = true;
+  double shield_margin = 1.0;  ///< [m]
+  double clamp_factor = 0.9;  ///< [-]
+  double hold_min_remaining = 1.0;  ///< [s]
+  double hold_max_deviation = 1.0;  ///< the ego must be within this of the held trajectory's point [m]
 };
 
 /// Each cycle: observation -> HTSL cars -> select_cars -> snapshot S0. If S0 equals the snapshot the
@@ -64,7 +87,11 @@ class LglLatticeAgent final : public Agent {
   [[nodiscard]] double last_consistency() const { return last_cons_; }
 
  private:
+  /// Plans in `area`; on success the trajectory becomes the executing one. Failures are counted
+  /// in counters_.plan_failures by cause.
   bool plan_in(const guidance::GuidanceArea& area, const sim::Observation& obs);
+  /// The remaining part of the last accepted trajectory, if it may still be tracked (hold_last_trajectory).
+  bool can_hold(const sim::Observation& obs);
   void ensure_planner(const sim::Road& road);
 
   LglAgentParams params_;
@@ -75,11 +102,13 @@ class LglLatticeAgent final : public Agent {
   bool executing_ = false;
   htsl::Scenario exec_s0_;
   htsl::LogicalState exec_s1_;
+  int exec_start_lane_ = -1;  ///< ego lane when the executing S1 was chosen
   std::optional<guidance::GuidanceArea> area_;       ///< area of the executing S1, this cycle
   std::optional<guidance::GuidanceArea> prev_area_;  ///< area used in the last planned cycle
   planning::Trajectory trajectory_;                  ///< last planned trajectory
   bool has_trajectory_ = false;
   planning::Trajectory scratch_;
+  planning::Trajectory remaining_;  ///< scratch for can_hold
   reasoning::ReasoningResult reasoning_;
   double last_cons_ = 0.0;
   // Buffers reused between cycles.

@@ -1,6 +1,9 @@
 #include "lgl/agents/rss_check.hpp"
 
+#include <algorithm>
+
 #include <cmath>
+#include <limits>
 
 namespace lgl::agents {
 
@@ -14,7 +17,7 @@ bool shares_lane(const sim::Road& road, double y_ego, double ego_width, double y
 
 bool keeps_rss_front(const planning::Trajectory& traj, std::span<const planning::Obstacle> obstacles,
                      const sim::Road& road, const htsl::RssParams& rss, double ego_length, double ego_width,
-                     double extra_gap) {
+                     double extra_gap, bool exempt_cut_ins, double recover_time) {
   if (traj.points.size() < 2) return true;
   const planning::TrajectoryPoint& p0 = traj.points.front();
   for (const planning::Obstacle& o : obstacles) {
@@ -29,14 +32,35 @@ bool keeps_rss_front(const planning::Trajectory& traj, std::span<const planning:
     };
     bool relevant0 = false;
     const double m0 = margin_at(p0, relevant0);
-    const double floor = relevant0 && m0 < 0.0 ? m0 : 0.0;
+    if (!exempt_cut_ins && relevant0 && m0 < 0.0) return false;
+    const double m_start = exempt_cut_ins && relevant0 && m0 < 0.0 ? m0 : 0.0;
     for (std::size_t i = 1; i < traj.points.size(); ++i) {
       bool relevant = false;
       const double m = margin_at(traj.points[i], relevant);
+      // A car inside the margin at t = 0 must see the margin restored linearly within recover_time
+      // (holding it at its initial value let the tracking error eat the rest: R0 frames in the sim).
+      const double floor = m_start + (0.0 - m_start) * std::min(1.0, (traj.points[i].t - p0.t) / recover_time);
       if (relevant && m < floor - 1e-9) return false;
     }
   }
   return true;
+}
+
+double rss_front_margin_after(const sim::Observation& obs, double accel, double dt, const htsl::RssParams& rss) {
+  const sim::VehicleState& e = obs.ego;
+  const double evx = e.speed * std::cos(e.heading);
+  const double v1 = std::max(0.0, evx + accel * dt);
+  const double x1 = e.x + 0.5 * (evx + v1) * dt;
+  const double y1 = e.y + e.speed * std::sin(e.heading) * dt;
+  double best = std::numeric_limits<double>::infinity();
+  for (const sim::VehicleState& o : obs.others) {
+    const double vx = o.speed * std::cos(o.heading);
+    const double xo = o.x + vx * dt, yo = o.y + o.speed * std::sin(o.heading) * dt;
+    if (xo < x1 || !(shares_lane(obs.road, y1, e.width, yo) || shares_lane(obs.road, e.y, e.width, o.y))) continue;
+    const double gap = xo - x1 - 0.5 * (o.length + e.length);
+    best = std::min(best, gap - htsl::rss_distance(vx, v1, rss));
+  }
+  return best;
 }
 
 }  // namespace lgl::agents

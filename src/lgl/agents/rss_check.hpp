@@ -15,9 +15,16 @@ namespace lgl::agents {
 /// errors and the leader's deviation from constant speed). A car that already breaks it at the first
 /// point (a cut-in) is exempt while its margin (gap - rss) does not shrink. Why: the guidance area
 /// bounds only the end state (t in [t_min, t_max]); R0 must also hold on the way there, e.g. while
-/// leaving a lane behind a slower car.
+/// leaving a lane behind a slower car. With `exempt_cut_ins` false no car is exempt and the first
+/// point is checked too (strict: used before holding an old trajectory). An exempt car's margin must
+/// grow back linearly to 0 within `recover_time` [s] (a large value: merely must not shrink).
 bool keeps_rss_front(const planning::Trajectory& trajectory, std::span<const planning::Obstacle> obstacles,
                      const sim::Road& road, const htsl::RssParams& rss, double ego_length, double ego_width,
-                     double extra_gap = 0.0);
+                     double extra_gap = 0.0, bool exempt_cut_ins = true, double recover_time = 1e9);
+
+/// The smallest R0 margin, bumper gap - rss(front = car, rear = ego) [m], over the cars ahead on a lane
+/// the ego's body overlaps, after `dt` [s] with the ego at constant acceleration `accel` [m/s^2] and the
+/// cars at constant velocity; +inf if there is none. Used as a last-line shield on the command.
+double rss_front_margin_after(const sim::Observation& obs, double accel, double dt, const htsl::RssParams& rss);
 
 }  // namespace lgl::agents

@@ -1,0 +1,112 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "lgl/agents/lgl_agent.hpp"
+#include "lgl/sim/simulator.hpp"
+
+using namespace lgl;
+
+namespace {
+
+struct DriveRun {
+  std::vector<double> y;      // ego y after each step [m]
+  std::vector<int> lane;      // ego lane after each step
+  double ego_x = 0.0;         // at the end [m]
+  double slow_x = 0.0;        // slow car at the end [m]
+  bool crashed = false;
+  int rss_frames = 0;
+};
+
+// Three lanes; the ego (lane 1, 28 m/s) closes on a car keeping 18 m/s in its lane 80 m ahead;
+// lanes 0 and 2 are free. The only way to keep a high speed is to change lanes.
+DriveRun drive_behind_slow_car(bool commit, double seconds) {
+  sim::SimConfig config;
+  config.lanes = 3;
+  config.duration = seconds;
+  config.simulation_frequency = 15.0;
+  config.policy_frequency = 15.0;
+  config.traffic = sim::TrafficModel::Idm;
+  sim::Simulator simulator(config);
+  sim::InitialState init;
+  init.lanes = 3;
+  sim::VehicleInit ego;
+  ego.id = 0;
+  ego.is_ego = true;
+  ego.x = 100.0;
+  ego.y = 4.0;
+  ego.lane = 1;
+  ego.speed = 28.0;
+  sim::VehicleInit slow;
+  slow.id = 1;
+  slow.x = 180.0;
+  slow.y = 4.0;
+  slow.lane = 1;
+  slow.speed = 18.0;
+  slow.target_speed = 18.0;
+  // Traffic on the free lanes that the ego passes or that passes it: the logical snapshot changes
+  // (distance classes, cars entering the selection) while the lane change is under way.
+  sim::VehicleInit left = slow;
+  left.id = 2; left.x = 60.0; left.y = 0.0; left.lane = 0; left.speed = 31.0; left.target_speed = 31.0;
+  sim::VehicleInit right = slow;
+  right.id = 3; right.x = 140.0; right.y = 8.0; right.lane = 2; right.speed = 24.0; right.target_speed = 24.0;
+  init.vehicles = {ego, slow, left, right};
+  simulator.reset(init);
+
+  agents::LglAgentParams p;
+  p.reasoning.horizon = 8;
+  p.reasoning.time_budget = 0.0;
+  p.commit_lane_change = commit;
+  agents::LglLatticeAgent agent(p);
+  agent.reset();
+  DriveRun run;
+  sim::Observation obs;
+  while (!simulator.done()) {
+    simulator.observe(obs);
+    simulator.step(agent.act(obs));
+    simulator.observe(obs);
+    run.y.push_back(obs.ego.y);
+    run.lane.push_back(obs.ego.lane);
+    run.rss_frames += simulator.frame_metrics().rss_violation ? 1 : 0;
+    for (const sim::VehicleState& v : obs.others)
+      if (v.id == 1) run.slow_x = v.x;
+    run.ego_x = obs.ego.x;
+  }
+  run.crashed = simulator.crashed();
+  return run;
+}
+
+}  // namespace
+
+// A completed lane change: the ego leaves lane 1 and then stays settled (|y - centre| < 0.5 m) on
+// another lane's centre for at least 1 s (15 steps). Checked on the trace, not on agent counters.
+TEST(LaneChange, LglEgoCompletesALaneChangeAroundASlowCar) {
+  const DriveRun run = drive_behind_slow_car(/*commit=*/true, 20.0);
+  ASSERT_FALSE(run.crashed);
+  EXPECT_EQ(run.rss_frames, 0);
+  int settled_other_lane = 0, longest = 0;
+  for (std::size_t i = 0; i < run.y.size(); ++i) {
+    const int lane = run.lane[i];
+    const bool settled = lane != 1 && std::abs(run.y[i] - 4.0 * lane) < 0.5;
+    settled_other_lane = settled ? settled_other_lane + 1 : 0;
+    longest = std::max(longest, settled_other_lane);
+  }
+  EXPECT_GE(longest, 15) << "the ego never settled on another lane for 1 s";
+  // No aborted lane change: an excursion of more than 1 m from a lane centre that comes back to the
+  // same lane centre (the symptom of re-reasoning mid-change and the fallback steering back).
+  int aborted = 0, settled_lane = 1;
+  double excursion = 0.0;
+  for (std::size_t i = 0; i < run.y.size(); ++i) {
+    const double off = std::abs(run.y[i] - 4.0 * run.lane[i]);
+    excursion = std::max(excursion, std::abs(run.y[i] - 4.0 * settled_lane));
+    if (off < 0.3) {
+      if (run.lane[i] == settled_lane && excursion > 1.0) ++aborted;
+      settled_lane = run.lane[i];
+      excursion = 0.0;
+    }
+  }
+  EXPECT_EQ(aborted, 0);
+  // And it got past the slow car (18 m/s for 20 s: the ego had to overtake to be ahead).
+  EXPECT_GT(run.ego_x, run.slow_x);
+}
