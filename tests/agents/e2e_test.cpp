@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +22,8 @@ agents::LglAgentParams lgl_params() {
   p.reasoning.time_budget = 0.0;  // no wall-clock cut-off: the episode is the same on every machine
   return p;
 }
+// Above the 30 m/s target: the lattice's 0.5 m/s cap tolerance plus tracking error [m/s].
+constexpr double kSpeedTolerance = 1.0;
 }  // namespace
 
 // The paper's high-density setting: 60 s, NDE traffic, density 1.0, 15 Hz control. The full
@@ -36,6 +39,11 @@ TEST(EndToEnd, LglLatticeAtHighDensityNeverCollidesNorBreaksR0) {
     EXPECT_NEAR(r.metrics.time, 60.0, 1e-6) << "seed " << seed;
     EXPECT_EQ(r.metrics.rss_violation_frames, 0) << "seed " << seed;
     EXPECT_GT(r.metrics.mean_speed, 20.0) << "seed " << seed;
+    // Speed rule (docs/planning.md "Speed cap"): plans stay <= 30 + 0.5 m/s, tracking adds little.
+    // Before the cap and the pursuit-preview fix the ego reached 38.6-39.1 m/s on these seeds.
+    double v_max = 0.0;
+    for (const auto& row : r.trace) v_max = std::max(v_max, row.speed);
+    EXPECT_LE(v_max, 30.0 + kSpeedTolerance) << "seed " << seed;
     // Bookkeeping: every cycle either kept S1, reasoned, or both (a failed reuse reasons again).
     const agents::AgentCounters& c = r.counters;
     EXPECT_EQ(c.cycles, static_cast<long>(r.trace.size()));
@@ -90,6 +98,8 @@ TEST(EndToEnd, LatticeBaselineRunsAndCountsItsFallbacks) {
   for (const auto& row : r.trace) traced += row.fallback == "no_trajectory" ? 1 : 0;
   EXPECT_EQ(traced, r.counters.fallbacks[static_cast<int>(agents::FallbackReason::kNoTrajectory)]);
   EXPECT_GT(r.trace.size(), 10u);
+  // Same lattice parameters, so the same speed cap (its default region samples end speeds to 40 m/s).
+  for (const auto& row : r.trace) EXPECT_LE(row.speed, 30.0 + kSpeedTolerance) << "t " << row.time;
 }
 
 TEST(Cli, RunWritesATraceAndRejectsBadInput) {

@@ -127,6 +127,51 @@ TEST(Lattice, LimitsRespectedOnReturnedTrajectories) {
   }
 }
 
+// The speed cap (docs/planning.md): no point of a returned trajectory is faster than
+// max(cap + tolerance, v0 - cap_decel * t), so from above the cap it slows down. Checked over random scenes, ego speeds below and above the
+// cap, in the default region (end speeds up to 40 m/s) and in a region whose s-interval reaches far
+// ahead (the far s-targets whose quintics overshot). Without the cap the same scenes do exceed it.
+TEST(Lattice, SpeedCapBoundsEveryReturnedTrajectory) {
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  SltvBoxParams far;
+  far.l_band = {4.0, 8.0};
+  far.s_interval = [](double t, double) { return Interval{0.0, 40.0 * t}; };  // the area's 40 m/s reach
+  const SltvBoxRegion far_region(far);
+  const auto run = [&](double cap, int& ok, int& above) {
+    std::mt19937_64 rng(11);
+    LatticeParams params;
+    params.speed_cap = cap;
+    LatticePlanner planner(params, kRoad);
+    Trajectory out;
+    ok = above = 0;
+    for (int scene = 0; scene < 40; ++scene) {
+      const auto obs = random_traffic(rng, 6);
+      const double v0 = std::uniform_real_distribution<double>(20.0, 36.0)(rng);
+      for (const SamplingRegion* region : {static_cast<const SamplingRegion*>(&def),
+                                           static_cast<const SamplingRegion*>(&far_region)}) {
+        if (!planner.plan({ego_at(0.0, 1, v0), region, obs, nullptr, 0.0}, out).ok()) continue;
+        ++ok;
+        bool exceeds = false;
+        for (const auto& q : out.points) {
+          const double bound = std::max(30.0 + 0.5, v0 - 1.0 * q.t);  // defaults, by hand
+          exceeds = exceeds || q.speed > bound + 1e-9;
+          if (std::isfinite(cap)) {
+            EXPECT_LE(q.speed, bound + 1e-9) << "scene " << scene << " v0 " << v0 << " t " << q.t;
+          }
+        }
+        above += exceeds ? 1 : 0;
+      }
+    }
+  };
+  int ok = 0, above = 0;
+  run(30.0, ok, above);
+  EXPECT_GT(ok, 40);  // the cap leaves most scenes plannable
+  EXPECT_EQ(above, 0);
+  int ok_free = 0, above_free = 0;
+  run(std::numeric_limits<double>::infinity(), ok_free, above_free);
+  EXPECT_GT(above_free, 10);  // the check can fail: uncapped plans exceed the bound
+}
+
 TEST(Lattice, BlockedLaneMakesThePlannerChangeLane) {
   LatticePlanner planner({}, kRoad);
   const DefaultRegion def(DefaultRegionParams{kRoad});

@@ -77,6 +77,14 @@ TEST(ReachableS, HandComputed) {
   EXPECT_DOUBLE_EQ(r.lo, 100 + 20.0 * 20.0 / 20.0);  // stops after 2 s: 20 m
   const Interval r2 = reachable_s(ego, 1.0, 5.0, 10.0);
   EXPECT_DOUBLE_EQ(r2.lo, 100 + 20 - 5);
+  // Speed-capped: 20 -> 25 m/s in 1 s (22.5 m), then 25 m/s for 1 s.
+  const Interval r3 = reachable_s(ego, 2.0, 5.0, 10.0, 25.0);
+  EXPECT_DOUBLE_EQ(r3.hi, 100 + 22.5 + 25);
+  EXPECT_DOUBLE_EQ(r3.lo, r.lo);
+  // Cap not reached within t: unchanged.
+  EXPECT_DOUBLE_EQ(reachable_s(ego, 2.0, 5.0, 10.0, 31.0).hi, r.hi);
+  // Already above the cap: at most its current speed.
+  EXPECT_DOUBLE_EQ(reachable_s(ego, 2.0, 5.0, 10.0, 15.0).hi, 100 + 40);
 }
 
 TEST(Regions, RejectBadParameters) {

@@ -1,11 +1,23 @@
 #include "lgl/agents/lattice_agent.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <utility>
 
 #include "lgl/agents/perception.hpp"
 
 namespace lgl::agents {
+
+planning::ControlCommand pursue_with_preview(const planning::BicycleState& car,
+                                             const planning::Trajectory& trajectory, double t_now,
+                                             double preview, const planning::PurePursuitParams& params) {
+  planning::BicycleState ahead = car;
+  // HighwayEnv's bicycle: the centre moves along heading + beta, beta = atan(tan(delta) / 2).
+  const double beta = std::atan(0.5 * std::tan(car.steering));
+  ahead.x += car.speed * std::cos(car.heading + beta) * preview;
+  ahead.y += car.speed * std::sin(car.heading + beta) * preview;
+  return planning::pure_pursuit(ahead, trajectory, t_now + preview, params);
+}
 
 LatticeAgent::LatticeAgent(LatticeAgentParams params) : params_(std::move(params)) {}
 
@@ -42,7 +54,7 @@ sim::EgoCommand LatticeAgent::act(const sim::Observation& obs) {
     has_trajectory_ = true;
     step_.trajectory = &trajectory_;
     step_.target_lane = planner_->road().lane_of_l(trajectory_.end.l);
-    const planning::ControlCommand c = planning::pure_pursuit(ego_bicycle(obs), trajectory_, obs.time + params_.control_preview, params_.pursuit);
+    const planning::ControlCommand c = pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview, params_.pursuit);
     command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   } else {
     has_trajectory_ = false;

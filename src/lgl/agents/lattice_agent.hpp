@@ -28,6 +28,17 @@ struct LatticeAgentParams {
   double control_preview = 1.0 / 30.0;
 };
 
+/// Pure pursuit of `trajectory` at time t_now + preview, from the car's position predicted to that time
+/// at its current speed and heading (speed and steering as observed). Why: the reference at t_now +
+/// preview lies v * preview ahead of the car's position at t_now, so comparing the two made the
+/// position term of the speed loop add k_position * v * preview (1 m/s^2 at 30 m/s) to every command;
+/// each cycle re-plans from the speed reached, so the ego crept above the plan (to 32.5 m/s while
+/// every plan decelerated to 30 m/s, seed 6).
+[[nodiscard]] planning::ControlCommand pursue_with_preview(const planning::BicycleState& car,
+                                                           const planning::Trajectory& trajectory,
+                                                           double t_now, double preview,
+                                                           const planning::PurePursuitParams& params);
+
 class LatticeAgent final : public Agent {
  public:
   explicit LatticeAgent(LatticeAgentParams params = {});

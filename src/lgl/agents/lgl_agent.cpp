@@ -6,6 +6,7 @@
 #include <exception>
 #include <stdexcept>
 
+#include "lgl/agents/lattice_agent.hpp"
 #include "lgl/agents/perception.hpp"
 #include "lgl/agents/rss_check.hpp"
 #include "lgl/evaluation/evaluator.hpp"
@@ -217,7 +218,7 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
     step_.area = &*area_;
     step_.target_lane = area_->lane();
     const planning::ControlCommand c =
-        planning::pure_pursuit(ego_bicycle(obs), trajectory_, obs.time + params_.control_preview, params_.pursuit);
+        pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview, params_.pursuit);
     command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   } else if (can_hold(obs)) {
     // Still a fallback cycle (counted by reason), but driven by the last accepted trajectory, which is
@@ -229,7 +230,7 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
     step_.trajectory = &trajectory_;
     step_.target_lane = obs.road.lane_at(trajectory_.points.back().y);
     const planning::ControlCommand c =
-        planning::pure_pursuit(ego_bicycle(obs), trajectory_, obs.time + params_.control_preview, params_.pursuit);
+        pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview, params_.pursuit);
     command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   } else {
     // The executing choice is dropped; the next cycle reasons again.

@@ -55,6 +55,11 @@ void validate(const LatticeParams& p) {
   positive(p.decel_max, "decel_max");
   positive(p.curvature_max, "curvature_max");
   positive(p.lateral_accel_max, "lateral_accel_max");
+  if (std::isnan(p.speed_cap) || !(p.speed_cap > 0.0))
+    throw std::invalid_argument("LatticeParams.speed_cap: must be > 0 (infinity: no cap)");
+  if (!(p.speed_cap_tolerance >= 0.0) || !std::isfinite(p.speed_cap_tolerance) ||
+      !(p.speed_cap_decel >= 0.0) || !std::isfinite(p.speed_cap_decel))
+    throw std::invalid_argument("LatticeParams.speed_cap_tolerance/speed_cap_decel: must be finite and >= 0");
   if (!(p.horizon >= 0.0) || !std::isfinite(p.horizon))
     throw std::invalid_argument("LatticeParams.horizon: must be finite and >= 0");
   if (!(p.margin_lon >= 0.0) || !(p.margin_lat >= 0.0))
@@ -95,6 +100,14 @@ bool LatticePlanner::build(const FrenetState& f0, const PlanRequest& req, Candid
   const double l_ref = road_.lane_center_l(road_.lane_of_l(f0.l));
   const double dl0 = f0.l - l_ref;
 
+  // The speed cap (LatticeParams::speed_cap): cap + tolerance, or, from an initial speed above
+  // that, a bound falling from v0 at speed_cap_decel. The tolerance is not added to v0: re-planning
+  // every cycle from the speed reached would otherwise ratchet it up by the tolerance each cycle.
+  const double v0 = std::hypot(f0.s_d, f0.l_d);
+  const auto speed_bound = [&](double t) {
+    return std::max(p.speed_cap + p.speed_cap_tolerance, v0 - p.speed_cap_decel * t);
+  };
+
   bool feasible = true;
   double speed_num = 0.0, speed_den = 1e-6, lat_num = 0.0, lat_den = 1e-6;
   double cons_sum = 0.0;
@@ -113,7 +126,8 @@ bool LatticePlanner::build(const FrenetState& f0, const PlanRequest& req, Candid
     TrajectoryPoint& q = pts[k];
     q = TrajectoryPoint{t, c.x, c.y, c.heading, c.speed, c.acceleration, c.curvature, f.s, f.l};
 
-    if (f.s_d < -1e-6 || c.speed > p.speed_max || c.acceleration > p.accel_max ||
+    if (f.s_d < -1e-6 || c.speed > p.speed_max || c.speed > speed_bound(t) ||
+        c.acceleration > p.accel_max ||
         c.acceleration < -p.decel_max ||
         (c.speed > p.curvature_min_speed && std::abs(c.curvature) > p.curvature_max) ||
         std::abs(c.curvature) * c.speed * c.speed > p.lateral_accel_max ||
@@ -175,7 +189,8 @@ PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
   PlanResult result;
 
   const FrenetState f0 = reference_->to_frenet(e);
-  const PlanningContext ctx{f0, road_, params_.accel_max, params_.decel_max};
+  const PlanningContext ctx{f0, road_, params_.accel_max, params_.decel_max,
+                            params_.speed_cap + params_.speed_cap_tolerance};
   req.region->sample(ctx, samples_);
   result.stats.candidates = static_cast<int>(samples_.size());
   if (samples_.empty()) {

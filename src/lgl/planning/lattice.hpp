@@ -41,6 +41,16 @@ struct LatticeParams {
   double margin_lon = 1.0;         ///< safety margin added to each end of the ego box [m]
   double margin_lat = 1.0;         ///< safety margin added to each side of the ego box [m]
   double speed_max = 40.0;         ///< hard speed limit [m/s] (authors' SPEED_MAX)
+  /// Speed cap (docs/planning.md "Speed cap"): every point's speed must stay <= max(speed_cap +
+  /// speed_cap_tolerance, v0 - speed_cap_decel * t), v0 = the ego's speed at plan time, so a plan
+  /// never drives faster than the target speed, and one that starts above it slows down at least at
+  /// speed_cap_decel. Why: with an s-target at the far end of the area, the progress cost chose
+  /// quintics that overshot the 30 m/s end speed (seed 1: 617 of 794 plans above 30.5 m/s, ego up to
+  /// 38.6 m/s). The s samples are clipped to what the cap lets the ego reach (reachable_s).
+  /// Infinity turns it off.
+  double speed_cap = 30.0;            ///< [m/s]: the paper's target speed (= cost.target_speed)
+  double speed_cap_tolerance = 0.5;   ///< [m/s]: room for the quintic's approach to the cap
+  double speed_cap_decel = 1.0;       ///< [m/s^2]: how fast the bound falls from an initial speed above the cap
   double accel_max = 6.0;          ///< hard tangential acceleration limit [m/s^2] (authors' ACC_MAX)
   double decel_max = 10.0;         ///< hard braking limit, positive [m/s^2] (authors' ACC_MIN = -10)
   double curvature_max = 0.1789;   ///< hard |curvature| limit [1/m]: 2 sin(atan(tan(pi/4)/2)) / 5

@@ -22,10 +22,18 @@ bool in_grid_hull(const Grid& g, double x, double tol) {
 
 }  // namespace
 
-Interval reachable_s(const FrenetState& ego, double t, double max_accel, double max_decel) {
+Interval reachable_s(const FrenetState& ego, double t, double max_accel, double max_decel,
+                     double max_speed) {
   const double v0 = std::max(ego.s_d, 0.0);
   Interval r;
   r.hi = ego.s + v0 * t + 0.5 * max_accel * t * t;
+  if (v0 >= max_speed) {
+    r.hi = ego.s + v0 * t;
+  } else if (max_accel > 0.0 && v0 + max_accel * t > max_speed) {
+    // Accelerate to max_speed, then hold it.
+    const double t_up = (max_speed - v0) / max_accel;
+    r.hi = ego.s + v0 * t_up + 0.5 * max_accel * t_up * t_up + max_speed * (t - t_up);
+  }
   if (max_decel <= 0.0) {
     r.lo = ego.s + v0 * t;
   } else if (v0 - max_decel * t >= 0.0) {
@@ -81,7 +89,7 @@ void SltvBoxRegion::sample(const PlanningContext& ctx, std::vector<EndStateSampl
   const double l = 0.5 * (params_.l_band.lo + params_.l_band.hi);
   for (int i = 0; i < params_.t.count; ++i) {
     const double t = params_.t.at(i);
-    const Interval reach = reachable_s(ctx.ego, t, ctx.max_accel, ctx.max_decel);
+    const Interval reach = reachable_s(ctx.ego, t, ctx.max_accel, ctx.max_decel, ctx.max_speed);
     for (int j = 0; j < params_.v.count; ++j) {
       const double v = params_.v.at(j);
       const Interval allowed = params_.s_interval ? params_.s_interval(t, v) : Interval{};

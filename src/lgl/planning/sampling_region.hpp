@@ -19,6 +19,8 @@ struct PlanningContext {
   RoadGeometry road;          ///< lanes and lane width
   double max_accel = 6.0;     ///< largest longitudinal acceleration the planner accepts [m/s^2]
   double max_decel = 10.0;    ///< largest braking (positive) the planner accepts [m/s^2]
+  double max_speed = std::numeric_limits<double>::infinity();  ///< speed the planner lets the ego
+                                                               ///< accelerate up to [m/s]
 };
 
 /// Closed interval [lo, hi]; lo > hi means empty. Infinite ends are allowed.
@@ -81,7 +83,8 @@ class DefaultRegion final : public SamplingRegion {
 /// An S-L-T-V box: one lateral band, a T grid and a v grid, and for every (t, v) an s-interval from
 /// a callback (an empty interval drops that cell). The target l is the band's centre (as in the
 /// authors' planner). s is sampled at `s_count` evenly spaced values of the interval clipped to what
-/// the ego can reach in t (from ctx.ego with ctx.max_accel / ctx.max_decel, never behind s0).
+/// the ego can reach in t (from ctx.ego with ctx.max_accel / ctx.max_decel / ctx.max_speed, never
+/// behind s0).
 struct SltvBoxParams {
   Interval l_band{0.0, 4.0};         ///< lateral band [m]
   Grid t{1.0, 4.0, 4};               ///< T grid [s]: authors' SAMPLE_T_POINTS
@@ -106,8 +109,10 @@ class SltvBoxRegion final : public SamplingRegion {
 };
 
 /// The s the ego can reach at time t from `ego` with accelerations in [-max_decel, max_accel]
-/// without reversing (speed floored at 0). Used to clip unbounded or long s-intervals.
+/// without reversing (speed floored at 0) and without accelerating beyond max_speed (an ego already
+/// faster keeps its speed at most). Used to clip unbounded or long s-intervals.
 [[nodiscard]] Interval reachable_s(const FrenetState& ego, double t, double max_accel,
-                                   double max_decel);
+                                   double max_decel,
+                                   double max_speed = std::numeric_limits<double>::infinity());
 
 }  // namespace lgl::planning
