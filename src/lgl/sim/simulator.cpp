@@ -29,6 +29,14 @@ constexpr double kKpA = 1.0 / 0.6;
 constexpr double kMaxSteering = kPi / 3.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Bumper-to-bumper gap [m] over closing speed [m/s]: 0 when the boxes touch, `otherwise` [s] while
+// not closing in.
+double time_to_collision(double gap, double closing, double otherwise) {
+  if (gap <= 0.0) return 0.0;
+  if (closing > 0.0) return gap / closing;
+  return otherwise;
+}
+
 enum class Kind : unsigned char { Ego, Idm, Nde };
 
 // Internal vehicle state (all the HighwayEnv attributes the dynamics read).
@@ -545,12 +553,7 @@ struct Simulator::Impl {
       const Veh& f = v[front];
       const double fvx = f.speed * std::cos(f.heading);
       fm.gap_front = (f.x - e.x) - (f.length + e.length) / 2.0;
-      const double closing = evx - fvx;
-      if (fm.gap_front <= 0.0) {
-        fm.ttc_front = 0.0;
-      } else if (closing > 0.0) {
-        fm.ttc_front = fm.gap_front / closing;
-      }
+      fm.ttc_front = time_to_collision(fm.gap_front, evx - fvx, fm.ttc_front);
       fm.rss_front = rss_safe_distance(evx, fvx, p);
       fm.rss_violation = fm.gap_front < fm.rss_front;
     }
@@ -558,12 +561,7 @@ struct Simulator::Impl {
       const Veh& r = v[rear];
       const double rvx = r.speed * std::cos(r.heading);
       fm.gap_rear = (e.x - r.x) - (r.length + e.length) / 2.0;
-      const double closing = rvx - evx;
-      if (fm.gap_rear <= 0.0) {
-        fm.ttc_rear = 0.0;
-      } else if (closing > 0.0) {
-        fm.ttc_rear = fm.gap_rear / closing;
-      }
+      fm.ttc_rear = time_to_collision(fm.gap_rear, rvx - evx, fm.ttc_rear);
       fm.sandwiched = front >= 0 && fm.gap_front < std::max(p.sandwich_min_gap, p.sandwich_headway * evx) &&
                       fm.gap_rear < std::max(p.sandwich_min_gap, p.sandwich_headway * rvx);
     }

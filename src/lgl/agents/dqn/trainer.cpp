@@ -133,12 +133,15 @@ void DqnTrainer::learn(const std::function<void(const TrainProgress&)>& on_progr
   if (opts_.progress_every <= 0 || state_.num_timesteps % opts_.progress_every != 0) report();  // final state
 }
 
-EpisodeResult run_greedy_episode(const QLearner& q, Env& env, std::uint64_t seed, int max_steps) {
+namespace {
+// One episode of `policy` (observation -> action index), up to max_steps decisions.
+template <typename Policy>
+EpisodeResult run_episode(Env& env, std::uint64_t seed, int max_steps, Policy&& policy) {
   std::vector<float> obs(env.observation_size());
   env.reset(seed, obs);
   EpisodeResult r;
   for (; r.steps < max_steps;) {
-    const EnvStep st = env.step(q.greedy_action(obs), obs);
+    const EnvStep st = env.step(policy(obs), obs);
     ++r.steps;
     r.total_reward += st.reward;
     if (st.terminated || st.truncated) {
@@ -148,21 +151,16 @@ EpisodeResult run_greedy_episode(const QLearner& q, Env& env, std::uint64_t seed
   }
   return r;
 }
+}  // namespace
+
+EpisodeResult run_greedy_episode(const QLearner& q, Env& env, std::uint64_t seed, int max_steps) {
+  return run_episode(env, seed, max_steps, [&q](const std::vector<float>& obs) { return q.greedy_action(obs); });
+}
 
 EpisodeResult run_random_episode(Env& env, std::uint64_t seed, Rng& rng, int max_steps) {
-  std::vector<float> obs(env.observation_size());
-  env.reset(seed, obs);
-  EpisodeResult r;
-  for (; r.steps < max_steps;) {
-    const EnvStep st = env.step(static_cast<int>(uniform_index(rng, static_cast<std::uint64_t>(env.action_count()))), obs);
-    ++r.steps;
-    r.total_reward += st.reward;
-    if (st.terminated || st.truncated) {
-      r.terminated = st.terminated;
-      break;
-    }
-  }
-  return r;
+  const auto actions = static_cast<std::uint64_t>(env.action_count());
+  return run_episode(env, seed, max_steps,
+                     [&rng, actions](const std::vector<float>&) { return static_cast<int>(uniform_index(rng, actions)); });
 }
 
 }  // namespace lgl::agents::dqn
