@@ -5,24 +5,21 @@
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include <fmt/format.h>
+
+#include "lgl/util/param_check.hpp"
 
 namespace lgl::guidance {
 
 void validate(const GuidanceParams& p) {
-  auto finite = [](double value, const char* name) {
-    if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("guidance.{} must be finite, got {}", name, value));
-  };
-  finite(p.t_min, "t_min");
-  finite(p.t_max, "t_max");
-  finite(p.v_min, "v_min");
-  finite(p.v_max, "v_max");
-  finite(p.lane_width, "lane_width");
-  finite(p.lane_band_half_width, "lane_band_half_width");
-  finite(p.reach_speed_min, "reach_speed_min");
-  finite(p.reach_speed_max, "reach_speed_max");
-  finite(p.min_width, "min_width");
+  for (auto [value, name] : {std::pair{p.t_min, "t_min"}, {p.t_max, "t_max"}, {p.v_min, "v_min"}, {p.v_max, "v_max"},
+                             {p.lane_width, "lane_width"}, {p.lane_band_half_width, "lane_band_half_width"},
+                             {p.reach_speed_min, "reach_speed_min"}, {p.reach_speed_max, "reach_speed_max"},
+                             {p.min_width, "min_width"}})
+    require_finite(value, std::string("guidance.") + name);
   if (p.t_min < 0.0 || !(p.t_min < p.t_max))
     throw std::invalid_argument(fmt::format("guidance: need 0 <= t_min < t_max, got t_min = {}, t_max = {}", p.t_min, p.t_max));
   if (p.v_min < 0.0 || !(p.v_min < p.v_max))

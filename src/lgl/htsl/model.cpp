@@ -7,18 +7,15 @@
 
 #include <fmt/format.h>
 
+#include "lgl/util/param_check.hpp"
+
 namespace lgl::htsl {
 
 void validate(const RssParams& p) {
-  auto check = [](double value, const char* name, bool allow_zero) {
-    if (!std::isfinite(value) || value < 0.0 || (!allow_zero && value == 0.0))
-      throw std::invalid_argument(fmt::format("rss.{} must be a finite {} number, got {}", name,
-                                              allow_zero ? "non-negative" : "positive", value));
-  };
-  check(p.rho, "rho", true);
-  check(p.a_accel, "a_accel", true);
-  check(p.a_brake_min, "a_brake_min", false);
-  check(p.a_brake_max, "a_brake_max", false);
+  require_non_negative(p.rho, "rss.rho");
+  require_non_negative(p.a_accel, "rss.a_accel");
+  require_positive(p.a_brake_min, "rss.a_brake_min");
+  require_positive(p.a_brake_max, "rss.a_brake_max");
 }
 
 double rss_distance(double v_front, double v_rear, const RssParams& p) {

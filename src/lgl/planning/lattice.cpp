@@ -4,8 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "lgl/planning/geometry.hpp"
+#include "lgl/util/param_check.hpp"
 
 namespace lgl::planning {
 
@@ -43,27 +45,16 @@ bool previous_at(const Trajectory& prev, double t_abs, std::size_t& hint, double
 }
 
 void validate(const LatticeParams& p) {
-  auto positive = [](double v, const char* name) {
-    if (!(v > 0.0) || !std::isfinite(v))
-      throw std::invalid_argument(std::string("LatticeParams.") + name + ": must be finite and > 0");
-  };
-  positive(p.dt, "dt");
-  positive(p.ego_length, "ego_length");
-  positive(p.ego_width, "ego_width");
-  positive(p.speed_max, "speed_max");
-  positive(p.accel_max, "accel_max");
-  positive(p.decel_max, "decel_max");
-  positive(p.curvature_max, "curvature_max");
-  positive(p.lateral_accel_max, "lateral_accel_max");
+  for (auto [value, name] : {std::pair{p.dt, "dt"}, {p.ego_length, "ego_length"}, {p.ego_width, "ego_width"},
+                             {p.speed_max, "speed_max"}, {p.accel_max, "accel_max"}, {p.decel_max, "decel_max"},
+                             {p.curvature_max, "curvature_max"}, {p.lateral_accel_max, "lateral_accel_max"}})
+    require_positive(value, std::string("LatticeParams.") + name);
   if (std::isnan(p.speed_cap) || !(p.speed_cap > 0.0))
     throw std::invalid_argument("LatticeParams.speed_cap: must be > 0 (infinity: no cap)");
-  if (!(p.speed_cap_tolerance >= 0.0) || !std::isfinite(p.speed_cap_tolerance) ||
-      !(p.speed_cap_decel >= 0.0) || !std::isfinite(p.speed_cap_decel))
-    throw std::invalid_argument("LatticeParams.speed_cap_tolerance/speed_cap_decel: must be finite and >= 0");
-  if (!(p.horizon >= 0.0) || !std::isfinite(p.horizon))
-    throw std::invalid_argument("LatticeParams.horizon: must be finite and >= 0");
-  if (!(p.margin_lon >= 0.0) || !(p.margin_lat >= 0.0))
-    throw std::invalid_argument("LatticeParams.margin_lon/margin_lat: must be >= 0");
+  for (auto [value, name] : {std::pair{p.speed_cap_tolerance, "speed_cap_tolerance"},
+                             {p.speed_cap_decel, "speed_cap_decel"}, {p.horizon, "horizon"},
+                             {p.margin_lon, "margin_lon"}, {p.margin_lat, "margin_lat"}})
+    require_non_negative(value, std::string("LatticeParams.") + name);
 }
 
 }  // namespace

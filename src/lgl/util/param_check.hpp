@@ -1,0 +1,29 @@
+// Checks of parameter-struct fields: each throws std::invalid_argument naming the field and its value.
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+#include <string_view>
+
+#include <fmt/format.h>
+
+namespace lgl {
+
+/// `field` names the value as a user sees it, e.g. "LatticeParams.dt" or "rss.rho".
+inline void require_finite(double value, std::string_view field) {
+  if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("{}: must be finite, got {}", field, value));
+}
+
+/// Finite and > 0.
+inline void require_positive(double value, std::string_view field) {
+  if (!std::isfinite(value) || !(value > 0.0))
+    throw std::invalid_argument(fmt::format("{}: must be finite and > 0, got {}", field, value));
+}
+
+/// Finite and >= 0.
+inline void require_non_negative(double value, std::string_view field) {
+  if (!std::isfinite(value) || !(value >= 0.0))
+    throw std::invalid_argument(fmt::format("{}: must be finite and >= 0, got {}", field, value));
+}
+
+}  // namespace lgl
