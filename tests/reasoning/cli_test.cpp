@@ -71,8 +71,8 @@ TEST(ReasonCli, ExampleScenesRun) {
 TEST(ReasonCli, PrintProgram) {
   const CliRun r = run("reason " + scene("blocked_lane.json") + " --print-program");
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* part : {"#program base.", "#program state(t).", "#program step(t).", "#program check(n).",
-                           "#external query(t).", "d(0,1,"})
+  for (const char* part : {"#program base.", "#program state(t).", "#program step(t).", "#program check.",
+                           "#external on0(C,L)", "1 { end(T)", "d0(0,1,"})
     EXPECT_NE(r.out.find(part), std::string::npos) << part;
 }
 

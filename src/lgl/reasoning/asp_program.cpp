@@ -17,8 +17,13 @@ using htsl::Term;
 using Op = Formula::Op;
 
 // The action model, transitions and safety rules (spec "Actions and transitions", "Safety constraints").
+// The program is generic in S0: the snapshot enters through the externals on0/2, d0/3 and sd/3, so one
+// grounding serves every snapshot of the same shape (cars, lanes, horizon, formulas, predictions). All
+// steps 1..H are grounded at once; the scenario length is the choice end(n), and steps after n are dead
+// (live/1 false), so nothing is derived there.
 constexpr const char* kBaseRules = R"(% ---- domains
 lane(0..M-1) :- lanes(M).
+time(0..H) :- horizon(H).
 other(C) :- car(C), C > 0.
 cls(-2..2).
 action(keep;inc_dist;dec_dist;cut_left;cut_right).
@@ -27,31 +32,48 @@ eff(keep,0). eff(inc_dist,-1). eff(dec_dist,1). eff(cut_left,0). eff(cut_right,0
 % ldelta(A,X): lane change of an action (lanes are numbered from the left)
 ldelta(keep,0). ldelta(inc_dist,0). ldelta(dec_dist,0). ldelta(cut_left,-1). ldelta(cut_right,1).
 sg(-2,-1). sg(-1,-1). sg(0,0). sg(1,1). sg(2,1).
-% pairs of two cars that never do inc_dist/dec_dist keep their class: sd(I,J,D) (I < J), time-free
+% ---- the snapshot S0, set per call: lanes on0(C,L); classes d0(I,J,D) of varying pairs vp(I,J) (a car
+% that may do inc_dist/dec_dist: the ego, predicted movers); sd(I,J,D) of fixed pairs fp(I,J) (both never
+% move: their class never changes, spec "a pair of two cars that both do keep or cuts keeps its class")
+#external on0(C,L) : car(C), lane(L).
+#external d0(I,J,D) : vp(I,J), cls(D).
+#external sd(I,J,D) : fp(I,J), cls(D).
+vp(0,J) :- ef(J).
+vp(I,J) :- gp(I,J).
+on(C,L,0) :- on0(C,L).
+d(I,J,D,0) :- d0(I,J,D).
 sdist(I,J,D) :- sd(I,J,D).
 sdist(J,I,-D) :- sd(I,J,D).
 sdist(C,C,0) :- car(C).
-#show do/3. #show on/3. #show d/4. #show psat/2.
-% goal_on is false only for the goal-free one-step enumeration (fallback and the S1 classes)
+% c1 strictly ahead of c2 (a fixed pair), for the sign-order rule
+ahead(I,J) :- sd(I,J,D), D >= 1.
+ahead(J,I) :- sd(I,J,D), D <= -1.
+% ---- the scenario length n = end(n); query(t): t is the last step; live(t): t <= n
+1 { end(T) : time(T), T > 0 } 1.
+query(T) :- end(T).
+live(T) :- time(T), end(E), T <= E.
+% search shorter scenarios first (clasp's domain heuristic): the length is decided before anything else
+#heuristic end(T) : time(T), T > 0, horizon(H). [H+1-T, true]
+#heuristic psat(K) : putil(K,U), U > 0. [1, true]
+#heuristic psat(K) : putil(K,U), U < 0. [1, false]
+% goal_on is false only for the goal-free one-step successors (the fallback)
 #external goal_on.
+#show do/3. #show on/3. #show d/4. #show psat/1. #show end/1.
 )";
 
-constexpr const char* kStateRules = R"(% ---- snapshot t; query(t) is true while t is the horizon, then released (false). D(I,J) of a varying
-% pair is d(I,J,D,t) with I < J (no view for the other orientation: rules match d/4 both ways)
-#external query(t).
-time(t).
-% sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego);
-% ahead(C1,C2): the fixed such pairs (transitively reduced); pairs with a moving other car use d/4
+constexpr const char* kStateRules = R"(% ---- snapshot t (0..H). D(I,J) of a varying pair is d(I,J,D,t) with I < J (no view for the other
+% orientation: rules match d/4 both ways)
+% sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego)
 egosign(C,-S,t) :- d(0,C,E,t), sg(E,S).
 :- ahead(C1,C2), egosign(C1,S1,t), egosign(C2,S2,t), S1 < S2.
 :- d(I,J,D,t), I > 0, D >= 1, egosign(I,S1,t), egosign(J,S2,t), S1 < S2.
 :- d(I,J,D,t), I > 0, D <= -1, egosign(J,S1,t), egosign(I,S2,t), S1 < S2.
 )";
 
-constexpr const char* kStepRules = R"(% ---- actions A_{t-1}: the ego chooses, other cars keep or follow their prediction
-1 { do(0,A,t-1) : action(A) } 1.
-do(C,A,t-1) :- pred(C,A,t-1).
-do(C,keep,t-1) :- other(C), not haspred(C,t-1).
+constexpr const char* kStepRules = R"(% ---- step t (1..H), dead unless live(t). Actions A_{t-1}: the ego chooses, others keep or follow their prediction
+1 { do(0,A,t-1) : action(A) } 1 :- live(t).
+do(C,A,t-1) :- pred(C,A,t-1), live(t).
+do(C,keep,t-1) :- other(C), not haspred(C,t-1), live(t).
 mv(C,t-1) :- do(C,A,t-1), eff(A,X), X != 0.
 act(C,t-1) :- do(C,A,t-1), A != keep.
 % ---- lanes
@@ -63,13 +85,13 @@ edir(X,t-1) :- do(0,A,t-1), eff(A,X), X != 0.
 { ch(J,t) } :- ef(J), mv(0,t-1).
 :- ch(J,t), d(0,J,D,t-1), edir(X,t-1), not cls(D+X).
 d(0,J,D+X,t) :- d(0,J,D,t-1), ch(J,t), edir(X,t-1), cls(D+X).
-d(0,J,D,t) :- d(0,J,D,t-1), ef(J), not ch(J,t).
+d(0,J,D,t) :- d(0,J,D,t-1), ef(J), not ch(J,t), live(t).
 chg(0,t) :- ch(J,t).
 % Other varying pairs gp(I,J): every class moves by at most one, in the direction of
 % net = eff(A_I) - eff(A_J); a pair of two non-moving cars keeps its class; two cars moving the same way
 % may change it by one either way
 net(I,J,X-Y,t-1) :- gp(I,J), do(I,A,t-1), do(J,B,t-1), eff(A,X), eff(B,Y).
-d(I,J,D,t) :- gp(I,J), d(I,J,D,t-1), not mv(I,t-1), not mv(J,t-1).
+d(I,J,D,t) :- gp(I,J), d(I,J,D,t-1), not mv(I,t-1), not mv(J,t-1), live(t).
 1 { d(I,J,E,t) : cls(E), D <= E, E <= D+1 } 1 :- gp(I,J), d(I,J,D,t-1), net(I,J,N,t-1), N > 0.
 1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D } 1 :- gp(I,J), d(I,J,D,t-1), net(I,J,N,t-1), N < 0.
 1 { d(I,J,E,t) : cls(E), D-1 <= E, E <= D+1 } 1 :- gp(I,J), d(I,J,D,t-1), net(I,J,0,t-1), mv(I,t-1), mv(J,t-1).
@@ -98,13 +120,11 @@ chg(J,t) :- gp(I,J), mv(J,t-1), d(I,J,D,t-1), not d(I,J,D,t).
 :- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), C1 != C2, sdist(C1,C2,D), -1 <= D, D <= 1.
 )";
 
-constexpr const char* kFirstRules = R"(% ---- projection onto the ego's first action and S1 (varying pairs only; the others are fixed)
-#project do(0,A,0) : action(A).
-#project on(C,L,1) : car(C), lane(L).
-#project d(I,J,E,1) : d(I,J,E,1).
-)";
-
-constexpr const char* kCheckHeader = R"(% ---- horizon n (query(n) is declared in state(n))
+// Preference utility levels: pu(V) iff the satisfied preferences sum to V; ok(N,V): length N and level V.
+// The reasoner prunes with clauses over ok/2 (see reasoner.cpp).
+constexpr const char* kCheckRules = R"(% ---- preference utility of the scenario
+pu(V) :- V = #sum { U,K : psat(K), putil(K,U) }.
+ok(N,V) :- end(N), pu(V).
 )";
 
 struct Var {
@@ -271,6 +291,7 @@ class Compiler {
     xpos_[x] = pos;
     std::vector<std::string> dom;
     if (!pos.empty()) dom.push_back(pos);
+    dom.push_back("live(t)");
     line("{ " + xt + " }", dom, n.free);
     if (value_at_end) {
       line("", pos.empty() ? std::vector<std::string>{"query(t)", "not " + xt}
@@ -278,8 +299,8 @@ class Compiler {
     } else {
       line("", {"query(t)", xt}, {});
     }
-    line("", {xp, "not " + target_at_t}, {});
-    line("", {target_at_t, "not " + xp, "t > 0"}, {});
+    line("", {xp, "not " + target_at_t, "live(t)"}, {});
+    line("", {target_at_t, "not " + xp, "t > 0", "live(t)"}, {});
     return xt;
   }
 
@@ -417,24 +438,27 @@ class Compiler {
 }  // namespace
 
 std::string AspProgram::full_text() const {
-  return "#program base.\n" + base + "\n#program state(t).\n" + state + "\n#program step(t).\n" + step +
-         "\n#program first.\n" + first + "\n#program check(n).\n" + check;
+  return "#program base.\n" + legend + base + "\n% ---- this call's snapshot S0 (assigned to the externals)\n" + snapshot +
+         "\n#program state(t).  % t = 0..H\n" + state + "\n#program step(t).  % t = 1..H\n" + step +
+         "\n#program check.\n" + check;
 }
 
-AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal) {
+std::string AspProgram::shape_key() const { return base + '\x1f' + state + '\x1f' + step + '\x1f' + check; }
+
+AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon) {
   const htsl::Scenario& sc = problem.snapshot;
   const htsl::LogicalState& s0 = sc.states.at(0);
   const std::size_t n = sc.cars.size();
   AspProgram p;
+  p.horizon = horizon;
+  p.legend = "% car numbers:";
+  for (std::size_t i = 0; i < n; ++i) p.legend += fmt::format(" {}={}", i, sc.cars[i]);
+  p.legend += "\n";
   std::string& b = p.base;
-  b += "% ---- snapshot S0; car numbers:";
-  for (std::size_t i = 0; i < n; ++i) b += fmt::format(" {}={}", i, sc.cars[i]);
-  b += fmt::format("\nlanes({}).\ncar(0..{}).\n", sc.num_lanes, n - 1);
-  for (std::size_t i = 0; i < n; ++i) b += fmt::format("on({},{},0). ", i, s0.lane[i]);
-  b += "\n";
+  b += fmt::format("lanes({}).\ncar(0..{}).\nhorizon({}).\n", sc.num_lanes, n - 1, horizon);
   // Cars whose distances may change: the ego and other cars with a predicted inc_dist/dec_dist. A pair
-  // of two others cars that never do either keeps its class (spec: "a pair of two cars that both do keep
-  // or cuts keeps its class"), so it is a time-free fact sd/3 instead of per-step atoms and rules.
+  // of two others cars that never do either keeps its class, so it is a time-free sd/3 instead of
+  // per-step atoms and rules.
   p.moves.assign(n, 0);
   p.moves[0] = 1;
   for (const auto& [car, acts] : problem.predictions) {
@@ -443,39 +467,19 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     for (htsl::Action a : acts)
       if (a == htsl::Action::kIncDist || a == htsl::Action::kDecDist) p.moves[*idx] = 1;
   }
+  for (std::size_t i = 0; i < n; ++i) p.snapshot += fmt::format("on0({},{}). ", i, s0.lane[i]);
+  p.snapshot += "\n";
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) {
       if (!p.moves[i] && !p.moves[j]) {
-        b += fmt::format("sd({},{},{}). ", i, j, s0.d(i, j));
+        b += fmt::format("fp({},{}). ", i, j);
+        p.snapshot += fmt::format("sd({},{},{}). ", i, j, s0.d(i, j));
       } else {
-        b += fmt::format("d({},{},{},0). ", i, j, s0.d(i, j));
         b += i == 0 && !p.moves[j] ? fmt::format("ef({}). ", j) : fmt::format("gp({},{}). ", i, j);
+        p.snapshot += fmt::format("d0({},{},{}). ", i, j, s0.d(i, j));
       }
     }
   b += "\n";
-  // Fixed ordered pairs for the sign-order rule: ahead(a,b) iff D(a,b) >= 1, both fixed other cars. If the
-  // relation is acyclic (always for real geometry) a pair implied by a chain a -> c -> b is dropped.
-  {
-    std::vector<std::vector<char>> ahead(n, std::vector<char>(n, 0)), reach;
-    for (std::size_t i = 1; i < n; ++i)
-      for (std::size_t j = 1; j < n; ++j)
-        ahead[i][j] = i != j && !p.moves[i] && !p.moves[j] && s0.d(i, j) >= 1;
-    reach = ahead;
-    for (std::size_t k = 1; k < n; ++k)
-      for (std::size_t i = 1; i < n; ++i)
-        for (std::size_t j = 1; j < n; ++j)
-          if (reach[i][k] && reach[k][j]) reach[i][j] = 1;
-    bool acyclic = true;
-    for (std::size_t i = 1; i < n; ++i) acyclic = acyclic && !reach[i][i];
-    for (std::size_t i = 1; i < n; ++i)
-      for (std::size_t j = 1; j < n; ++j) {
-        if (!ahead[i][j]) continue;
-        bool implied = false;
-        for (std::size_t k = 1; acyclic && k < n && !implied; ++k) implied = k != i && k != j && ahead[i][k] && ahead[k][j];
-        if (!implied) b += fmt::format("ahead({},{}). ", i, j);
-      }
-    b += "\n";
-  }
   b += "lanemover(0). ";  // cars that may change lanes: the ego and predicted cutters
   for (const auto& [car, acts] : problem.predictions) {
     const auto idx = sc.car_index(car);
@@ -497,29 +501,27 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   Compiler comp(sc, "goal");
   p.state = kStateRules;
   p.state += "% ---- HTSL formulas at t\n";
-  p.check = kCheckHeader;
-  // Goal F phi: phi at the horizon n, and at no step 1..n-1 (those have query false).
+  // Goal F phi: phi at the last step n, and at no step 1..n-1.
   const Node g = comp.compile_closed(*goal.children.at(0));
-  std::string goal_rules = "% ---- goal F phi\n";
-  goal_rules += fmt::format(":- query(n), goal_on, not {}.\n:- {}, goal_on, not query(n).\n", Compiler::ref(g, "n"),
-                            Compiler::ref(g, "n"));
-  std::string pref_rules = "% ---- preferences: psat(K,n) iff preference K holds at step 0 of this scenario\n";
+  std::string goal_rules = "% ---- goal F phi: at the last step and at no earlier step after S0\n";
+  goal_rules += fmt::format(":- query(t), goal_on, not {0}.\n:- {0}, goal_on, live(t), t > 0, not query(t).\n",
+                            Compiler::ref(g, "t"));
+  p.check = kCheckRules;
+  p.check += "% ---- preferences: psat(K) iff preference K holds at step 0 of the scenario\n";
   for (std::size_t k = 0; k < problem.preferences.size(); ++k) {
     const auto& pref = problem.preferences[k];
     if (!pref.formula) throw InputError(fmt::format("preferences[{}]: no formula", k));
     comp.set_where(pref.source.empty() ? fmt::format("preferences[{}]", k) : pref.source);
     const Node pn = comp.compile_closed(*pref.formula);
-    pref_rules += fmt::format("psat({},n) :- query(n), {}.\n#project psat({},n).\n", k, Compiler::ref(pn, "0"), k);
+    p.check += fmt::format("psat({}) :- {}.\nputil({},{}).\n", k, Compiler::ref(pn, "0"), k, pref.utility);
     p.pref_utility.push_back(pref.utility);
   }
-  p.state += comp.state_rules;
+  p.state += comp.state_rules + goal_rules;
   p.base += "% ---- where HTSL subformulas can possibly hold (time-free over-approximation)\n";
-  p.base += "don(C,L) :- on(C,L,0).\ndon(C,L) :- lanemover(C), lane(L).\n";
-  p.base += "ddist(I,J,D) :- sdist(I,J,D).\nddist(I,J,D) :- d(I,J,_,0), cls(D).\nddist(J,I,D) :- d(I,J,_,0), cls(D).\n";
+  p.base += "don(C,L) :- on0(C,L).\ndon(C,L) :- lanemover(C), lane(L).\n";
+  p.base += "ddist(I,J,D) :- sdist(I,J,D).\nddist(I,J,D) :- vp(I,J), cls(D).\nddist(J,I,D) :- vp(I,J), cls(D).\n";
   p.base += comp.pos_rules;
-  p.check += goal_rules + pref_rules;
   p.step = kStepRules;
-  p.first = kFirstRules;
   return p;
 }
 

@@ -142,29 +142,139 @@ class Watchdog {
   std::thread thread_;
 };
 
-struct Reasoner::Impl {
-  Watchdog watchdog;
-  // Results of recent problems, keyed by program text and weights: in a closed loop the logical snapshot
-  // often stays the same for many cycles, and then the answer is reused instead of re-solved.
-  std::map<std::string, ReasoningResult> cache;
-  std::deque<std::string> cache_order;
-  static constexpr std::size_t kCacheSize = 32;
-};
-
-Reasoner::Reasoner(ReasoningParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
-Reasoner::~Reasoner() = default;
-
 namespace {
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// Decodes one model (shown atoms do/3, on/3, d/4, psat/2) into a scenario and the satisfied preferences.
-struct Decoded {
-  htsl::Scenario scenario;
-  std::vector<int> psat;
+constexpr std::size_t kShapeCacheSize = 16;   // groundings kept (one per problem shape)
+constexpr std::size_t kResultCacheSize = 32;  // results kept per shape
+
+// Key of a candidate: the ego's first action, then S1's lanes and classes.
+std::vector<int> candidate_key(htsl::Action a, const htsl::LogicalState& s1) {
+  std::vector<int> key{static_cast<int>(a)};
+  key.insert(key.end(), s1.lane.begin(), s1.lane.end());
+  key.insert(key.end(), s1.dist.begin(), s1.dist.end());
+  return key;
+}
+
+// One grounded program for every snapshot of one shape, with the literals the reasoner needs.
+struct Shape {
+  std::unique_ptr<Clingo::Control> ctl;
+  std::string messages;  // clingo's errors (warnings are expected: e.g. atoms never defined)
+  int cars = 0, lanes = 0, horizon = 0;
+  std::vector<char> moves;
+  std::vector<int> pref_utility;
+  // S0 externals: on0[c*M + l]; d0 / sd[(i*N + j)*5 + D + 2] (i < j)
+  std::vector<Clingo::literal_t> on0, d0, sd;
+  Clingo::literal_t goal_on = 0;
+  std::vector<Clingo::literal_t> end;  // end[n], n = 1..H
+  // S1 atoms: the ego's first action do0[a], on1[c*M + l], d1[(i*N + j)*5 + D + 2]
+  std::vector<Clingo::literal_t> do0, on1, d1;
+  struct Level {
+    int length = 0, pref = 0;
+    Clingo::literal_t lit = 0;
+  };
+  std::vector<Level> ok;  // ok(N,V): length N, preference utility V
+  // Results of recent snapshots of this shape (keyed by S0 and weights; timeouts are not kept).
+  std::map<std::vector<double>, ReasoningResult> results;
+  std::deque<std::vector<double>> result_order;
+
+  std::size_t pair(int i, int j, int d) const { return (static_cast<std::size_t>(i) * cars + j) * 5 + (d + 2); }
 };
 
-Decoded decode(const Clingo::SymbolVector& syms, const htsl::Scenario& s0, int horizon) {
+std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes) {
+  auto sh = std::make_unique<Shape>();
+  sh->cars = cars;
+  sh->lanes = lanes;
+  sh->horizon = prog.horizon;
+  sh->moves = prog.moves;
+  sh->pref_utility = prog.pref_utility;
+  Shape* raw = sh.get();
+  // Domain heuristic: the #heuristic statements of the encoding (shorter scenarios first).
+  sh->ctl = std::make_unique<Clingo::Control>(
+      Clingo::StringSpan{"--models=0", "--heuristic=Domain"},
+      [raw](Clingo::WarningCode code, char const* msg) {
+        if (code == Clingo::WarningCode::RuntimeError || code == Clingo::WarningCode::Other) raw->messages += msg;
+      },
+      20);
+  Clingo::Control& ctl = *sh->ctl;
+  try {
+    ctl.add("base", {}, prog.base.c_str());
+    ctl.add("state", {"t"}, prog.state.c_str());
+    ctl.add("step", {"t"}, prog.step.c_str());
+    ctl.add("check", {}, prog.check.c_str());
+    std::vector<Clingo::Symbol> nums;
+    for (int t = 0; t <= prog.horizon; ++t) nums.push_back(Clingo::Number(t));
+    std::vector<Clingo::Part> parts{{"base", {}}};
+    for (int t = 0; t <= prog.horizon; ++t) parts.emplace_back("state", Clingo::SymbolSpan{&nums[t], 1});
+    for (int t = 1; t <= prog.horizon; ++t) parts.emplace_back("step", Clingo::SymbolSpan{&nums[t], 1});
+    parts.emplace_back("check", Clingo::SymbolSpan{});
+    ctl.ground(parts);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(fmt::format("clingo: {}: {}", e.what(), sh->messages));
+  }
+  const std::size_t n = static_cast<std::size_t>(cars), m = static_cast<std::size_t>(lanes);
+  sh->on0.assign(n * m, 0);
+  sh->on1.assign(n * m, 0);
+  sh->d0.assign(n * n * 5, 0);
+  sh->sd.assign(n * n * 5, 0);
+  sh->d1.assign(n * n * 5, 0);
+  sh->do0.assign(5, 0);
+  sh->end.assign(prog.horizon + 1, 0);
+  const Clingo::SymbolicAtoms atoms = ctl.symbolic_atoms();
+  auto each = [&](const char* name, int arity, auto&& fn) {
+    for (auto it = atoms.begin(Clingo::Signature(name, arity)); it != atoms.end(); ++it)
+      fn((*it).symbol().arguments(), (*it).literal());
+  };
+  each("on0", 2, [&](auto args, Clingo::literal_t l) { sh->on0[args[0].number() * m + args[1].number()] = l; });
+  each("d0", 3, [&](auto args, Clingo::literal_t l) { sh->d0[sh->pair(args[0].number(), args[1].number(), args[2].number())] = l; });
+  each("sd", 3, [&](auto args, Clingo::literal_t l) { sh->sd[sh->pair(args[0].number(), args[1].number(), args[2].number())] = l; });
+  each("end", 1, [&](auto args, Clingo::literal_t l) { sh->end.at(args[0].number()) = l; });
+  each("on", 3, [&](auto args, Clingo::literal_t l) {
+    if (args[2].number() == 1) sh->on1[args[0].number() * m + args[1].number()] = l;
+  });
+  each("d", 4, [&](auto args, Clingo::literal_t l) {
+    if (args[3].number() == 1) sh->d1[sh->pair(args[0].number(), args[1].number(), args[2].number())] = l;
+  });
+  each("do", 3, [&](auto args, Clingo::literal_t l) {
+    if (args[0].number() == 0 && args[2].number() == 0) sh->do0[static_cast<int>(*htsl::parse_action(args[1].name()))] = l;
+  });
+  each("ok", 2, [&](auto args, Clingo::literal_t l) { sh->ok.push_back({args[0].number(), args[1].number(), l}); });
+  each("goal_on", 0, [&](auto, Clingo::literal_t l) { sh->goal_on = l; });
+  // The S0 externals and goal_on are set per solve call by assumptions.
+  for (const auto* v : {&sh->on0, &sh->d0, &sh->sd})
+    for (Clingo::literal_t l : *v)
+      if (l != 0) ctl.assign_external(l, Clingo::TruthValue::Free);
+  if (sh->goal_on != 0) ctl.assign_external(sh->goal_on, Clingo::TruthValue::Free);
+  return sh;
+}
+
+// Assumptions fixing the externals to S0.
+std::vector<Clingo::literal_t> snapshot_assumptions(const Shape& sh, const htsl::LogicalState& s0) {
+  std::vector<Clingo::literal_t> out;
+  for (int c = 0; c < sh.cars; ++c)
+    for (int l = 0; l < sh.lanes; ++l)
+      if (const Clingo::literal_t lit = sh.on0[static_cast<std::size_t>(c * sh.lanes + l)]; lit != 0)
+        out.push_back(s0.lane[c] == l ? lit : -lit);
+  for (int i = 0; i < sh.cars; ++i)
+    for (int j = i + 1; j < sh.cars; ++j)
+      for (int d = -2; d <= 2; ++d) {
+        const auto& table = sh.moves[i] || sh.moves[j] ? sh.d0 : sh.sd;
+        if (const Clingo::literal_t lit = table[sh.pair(i, j, d)]; lit != 0) out.push_back(s0.d(i, j) == d ? lit : -lit);
+      }
+  return out;
+}
+
+// Decodes one model (shown atoms do/3, on/3, d/4, psat/1, end/1) into a scenario and its preference utility.
+struct Decoded {
+  htsl::Scenario scenario;
+  int u_pref = 0;
+};
+
+Decoded decode(const Clingo::SymbolVector& syms, const htsl::Scenario& s0, const std::vector<int>& pref_utility) {
+  int horizon = 0;
+  for (const Clingo::Symbol& s : syms)
+    if (s.name()[0] == 'e') horizon = s.arguments()[0].number();
   Decoded out;
   htsl::Scenario& sc = out.scenario;
   sc.num_lanes = s0.num_lanes;
@@ -185,215 +295,85 @@ Decoded decode(const Clingo::SymbolVector& syms, const htsl::Scenario& s0, int h
       const int t = args[3].number();
       if (t <= horizon) sc.states[t].set_d(args[0].number(), args[1].number(), args[2].number());
     } else if (name[0] == 'p') {
-      if (args[1].number() == horizon) out.psat.push_back(args[0].number());
+      out.u_pref += pref_utility.at(args[0].number());
     }
   }
   return out;
 }
 
-// Key of a candidate: the ego's first action, then S1's lanes and classes.
-std::vector<int> candidate_key(htsl::Action a, const htsl::LogicalState& s1) {
-  std::vector<int> key{static_cast<int>(a)};
-  key.insert(key.end(), s1.lane.begin(), s1.lane.end());
-  key.insert(key.end(), s1.dist.begin(), s1.dist.end());
-  return key;
-}
-
+// Collects candidates from the models of one solve call. Every model must improve its (A0, S1) class: a
+// shorter scenario (the minimal length), a higher utility, or an equally good shorter witness. After each
+// model a clause valid for this solve call only says so: not this class, or one of the (length,
+// preference level) pairs ok(N,V) that would still improve it. So the solver never returns a scenario that
+// cannot change the answer, and when it reports no more models the answer is exact.
 struct Collector {
   const ReasoningParams* params = nullptr;
-  const AspProgram* prog = nullptr;
+  const Shape* shape = nullptr;
   const htsl::Scenario* s0 = nullptr;
   std::vector<Candidate> candidates;
   std::map<std::vector<int>, std::size_t> index;
   long models = 0;
+  std::vector<Clingo::literal_t> clause;
 
-  void add(const Clingo::Model& m, int horizon) {
+  double utility(int length, int u_pref) const {
+    return params->w1 * -static_cast<double>(length) + params->w2 * static_cast<double>(u_pref);
+  }
+
+  void add(const Clingo::Model& m) {
     ++models;
-    Decoded dec = decode(m.symbols(Clingo::ShowType::Shown), *s0, horizon);
-    int u_pref = 0;
-    for (int k : dec.psat) u_pref += prog->pref_utility.at(k);
-    const double u_effi = -static_cast<double>(horizon);
-    const double utility = params->w1 * u_effi + params->w2 * u_pref;
-    const auto key = candidate_key(dec.scenario.actions[0][0], dec.scenario.states[1]);
+    Decoded dec = decode(m.symbols(Clingo::ShowType::Shown), *s0, shape->pref_utility);
+    const int length = static_cast<int>(dec.scenario.actions.size());
+    const double u = utility(length, dec.u_pref);
+    const htsl::Action a0 = dec.scenario.actions.at(0).at(0);
+    const htsl::LogicalState& s1 = dec.scenario.states.at(1);
+    const auto key = candidate_key(a0, s1);
     auto it = index.find(key);
     if (it == index.end()) {
       Candidate c;
-      c.action = dec.scenario.actions[0][0];
-      c.next = dec.scenario.states[1];
-      c.length = horizon;
-      c.u_effi = u_effi;
-      c.u_pref = u_pref;
-      c.utility = utility;
+      c.action = a0;
+      c.next = s1;
+      c.length = length;
+      c.u_effi = -static_cast<double>(length);
+      c.u_pref = dec.u_pref;
+      c.utility = u;
       c.witness = std::move(dec.scenario);
-      index.emplace(key, candidates.size());
+      it = index.emplace(key, candidates.size()).first;
       candidates.push_back(std::move(c));
-    } else if (utility > candidates[it->second].utility) {
+    } else {
       Candidate& c = candidates[it->second];
-      c.u_effi = u_effi;
-      c.u_pref = u_pref;
-      c.utility = utility;
-      c.witness = std::move(dec.scenario);
-    }
-  }
-};
-
-struct RunOutcome {
-  std::vector<Candidate> candidates;  ///< goal-reaching
-  std::vector<Candidate> one_step;    ///< goal-free safe one-step successors (the fallback)
-  bool timed_out = false;
-};
-
-// One incremental run over horizons 1..horizon. At horizon 1 it first enumerates the goal-free one-step
-// successors (goal_on false); every goal-reaching S1 is one of them, so each gets an atom s1class(K). A class
-// that is already found and cannot improve any more (-w1*n + w2*max_pref <= its best utility) is excluded
-// by an assumption at later horizons, and the run stops once every class is excluded. This prunes only
-// scenarios that cannot change the result, so it is exact.
-RunOutcome run_clingo(const ReasoningProblem& problem, const AspProgram& prog, const ReasoningParams& params,
-                      int horizon, std::optional<Clock::time_point> deadline, Watchdog& watchdog,
-                      ReasoningStats& stats) {
-  RunOutcome out;
-  Collector col, col1;
-  for (Collector* c : {&col, &col1}) {
-    c->params = &params;
-    c->prog = &prog;
-    c->s0 = &problem.snapshot;
-  }
-  int max_pref = 0;
-  for (int u : prog.pref_utility) max_pref += std::max(0, u);
-
-  auto t0 = Clock::now();
-  std::string messages;  // clingo's errors (warnings are expected: e.g. atoms never defined)
-  Clingo::Control ctl(
-      {"--models=0", "--project=project"},
-      [&messages](Clingo::WarningCode code, char const* msg) {
-        if (code == Clingo::WarningCode::RuntimeError || code == Clingo::WarningCode::Other) messages += msg;
-      },
-      20);
-  try {
-    ctl.add("base", {}, prog.base.c_str());
-    ctl.add("state", {"t"}, prog.state.c_str());
-    ctl.add("step", {"t"}, prog.step.c_str());
-    ctl.add("first", {}, prog.first.c_str());
-    ctl.add("check", {"n"}, prog.check.c_str());
-    {
-      const Clingo::Symbol zero = Clingo::Number(0);
-      std::vector<Clingo::Part> parts{{"base", {}}, {"state", {&zero, 1}}};
-      ctl.ground(parts);
-    }
-    stats.ground_ms += ms_since(t0);
-
-    // Solves the current program; returns false if interrupted.
-    auto solve_into = [&](Collector& c, int n, std::vector<Clingo::literal_t> assumptions) {
-      assumptions.erase(std::remove(assumptions.begin(), assumptions.end(), 0), assumptions.end());
-      const auto ts = Clock::now();
-      if (deadline) watchdog.arm(ctl.to_c(), *deadline);
-      bool interrupted = false;
-      {
-        auto handle = ctl.solve(Clingo::LiteralSpan{assumptions.data(), assumptions.size()});
-        for (const Clingo::Model& m : handle) c.add(m, n);
-        interrupted = handle.get().is_interrupted();
+      c.length = std::min(c.length, length);
+      if (u > c.utility || (u == c.utility && static_cast<std::size_t>(length) < c.witness.length())) {
+        c.u_effi = -static_cast<double>(length);
+        c.u_pref = dec.u_pref;
+        c.utility = u;
+        c.witness = std::move(dec.scenario);
       }
-      if (deadline) watchdog.disarm();
-      stats.solve_ms += ms_since(ts);
-      return !interrupted;
+    }
+    exclude_unless_better(m, candidates[it->second]);
+  }
+
+  void exclude_unless_better(const Clingo::Model& m, const Candidate& c) {
+    const Shape& sh = *shape;
+    clause.clear();
+    auto neg = [&](Clingo::literal_t l) {
+      if (l == 0) return false;
+      clause.push_back(-l);
+      return true;
     };
-
-    const Clingo::Symbol goal_on = Clingo::Function("goal_on", {});
-    std::vector<std::vector<int>> class_keys;
-    std::vector<Clingo::literal_t> class_lits;  // s1class atom of class K (0: none)
-    for (int n = 1; n <= horizon; ++n) {
-      if (deadline && Clock::now() >= *deadline) {
-        out.timed_out = true;
-        break;
-      }
-      t0 = Clock::now();
-      const Clingo::Symbol sym_n = Clingo::Number(n);
-      ctl.release_external(Clingo::Function("query", {Clingo::Number(n - 1)}));
-      std::vector<Clingo::Part> parts{{"step", {&sym_n, 1}}, {"state", {&sym_n, 1}}, {"check", {&sym_n, 1}}};
-      if (n == 1) parts.emplace_back("first", Clingo::SymbolSpan{});
-      ctl.ground(parts);
-      ctl.assign_external(Clingo::Function("query", {sym_n}), Clingo::TruthValue::True);
-      stats.ground_ms += ms_since(t0);
-      if (deadline && Clock::now() >= *deadline) {  // grounding is not interruptible: check after it too
-        out.timed_out = true;
-        break;
-      }
-
-      if (n == 1) {
-        ctl.assign_external(goal_on, Clingo::TruthValue::False);
-        if (!solve_into(col1, 1, {})) {
-          out.timed_out = true;
-          break;
-        }
-        ++stats.horizons;
-        t0 = Clock::now();
-        // s1class atom K :- <S1 number K>, added through the backend (no parsing or grounding).
-        {
-          const Clingo::SymbolicAtoms atoms = ctl.symbolic_atoms();
-          std::vector<Clingo::literal_t> body;
-          auto lit = [&](Clingo::Symbol s) {
-            auto it = atoms.find(s);
-            if (it == atoms.end()) return false;
-            body.push_back((*it).literal());
-            return true;
-          };
-          const Clingo::Symbol one = Clingo::Number(1);
-          Clingo::Backend backend = ctl.backend();
-          for (std::size_t k = 0; k < col1.candidates.size(); ++k) {
-            const Candidate& c = col1.candidates[k];
-            class_keys.push_back(candidate_key(c.action, c.next));
-            body.clear();
-            bool ok = lit(Clingo::Function("do", {Clingo::Number(0), Clingo::Id(std::string(htsl::to_string(c.action)).c_str()), Clingo::Number(0)}));
-            const std::size_t nc = c.next.lane.size();
-            for (std::size_t i = 0; ok && i < nc; ++i)
-              ok = lit(Clingo::Function("on", {Clingo::Number(static_cast<int>(i)), Clingo::Number(c.next.lane[i]), one}));
-            for (std::size_t i = 0; ok && i < nc; ++i)
-              for (std::size_t j = i + 1; ok && j < nc; ++j)
-                if (prog.moves[i] || prog.moves[j])
-                  ok = lit(Clingo::Function("d", {Clingo::Number(static_cast<int>(i)), Clingo::Number(static_cast<int>(j)),
-                                                  Clingo::Number(c.next.d(i, j)), one}));
-            // A class whose atoms are not all there (cannot happen for an enumerated S1) is just never excluded.
-            if (!ok) {
-              class_lits.push_back(0);
-              continue;
-            }
-            const Clingo::atom_t a = backend.add_atom();
-            backend.rule(false, {&a, 1}, Clingo::LiteralSpan{body.data(), body.size()});
-            class_lits.push_back(static_cast<Clingo::literal_t>(a));
-          }
-        }
-        ctl.assign_external(goal_on, Clingo::TruthValue::True);
-        stats.ground_ms += ms_since(t0);
-        if (col1.candidates.empty()) break;  // no safe successor at all
-      }
-
-      std::vector<Clingo::literal_t> assumptions;
-      for (std::size_t k = 0; k < class_keys.size(); ++k) {
-        const auto it = col.index.find(class_keys[k]);
-        if (it == col.index.end()) continue;
-        const double bound = params.w1 * -static_cast<double>(n) + params.w2 * max_pref;
-        if (bound <= col.candidates[it->second].utility)
-          assumptions.push_back(class_lits[k] != 0 ? -class_lits[k] : 0);
-      }
-      if (!class_keys.empty() && assumptions.size() == class_keys.size()) break;  // nothing can improve
-      if (!solve_into(col, n, assumptions)) {
-        out.timed_out = true;
-        break;
-      }
-      ++stats.horizons;
-      if (deadline && Clock::now() >= *deadline && n < horizon) {
-        out.timed_out = true;
-        break;
-      }
+    bool ok = neg(sh.do0[static_cast<int>(c.action)]);
+    for (int i = 0; ok && i < sh.cars; ++i) ok = neg(sh.on1[static_cast<std::size_t>(i * sh.lanes + c.next.lane[i])]);
+    for (int i = 0; ok && i < sh.cars; ++i)
+      for (int j = i + 1; ok && j < sh.cars; ++j)
+        if (sh.moves[i] || sh.moves[j]) ok = neg(sh.d1[sh.pair(i, j, c.next.d(i, j))]);
+    if (!ok) return;  // cannot happen for a decoded S1; without the clause the search is only slower
+    const int wl = static_cast<int>(c.witness.length());
+    for (const Shape::Level& lv : sh.ok) {
+      const double u = utility(lv.length, lv.pref);
+      if (u > c.utility || (u == c.utility && lv.length < wl) || lv.length < c.length) clause.push_back(lv.lit);
     }
-  } catch (const std::exception& e) {
-    throw std::runtime_error(fmt::format("clingo: {}: {}", e.what(), messages));
+    m.context().add_clause(Clingo::LiteralSpan{clause.data(), clause.size()});
   }
-  stats.models += col.models + col1.models;
-  out.candidates = std::move(col.candidates);
-  out.one_step = std::move(col1.candidates);
-  return out;
-}
+};
 
 int select_best(const std::vector<Candidate>& cands) {
   int best = -1;
@@ -407,10 +387,48 @@ int select_best(const std::vector<Candidate>& cands) {
 
 }  // namespace
 
+struct Reasoner::Impl {
+  Watchdog watchdog;
+  // Groundings by shape key (least recently used last out).
+  std::map<std::string, std::unique_ptr<Shape>> shapes;
+  std::deque<std::string> shape_order;
+
+  Shape& shape_for(const AspProgram& prog, const htsl::Scenario& sc, bool* grounded) {
+    std::string key = prog.shape_key();
+    if (auto it = shapes.find(key); it != shapes.end()) {
+      *grounded = false;
+      shape_order.erase(std::find(shape_order.begin(), shape_order.end(), key));
+      shape_order.push_back(key);
+      return *it->second;
+    }
+    *grounded = true;
+    if (shapes.size() >= kShapeCacheSize) {
+      shapes.erase(shape_order.front());
+      shape_order.pop_front();
+    }
+    auto sh = ground_shape(prog, static_cast<int>(sc.cars.size()), sc.num_lanes);
+    Shape& ref = *sh;
+    shapes.emplace(key, std::move(sh));
+    shape_order.push_back(std::move(key));
+    return ref;
+  }
+};
+
+Reasoner::Reasoner(ReasoningParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
+Reasoner::~Reasoner() = default;
+
 std::string Reasoner::program_text(const ReasoningProblem& problem) const {
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
-  return compile_program(problem, *goal).full_text();
+  return compile_program(problem, *goal, params_.horizon).full_text();
+}
+
+void Reasoner::prepare(const ReasoningProblem& problem) {
+  if (params_.horizon < 1) throw InputError(fmt::format("horizon: must be >= 1, got {}", params_.horizon));
+  validate(problem);
+  const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
+  bool grounded = false;
+  impl_->shape_for(compile_program(problem, *goal, params_.horizon), problem.snapshot, &grounded);
 }
 
 ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
@@ -421,37 +439,74 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   if (params_.time_budget > 0.0)
     deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.time_budget));
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
+  const htsl::LogicalState& s0 = problem.snapshot.states.at(0);
 
-  const AspProgram prog = compile_program(problem, *goal);
-  std::string key = fmt::format("H{} w{} {}\n", params_.horizon, params_.w1, params_.w2);
-  key += prog.full_text();
-  if (auto it = impl_->cache.find(key); it != impl_->cache.end()) {
+  ReasoningResult res;
+  const AspProgram prog = compile_program(problem, *goal, params_.horizon);
+  bool grounded = false;
+  Shape& sh = impl_->shape_for(prog, problem.snapshot, &grounded);
+  if (grounded) res.stats.ground_ms = ms_since(start);
+
+  std::vector<double> result_key{params_.w1, params_.w2};
+  result_key.insert(result_key.end(), s0.lane.begin(), s0.lane.end());
+  result_key.insert(result_key.end(), s0.dist.begin(), s0.dist.end());
+  if (auto it = sh.results.find(result_key); it != sh.results.end()) {
     ReasoningResult hit = it->second;
     hit.stats = ReasoningStats{};
     hit.stats.cache_hit = true;
     return hit;
   }
 
-  ReasoningResult res;
-  RunOutcome run = run_clingo(problem, prog, params_, params_.horizon, deadline, impl_->watchdog, res.stats);
-  if (!run.candidates.empty()) {
-    res.candidates = std::move(run.candidates);
-    res.status = run.timed_out ? ReasoningStatus::kTimeout : ReasoningStatus::kGoal;
-  } else if (run.timed_out) {
+  std::vector<Clingo::literal_t> assumptions = snapshot_assumptions(sh, s0);
+  // Solves with the given extra assumptions into `col`; returns false if the budget ran out.
+  auto solve_into = [&](Collector& col, std::initializer_list<Clingo::literal_t> extra) {
+    if (deadline && Clock::now() >= *deadline) return false;  // e.g. spent on grounding a new shape
+    std::vector<Clingo::literal_t> assume = assumptions;
+    assume.insert(assume.end(), extra.begin(), extra.end());
+    col.params = &params_;
+    col.shape = &sh;
+    col.s0 = &problem.snapshot;
+    const auto ts = Clock::now();
+    if (deadline) impl_->watchdog.arm(sh.ctl->to_c(), *deadline);
+    bool interrupted = false;
+    try {
+      auto handle = sh.ctl->solve(Clingo::LiteralSpan{assume.data(), assume.size()});
+      for (const Clingo::Model& m : handle) col.add(m);
+      interrupted = handle.get().is_interrupted();
+    } catch (const std::exception& e) {
+      if (deadline) impl_->watchdog.disarm();
+      throw std::runtime_error(fmt::format("clingo: {}: {}", e.what(), sh.messages));
+    }
+    if (deadline) impl_->watchdog.disarm();
+    res.stats.solve_ms += ms_since(ts);
+    res.stats.models += col.models;
+    ++res.stats.solves;
+    return !interrupted;
+  };
+
+  Collector goal_col;
+  const bool complete = solve_into(goal_col, {sh.goal_on});
+  if (!goal_col.candidates.empty()) {
+    res.candidates = std::move(goal_col.candidates);
+    res.status = complete ? ReasoningStatus::kGoal : ReasoningStatus::kTimeout;
+  } else if (!complete) {
     res.status = ReasoningStatus::kTimeout;
   } else {
     // No scenario reaches the goal within H: the goal-free safe one-step successors.
-    res.candidates = std::move(run.one_step);
-    res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
+    Collector one_step;
+    const bool done = solve_into(one_step, {-sh.goal_on, sh.end.at(1)});
+    res.candidates = std::move(one_step.candidates);
+    if (!done) res.status = ReasoningStatus::kTimeout;
+    else res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
   }
   res.selected = select_best(res.candidates);
   if (res.status != ReasoningStatus::kTimeout) {
-    if (impl_->cache_order.size() >= Impl::kCacheSize) {
-      impl_->cache.erase(impl_->cache_order.front());
-      impl_->cache_order.pop_front();
+    if (sh.result_order.size() >= kResultCacheSize) {
+      sh.results.erase(sh.result_order.front());
+      sh.result_order.pop_front();
     }
-    impl_->cache.emplace(key, res);
-    impl_->cache_order.push_back(std::move(key));
+    sh.results.emplace(result_key, res);
+    sh.result_order.push_back(std::move(result_key));
   }
   return res;
 }

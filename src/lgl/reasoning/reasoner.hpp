@@ -67,7 +67,7 @@ struct ReasoningStats {
   double ground_ms = 0.0;  ///< time spent grounding [ms]
   double solve_ms = 0.0;   ///< time spent solving, model extraction included [ms]
   long models = 0;         ///< models enumerated (projected)
-  int horizons = 0;        ///< horizons solved
+  int solves = 0;          ///< clingo solve calls
   bool cache_hit = false;  ///< the result was reused from an earlier call with the same problem
 };
 
@@ -103,6 +103,10 @@ class Reasoner {
 
   /// Solves one problem. Throws lgl::InputError for an ill-formed problem (see validate()).
   ReasoningResult solve(const ReasoningProblem& problem);
+
+  /// Grounds the program for the problem's shape (cars, lanes, horizon, goal, preferences, predictions)
+  /// without solving, so that a later solve() of that shape pays no grounding.
+  void prepare(const ReasoningProblem& problem);
 
   /// The full ASP program (all parts, with #program headers) for the problem, for --print-program.
   std::string program_text(const ReasoningProblem& problem) const;
