@@ -499,6 +499,11 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     if (!done) res.status = ReasoningStatus::kTimeout;
     else res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
   }
+  // Canonical order (ego action, then S1), so that the result does not depend on the order in which the
+  // solver, whose learnt state is kept between calls, happened to find the classes.
+  std::sort(res.candidates.begin(), res.candidates.end(), [](const Candidate& a, const Candidate& b) {
+    return candidate_key(a.action, a.next) < candidate_key(b.action, b.next);
+  });
   res.selected = select_best(res.candidates);
   if (res.status != ReasoningStatus::kTimeout) {
     if (sh.result_order.size() >= kResultCacheSize) {

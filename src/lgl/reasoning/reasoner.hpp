@@ -1,16 +1,15 @@
 // Scenario reasoning: from one logical snapshot S0 to the distinct goal-reaching next snapshots S1 (clingo).
 //
-// The problem (spec/htsl.md) is compiled to an incremental ASP program (see asp_program.hpp and
-// docs/reasoning.md) and solved in-process, one horizon at a time (1..H). At horizon n the solver
-// enumerates, with projection, every distinct (first ego action, S1, set of satisfied preferences)
-// of scenarios that reach the goal exactly at S_n. From these the reasoner keeps, per
-// (first ego action, S1):
+// The problem (spec/htsl.md) is compiled to an ASP program that is generic in S0 (see asp_program.hpp
+// and docs/reasoning.md). It is grounded once per problem shape (cars, lanes, H, goal, preferences,
+// predictions) with all steps 1..H and the scenario length as a choice, and kept: a call assumes S0
+// and runs one solve. Every model must improve its (first ego action, S1) class, which a clause valid
+// for that solve call enforces, so when the solver runs out of models the reasoner has, per class:
 //   - the minimal length n,
 //   - the best utility w1 * (-n) + w2 * U_pref over ALL lengths 1..H (a longer scenario may earn more
-//     preference utility; the per-horizon projection includes the preference atoms, so this is exact),
-//   - one witness attaining it: the shortest among the equally good ones, then the first one clingo's
-//     single-threaded, deterministic enumeration produces at that horizon.
-// Candidates are listed in order of discovery (horizon ascending, then enumeration order).
+//     preference utility),
+//   - one witness attaining it: the shortest among the equally good ones, then the first one found.
+// Candidates are listed in a canonical order: by the ego action, then S1 (lanes, then classes).
 #pragma once
 
 #include <chrono>
@@ -88,9 +87,11 @@ htsl::FormulaPtr overtake_all_goal();
 /// unknown car or with free variables, a prediction for the ego or an unknown car.
 void validate(const ReasoningProblem& problem);
 
-/// Reusable reasoner. Keeps a watchdog thread and the results of the last 32 distinct problems (keyed by
-/// program text, horizon and weights; timeouts are not kept), so an unchanged snapshot costs only the
-/// compilation to text. Not thread-safe (use one per thread).
+/// Reusable reasoner. Keeps a watchdog thread, the groundings of the last 16 problem shapes (a new shape
+/// costs one grounding, 5-60 ms for ego + 8 cars at H = 12; prepare() can pay it ahead) and, per shape,
+/// the results of the last 32 snapshots (timeouts are not kept), so an unchanged snapshot costs only the
+/// compilation to text. Results do not depend on earlier calls except for which of several equally good
+/// witnesses is returned. Not thread-safe (use one per thread).
 class Reasoner {
  public:
   explicit Reasoner(ReasoningParams params = {});
