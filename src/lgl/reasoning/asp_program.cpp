@@ -176,7 +176,7 @@ class Compiler {
   }
   void set_where(std::string where) { where_ = std::move(where); }
 
-  std::string state_rules, pos_rules;
+  std::string state_rules;
 
   // Reference to a node's atom at time expression `time`.
   static std::string ref(const Node& n, const std::string& time) { return ref(n.pred, n.free, time); }
@@ -248,60 +248,9 @@ class Compiler {
     state_rules += rule + ".\n";
   }
 
-  // Time-free over-approximation of a body literal (empty: dropped), for the possibility rules pK(Vars):
-  // a binding of node K can be true at some step only if pK holds for it. Negations are dropped, lanes
-  // and classes widen to every value a car or pair can take (don/2, ddist/3 in base).
-  std::string pos_of(const std::string& lit) const {
-    if (lit.rfind("not ", 0) == 0) return "";
-    auto untimed = [](std::string s) {
-      if (s.size() >= 3 && s.compare(s.size() - 3, 3, "(t)") == 0) return s.substr(0, s.size() - 3);
-      if (s.size() >= 3 && s.compare(s.size() - 3, 3, ",t)") == 0) return s.substr(0, s.size() - 3) + ")";
-      return s;
-    };
-    if (lit.rfind("d(", 0) == 0) return "ddist(" + untimed(lit).substr(2);
-    if (lit.rfind("on(", 0) == 0) return "d" + untimed(lit);
-    if (!lit.empty() && lit[0] == 'x') {
-      const auto it = xpos_.find(lit.substr(0, lit.find('(')));
-      return it == xpos_.end() ? "" : it->second;
-    }
-    if (!lit.empty() && lit[0] == 'f' && lit.find('(') != std::string::npos) return "p" + untimed(lit).substr(1);
-    return lit;  // comparisons, sdist/3, domains
-  }
-
-  // Emits `n(Vars,t) :- body` with the domains of dom_vars, and its possibility rule into pos_rules.
+  // Emits `n(Vars,t) :- body` with the domains of dom_vars.
   void emit(const Node& n, std::vector<std::string> body, const std::vector<Var>& dom_vars) {
-    std::vector<std::string> pbody;
-    for (const auto& l : body)
-      if (std::string p = pos_of(l); !p.empty()) pbody.push_back(std::move(p));
-    for (auto& d : domains(n.free)) pbody.push_back(std::move(d));
-    std::string prule = "p" + ref(n, "t").substr(1);
-    prule = prule.size() >= 3 && prule.compare(prule.size() - 3, 3, "(t)") == 0 ? prule.substr(0, prule.size() - 3)
-                                                                                 : prule.substr(0, prule.size() - 3) + ")";
-    if (!pbody.empty()) prule += fmt::format(" :- {}", fmt::join(pbody, ", "));
-    pos_rules += prule + ".\n";
     line(ref(n, "t"), std::move(body), dom_vars);
-  }
-
-  // A placeholder x(Vars,t) for `target` at t+1 (target: an atom text over Vars at time "t", e.g. "f3(V1,t)"),
-  // chosen only for bindings where the target is possible (`pos`: its possibility atom; empty: any binding).
-  // Returns x's atom at t.
-  std::string future(const Node& n, const std::string& target_at_t, bool value_at_end, const std::string& pos) {
-    const std::string x = "x" + n.pred.substr(1);
-    const std::string xt = ref(x, n.free, "t"), xp = ref(x, n.free, "t-1");
-    xpos_[x] = pos;
-    std::vector<std::string> dom;
-    if (!pos.empty()) dom.push_back(pos);
-    dom.push_back("live(t)");
-    line("{ " + xt + " }", dom, n.free);
-    if (value_at_end) {
-      line("", pos.empty() ? std::vector<std::string>{"query(t)", "not " + xt}
-                           : std::vector<std::string>{"query(t)", pos, "not " + xt}, n.free);
-    } else {
-      line("", {"query(t)", xt}, {});
-    }
-    line("", {xp, "not " + target_at_t, "live(t)"}, {});
-    line("", {target_at_t, "not " + xp, "t > 0", "live(t)"}, {});
-    return xt;
   }
 
   Node compile(const Formula& f, const Env& env) {
@@ -330,12 +279,9 @@ class Compiler {
         return n;
       }
       case Op::kOccurs: {
-        // do(C,A,t) is made by step(t+1): false at the horizon, else equal to do(C,A,t) (checked at t+1,
-        // where the placeholder's t-1 is this t).
+        // do(C,A,t) exists only if step t+1 is live: false at the last step
         const auto a = args_of({Sort::kCar, Sort::kAction});
-        const std::string x = future(n, fmt::format("do({},t-1)", fmt::join(a, ",")), false, "");
-        // future() linked x(t-1) with its target written at t-1 already; the node is x at t.
-        emit(n, {x}, {});
+        emit(n, {fmt::format("do({},t)", fmt::join(a, ","))}, n.free);
         return n;
       }
       case Op::kLeft: {
@@ -401,34 +347,28 @@ class Compiler {
         emit(n, {ref(ch.at(0), "t"), ref(ch.at(1), "t")}, n.free);
         emit(n, {"not " + ref(ch.at(0), "t"), "not " + ref(ch.at(1), "t")}, n.free);
         break;
-      case Op::kNext: {  // X phi: phi at t+1; false at the last step
-        const std::string x = future(n, ref(ch.at(0), "t"), false, pos_of(ref(ch.at(0), "t")));
-        emit(n, {x}, {});
+      // Temporal operators refer to step t+1 directly (all steps are grounded at once); live(t+1) is false
+      // at the last step, which gives the finite-trace (LTLf) end values.
+      case Op::kNext:  // X phi: phi at t+1; false at the last step
+        emit(n, {ref(ch.at(0), "t+1"), "live(t+1)"}, n.free);
         break;
-      }
-      case Op::kFinally: {  // F phi = phi | X F phi
-        const std::string x = future(n, ref(n, "t"), false, pos_of(ref(n, "t")));
+      case Op::kFinally:  // F phi = phi | X F phi
         emit(n, {ref(ch.at(0), "t")}, n.free);
-        emit(n, {x}, {});
+        emit(n, {ref(n, "t+1"), "live(t+1)"}, n.free);
         break;
-      }
-      case Op::kGlobally: {  // G phi = phi & (last step | X G phi)
-        const std::string x = future(n, ref(n, "t"), true, pos_of(ref(ch.at(0), "t")));
-        emit(n, {ref(ch.at(0), "t"), x}, {});
+      case Op::kGlobally:  // G phi = phi & (last step | X G phi)
+        emit(n, {ref(ch.at(0), "t"), "query(t)"}, n.free);
+        emit(n, {ref(ch.at(0), "t"), ref(n, "t+1"), "live(t+1)"}, n.free);
         break;
-      }
-      case Op::kUntil: {  // a U b = b | (a & X (a U b))
-        const std::string x = future(n, ref(n, "t"), false, pos_of(ref(n, "t")));
+      case Op::kUntil:  // a U b = b | (a & X (a U b))
         emit(n, {ref(ch.at(1), "t")}, n.free);
-        emit(n, {ref(ch.at(0), "t"), x}, {});
+        emit(n, {ref(ch.at(0), "t"), ref(n, "t+1"), "live(t+1)"}, n.free);
         break;
-      }
       default: throw InputError(fmt::format("{}: unsupported formula node", where_));
     }
     return n;
   }
 
-  std::map<std::string, std::string> xpos_;  // placeholder predicate -> possibility atom of its target
   const htsl::Scenario& sc_;
   std::string where_;
   int counter_ = 0;
@@ -517,10 +457,6 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     p.pref_utility.push_back(pref.utility);
   }
   p.state += comp.state_rules + goal_rules;
-  p.base += "% ---- where HTSL subformulas can possibly hold (time-free over-approximation)\n";
-  p.base += "don(C,L) :- on0(C,L).\ndon(C,L) :- lanemover(C), lane(L).\n";
-  p.base += "ddist(I,J,D) :- sdist(I,J,D).\nddist(I,J,D) :- vp(I,J), cls(D).\nddist(J,I,D) :- vp(I,J), cls(D).\n";
-  p.base += comp.pos_rules;
   p.step = kStepRules;
   return p;
 }
