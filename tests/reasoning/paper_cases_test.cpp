@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "lgl/evaluation/evaluator.hpp"
+#include "lgl/htsl/evaluator.hpp"
 #include "lgl/htsl/parser.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 #include "oracle.hpp"
@@ -179,3 +180,24 @@ TEST(Evaluation, RanksByUtilityThenLengthThenIndex) {
 }
 
 }  // namespace
+
+// Finite-trace ends (LTLf): X is false at the last step, so `G X true` never holds and `F !X true` always
+// does (at the last step). Each earns its utility through the witness of every candidate or of none.
+TEST(PaperCases, NextIsFalseAtTheLastStep) {
+  const auto sc = snapshot(3, {{"ego", 1}, {"f", 1}}, {{0, 1, -2}});
+  for (const auto& [text, earned] : std::vector<std::pair<std::string, int>>{
+           {"1 : G X true", 0}, {"1 : F !(X true)", 1}, {"1 : F (X !on(ego, 1))", 1}, {"1 : G !(X occurs(ego, keep))", 1}}) {
+    SCOPED_TRACE(text);
+    lgl::reasoning::ReasoningProblem p;
+    p.snapshot = sc;
+    p.preferences = lgl::htsl::parse_preferences(text, "test");
+    lgl::reasoning::Reasoner r({12, 0.0, 1.0, 1.0, 0.0});
+    const auto res = r.solve(p);
+    ASSERT_EQ(res.status, ReasoningStatus::kGoal);
+    ASSERT_FALSE(res.candidates.empty());
+    for (const auto& c : res.candidates) {
+      EXPECT_EQ(c.u_pref, earned);
+      EXPECT_EQ(lgl::htsl::preference_utility(p.preferences, c.witness), earned);
+    }
+  }
+}

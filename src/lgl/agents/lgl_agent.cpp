@@ -6,6 +6,8 @@
 #include <exception>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "lgl/agents/lattice_agent.hpp"
 #include "lgl/agents/perception.hpp"
 #include "lgl/agents/rss_check.hpp"
@@ -20,6 +22,30 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 }
 }  // namespace
 
+htsl::Scenario warm_up_snapshot(int others, int lanes, const htsl::SelectionParams& selection,
+                                const htsl::RssParams& rss) {
+  if (lanes < 1) throw std::invalid_argument(fmt::format("warm_up_snapshot: lanes must be >= 1, got {}", lanes));
+  if (others < 0 || others > 2 * lanes)
+    throw std::invalid_argument(
+        fmt::format("warm_up_snapshot: others must be in 0..{} for {} lanes, got {}", 2 * lanes, lanes, others));
+  // Ego on lane 0 at s = 0; slot i goes to lane i / 2, ahead (even i) or behind (odd i), at distinct s
+  // strictly inside the selection ranges so that select_cars keeps exactly these cars.
+  std::vector<htsl::Car> cars;
+  cars.push_back(htsl::Car{"ego", 0, 0.0, 30.0, 5.0});
+  for (int i = 0; i < others; ++i) {
+    const int lane = i / 2;
+    const double frac = (lane + 1.0) / (lanes + 1.0);  // in (0, 1), distinct per lane
+    const bool ahead = i % 2 == 0;
+    const double s = ahead ? frac * selection.front_range : -frac * selection.rear_range;
+    if (s == 0.0) throw std::invalid_argument("warm_up_snapshot: the selection ranges leave no room for the cars");
+    cars.push_back(htsl::Car{fmt::format("w{}", i), lane, s, ahead ? 25.0 : 32.0, 5.0});
+  }
+  const std::vector<htsl::Car> selected = htsl::select_cars(cars, lanes, selection);
+  if (selected.size() != cars.size())
+    throw std::invalid_argument("warm_up_snapshot: the selection ranges leave no room for the cars");
+  return htsl::make_snapshot(selected, lanes, rss);
+}
+
 LglLatticeAgent::LglLatticeAgent(LglAgentParams params)
     : params_(std::move(params)), reasoner_(std::make_unique<reasoning::Reasoner>(params_.reasoning)) {
   guidance::validate(params_.guidance);
@@ -29,6 +55,18 @@ LglLatticeAgent::LglLatticeAgent(LglAgentParams params)
 LglLatticeAgent::~LglLatticeAgent() = default;
 
 void LglLatticeAgent::reset() {
+  forget_choice();
+  // A fresh reasoner: which of several equally good witnesses it returns, and its caches, depend on
+  // the calls it served, so an episode could depend on the episodes before it.
+  reasoner_ = std::make_unique<reasoning::Reasoner>(params_.reasoning);
+  warmed_lanes_ = -1;
+  warmup_ms_ = 0.0;
+  grounding_calls_ = 0;
+  counters_ = {};
+  step_ = {};
+}
+
+void LglLatticeAgent::forget_choice() {
   executing_ = false;
   exec_s0_ = {};
   exec_s1_ = {};
@@ -39,8 +77,20 @@ void LglLatticeAgent::reset() {
   trajectory_.points.clear();
   reasoning_ = {};
   last_cons_ = 0.0;
-  counters_ = {};
-  step_ = {};
+}
+
+reasoning::ReasoningProblem LglLatticeAgent::make_problem(htsl::Scenario snapshot) const {
+  reasoning::ReasoningProblem problem;  // the default goal (overtake all), no preferences, no predictions
+  problem.snapshot = std::move(snapshot);
+  return problem;
+}
+
+void LglLatticeAgent::warm_up(int lanes) {
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; k <= 2 * lanes; ++k)
+    reasoner_->prepare(make_problem(warm_up_snapshot(k, lanes, params_.selection, params_.rss)));
+  warmed_lanes_ = lanes;
+  warmup_ms_ += ms_since(start);
 }
 
 void LglLatticeAgent::ensure_planner(const sim::Road& road) {
@@ -125,6 +175,7 @@ bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Obs
 }
 
 sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
+  if (params_.warm_up && warmed_lanes_ != obs.road.lanes) warm_up(obs.road.lanes);  // before the cycle is timed
   const auto cycle_start = std::chrono::steady_clock::now();
   step_ = {};
   ++counters_.cycles;
@@ -164,9 +215,8 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
     ++counters_.reasoning_calls;
     bool reasoned_ok = true;
     try {
-      reasoning::ReasoningProblem problem;
-      problem.snapshot = snapshot;
-      reasoning_ = reasoner_->solve(problem);
+      reasoning_ = reasoner_->solve(make_problem(snapshot));
+      if (reasoning_.stats.ground_ms > 0.0) ++grounding_calls_;
     } catch (const std::exception&) {
       reasoned_ok = false;
       reasoning_ = {};

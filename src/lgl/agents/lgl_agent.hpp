@@ -65,7 +65,19 @@ struct LglAgentParams {
   double clamp_factor = 0.9;  ///< [-]
   double hold_min_remaining = 1.0;  ///< [s]
   double hold_max_deviation = 1.0;  ///< the ego must be within this of the held trajectory's point [m]
+  /// Ground every problem shape the episode can meet (ego + k cars, k = 0..2 x lanes) on the first
+  /// act() after reset(), before that cycle is timed (see warm_up()).
+  bool warm_up = true;
 };
+
+/// A valid logical snapshot of the ego plus `others` cars on `lanes` lanes, shaped as the agent's own
+/// (what select_cars keeps: per lane at most one car ahead and one behind, within the selection ranges,
+/// filled lane by lane, ahead first), for grounding that shape ahead (Reasoner::prepare validates it like
+/// any problem, so it must satisfy htsl::validate and the sign-order rule: it is built by select_cars +
+/// make_snapshot from cars at distinct positions). Throws std::invalid_argument unless
+/// 0 <= others <= 2 x lanes and lanes >= 1, or if the ranges leave no room for the cars.
+htsl::Scenario warm_up_snapshot(int others, int lanes, const htsl::SelectionParams& selection,
+                                const htsl::RssParams& rss);
 
 /// Each cycle: observation -> HTSL cars -> select_cars -> snapshot S0. If S0 equals the snapshot the
 /// executing S1 was chosen from, the executing S1's area is recomputed from the fresh state and the
@@ -77,8 +89,26 @@ class LglLatticeAgent final : public Agent {
  public:
   explicit LglLatticeAgent(LglAgentParams params = {});
   ~LglLatticeAgent() override;
+  /// Forgets the previous episode, the reasoner included (a fresh Reasoner, so no grounding, result or
+  /// witness choice carries over): an episode gives the same result bit for bit whatever the agent ran
+  /// before it.
   void reset() override;
   sim::EgoCommand act(const sim::Observation& observation) override;
+  /// Grounds the reasoner's program for every snapshot shape an episode on `lanes` lanes can produce:
+  /// the ego plus k = 0..2 x lanes selected cars (select_cars keeps at most 2 per lane), with the goal,
+  /// preferences and predictions act() uses (none but the default goal: the shape key is then cars,
+  /// lanes and H). Why: a new shape costs one grounding (tens of ms at H = 8..12), which otherwise fell
+  /// on the first cycles that met each car count, in the middle of driving, and made the p99 latency.
+  /// act() calls it on its first cycle after reset() (params.warm_up) unless it was already called for
+  /// these lanes; its time is counted in warmup_ms(), not in the cycle or LGL latency.
+  void warm_up(int lanes);
+  /// Drops the executing S1 and the trajectories (the next act() reasons) but keeps the counters and the
+  /// reasoner with its groundings: for benchmarks of the reasoning cycle.
+  void forget_choice();
+  /// Wall time spent in warm_up() since reset() [ms].
+  [[nodiscard]] double warmup_ms() const { return warmup_ms_; }
+  /// Reasoning calls since reset() that had to ground a shape (none after a complete warm-up).
+  [[nodiscard]] long grounding_calls() const { return grounding_calls_; }
   [[nodiscard]] std::string_view name() const override { return "lgl"; }
   [[nodiscard]] const LglAgentParams& params() const { return params_; }
   /// The last reasoning result (candidates in the reasoner's order).
@@ -93,6 +123,8 @@ class LglLatticeAgent final : public Agent {
   /// The remaining part of the last accepted trajectory, if it may still be tracked (hold_last_trajectory).
   bool can_hold(const sim::Observation& obs);
   void ensure_planner(const sim::Road& road);
+  /// The reasoning problem of a snapshot, the same for act() and warm_up() (so they share shapes).
+  reasoning::ReasoningProblem make_problem(htsl::Scenario snapshot) const;
 
   LglAgentParams params_;
   std::unique_ptr<reasoning::Reasoner> reasoner_;
@@ -111,6 +143,9 @@ class LglLatticeAgent final : public Agent {
   planning::Trajectory remaining_;  ///< scratch for can_hold
   reasoning::ReasoningResult reasoning_;
   double last_cons_ = 0.0;
+  int warmed_lanes_ = -1;  ///< lanes of the last warm_up() since reset(), -1: none
+  double warmup_ms_ = 0.0;
+  long grounding_calls_ = 0;
   // Buffers reused between cycles.
   std::vector<htsl::Car> cars_;
   std::vector<planning::Obstacle> obstacles_;
