@@ -134,9 +134,15 @@ struct Var {
   bool operator==(const Var& o) const { return id == o.id; }
 };
 
+// A compiled subformula: either a predicate pred(free..., t) defined by rules, or inline: a conjunction of
+// body literals (time written as $T) that needs no atom of its own. Atoms, comparisons and conjunctions stay
+// inline, which keeps the ground program small (no atom per conjunct and binding).
 struct Node {
-  std::string pred;
-  std::vector<Var> free;  // sorted by id
+  std::string pred;             // named node
+  std::vector<Var> free;        // sorted by id
+  bool inl = false;             // inline node: `lits`
+  std::vector<std::string> lits;
+  std::string neg;              // inline single literal: its negation as one literal (else empty)
 };
 
 std::string var_name(int id) { return fmt::format("V{}", id); }
@@ -158,11 +164,9 @@ std::vector<Var> merge(std::vector<Var> a, const std::vector<Var>& b) {
   return a;
 }
 
-// Compiles HTSL formulas to rules of state(t): one predicate fK(Vars, t) per subformula, grounded once per
-// step. What a formula at t needs from t+1 (X, F, G, U, and occurs, whose do/3 atoms at t are made by
-// step(t+1)) goes through a placeholder xK(Vars, t): a free choice at t, fixed at the horizon by query(t)
-// (false; true for G: the finite-trace end) and, once step t+1 exists, made equal to its target at t+1.
-// This is Telingo's future-literal construction at the level of rules (reference/clingo.md §3, item 5).
+// Compiles HTSL formulas to rules of state(t): a predicate fK(Vars, t) per subformula that needs one
+// (disjunctions, quantifiers, temporal operators, dist/3), inline body literals for the rest. Temporal
+// operators refer to t+1 directly: all steps are grounded at once, and live(t+1) is false at the last step.
 class Compiler {
  public:
   Compiler(const htsl::Scenario& sc, std::string where) : sc_(sc), where_(std::move(where)) {}
@@ -175,6 +179,32 @@ class Compiler {
     return n;
   }
   void set_where(std::string where) { where_ = std::move(where); }
+
+  // The node as one atom (defining it by a rule if it is inline).
+  Node named(const Node& n) {
+    if (!n.inl) return n;
+    Node out;
+    out.pred = fresh_pred();
+    out.free = n.free;
+    line(ref(out, "t"), lits_at(n, "t"), n.free);
+    return out;
+  }
+  // The node's body literals at time expression `time`.
+  static std::vector<std::string> lits_at(const Node& n, const std::string& time) {
+    if (!n.inl) return {ref(n, time)};
+    std::vector<std::string> out;
+    for (const std::string& l : n.lits) {
+      std::string lit;
+      std::size_t pos = 0;
+      for (std::size_t k = l.find("$T"); k != std::string::npos; pos = k + 2, k = l.find("$T", pos)) {
+        lit.append(l, pos, k - pos);
+        lit += time;
+      }
+      lit.append(l, pos, std::string::npos);
+      out.push_back(std::move(lit));
+    }
+    return out;
+  }
 
   std::string state_rules;
 
@@ -248,47 +278,65 @@ class Compiler {
     state_rules += rule + ".\n";
   }
 
-  // Emits `n(Vars,t) :- body` with the domains of dom_vars.
-  void emit(const Node& n, std::vector<std::string> body, const std::vector<Var>& dom_vars) {
-    line(ref(n, "t"), std::move(body), dom_vars);
+  // The negation of a node as body literals at $T.
+  std::vector<std::string> negated(const Node& c) {
+    if (c.inl && !c.neg.empty()) return {c.neg};
+    return {"not " + ref(named(c), "$T")};
+  }
+  static Node inline_node(std::vector<Var> free, std::vector<std::string> lits, std::string neg = "") {
+    Node n;
+    n.inl = true;
+    n.free = std::move(free);
+    n.lits = std::move(lits);
+    n.neg = std::move(neg);
+    return n;
+  }
+  static std::vector<std::string> at_t(const std::vector<std::string>& lits) {
+    Node tmp = inline_node({}, lits);
+    return lits_at(tmp, "t");
+  }
+  static std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
   }
 
   Node compile(const Formula& f, const Env& env) {
-    Node n;
-    n.pred = fresh_pred();
+    std::vector<Var> free;
     auto args_of = [&](std::initializer_list<Sort> sorts) {
       std::vector<std::string> args;
       std::size_t k = 0;
-      for (Sort s : sorts) args.push_back(term(f.terms.at(k++), env, s, n.free));
+      for (Sort s : sorts) args.push_back(term(f.terms.at(k++), env, s, free));
       return args;
     };
+    Node n;
+    n.pred = fresh_pred();
     switch (f.op) {
-      case Op::kTrue: emit(n, {}, {}); return n;
+      case Op::kTrue: return inline_node({}, {});
       case Op::kFalse: state_rules += fmt::format("% {}(t) is false\n", n.pred); return n;
       case Op::kDist: {
         const auto a = args_of({Sort::kCar, Sort::kCar, Sort::kDist});
+        n.free = free;
         // d/4 holds each varying pair once (I < J): match it in both orientations
-        emit(n, {fmt::format("d({},{},{},t)", a[0], a[1], a[2])}, n.free);
-        emit(n, {fmt::format("d({},{},DE,t)", a[1], a[0]), fmt::format("{} = -DE", a[2])}, n.free);
-        emit(n, {fmt::format("sdist({})", fmt::join(a, ","))}, n.free);  // pairs that never change
+        line(ref(n, "t"), {fmt::format("d({},{},{},t)", a[0], a[1], a[2])}, n.free);
+        line(ref(n, "t"), {fmt::format("d({},{},DE,t)", a[1], a[0]), fmt::format("{} = -DE", a[2])}, n.free);
+        line(ref(n, "t"), {fmt::format("sdist({})", fmt::join(a, ","))}, n.free);  // pairs that never change
         return n;
       }
       case Op::kOn: {
         const auto a = args_of({Sort::kCar, Sort::kLane});
-        emit(n, {fmt::format("on({},t)", fmt::join(a, ","))}, n.free);
-        return n;
+        const std::string atom = fmt::format("on({},$T)", fmt::join(a, ","));
+        return inline_node(free, {atom}, "not " + atom);
       }
       case Op::kOccurs: {
         // do(C,A,t) exists only if step t+1 is live: false at the last step
         const auto a = args_of({Sort::kCar, Sort::kAction});
-        emit(n, {fmt::format("do({},t)", fmt::join(a, ","))}, n.free);
-        return n;
+        const std::string atom = fmt::format("do({},$T)", fmt::join(a, ","));
+        return inline_node(free, {atom}, "not " + atom);
       }
       case Op::kLeft: {
-        const std::string a = term(f.terms.at(0), env, Sort::kLane, n.free);
-        const std::string b = term(f.terms.at(1), env, Sort::kLane, n.free);
-        emit(n, {fmt::format("{}+1 == {}", a, b)}, n.free);
-        return n;
+        const std::string a = term(f.terms.at(0), env, Sort::kLane, free);
+        const std::string b = term(f.terms.at(1), env, Sort::kLane, free);
+        return inline_node(free, {fmt::format("{}+1 == {}", a, b)}, fmt::format("{}+1 != {}", a, b));
       }
       case Op::kEq: case Op::kNeq: case Op::kLe: case Op::kLt: case Op::kGe: case Op::kGt: {
         Sort s = Sort::kDist;
@@ -297,17 +345,17 @@ class Compiler {
           if (f.terms.at(0).kind != Term::Kind::kVariable && f.terms.at(1).kind == Term::Kind::kVariable)
             s = term_sort(f.terms.at(1), env);
         }
-        const std::string a = term(f.terms.at(0), env, s, n.free);
-        const std::string b = term(f.terms.at(1), env, s, n.free);
-        const char* cmp = f.op == Op::kEq ? "==" : f.op == Op::kNeq ? "!=" : f.op == Op::kLe ? "<=" : f.op == Op::kLt ? "<"
-                        : f.op == Op::kGe ? ">=" : ">";
-        emit(n, {fmt::format("{} {} {}", a, cmp, b)}, n.free);
-        return n;
+        const std::string a = term(f.terms.at(0), env, s, free);
+        const std::string b = term(f.terms.at(1), env, s, free);
+        auto op = [](Op o) {
+          return o == Op::kEq ? "==" : o == Op::kNeq ? "!=" : o == Op::kLe ? "<=" : o == Op::kLt ? "<" : o == Op::kGe ? ">=" : ">";
+        };
+        const Op negop = f.op == Op::kEq ? Op::kNeq : f.op == Op::kNeq ? Op::kEq : f.op == Op::kLe ? Op::kGt
+                       : f.op == Op::kLt ? Op::kGe : f.op == Op::kGe ? Op::kLt : Op::kLe;
+        return inline_node(free, {fmt::format("{} {} {}", a, op(f.op), b)}, fmt::format("{} {} {}", a, op(negop), b));
       }
       default: break;
     }
-    // Composite nodes.
-    std::vector<Node> ch;
     if (f.op == Op::kForall || f.op == Op::kExists) {
       Env inner = env;
       std::vector<Var> bound;
@@ -316,57 +364,62 @@ class Compiler {
         inner[v.name] = var;
         bound.push_back(var);
       }
-      Node c = compile(*f.children.at(0), inner);
+      const Node c = compile(*f.children.at(0), inner);
       for (const Var& v : c.free)
         if (std::find(bound.begin(), bound.end(), v) == bound.end()) n.free.push_back(v);
       if (f.op == Op::kExists) {
-        emit(n, {ref(c, "t")}, n.free);
-      } else {
-        Node neg = n;  // counterexample exists: some binding of the bound vars makes the body false
-        neg.pred = n.pred + "n";
-        std::vector<Var> dom = merge(c.free, n.free);  // neg's head has n's free variables only
-        emit(neg, {"not " + ref(c, "t")}, dom);
-        emit(n, {"not " + ref(neg, "t")}, n.free);
+        line(ref(n, "t"), lits_at(c, "t"), c.free);
+        return n;
       }
-      return n;
+      // forall: no counterexample, i.e. no binding of the bound variables that makes the body false
+      Node cex = n;
+      line(ref(cex, "t"), at_t(negated(c)), c.free);
+      return inline_node(n.free, {"not " + ref(cex, "$T")}, ref(cex, "$T"));
     }
+    std::vector<Node> ch;
     for (const auto& c : f.children) ch.push_back(compile(*c, env));
     for (const Node& c : ch) n.free = merge(n.free, c.free);
     switch (f.op) {
-      case Op::kNot: emit(n, {"not " + ref(ch.at(0), "t")}, n.free); break;
-      case Op::kAnd: emit(n, {ref(ch.at(0), "t"), ref(ch.at(1), "t")}, n.free); break;
+      case Op::kNot: {
+        const Node& c = ch.at(0);
+        if (c.inl && !c.neg.empty() && c.lits.size() == 1) return inline_node(n.free, {c.neg}, c.lits[0]);
+        const Node cn = named(c);
+        return inline_node(n.free, {"not " + ref(cn, "$T")}, ref(cn, "$T"));
+      }
+      case Op::kAnd: {
+        Node a = ch.at(0).inl ? ch.at(0) : inline_node(ch.at(0).free, {ref(ch.at(0), "$T")});
+        Node b = ch.at(1).inl ? ch.at(1) : inline_node(ch.at(1).free, {ref(ch.at(1), "$T")});
+        return inline_node(n.free, cat(a.lits, b.lits));
+      }
       case Op::kOr:
-        emit(n, {ref(ch.at(0), "t")}, n.free);
-        emit(n, {ref(ch.at(1), "t")}, n.free);
-        break;
+        line(ref(n, "t"), lits_at(ch.at(0), "t"), n.free);
+        line(ref(n, "t"), lits_at(ch.at(1), "t"), n.free);
+        return n;
       case Op::kImplies:
-        emit(n, {"not " + ref(ch.at(0), "t")}, n.free);
-        emit(n, {ref(ch.at(1), "t")}, n.free);
-        break;
+        line(ref(n, "t"), at_t(negated(ch.at(0))), n.free);
+        line(ref(n, "t"), lits_at(ch.at(1), "t"), n.free);
+        return n;
       case Op::kIff:
-        emit(n, {ref(ch.at(0), "t"), ref(ch.at(1), "t")}, n.free);
-        emit(n, {"not " + ref(ch.at(0), "t"), "not " + ref(ch.at(1), "t")}, n.free);
-        break;
-      // Temporal operators refer to step t+1 directly (all steps are grounded at once); live(t+1) is false
-      // at the last step, which gives the finite-trace (LTLf) end values.
+        line(ref(n, "t"), cat(lits_at(ch.at(0), "t"), lits_at(ch.at(1), "t")), n.free);
+        line(ref(n, "t"), at_t(cat(negated(ch.at(0)), negated(ch.at(1)))), n.free);
+        return n;
       case Op::kNext:  // X phi: phi at t+1; false at the last step
-        emit(n, {ref(ch.at(0), "t+1"), "live(t+1)"}, n.free);
-        break;
+        line(ref(n, "t"), cat(lits_at(ch.at(0), "t+1"), {"live(t+1)"}), n.free);
+        return n;
       case Op::kFinally:  // F phi = phi | X F phi
-        emit(n, {ref(ch.at(0), "t")}, n.free);
-        emit(n, {ref(n, "t+1"), "live(t+1)"}, n.free);
-        break;
+        line(ref(n, "t"), lits_at(ch.at(0), "t"), n.free);
+        line(ref(n, "t"), {ref(n, "t+1"), "live(t+1)"}, n.free);
+        return n;
       case Op::kGlobally:  // G phi = phi & (last step | X G phi)
-        emit(n, {ref(ch.at(0), "t"), "query(t)"}, n.free);
-        emit(n, {ref(ch.at(0), "t"), ref(n, "t+1"), "live(t+1)"}, n.free);
-        break;
+        line(ref(n, "t"), cat(lits_at(ch.at(0), "t"), {"query(t)"}), n.free);
+        line(ref(n, "t"), cat(lits_at(ch.at(0), "t"), {ref(n, "t+1"), "live(t+1)"}), n.free);
+        return n;
       case Op::kUntil:  // a U b = b | (a & X (a U b))
-        emit(n, {ref(ch.at(1), "t")}, n.free);
-        emit(n, {ref(ch.at(0), "t"), ref(n, "t+1"), "live(t+1)"}, n.free);
-        break;
+        line(ref(n, "t"), lits_at(ch.at(1), "t"), n.free);
+        line(ref(n, "t"), cat(lits_at(ch.at(0), "t"), {ref(n, "t+1"), "live(t+1)"}), n.free);
+        return n;
       default: throw InputError(fmt::format("{}: unsupported formula node", where_));
     }
-    return n;
   }
 
   const htsl::Scenario& sc_;
@@ -442,7 +495,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   p.state = kStateRules;
   p.state += "% ---- HTSL formulas at t\n";
   // Goal F phi: phi at the last step n, and at no step 1..n-1.
-  const Node g = comp.compile_closed(*goal.children.at(0));
+  const Node g = comp.named(comp.compile_closed(*goal.children.at(0)));
   std::string goal_rules = "% ---- goal F phi: at the last step and at no earlier step after S0\n";
   goal_rules += fmt::format(":- query(t), goal_on, not {0}.\n:- {0}, goal_on, live(t), t > 0, not query(t).\n",
                             Compiler::ref(g, "t"));
@@ -453,7 +506,9 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     if (!pref.formula) throw InputError(fmt::format("preferences[{}]: no formula", k));
     comp.set_where(pref.source.empty() ? fmt::format("preferences[{}]", k) : pref.source);
     const Node pn = comp.compile_closed(*pref.formula);
-    p.check += fmt::format("psat({}) :- {}.\nputil({},{}).\n", k, Compiler::ref(pn, "0"), k, pref.utility);
+    const auto body = Compiler::lits_at(pn, "0");
+    p.check += body.empty() ? fmt::format("psat({}).\n", k) : fmt::format("psat({}) :- {}.\n", k, fmt::join(body, ", "));
+    p.check += fmt::format("putil({},{}).\n", k, pref.utility);
     p.pref_utility.push_back(pref.utility);
   }
   p.state += comp.state_rules + goal_rules;

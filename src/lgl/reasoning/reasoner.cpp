@@ -454,6 +454,8 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     ReasoningResult hit = it->second;
     hit.stats = ReasoningStats{};
     hit.stats.cache_hit = true;
+    // Same shape and S0 values, but the cars may have other ids: the witnesses name this call's cars.
+    for (Candidate& c : hit.candidates) c.witness.cars = problem.snapshot.cars;
     return hit;
   }
 
