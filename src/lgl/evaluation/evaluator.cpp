@@ -27,6 +27,8 @@ std::vector<RankedCandidate> rank(const std::vector<reasoning::Candidate>& candi
     const std::size_t la = candidates[a.index].witness.length();
     const std::size_t lb = candidates[b.index].witness.length();
     if (la != lb) return la < lb;
+    const int pa = reasoning::progress(candidates[a.index].next), pb = reasoning::progress(candidates[b.index].next);
+    if (pa != pb) return pa > pb;
     return a.index < b.index;
   });
   return out;

@@ -3,8 +3,9 @@
 // U_effi (= -length) and U_pref come from the candidate's witness (reasoning layer); U_cons is supplied by
 // the caller (the guidance layer: measure of the intersection of the candidate's guidance area with the
 // previous cycle's). The consistency function may also reject a candidate (std::nullopt: its guidance area
-// is empty). Ties in U are broken deterministically: shorter witness first, then lower candidate index
-// (the reasoner's discovery order: horizon ascending, then clingo's enumeration order).
+// is empty). Ties in U are broken deterministically: shorter witness first, then more progress
+// (reasoning::progress: sum of D(ego, c) in S1, the ego further ahead), then lower candidate index (the
+// reasoner's canonical order).
 #pragma once
 
 #include <cstddef>

@@ -30,6 +30,12 @@ const char* to_string(ReasoningStatus status) {
   return "?";
 }
 
+int progress(const htsl::LogicalState& s1) {
+  int sum = 0;
+  for (std::size_t c = 1; c < s1.lane.size(); ++c) sum += s1.d(0, c);
+  return sum;
+}
+
 htsl::FormulaPtr overtake_all_goal() {
   static const htsl::FormulaPtr goal =
       htsl::parse_formula("F forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 0)", "<overtake_all>");
@@ -378,9 +384,19 @@ struct Collector {
 int select_best(const std::vector<Candidate>& cands) {
   int best = -1;
   for (std::size_t i = 0; i < cands.size(); ++i) {
-    if (best < 0 || cands[i].utility > cands[best].utility ||
-        (cands[i].utility == cands[best].utility && cands[i].witness.length() < cands[best].witness.length()))
+    if (best < 0) {
       best = static_cast<int>(i);
+      continue;
+    }
+    const Candidate& a = cands[i];
+    const Candidate& b = cands[best];
+    if (a.utility != b.utility) {
+      if (a.utility > b.utility) best = static_cast<int>(i);
+    } else if (a.witness.length() != b.witness.length()) {
+      if (a.witness.length() < b.witness.length()) best = static_cast<int>(i);
+    } else if (progress(a.next) > progress(b.next)) {
+      best = static_cast<int>(i);
+    }
   }
   return best;
 }

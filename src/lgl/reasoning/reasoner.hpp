@@ -73,11 +73,15 @@ struct ReasoningStats {
 struct ReasoningResult {
   ReasoningStatus status = ReasoningStatus::kUnsat;
   std::vector<Candidate> candidates;
-  /// Index of the candidate with the highest utility (ties: shorter, then earlier in `candidates`);
+  /// Index of the candidate with the highest utility (ties: shorter witness, more progress, then earlier in `candidates`);
   /// -1 if there is none. The evaluation layer may re-rank with consistency.
   int selected = -1;
   ReasoningStats stats;
 };
+
+/// Progress of a next snapshot: the sum over the other cars of D(ego, c), higher when the ego is further
+/// ahead. Breaks ties between candidates of equal utility and witness length (then the lower index).
+int progress(const htsl::LogicalState& s1);
 
 /// The default goal: `F forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 0)` (overtake all).
 htsl::FormulaPtr overtake_all_goal();
