@@ -1,8 +1,22 @@
-// Latency of one reasoning + evaluation call on 500 seeded random realistic scenes (ego + up to 8 cars,
-// 4 lanes, H = 12, default goal), without preferences and with Pf1..Pf5 together.
-// Reports p50/p95/p99 wall latency [ms] per call as counters (and the share of calls that time out with
-// the default 20 ms budget in the *_budget variants). Run:
-//   build-reason/bench/lgl_bench_reasoning --benchmark_repetitions=1
+// Steady-state latency of one reasoning + evaluation call, as a closed loop sees it, on 500 seeded random
+// realistic scenes (ego + up to 8 cars, 4 lanes, H = 12, default goal), without preferences and with
+// Pf1..Pf5 together, each without a budget and with the default 20 ms budget (*_Budget20ms).
+// Before timing, Reasoner::prepare() is called for every scene, so every problem shape (here: one per car
+// count) is grounded once up front, as a closed loop does at start-up; the timed calls then pay no
+// grounding. Counters:
+//   p50/p95/p99/max_ms          wall latency per call [ms]; cpu_p50/p95/p99_ms thread CPU time per call [ms]
+//   mean_ground_ms (timed calls, expected 0), mean_solve_ms, mean_models, mean_candidates
+//   timeout_share, goal_share, cache_hit_share (share of timed calls answered from the result cache: the
+//     scenes are kept as generated, and small ones repeat, e.g. the ego alone on one of 4 lanes)
+//   miss_p50_ms / miss_p95_ms   wall latency of the calls that were not cache hits [ms]
+//   shapes                      distinct problem shapes (groundings) among the scenes
+//   cold_ground_mean_ms / cold_ground_max_ms  wall time of the prepare() calls that grounded (first of
+//     their shape) [ms]: the one-off cold cost
+// Build and run (Release, one core):
+//   cmake -S . -B build-rtest -G Ninja -DCMAKE_BUILD_TYPE=Release -DLGL_WITH_TORCH=OFF
+//   cmake --build build-rtest -j2 --target lgl_bench_reasoning
+//   taskset -c 0 build-rtest/bench/lgl_bench_reasoning --benchmark_counters_tabular=true
+// (LGL_BENCH_SCENES=N uses the first N scenes only, for quick profiling.)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -11,6 +25,8 @@
 #include <chrono>
 #include <fstream>
 #include <random>
+#include <set>
+#include <string>
 #include <sstream>
 #include <vector>
 
@@ -19,6 +35,7 @@
 #include "lgl/evaluation/evaluator.hpp"
 #include "lgl/htsl/model.hpp"
 #include "lgl/htsl/parser.hpp"
+#include "lgl/reasoning/asp_program.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 
 namespace {
@@ -71,6 +88,10 @@ double pct(std::vector<double> v, double q) {
   return v[i];
 }
 
+double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
 void run(benchmark::State& state, bool prefs, double budget) {
   const char* env = std::getenv("LGL_BENCH_SCENES");  // fewer scenes for quick profiling
   const auto sc = scenes(env ? std::atoi(env) : 500, 20261213);
@@ -78,29 +99,50 @@ void run(benchmark::State& state, bool prefs, double budget) {
   lgl::reasoning::ReasoningParams params;
   params.time_budget = budget;
   lgl::reasoning::Reasoner reasoner(params);
-  std::vector<double> lat, cpu;
-  long timeouts = 0, goals = 0;
+  std::vector<lgl::reasoning::ReasoningProblem> problems;
+  for (const auto& s : sc) {
+    lgl::reasoning::ReasoningProblem p;
+    p.snapshot = s;
+    p.preferences = pf;
+    problems.push_back(std::move(p));
+  }
+  // Cold start, untimed: ground every shape. A prepare() grounds iff its shape is new (the shape key is the
+  // S0-independent program text; there are fewer shapes than the reasoner keeps, so none is evicted).
+  std::set<std::string> shapes;
+  std::vector<double> cold;
+  for (const auto& p : problems) {
+    const bool is_new = shapes
+                            .insert(lgl::reasoning::compile_program(p, *lgl::reasoning::overtake_all_goal(),
+                                                                    params.horizon)
+                                        .shape_key())
+                            .second;
+    const auto t0 = std::chrono::steady_clock::now();
+    reasoner.prepare(p);
+    if (is_new) cold.push_back(ms_between(t0, std::chrono::steady_clock::now()));
+  }
+  std::vector<double> lat, cpu, miss;
+  long timeouts = 0, goals = 0, hits = 0;
   double ground = 0, solve = 0, models = 0, cands = 0;
   for (auto _ : state) {
-    for (const auto& s : sc) {
-      lgl::reasoning::ReasoningProblem p;
-      p.snapshot = s;
-      p.preferences = pf;
+    for (const auto& p : problems) {
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = thread_cpu_ms();
       auto res = reasoner.solve(p);
       res.selected = lgl::evaluation::select_best(res.candidates, lgl::evaluation::evaluation_params(params));
-      lat.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      lat.push_back(ms_between(t0, std::chrono::steady_clock::now()));
       cpu.push_back(thread_cpu_ms() - c0);
       benchmark::DoNotOptimize(res.selected);
       timeouts += res.status == lgl::reasoning::ReasoningStatus::kTimeout;
       goals += res.status == lgl::reasoning::ReasoningStatus::kGoal;
+      hits += res.stats.cache_hit;
+      if (!res.stats.cache_hit) miss.push_back(lat.back());
       ground += res.stats.ground_ms;
       solve += res.stats.solve_ms;
       models += static_cast<double>(res.stats.models);
       cands += static_cast<double>(res.candidates.size());
     }
   }
+  const double calls = static_cast<double>(lat.size());
   state.counters["p50_ms"] = pct(lat, 0.50);
   state.counters["p95_ms"] = pct(lat, 0.95);
   state.counters["p99_ms"] = pct(lat, 0.99);
@@ -108,12 +150,20 @@ void run(benchmark::State& state, bool prefs, double budget) {
   state.counters["cpu_p50_ms"] = pct(cpu, 0.50);
   state.counters["cpu_p95_ms"] = pct(cpu, 0.95);
   state.counters["cpu_p99_ms"] = pct(cpu, 0.99);
-  state.counters["mean_ground_ms"] = ground / static_cast<double>(lat.size());
-  state.counters["mean_solve_ms"] = solve / static_cast<double>(lat.size());
-  state.counters["mean_models"] = models / static_cast<double>(lat.size());
-  state.counters["mean_candidates"] = cands / static_cast<double>(lat.size());
-  state.counters["timeout_share"] = static_cast<double>(timeouts) / static_cast<double>(lat.size());
-  state.counters["goal_share"] = static_cast<double>(goals) / static_cast<double>(lat.size());
+  state.counters["mean_ground_ms"] = ground / calls;
+  state.counters["mean_solve_ms"] = solve / calls;
+  state.counters["mean_models"] = models / calls;
+  state.counters["mean_candidates"] = cands / calls;
+  state.counters["timeout_share"] = static_cast<double>(timeouts) / calls;
+  state.counters["goal_share"] = static_cast<double>(goals) / calls;
+  state.counters["cache_hit_share"] = static_cast<double>(hits) / calls;
+  state.counters["miss_p50_ms"] = miss.empty() ? 0.0 : pct(miss, 0.50);
+  state.counters["miss_p95_ms"] = miss.empty() ? 0.0 : pct(miss, 0.95);
+  state.counters["shapes"] = static_cast<double>(shapes.size());
+  double cold_sum = 0;
+  for (double c : cold) cold_sum += c;
+  state.counters["cold_ground_mean_ms"] = cold.empty() ? 0.0 : cold_sum / static_cast<double>(cold.size());
+  state.counters["cold_ground_max_ms"] = cold.empty() ? 0.0 : pct(cold, 1.0);
 }
 
 void BM_Reason_NoPrefs(benchmark::State& s) { run(s, false, 0.0); }

@@ -48,6 +48,7 @@ sdist(C,C,0) :- car(C).
 % c1 strictly ahead of c2 (a fixed pair), for the sign-order rule
 ahead(I,J) :- sd(I,J,D), D >= 1.
 ahead(J,I) :- sd(I,J,D), D <= -1.
+snear(I,J) :- sdist(I,J,D), I != J, -1 <= D, D <= 1.
 % ---- the scenario length n = end(n); query(t): t is the last step; live(t): t <= n
 1 { end(T) : time(T), T > 0 } 1.
 query(T) :- end(T).
@@ -65,6 +66,11 @@ constexpr const char* kStateRules = R"(% ---- snapshot t (0..H). D(I,J) of a var
 % orientation: rules match d/4 both ways)
 % sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego)
 egosign(C,-S,t) :- d(0,C,E,t), sg(E,S).
+% for R1-R3: close(C1,C2,t): D(C1,C2) in {0,1}; near(C1,C2,t): D(C1,C2) in -1..1 (varying pairs)
+close(I,J,t) :- d(I,J,D,t), 0 <= D, D <= 1.
+close(J,I,t) :- d(I,J,D,t), -1 <= D, D <= 0.
+near(I,J,t) :- d(I,J,D,t), -1 <= D, D <= 1.
+near(J,I,t) :- d(I,J,D,t), -1 <= D, D <= 1.
 :- ahead(C1,C2), egosign(C1,S1,t), egosign(C2,S2,t), S1 < S2.
 :- d(I,J,D,t), I > 0, D >= 1, egosign(I,S1,t), egosign(J,S2,t), S1 < S2.
 :- d(I,J,D,t), I > 0, D <= -1, egosign(J,S1,t), egosign(I,S2,t), S1 < S2.
@@ -109,15 +115,12 @@ chg(J,t) :- gp(I,J), mv(J,t-1), d(I,J,D,t-1), not d(I,J,D,t).
 :- sd(I,J,0), on(I,L,t), on(J,L,t), act(I,t-1).
 :- sd(I,J,0), on(I,L,t), on(J,L,t), act(J,t-1).
 % R1: no dec_dist with a car in front on the same lane at class 0 or 1 (the mover's pairs all vary)
-:- do(C2,dec_dist,t-1), on(C2,L,t-1), on(C1,L,t-1), C1 != C2, d(C1,C2,D,t-1), 0 <= D, D <= 1.
-:- do(C2,dec_dist,t-1), on(C2,L,t-1), on(C1,L,t-1), C1 != C2, d(C2,C1,D,t-1), -1 <= D, D <= 0.
+:- do(C2,dec_dist,t-1), on(C2,L,t-1), on(C1,L,t-1), C1 != C2, close(C1,C2,t-1).
 % R2, R3: no cut-in next to a car within class -1..1 on the target lane
-:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), C1 != C2, d(C1,C2,D,t-1), -1 <= D, D <= 1.
-:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), C1 != C2, d(C2,C1,D,t-1), -1 <= D, D <= 1.
-:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), C1 != C2, sdist(C1,C2,D), -1 <= D, D <= 1.
-:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), C1 != C2, d(C1,C2,D,t-1), -1 <= D, D <= 1.
-:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), C1 != C2, d(C2,C1,D,t-1), -1 <= D, D <= 1.
-:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), C1 != C2, sdist(C1,C2,D), -1 <= D, D <= 1.
+:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), near(C1,C2,t-1).
+:- do(C2,cut_left,t-1), on(C2,L,t-1), on(C1,L-1,t-1), snear(C1,C2).
+:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), near(C1,C2,t-1).
+:- do(C2,cut_right,t-1), on(C2,L,t-1), on(C1,L+1,t-1), snear(C1,C2).
 )";
 
 // Preference utility levels: pu(V) iff the satisfied preferences sum to V; ok(N,V): length N and level V.

@@ -1,6 +1,7 @@
 #include "lgl/reasoning/reasoner.hpp"
 
 #include <algorithm>
+#include <array>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -116,12 +117,15 @@ class Watchdog {
       std::lock_guard<std::mutex> lock(mu_);
       ctl_ = ctl;
       deadline_ = deadline;
+      fired_ = false;
     }
     cv_.notify_all();
   }
-  void disarm() {
+  /// Returns whether the watchdog interrupted since arm(). No interrupt can happen after this returns.
+  bool disarm() {
     std::lock_guard<std::mutex> lock(mu_);
     ctl_ = nullptr;
+    return fired_;
   }
 
  private:
@@ -135,6 +139,7 @@ class Watchdog {
       if (Clock::now() >= deadline_) {
         clingo_control_interrupt(ctl_);
         ctl_ = nullptr;
+        fired_ = true;
         continue;
       }
       cv_.wait_until(lock, deadline_);
@@ -143,6 +148,7 @@ class Watchdog {
   std::mutex mu_;
   std::condition_variable cv_;
   clingo_control_t* ctl_ = nullptr;
+  bool fired_ = false;
   Clock::time_point deadline_{};
   bool stop_ = false;
   std::thread thread_;
@@ -495,7 +501,13 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
       if (deadline) impl_->watchdog.disarm();
       throw std::runtime_error(fmt::format("clingo: {}: {}", e.what(), sh.messages));
     }
-    if (deadline) impl_->watchdog.disarm();
+    if (deadline && impl_->watchdog.disarm() && !interrupted) {
+      // The deadline passed after the solve had ended: clingo keeps such an interrupt for the next solve
+      // call, which would then stop at once. A solve under contradictory assumptions takes it now.
+      const Clingo::literal_t l = sh.goal_on != 0 ? sh.goal_on : sh.end.at(1);
+      const std::array<Clingo::literal_t, 2> contradiction{l, -l};
+      sh.ctl->solve(Clingo::LiteralSpan{contradiction.data(), contradiction.size()}).get();
+    }
     res.stats.solve_ms += ms_since(ts);
     res.stats.models += col.models;
     ++res.stats.solves;

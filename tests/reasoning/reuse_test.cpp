@@ -1,0 +1,574 @@
+// One Reasoner reused across calls: groundings, learnt and improvement clauses and cached results must not
+// leak between problems. Every answer is checked against a fresh Reasoner and the brute-force oracle.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <random>
+#include <set>
+#include <tuple>
+#include <vector>
+
+#include "lgl/htsl/evaluator.hpp"
+#include "lgl/htsl/parser.hpp"
+#include "lgl/reasoning/reasoner.hpp"
+#include "oracle.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+using lgl::htsl::Action;
+using lgl::reasoning::Candidate;
+using lgl::reasoning::Reasoner;
+using lgl::reasoning::ReasoningParams;
+using lgl::reasoning::ReasoningResult;
+using lgl::reasoning::ReasoningStatus;
+
+// A problem together with the weights it is solved with.
+struct Instance {
+  oracle::Problem problem;
+  double w1 = 1.0, w2 = 1.0;
+};
+
+ReasoningParams params_for(const Instance& in) {
+  ReasoningParams params;
+  params.horizon = in.problem.horizon;
+  params.time_budget = 0.0;  // exact answers
+  params.w1 = in.w1;
+  params.w2 = in.w2;
+  return params;
+}
+
+ReasoningResult solve_with(Reasoner& r, const Instance& in) {
+  r.set_params(params_for(in));
+  return r.solve(testutil::to_problem(in.problem));
+}
+
+ReasoningResult solve_fresh(const Instance& in) {
+  Reasoner r(params_for(in));
+  return r.solve(testutil::to_problem(in.problem));
+}
+
+int utility_of_mask(const std::vector<lgl::htsl::Preference>& prefs, unsigned mask) {
+  int u = 0;
+  for (std::size_t k = 0; k < prefs.size(); ++k)
+    if (mask & (1u << k)) u += prefs[k].utility;
+  return u;
+}
+
+std::vector<int> utilities(const oracle::Problem& p) {
+  std::vector<int> u;
+  for (const auto& pf : p.prefs) u.push_back(pf.utility);
+  return u;
+}
+
+std::string describe(const Instance& in) {
+  std::string s = fmt::format("H {} w1 {} w2 {} prefs {} lanes {} cars", in.problem.horizon, in.w1, in.w2,
+                              in.problem.prefs.size(), in.problem.s0.num_lanes);
+  for (const auto& c : in.problem.s0.cars) s += fmt::format(" {}", c);
+  for (const auto& [car, acts] : in.problem.pred) {
+    s += fmt::format(" pred {}:", car);
+    for (Action a : acts) s += fmt::format(" {}", lgl::htsl::to_string(a));
+  }
+  return s;
+}
+
+// Checks a result against the oracle: status, candidate keys, minimal lengths, utilities, and every witness
+// (legal, safe, goal exactly at its end, the reported preference utility, a shortest among the best).
+void expect_matches_oracle(const Instance& in, const ReasoningResult& res) {
+  const oracle::Problem& p = in.problem;
+  auto expected = oracle::solve(p);
+  const bool goal = !expected.empty();
+  if (goal) {
+    EXPECT_EQ(res.status, ReasoningStatus::kGoal);
+  } else {
+    expected = oracle::one_step(p);
+    EXPECT_EQ(res.status, expected.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback);
+  }
+  ASSERT_EQ(res.candidates.size(), expected.size());
+  const auto u = utilities(p);
+  for (const Candidate& c : res.candidates) {
+    const auto it = expected.find(oracle::key_of(c.action, c.next));
+    if (it == expected.end()) {
+      ADD_FAILURE() << "candidate not in the oracle's set: " << lgl::htsl::to_string(c.action);
+      continue;
+    }
+    const double best = it->second.best_utility(u, in.w1, in.w2);
+    SCOPED_TRACE(::testing::Message() << "candidate " << lgl::htsl::to_string(c.action) << " ego lane at S1 "
+                                      << c.next.lane[0] << " length " << c.length);
+    EXPECT_EQ(c.length, it->second.min_length());
+    EXPECT_DOUBLE_EQ(c.utility, best);
+    int shortest_best = -1;  // the witness must be a shortest among the scenarios attaining `best`
+    for (const auto& [n, m] : it->second.achievable)
+      if (in.w1 * -n + in.w2 * utility_of_mask(p.prefs, m) == best) {
+        shortest_best = n;
+        break;
+      }
+    EXPECT_EQ(static_cast<int>(c.witness.length()), shortest_best);
+    EXPECT_EQ(c.witness.cars, p.s0.cars);
+    const lgl::htsl::Scenario& w = c.witness;
+    EXPECT_EQ(oracle::check_scenario(p, w, goal), "");
+    ASSERT_GE(c.witness.states.size(), 2u);
+    EXPECT_EQ(c.witness.states.at(1), c.next);
+    EXPECT_EQ(c.witness.actions.at(0).at(0), c.action);
+    EXPECT_EQ(c.u_pref, utility_of_mask(p.prefs, oracle::preference_mask(p, w)));
+    EXPECT_EQ(c.u_pref, lgl::htsl::preference_utility(p.prefs, w));
+    EXPECT_DOUBLE_EQ(c.u_effi, -static_cast<double>(c.witness.length()));
+    EXPECT_DOUBLE_EQ(c.utility, in.w1 * c.u_effi + in.w2 * c.u_pref);
+  }
+}
+
+// Two results agree on everything that is determined by the problem: status, candidate keys in order,
+// lengths, utilities, witness lengths, selection. `same_witnesses`: the witnesses are identical too.
+void expect_same_answer(const ReasoningResult& a, const ReasoningResult& b, bool same_witnesses = false) {
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.selected, b.selected);
+  ASSERT_EQ(a.candidates.size(), b.candidates.size());
+  for (std::size_t i = 0; i < a.candidates.size(); ++i) {
+    const Candidate& x = a.candidates[i];
+    const Candidate& y = b.candidates[i];
+    EXPECT_EQ(x.action, y.action) << "candidate " << i;
+    EXPECT_EQ(x.next, y.next) << "candidate " << i;
+    EXPECT_EQ(x.length, y.length) << "candidate " << i;
+    EXPECT_EQ(x.u_pref, y.u_pref) << "candidate " << i;
+    EXPECT_DOUBLE_EQ(x.u_effi, y.u_effi) << "candidate " << i;
+    EXPECT_DOUBLE_EQ(x.utility, y.utility) << "candidate " << i;
+    EXPECT_EQ(x.witness.length(), y.witness.length()) << "candidate " << i;
+    EXPECT_EQ(x.witness.cars, y.witness.cars) << "candidate " << i;
+    if (same_witnesses) {
+      EXPECT_TRUE(x.witness.states == y.witness.states && x.witness.actions == y.witness.actions) << "candidate " << i;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Shape templates: preferences (0: none, k: Pf k), a fixed prediction for car 1, the horizon. Together
+// with the lane and car counts they determine the reasoner's problem shape one to one.
+struct Spec {
+  int pref = 0;
+  int pred = 0;  // 0: none, 1: car 1 does inc_dist then keep, 2: car 1 keeps then cuts right
+  int horizon = 4;
+};
+
+const Spec kSpecs[] = {{0, 0, 4}, {3, 0, 5}, {1, 1, 4}, {5, 0, 3}, {0, 2, 3}, {4, 0, 1}, {2, 0, 4}};
+constexpr int kSpecCount = sizeof(kSpecs) / sizeof(kSpecs[0]);
+
+// A random snapshot with exactly `lanes` lanes and (if cars > 0) exactly `cars` cars, ego included.
+lgl::htsl::Scenario snapshot_with(std::mt19937_64& rng, int lanes, int cars) {
+  for (;;) {
+    auto s = testutil::random_snapshot(rng, 3, lanes, lanes);
+    if (cars <= 0 || static_cast<int>(s.cars.size()) == cars) return s;
+  }
+}
+
+oracle::Problem problem_for(const Spec& spec, lgl::htsl::Scenario s0) {
+  oracle::Problem p;
+  p.s0 = std::move(s0);
+  p.goal_phi = testutil::default_phi();
+  if (spec.pref > 0) p.prefs = testutil::paper_preference(spec.pref);
+  p.horizon = spec.horizon;
+  if (spec.pred == 1 && p.s0.cars.size() > 1) p.pred[p.s0.cars[1]] = {Action::kIncDist, Action::kKeep};
+  if (spec.pred == 2 && p.s0.cars.size() > 1) p.pred[p.s0.cars[1]] = {Action::kKeep, Action::kCutRight};
+  return p;
+}
+
+using ShapeKey = std::tuple<int, int, int>;  // spec, lanes, cars
+
+// A long seeded sequence in one Reasoner: shapes interleaved and repeated (same shape with a new S0, other
+// car counts, with and without preferences and predictions), exact repeats (cache hits), repeats with
+// other weights, and more shapes than the 16 kept, so shapes are evicted and come back. Each answer must
+// equal a fresh Reasoner's and the oracle's. The test also follows the shape LRU: a shape among the last
+// 16 used costs no grounding, any other one is grounded.
+TEST(ReasonerReuse, LongMixedSequenceMatchesFreshAndOracle) {
+  std::mt19937_64 rng(20261213);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Reasoner shared;
+  std::vector<std::pair<ShapeKey, Instance>> history;
+  std::deque<ShapeKey> lru;  // model of the reasoner's resident shapes, most recent last
+  std::map<ShapeKey, std::set<std::tuple<double, double, std::vector<int>, std::vector<std::int8_t>>>> solved;
+  int warm = 0, grounded = 0, regrounded = 0, hits = 0, reweighted = 0;
+  std::set<ShapeKey> seen;
+  std::map<ReasoningStatus, int> statuses;
+  std::set<int> car_counts;
+  const int kProblems = 400;
+  for (int i = 0; i < kProblems; ++i) {
+    const double r = unit(rng);
+    ShapeKey key;
+    Instance in;
+    in.w2 = unit(rng) < 0.5 ? 1.0 : 3.0;
+    in.w1 = unit(rng) < 0.2 ? 2.0 : 1.0;
+    const std::size_t recent = std::min<std::size_t>(history.size(), 10);
+    const auto pick_recent = [&]() -> const std::pair<ShapeKey, Instance>& {
+      return history[history.size() - 1 - std::uniform_int_distribution<std::size_t>(0, recent - 1)(rng)];
+    };
+    if (recent > 0 && r < 0.15) {  // exact repeat of a recent problem
+      std::tie(key, in) = pick_recent();
+    } else if (recent > 0 && r < 0.25) {  // recent problem, other weights
+      const auto& [k, old] = pick_recent();
+      key = k;
+      const double w1 = in.w1, w2 = in.w2;
+      in = old;
+      if (w1 == in.w1 && w2 == in.w2) {
+        in.w2 = in.w2 == 1.0 ? 3.0 : 1.0;
+      } else {
+        in.w1 = w1;
+        in.w2 = w2;
+      }
+      ++reweighted;
+    } else if (recent > 0 && r < 0.65) {  // a recent shape with a new snapshot
+      key = pick_recent().first;
+      const auto [spec, lanes, cars] = key;
+      in.problem = problem_for(kSpecs[spec], snapshot_with(rng, lanes, cars));
+    } else {  // any shape
+      const int spec = std::uniform_int_distribution<int>(0, kSpecCount - 1)(rng);
+      const int lanes = std::uniform_int_distribution<int>(2, 3)(rng);
+      in.problem = problem_for(kSpecs[spec], snapshot_with(rng, lanes, 0));
+      key = {spec, lanes, static_cast<int>(in.problem.s0.cars.size())};
+    }
+    history.emplace_back(key, in);
+    SCOPED_TRACE(::testing::Message() << "problem " << i << ": " << describe(in));
+
+    const ReasoningResult res = solve_with(shared, in);
+    const auto lru_it = std::find(lru.begin(), lru.end(), key);
+    const bool resident = lru_it != lru.end();
+    if (resident) {
+      EXPECT_EQ(res.stats.ground_ms, 0.0) << "a shape among the last 16 used was grounded again";
+      lru.erase(lru_it);
+      ++warm;
+    } else {
+      EXPECT_GT(res.stats.ground_ms, 0.0) << "a new or evicted shape was not grounded";
+      ++grounded;
+      regrounded += seen.count(key) > 0;
+      solved[key].clear();  // the results of an evicted shape are gone with it
+      if (lru.size() == 16) {
+        solved.erase(lru.front());
+        lru.pop_front();
+      }
+    }
+    lru.push_back(key);
+    seen.insert(key);
+    const auto& s0 = in.problem.s0.states.at(0);
+    const auto result_key = std::make_tuple(in.w1, in.w2, s0.lane, s0.dist);
+    if (res.stats.cache_hit) {
+      ++hits;
+      EXPECT_TRUE(solved[key].count(result_key)) << "cache hit for a problem not solved before in this shape";
+    }
+    if (i > 0 && history[i - 1].first == key && res.status != ReasoningStatus::kTimeout) {
+      const Instance& prev = history[i - 1].second;
+      const auto& p0 = prev.problem.s0.states.at(0);
+      if (prev.w1 == in.w1 && prev.w2 == in.w2 && p0 == s0) {
+        EXPECT_TRUE(res.stats.cache_hit) << "immediate repeat";
+      }
+    }
+    solved[key].insert(result_key);
+    statuses[res.status]++;
+    car_counts.insert(static_cast<int>(in.problem.s0.cars.size()));
+
+    expect_matches_oracle(in, res);
+    expect_same_answer(res, solve_fresh(in));
+    if (HasFailure()) break;
+  }
+  // The sequence exercised what it is meant to exercise.
+  std::cout << "warm " << warm << " grounded " << grounded << " regrounded " << regrounded << " hits " << hits
+            << " reweighted " << reweighted << " goal " << statuses[ReasoningStatus::kGoal] << " fallback "
+            << statuses[ReasoningStatus::kFallback] << " unsat " << statuses[ReasoningStatus::kUnsat] << " shapes "
+            << seen.size() << "\n";
+  EXPECT_GT(warm, 40);
+  EXPECT_GT(grounded, 16);
+  EXPECT_GT(regrounded, 3);
+  EXPECT_GT(hits, 5);
+  EXPECT_GT(reweighted, 5);
+  EXPECT_GT(statuses[ReasoningStatus::kGoal], 30);
+  EXPECT_GT(statuses[ReasoningStatus::kFallback], 5);
+  EXPECT_GE(car_counts.size(), 3u);
+}
+
+// Builds 20 pairwise different shapes of the same snapshot (horizon 1..5 x four preference sets).
+std::vector<Instance> distinct_shapes(const lgl::htsl::Scenario& s0) {
+  std::vector<Instance> out;
+  for (int pref : {0, 3, 4, 5})
+    for (int h = 1; h <= 5; ++h) {
+      Instance in;
+      in.problem = problem_for(Spec{pref, 0, h}, s0);
+      out.push_back(in);
+    }
+  return out;
+}
+
+// More than 16 shapes in one Reasoner: the least recently used is evicted, coming back to it grounds it
+// again and gives the right answer (for the snapshot solved before and for a new one); a shape touched
+// within the last 16 stays (no grounding, its cached result is still there).
+TEST(ReasonerReuse, EvictedShapeComesBackCorrect) {
+  std::mt19937_64 rng(4242);
+  const auto s0 = snapshot_with(rng, 3, 4);
+  const auto s0b = snapshot_with(rng, 3, 4);
+  ASSERT_FALSE(s0.states[0] == s0b.states[0]);
+  Instance a;  // the shape that is evicted
+  a.problem = problem_for(Spec{1, 1, 4}, s0);
+  a.w2 = 3.0;
+  Instance a2 = a;
+  a2.problem = problem_for(Spec{1, 1, 4}, s0b);
+  const auto others = distinct_shapes(s0);
+
+  Reasoner r;
+  const ReasoningResult first = solve_with(r, a);
+  EXPECT_GT(first.stats.ground_ms, 0.0);
+  expect_matches_oracle(a, first);
+  // 15 other shapes: `a` is still one of the last 16.
+  for (int k = 0; k < 15; ++k) {
+    const auto res = solve_with(r, others[k]);
+    EXPECT_GT(res.stats.ground_ms, 0.0) << "shape " << k;
+  }
+  const ReasoningResult kept = solve_with(r, a);
+  EXPECT_EQ(kept.stats.ground_ms, 0.0);
+  EXPECT_TRUE(kept.stats.cache_hit);
+  expect_same_answer(kept, first, true);
+  // A 17th shape evicts the least recently used one (others[0]), not `a`, which was just used.
+  EXPECT_GT(solve_with(r, others[15]).stats.ground_ms, 0.0);
+  const ReasoningResult kept2 = solve_with(r, a);
+  EXPECT_EQ(kept2.stats.ground_ms, 0.0);
+  EXPECT_TRUE(kept2.stats.cache_hit);
+  EXPECT_GT(solve_with(r, others[0]).stats.ground_ms, 0.0) << "others[0] should have been evicted";
+  // Resident now: others[2..15], a, others[0]. These 16 shapes are each grounded (each was evicted before
+  // it comes), and the last one evicts `a` with its results.
+  const int order[] = {16, 17, 18, 19, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  for (int k : order) {
+    SCOPED_TRACE(::testing::Message() << "shape " << k);
+    const auto res = solve_with(r, others[k]);
+    EXPECT_GT(res.stats.ground_ms, 0.0);
+    expect_matches_oracle(others[k], res);
+  }
+  const ReasoningResult back = solve_with(r, a);
+  EXPECT_GT(back.stats.ground_ms, 0.0) << "the evicted shape was not grounded again";
+  EXPECT_FALSE(back.stats.cache_hit);
+  expect_matches_oracle(a, back);
+  expect_same_answer(back, first);
+  const ReasoningResult back_b = solve_with(r, a2);
+  EXPECT_EQ(back_b.stats.ground_ms, 0.0);
+  EXPECT_FALSE(back_b.stats.cache_hit);
+  expect_matches_oracle(a2, back_b);
+  expect_same_answer(back_b, solve_fresh(a2));
+}
+
+// prepare() grounds without solving: the following solve() pays no grounding, is no cache hit, and gives
+// what a cold solve() gives; a cold solve() reports its grounding.
+TEST(ReasonerReuse, PrepareThenSolveEqualsColdSolve) {
+  std::mt19937_64 rng(99);
+  int checked = 0;
+  for (int i = 0; i < 12; ++i) {
+    const Spec& spec = kSpecs[i % kSpecCount];
+    Instance in;
+    in.problem = problem_for(spec, snapshot_with(rng, 2 + i % 2, 2 + i % 3));
+    in.w2 = i % 2 ? 3.0 : 1.0;
+    SCOPED_TRACE(::testing::Message() << "instance " << i << ": " << describe(in));
+    Reasoner cold(params_for(in));
+    const ReasoningResult c = cold.solve(testutil::to_problem(in.problem));
+    EXPECT_GT(c.stats.ground_ms, 0.0);
+    EXPECT_FALSE(c.stats.cache_hit);
+
+    Reasoner warm(params_for(in));
+    warm.prepare(testutil::to_problem(in.problem));
+    warm.prepare(testutil::to_problem(in.problem));  // a second prepare is a no-op
+    const ReasoningResult w = warm.solve(testutil::to_problem(in.problem));
+    EXPECT_EQ(w.stats.ground_ms, 0.0);
+    EXPECT_FALSE(w.stats.cache_hit);
+    EXPECT_GE(w.stats.solves, 1);
+    expect_same_answer(w, c);
+    expect_matches_oracle(in, w);
+
+    // prepare() with one snapshot serves another snapshot of the same shape.
+    Instance other = in;
+    const int cars = static_cast<int>(in.problem.s0.cars.size());
+    other.problem = problem_for(spec, snapshot_with(rng, in.problem.s0.num_lanes, cars));
+    Reasoner warm2(params_for(other));
+    warm2.prepare(testutil::to_problem(in.problem));
+    const ReasoningResult w2 = warm2.solve(testutil::to_problem(other.problem));
+    EXPECT_EQ(w2.stats.ground_ms, 0.0);
+    expect_matches_oracle(other, w2);
+    checked += static_cast<int>(w.candidates.size() + w2.candidates.size());
+  }
+  EXPECT_GT(checked, 0);
+}
+
+// The same problem twice: the second call is a cache hit with identical candidates (witnesses included);
+// a different snapshot of the same shape is not.
+TEST(ReasonerReuse, SameProblemTwiceIsCacheHit) {
+  std::mt19937_64 rng(7);
+  int nonempty = 0;
+  for (int i = 0; i < 8; ++i) {
+    Instance in;
+    in.problem = problem_for(kSpecs[i % kSpecCount], snapshot_with(rng, 3, 3 + i % 2));
+    Instance other = in;
+    do {
+      other.problem = problem_for(kSpecs[i % kSpecCount], snapshot_with(rng, 3, 3 + i % 2));
+    } while (other.problem.s0.states[0] == in.problem.s0.states[0]);
+    SCOPED_TRACE(::testing::Message() << "instance " << i << ": " << describe(in));
+    Reasoner r;
+    const ReasoningResult a = solve_with(r, in);
+    const ReasoningResult b = solve_with(r, in);
+    EXPECT_FALSE(a.stats.cache_hit);
+    EXPECT_TRUE(b.stats.cache_hit);
+    EXPECT_EQ(b.stats.solves, 0);
+    EXPECT_EQ(b.stats.ground_ms, 0.0);
+    expect_same_answer(a, b, true);
+    const ReasoningResult c = solve_with(r, other);
+    EXPECT_FALSE(c.stats.cache_hit);
+    expect_matches_oracle(other, c);
+    const ReasoningResult d = solve_with(r, in);  // still cached after another snapshot
+    EXPECT_TRUE(d.stats.cache_hit);
+    expect_same_answer(a, d, true);
+    nonempty += !a.candidates.empty();
+  }
+  EXPECT_GT(nonempty, 0);
+}
+
+// Weights are part of the result key: set_params() between calls of the same problem changes the utilities
+// as the oracle says, and going back to the first weights gives the first answer again.
+TEST(ReasonerReuse, ChangedWeightsChangeUtilities) {
+  std::mt19937_64 rng(31337);
+  int changed = 0;
+  for (int i = 0; i < 10; ++i) {
+    Instance in;
+    in.problem = problem_for(Spec{i % 2 ? 3 : 4, 0, 5}, snapshot_with(rng, 3, 2 + i % 3));
+    SCOPED_TRACE(::testing::Message() << "instance " << i << ": " << describe(in));
+    Reasoner r;
+    const ReasoningResult base = solve_with(r, in);
+    expect_matches_oracle(in, base);
+    for (auto [w1, w2] : {std::pair{1.0, 3.0}, std::pair{2.0, 3.0}, std::pair{0.5, 1.0}}) {
+      Instance re = in;
+      re.w1 = w1;
+      re.w2 = w2;
+      SCOPED_TRACE(::testing::Message() << "w1 " << w1 << " w2 " << w2);
+      const ReasoningResult res = solve_with(r, re);
+      EXPECT_FALSE(res.stats.cache_hit);
+      expect_matches_oracle(re, res);
+      expect_same_answer(res, solve_fresh(re));
+      // Utilities always move with w1; what matters is that the best scenario itself can change.
+      for (std::size_t k = 0; k < std::min(res.candidates.size(), base.candidates.size()); ++k)
+        changed += res.candidates[k].witness.length() != base.candidates[k].witness.length();
+    }
+    const ReasoningResult again = solve_with(r, in);
+    EXPECT_TRUE(again.stats.cache_hit);
+    expect_same_answer(again, base, true);
+  }
+  EXPECT_GT(changed, 0);
+}
+
+// The result cache is keyed by the shape (car *numbers*) and S0's classes, not by the car ids: a problem
+// whose cars carry other ids but have the same lanes and classes as an earlier one must still get
+// witnesses that name its own cars (an earlier version returned the earlier problem's ids).
+TEST(ReasonerReuse, CacheHitWithRenamedCarsNamesTheNewCars) {
+  std::mt19937_64 rng(5);
+  Instance in;
+  in.problem = problem_for(Spec{1, 1, 4}, snapshot_with(rng, 3, 3));
+  Instance renamed = in;
+  for (std::size_t i = 1; i < renamed.problem.s0.cars.size(); ++i) renamed.problem.s0.cars[i] = fmt::format("x{}", i);
+  renamed.problem = problem_for(Spec{1, 1, 4}, renamed.problem.s0);  // the prediction now names x1
+  Reasoner r;
+  const ReasoningResult a = solve_with(r, in);
+  ASSERT_FALSE(a.candidates.empty());
+  const ReasoningResult b = solve_with(r, renamed);
+  expect_matches_oracle(renamed, b);  // checks witness.cars == renamed ids
+  expect_same_answer(b, solve_fresh(renamed));
+}
+
+// Interrupted calls leave no trace: on big problems (ego + up to 8 cars, 4 lanes, H = 12, Pf1..Pf5) a call
+// whose 1 ms budget runs out during grounding, then one interrupted during solving, report kTimeout with
+// candidates consistent with the exact answer (a subset, lengths and utilities not better than exact);
+// they are not cached, and the following call without a budget gives exactly what a fresh Reasoner gives.
+TEST(ReasonerReuse, InterruptedCallsLeaveNoTrace) {
+  std::vector<lgl::htsl::Preference> prefs;
+  for (int k = 1; k <= 5; ++k)
+    for (auto& p : testutil::paper_preference(k)) prefs.push_back(p);
+  std::mt19937_64 rng(2026);
+  int interrupted_solves = 0;
+  for (int i = 0; i < 6; ++i) {
+    lgl::reasoning::ReasoningProblem p;
+    do {
+      p.snapshot = testutil::random_snapshot(rng, 8, 4, 4);
+    } while (p.snapshot.cars.size() < 7);
+    p.preferences = prefs;
+    lgl::reasoning::ReasoningProblem q = p;  // another snapshot of the same shape
+    do {
+      q.snapshot = testutil::random_snapshot(rng, 8, 4, 4);
+    } while (q.snapshot.cars.size() != p.snapshot.cars.size());
+    SCOPED_TRACE(::testing::Message() << "instance " << i << ", " << p.snapshot.cars.size() << " cars");
+    ReasoningParams exact_params;
+    exact_params.time_budget = 0.0;
+    const ReasoningResult exact = Reasoner(exact_params).solve(p);
+    ReasoningParams tight = exact_params;
+    tight.time_budget = 0.001;
+    Reasoner r(tight);
+    for (int call = 0; call < 2; ++call) {  // call 0 grounds (> 1 ms), call 1 solves from the grounding
+      const ReasoningResult t = r.solve(p);
+      if (call == 0) {
+        EXPECT_EQ(t.status, ReasoningStatus::kTimeout);
+      }
+      if (t.status != ReasoningStatus::kTimeout) continue;  // a fast solve: nothing to check here
+      interrupted_solves += call == 1;
+      for (const Candidate& c : t.candidates) {
+        const auto it = std::find_if(exact.candidates.begin(), exact.candidates.end(), [&](const Candidate& e) {
+          return e.action == c.action && e.next == c.next;
+        });
+        ASSERT_NE(it, exact.candidates.end()) << "a timed-out call returned a candidate the exact answer lacks";
+        EXPECT_GE(c.length, it->length);
+        EXPECT_LE(c.utility, it->utility);
+      }
+    }
+    r.set_params(exact_params);
+    const ReasoningResult full = r.solve(p);
+    EXPECT_FALSE(full.stats.cache_hit);
+    EXPECT_EQ(full.stats.ground_ms, 0.0);
+    expect_same_answer(full, exact);
+    expect_same_answer(r.solve(q), Reasoner(exact_params).solve(q));
+  }
+  std::cout << "interrupted solves " << interrupted_solves << " of 6\n";
+  EXPECT_GT(interrupted_solves, 0);  // the 1 ms budget did interrupt solving
+}
+
+// Regression (probabilistic: the unfixed reasoner failed ~2 in 1000 trials on this machine): the watchdog
+// can call clingo_control_interrupt after the solve has returned but before disarm(); clingo
+// then interrupts "the following solve call right at the beginning" (clingo.h), i.e. the next call of that
+// shape, even one without a budget, which returns kTimeout with no model. A staircase keeps the budget at
+// the completion time of the first call so that the deadline often falls into that window.
+TEST(ReasonerReuse, LateWatchdogInterruptDoesNotLeakIntoTheNextCall) {
+  std::mt19937_64 rng(11);
+  Instance a, b;
+  a.problem = problem_for(Spec{5, 0, 8}, snapshot_with(rng, 3, 4));
+  b.problem = problem_for(Spec{5, 0, 8}, snapshot_with(rng, 3, 4));
+  Reasoner r(params_for(a));
+  r.prepare(testutil::to_problem(a.problem));
+  double budget = 0.0;
+  for (int i = 0; i < 5; ++i) {  // the solve time of `a` (distinct w2: no cache hit)
+    Instance warm = a;
+    warm.w2 = 1.0 + 1e-9 * (i + 1);
+    budget = std::max(budget, solve_with(r, warm).stats.solve_ms * 1e-3);
+  }
+  int leaked = 0, timed_out = 0;
+  for (int i = 0; i < 3000; ++i) {
+    ReasoningParams pa = params_for(a);
+    pa.w2 = 1.0 + 1e-6 + 1e-12 * i;  // a new result key each time
+    pa.time_budget = budget;
+    r.set_params(pa);
+    const ReasoningResult ra = r.solve(testutil::to_problem(a.problem));
+    const bool timeout = ra.status == ReasoningStatus::kTimeout;
+    timed_out += timeout;
+    budget += timeout ? 2e-6 : -2e-6;  // staircase around the completion time
+    ReasoningParams pb = params_for(b);  // no budget
+    pb.w2 = pa.w2;
+    r.set_params(pb);
+    const ReasoningResult rb = r.solve(testutil::to_problem(b.problem));
+    if (rb.status == ReasoningStatus::kTimeout) {
+      ++leaked;
+      ADD_FAILURE() << "trial " << i << ": a call without budget timed out (" << rb.stats.models
+                    << " models) after a call with budget " << budget * 1e3 << " ms that ended "
+                    << lgl::reasoning::to_string(ra.status);
+    }
+  }
+  EXPECT_GT(timed_out, 0);  // the budget did hover around the completion time
+  EXPECT_EQ(leaked, 0);
+}
+
+}  // namespace
