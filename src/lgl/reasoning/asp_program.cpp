@@ -143,8 +143,9 @@ struct Var {
 struct Node {
   std::string pred;             // named node
   std::vector<Var> free;        // sorted by id
-  bool inl = false;             // inline node: `lits`
+  bool inl = false;             // inline node: `lits`, with the variables of each in `lit_vars`
   std::vector<std::string> lits;
+  std::vector<std::vector<Var>> lit_vars;
   std::string neg;              // inline single literal: its negation as one literal (else empty)
 };
 
@@ -291,7 +292,53 @@ class Compiler {
     n.inl = true;
     n.free = std::move(free);
     n.lits = std::move(lits);
+    n.lit_vars.assign(n.lits.size(), n.free);
     n.neg = std::move(neg);
+    return n;
+  }
+  // `exists bound: body` with the body a conjunction: each bound variable is pushed into the smallest group
+  // of conjuncts that mention it (miniscoping: exists v: A & B(v) == A & exists v: B(v)), so that the
+  // rules range over the variables of one group, not over the product of all bound variables.
+  Node exists_node(Node n, const Node& body, const std::vector<Var>& bound) {
+    std::vector<std::string> lits = body.inl ? body.lits : std::vector<std::string>{ref(body, "$T")};
+    std::vector<std::vector<Var>> vars = body.inl ? body.lit_vars : std::vector<std::vector<Var>>{body.free};
+    auto mentions = [&](std::size_t k, const Var& v) { return std::find(vars[k].begin(), vars[k].end(), v) != vars[k].end(); };
+    std::vector<Var> order = bound;
+    auto count = [&](const Var& v) {
+      std::size_t c = 0;
+      for (std::size_t k = 0; k < lits.size(); ++k) c += mentions(k, v);
+      return c;
+    };
+    std::stable_sort(order.begin(), order.end(), [&](const Var& a, const Var& b) { return count(a) < count(b); });
+    for (const Var& v : order) {
+      std::vector<std::size_t> group;
+      for (std::size_t k = 0; k < lits.size(); ++k)
+        if (mentions(k, v)) group.push_back(k);
+      if (group.empty() || group.size() == lits.size()) continue;
+      Node e;
+      e.pred = fresh_pred();
+      std::vector<Var> all;
+      std::vector<std::string> glits;
+      for (std::size_t k : group) {
+        all = merge(all, vars[k]);
+        glits.push_back(lits[k]);
+      }
+      for (const Var& w : all)
+        if (!(w == v)) e.free.push_back(w);
+      line(ref(e, "t"), lits_at(inline_node({}, glits), "t"), all);
+      std::vector<std::string> rest_lits{ref(e, "$T")};
+      std::vector<std::vector<Var>> rest_vars{e.free};
+      for (std::size_t k = 0; k < lits.size(); ++k)
+        if (!mentions(k, v)) {
+          rest_lits.push_back(lits[k]);
+          rest_vars.push_back(vars[k]);
+        }
+      lits = std::move(rest_lits);
+      vars = std::move(rest_vars);
+    }
+    std::vector<Var> all;
+    for (const auto& vs : vars) all = merge(all, vs);
+    line(ref(n, "t"), lits_at(inline_node({}, lits), "t"), all);
     return n;
   }
   static std::vector<std::string> at_t(const std::vector<std::string>& lits) {
@@ -370,10 +417,7 @@ class Compiler {
       const Node c = compile(*f.children.at(0), inner);
       for (const Var& v : c.free)
         if (std::find(bound.begin(), bound.end(), v) == bound.end()) n.free.push_back(v);
-      if (f.op == Op::kExists) {
-        line(ref(n, "t"), lits_at(c, "t"), c.free);
-        return n;
-      }
+      if (f.op == Op::kExists) return exists_node(n, c, bound);
       // forall: no counterexample, i.e. no binding of the bound variables that makes the body false
       Node cex = n;
       line(ref(cex, "t"), at_t(negated(c)), c.free);
@@ -390,9 +434,12 @@ class Compiler {
         return inline_node(n.free, {"not " + ref(cn, "$T")}, ref(cn, "$T"));
       }
       case Op::kAnd: {
-        Node a = ch.at(0).inl ? ch.at(0) : inline_node(ch.at(0).free, {ref(ch.at(0), "$T")});
-        Node b = ch.at(1).inl ? ch.at(1) : inline_node(ch.at(1).free, {ref(ch.at(1), "$T")});
-        return inline_node(n.free, cat(a.lits, b.lits));
+        const Node a = ch.at(0).inl ? ch.at(0) : inline_node(ch.at(0).free, {ref(ch.at(0), "$T")});
+        const Node b = ch.at(1).inl ? ch.at(1) : inline_node(ch.at(1).free, {ref(ch.at(1), "$T")});
+        Node out = inline_node(n.free, cat(a.lits, b.lits));
+        out.lit_vars = a.lit_vars;
+        out.lit_vars.insert(out.lit_vars.end(), b.lit_vars.begin(), b.lit_vars.end());
+        return out;
       }
       case Op::kOr:
         line(ref(n, "t"), lits_at(ch.at(0), "t"), n.free);
