@@ -258,6 +258,12 @@ std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes)
     for (Clingo::literal_t l : *v)
       if (l != 0) ctl.assign_external(l, Clingo::TruthValue::Free);
   if (sh->goal_on != 0) ctl.assign_external(sh->goal_on, Clingo::TruthValue::Free);
+  // clasp translates the program to clauses at the first solve call: do it now, under contradictory
+  // assumptions (no search), so that it counts as grounding, not against the first call's budget.
+  if (sh->goal_on != 0) {
+    const std::array<Clingo::literal_t, 2> contradiction{sh->goal_on, -sh->goal_on};
+    ctl.solve(Clingo::LiteralSpan{contradiction.data(), contradiction.size()}).get();
+  }
   return sh;
 }
 
@@ -456,18 +462,19 @@ void Reasoner::prepare(const ReasoningProblem& problem) {
 ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   if (params_.horizon < 1) throw InputError(fmt::format("horizon: must be >= 1, got {}", params_.horizon));
   validate(problem);
-  const auto start = Clock::now();
-  std::optional<Clock::time_point> deadline;
-  if (params_.time_budget > 0.0)
-    deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.time_budget));
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   const htsl::LogicalState& s0 = problem.snapshot.states.at(0);
 
   ReasoningResult res;
   const AspProgram prog = compile_program(problem, *goal, params_.horizon);
   bool grounded = false;
+  const auto ground_start = Clock::now();
   Shape& sh = impl_->shape_for(prog, problem.snapshot, &grounded);
-  if (grounded) res.stats.ground_ms = ms_since(start);
+  if (grounded) res.stats.ground_ms = ms_since(ground_start);
+  // The budget covers solving: grounding a new shape is a one-off cost per shape (prepare() pays it ahead).
+  std::optional<Clock::time_point> deadline;
+  if (params_.time_budget > 0.0)
+    deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.time_budget));
 
   std::vector<double> result_key{params_.w1, params_.w2};
   result_key.insert(result_key.end(), s0.lane.begin(), s0.lane.end());
@@ -484,7 +491,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   std::vector<Clingo::literal_t> assumptions = snapshot_assumptions(sh, s0);
   // Solves with the given extra assumptions into `col`; returns false if the budget ran out.
   auto solve_into = [&](Collector& col, std::initializer_list<Clingo::literal_t> extra) {
-    if (deadline && Clock::now() >= *deadline) return false;  // e.g. spent on grounding a new shape
+    if (deadline && Clock::now() >= *deadline) return false;  // e.g. spent on the goal solve
     std::vector<Clingo::literal_t> assume = assumptions;
     assume.insert(assume.end(), extra.begin(), extra.end());
     col.params = &params_;

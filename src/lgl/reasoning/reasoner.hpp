@@ -27,7 +27,8 @@ namespace lgl::reasoning {
 /// Tuning of one reasoning call.
 struct ReasoningParams {
   int horizon = 12;             ///< H: longest scenario considered [steps]
-  double time_budget = 0.020;   ///< wall-clock budget of one call, grounding + solving [s]; <= 0: none
+  double time_budget = 0.020;   ///< wall-clock budget of the solving in one call [s]; <= 0: none. Grounding a
+                                ///< new shape (once per shape, see Reasoner::prepare) comes on top of it
   double w1 = 1.0;              ///< weight of U_effi = -length
   double w2 = 1.0;              ///< weight of U_pref
   double w3 = 0.0;              ///< weight of U_cons (used by the evaluation layer, not here)
