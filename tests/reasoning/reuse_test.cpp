@@ -474,8 +474,8 @@ TEST(ReasonerReuse, CacheHitWithRenamedCarsNamesTheNewCars) {
   expect_same_answer(b, solve_fresh(renamed));
 }
 
-// Interrupted calls leave no trace: on big problems (ego + up to 8 cars, 4 lanes, H = 12, Pf1..Pf5) a call
-// whose 1 ms budget runs out during grounding, then one interrupted during solving, report kTimeout with
+// Interrupted calls leave no trace: on big problems (ego + up to 8 cars, 4 lanes, H = 12, Pf1..Pf5) calls
+// whose 1 ms solving budget runs out (the first one also grounds, which the budget does not cover) report kTimeout with
 // candidates consistent with the exact answer (a subset, lengths and utilities not better than exact);
 // they are not cached, and the following call without a budget gives exactly what a fresh Reasoner gives.
 TEST(ReasonerReuse, InterruptedCallsLeaveNoTrace) {
@@ -501,13 +501,15 @@ TEST(ReasonerReuse, InterruptedCallsLeaveNoTrace) {
     ReasoningParams tight = exact_params;
     tight.time_budget = 0.001;
     Reasoner r(tight);
-    for (int call = 0; call < 2; ++call) {  // call 0 grounds (> 1 ms), call 1 solves from the grounding
+    bool completed = false;
+    for (int call = 0; call < 2; ++call) {  // call 0 grounds (not counted in the budget), call 1 reuses it
       const ReasoningResult t = r.solve(p);
-      if (call == 0) {
-        EXPECT_EQ(t.status, ReasoningStatus::kTimeout);
+      EXPECT_EQ(t.stats.ground_ms > 0.0, call == 0);
+      if (t.status != ReasoningStatus::kTimeout) {  // a fast solve: exact, and cached
+        completed = true;
+        continue;
       }
-      if (t.status != ReasoningStatus::kTimeout) continue;  // a fast solve: nothing to check here
-      interrupted_solves += call == 1;
+      ++interrupted_solves;
       for (const Candidate& c : t.candidates) {
         const auto it = std::find_if(exact.candidates.begin(), exact.candidates.end(), [&](const Candidate& e) {
           return e.action == c.action && e.next == c.next;
@@ -519,12 +521,12 @@ TEST(ReasonerReuse, InterruptedCallsLeaveNoTrace) {
     }
     r.set_params(exact_params);
     const ReasoningResult full = r.solve(p);
-    EXPECT_FALSE(full.stats.cache_hit);
+    EXPECT_EQ(full.stats.cache_hit, completed);  // only complete answers are cached
     EXPECT_EQ(full.stats.ground_ms, 0.0);
     expect_same_answer(full, exact);
     expect_same_answer(r.solve(q), Reasoner(exact_params).solve(q));
   }
-  std::cout << "interrupted solves " << interrupted_solves << " of 6\n";
+  std::cout << "interrupted solves " << interrupted_solves << " of 12\n";
   EXPECT_GT(interrupted_solves, 0);  // the 1 ms budget did interrupt solving
 }
 
