@@ -10,6 +10,7 @@ void add_reason_commands(CLI::App& app);  // cmd_reason.cpp: lgl reason
 void add_dqn_commands(CLI::App& app);  // cmd_dqn.cpp: lgl train-dqn (execs lgl-dqn)
 void add_run_commands(CLI::App& app);  // cmd_run.cpp: lgl demo | lgl run
 
+void add_experiment_commands(CLI::App& app);  // cmd_experiment.cpp: lgl experiment table1|preferences|summary
 void add_sim_commands(CLI::App& app);  // cmd_sim.cpp: lgl sim (highway episodes, traces, NDE calibration)
 
 }  // namespace lgl::cli

@@ -37,6 +37,7 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const AgentOptions& opt
     p.commit_lane_change = options.commit_lane_change;
     p.hold_last_trajectory = options.hold_last_trajectory;
     p.reasoning.w3 = options.w3;
+    p.preferences = options.preferences;
     return std::make_unique<LglLatticeAgent>(p);
   }
   if (name == "lattice") return std::make_unique<LatticeAgent>();

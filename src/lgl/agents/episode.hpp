@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lgl/agents/agent.hpp"
+#include "lgl/htsl/formula.hpp"
 #include "lgl/sim/simulator.hpp"
 
 namespace lgl::agents {
@@ -27,6 +28,7 @@ struct AgentOptions {
   bool commit_lane_change = true;    ///< LGL: LglAgentParams::commit_lane_change
   bool hold_last_trajectory = true;  ///< LGL: LglAgentParams::hold_last_trajectory
   double w3 = 0.0;                   ///< LGL: weight of U_cons in the ranking [-]
+  std::vector<htsl::Preference> preferences;  ///< LGL: user preferences (LglAgentParams::preferences)
 };
 
 /// The agents by CLI name: "lgl" (LGL+Lattice), "lattice", "idm-mobil". Throws lgl::InputError otherwise.

@@ -80,8 +80,9 @@ void LglLatticeAgent::forget_choice() {
 }
 
 reasoning::ReasoningProblem LglLatticeAgent::make_problem(htsl::Scenario snapshot) const {
-  reasoning::ReasoningProblem problem;  // the default goal (overtake all), no preferences, no predictions
+  reasoning::ReasoningProblem problem;  // the default goal (overtake all), no predictions
   problem.snapshot = std::move(snapshot);
+  problem.preferences = params_.preferences;
   return problem;
 }
 

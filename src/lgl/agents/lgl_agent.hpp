@@ -11,6 +11,7 @@
 #include "lgl/agents/guidance_region.hpp"
 #include "lgl/evaluation/evaluator.hpp"
 #include "lgl/guidance/area.hpp"
+#include "lgl/htsl/formula.hpp"
 #include "lgl/htsl/model.hpp"
 #include "lgl/planning/lattice.hpp"
 #include "lgl/planning/pure_pursuit.hpp"
@@ -24,6 +25,8 @@ struct LglAgentParams {
   htsl::RssParams rss;                  ///< RSS constants of the distance classes and the area
   htsl::SelectionParams selection;      ///< which cars enter the reasoning (150 m / 30 m)
   reasoning::ReasoningParams reasoning; ///< horizon, time budget, weights w1..w3
+  /// User preferences `u : phi` (HTSL), weighed by w2 in the ranking (the paper's Pf1..Pf5); none by default.
+  std::vector<htsl::Preference> preferences;
   guidance::GuidanceParams guidance;    ///< extent of the guidance area
   GuidanceRegionParams region;          ///< lattice samples inside the area
   planning::LatticeParams lattice;      ///< planner hyper-parameters

@@ -1,0 +1,145 @@
+// lgl experiment table1 | preferences | summary: the paper's section V experiments (docs/experiment.md).
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "lgl/experiment/experiment.hpp"
+#include "lgl/util/error.hpp"
+
+namespace lgl::cli {
+namespace {
+
+struct ExperimentArgs {
+  std::string config_file;
+  std::optional<int> episodes;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> agents;
+  std::optional<std::string> densities;
+  std::optional<std::string> preferences;
+  std::optional<std::string> out;
+  std::optional<int> jobs;
+  std::optional<double> duration;
+  std::optional<int> horizon;
+  std::optional<std::string> dqn_model;
+  std::optional<std::string> dqn_binary;
+  bool quiet = false;
+};
+
+std::vector<std::string> split_list(const std::string& text, const char* option) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t end = text.find(',', start);
+    std::string item = text.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (item.empty()) throw InputError(fmt::format("{}: empty item in '{}'", option, text));
+    out.push_back(item);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+std::vector<double> parse_densities(const std::string& text) {
+  std::vector<double> out;
+  for (const std::string& item : split_list(text, "--densities")) {
+    std::size_t used = 0;
+    double d = NAN;
+    try {
+      d = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || !std::isfinite(d) || !(d > 0.0))
+      throw InputError(fmt::format("--densities: '{}' is not a positive number", item));
+    out.push_back(d);
+  }
+  return out;
+}
+
+experiment::ExperimentConfig build_config(experiment::Study study, const ExperimentArgs& a) {
+  experiment::ExperimentConfig c = experiment::default_config(study);
+  if (!a.config_file.empty()) c = experiment::load_config(a.config_file, c);
+  c.study = study;
+  if (a.episodes) c.episodes = *a.episodes;
+  if (a.seed) c.first_seed = *a.seed;
+  if (a.agents) c.agents = split_list(*a.agents, "--agents");
+  if (a.densities) c.densities = parse_densities(*a.densities);
+  if (a.preferences) c.preferences = split_list(*a.preferences, "--preferences");
+  if (a.out) c.out_dir = *a.out;
+  if (a.jobs) c.jobs = *a.jobs;
+  if (a.duration) c.duration = *a.duration;
+  if (a.horizon) c.horizon = *a.horizon;
+  if (a.dqn_model) c.dqn_model = *a.dqn_model;
+  if (a.dqn_binary) c.dqn_binary = *a.dqn_binary;
+  experiment::validate(c);
+  return c;
+}
+
+void run_study(experiment::Study study, const ExperimentArgs& a) {
+  const experiment::ExperimentConfig c = build_config(study, a);
+  const experiment::EpisodeFn fn = experiment::make_episode_fn(c);  // parses preference files, checks lgl-dqn
+  const bool quiet = a.quiet;
+  const experiment::RunReport report = experiment::run_experiment(
+      c, fn, [quiet](const experiment::EpisodeRow& r, int done, int total) {
+        if (quiet) return;
+        std::cerr << fmt::format("[{}/{}] {} {} density {} seed {}: speed {:.2f} m/s, min TTC {}, {} ({:.1f} s)\n", done,
+                                 total, r.agent, r.preference, r.density, r.seed, r.mean_speed,
+                                 r.min_ttc_front ? fmt::format("{:.2f} s", *r.min_ttc_front) : "inf",
+                                 r.success ? "success" : (r.crashed ? "CRASH" : "not finished"), r.wall_time);
+      });
+  std::cerr << fmt::format("{} episodes run, {} already in {}/results.jsonl\n", report.ran, report.skipped, c.out_dir);
+  std::cout << experiment::summarise_dir(c.out_dir);
+  std::cout << "summary: " << c.out_dir << "/summary.json\n";
+}
+
+void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
+  cmd->add_option("--config", a.config_file, "experiment YAML (config/experiment_table1.yaml); flags override it");
+  cmd->add_option("--episodes", a.episodes, "episodes per agent, density (and preference) [paper: 64; preferences: 10]");
+  cmd->add_option("--seed", a.seed, "seed of the first episode; episode i uses seed + i [default 1]");
+  if (preferences) {
+    cmd->add_option("--preferences", a.preferences, "comma list: none,pf1,...,pf5 (files <preferences_dir>/NAME.pref)");
+  } else {
+    cmd->add_option("--agents", a.agents, "comma list of lgl, lattice, idm-mobil, dqn [lgl,lattice,idm-mobil]");
+  }
+  cmd->add_option("--densities", a.densities,
+                  preferences ? "comma list of densities [1.0]" : "comma list of densities [1.0,0.5]");
+  cmd->add_option("--out", a.out, preferences ? "output directory [out/preferences]" : "output directory [out/table1]");
+  cmd->add_option("--jobs", a.jobs, "episodes run in parallel [1]");
+  cmd->add_option("--duration", a.duration, "episode length [s] [60]");
+  cmd->add_option("--horizon", a.horizon, "LGL reasoning horizon H [steps] [8]");
+  if (!preferences) {
+    cmd->add_option("--dqn-model", a.dqn_model, "dqn: model file, {density} -> 1.0 / 0.5 [models/dqn_density{density}.pt]");
+    cmd->add_option("--dqn-binary", a.dqn_binary, "dqn: the lgl-dqn program [next to lgl]");
+  }
+  cmd->add_flag("--quiet", a.quiet, "no per-episode progress on stderr");
+}
+
+}  // namespace
+
+void add_experiment_commands(CLI::App& app) {
+  CLI::App* exp = app.add_subcommand("experiment", "the paper's experiments: Table I and the preference study");
+  exp->require_subcommand(1);
+
+  auto t1 = std::make_shared<ExperimentArgs>();
+  CLI::App* table1 = exp->add_subcommand("table1", "run Table I's episodes (resumable) and print the table");
+  add_run_options(table1, *t1, false);
+  table1->callback([t1] { run_study(experiment::Study::kTable1, *t1); });
+
+  auto pf = std::make_shared<ExperimentArgs>();
+  CLI::App* prefs = exp->add_subcommand("preferences", "run LGL with each user preference Pf1..Pf5 and the baseline");
+  add_run_options(prefs, *pf, true);
+  prefs->callback([pf] { run_study(experiment::Study::kPreferences, *pf); });
+
+  auto dir = std::make_shared<std::string>();
+  CLI::App* summary = exp->add_subcommand("summary", "print the tables of DIR/*.jsonl as Markdown, write DIR/summary.json");
+  summary->add_option("DIR", *dir, "results directory")->required();
+  summary->callback([dir] { std::cout << experiment::summarise_dir(*dir); });
+}
+
+}  // namespace lgl::cli

@@ -1,0 +1,804 @@
+#include "lgl/experiment/experiment.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cctype>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <tuple>
+#include <utility>
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include "lgl/agents/lgl_agent.hpp"
+#include "lgl/htsl/parser.hpp"
+#include "lgl/util/error.hpp"
+
+namespace lgl::experiment {
+namespace fs = std::filesystem;
+
+const char* to_string(Study study) { return study == Study::kTable1 ? "table1" : "preferences"; }
+
+ExperimentConfig default_config(Study study) {
+  ExperimentConfig c;
+  c.study = study;
+  if (study == Study::kPreferences) {
+    c.agents = {"lgl"};
+    c.densities = {1.0};
+    c.episodes = 10;
+    c.out_dir = "out/preferences";
+  }
+  return c;
+}
+
+namespace {
+
+const std::vector<std::string>& known_agents() {
+  static const std::vector<std::string> k{"lgl", "lattice", "dqn", "idm-mobil"};
+  return k;
+}
+
+template <class T>
+T yaml_as(const YAML::Node& n, const std::string& where, const char* what) {
+  if (!n.IsScalar()) throw InputError(fmt::format("{}: expected {}", where, what));
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw InputError(fmt::format("{}: expected {}, got '{}'", where, what, n.Scalar()));
+  }
+}
+
+template <class T>
+std::vector<T> yaml_list(const YAML::Node& n, const std::string& where, const char* what) {
+  if (!n.IsSequence()) throw InputError(fmt::format("{}: expected a list of {}", where, what));
+  std::vector<T> out;
+  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(yaml_as<T>(n[i], fmt::format("{}[{}]", where, i), what));
+  return out;
+}
+
+std::string density_text(double d) { return fmt::format("{:.1f}", d); }
+
+std::string replace_all(std::string s, std::string_view from, std::string_view to) {
+  for (std::size_t pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size()))
+    s.replace(pos, from.size(), to);
+  return s;
+}
+
+std::string dqn_model_for(const ExperimentConfig& c, double density) {
+  return replace_all(c.dqn_model, "{density}", density_text(density));
+}
+
+fs::path dqn_binary_of(const ExperimentConfig& c) {
+  if (!c.dqn_binary.empty()) return c.dqn_binary;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path("lgl-dqn") : self.parent_path() / "lgl-dqn";
+}
+
+}  // namespace
+
+ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(fmt::format("{}: cannot read the experiment config", path));
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("{}:{}:{}: bad YAML: {}", path, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+  if (root.IsNull()) return c;
+  if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping of keys", path));
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    const std::string where = fmt::format("{}: {}", path, key);
+    if (key == "agents") c.agents = yaml_list<std::string>(v, where, "agent names");
+    else if (key == "densities") c.densities = yaml_list<double>(v, where, "numbers");
+    else if (key == "episodes") c.episodes = yaml_as<int>(v, where, "an integer");
+    else if (key == "first_seed") c.first_seed = yaml_as<std::uint64_t>(v, where, "a non-negative integer");
+    else if (key == "duration") c.duration = yaml_as<double>(v, where, "a number [s]");
+    else if (key == "out_dir") c.out_dir = yaml_as<std::string>(v, where, "a path");
+    else if (key == "jobs") c.jobs = yaml_as<int>(v, where, "an integer");
+    else if (key == "horizon") c.horizon = yaml_as<int>(v, where, "an integer");
+    else if (key == "time_budget") c.time_budget = yaml_as<double>(v, where, "a number [s]");
+    else if (key == "w3") c.w3 = yaml_as<double>(v, where, "a number");
+    else if (key == "preferences") c.preferences = yaml_list<std::string>(v, where, "preference names");
+    else if (key == "preferences_dir") c.preferences_dir = yaml_as<std::string>(v, where, "a path");
+    else if (key == "dqn_binary") c.dqn_binary = yaml_as<std::string>(v, where, "a path");
+    else if (key == "dqn_model") c.dqn_model = yaml_as<std::string>(v, where, "a path");
+    else throw InputError(fmt::format("{}: unknown key '{}'", path, key));
+  }
+  return c;
+}
+
+void validate(const ExperimentConfig& c) {
+  if (c.agents.empty()) throw InputError("agents: empty list");
+  std::set<std::string> seen;
+  for (const std::string& a : c.agents) {
+    if (std::find(known_agents().begin(), known_agents().end(), a) == known_agents().end())
+      throw InputError(fmt::format("agents: unknown agent '{}' (expected lgl, lattice, idm-mobil or dqn)", a));
+    if (!seen.insert(a).second) throw InputError(fmt::format("agents: '{}' listed twice", a));
+  }
+  if (c.densities.empty()) throw InputError("densities: empty list");
+  for (std::size_t i = 0; i < c.densities.size(); ++i) {
+    const double d = c.densities[i];
+    if (!std::isfinite(d) || !(d > 0.0))
+      throw InputError(fmt::format("densities[{}]: must be a positive number, got {}", i, d));
+    for (std::size_t j = 0; j < i; ++j)
+      if (c.densities[j] == d) throw InputError(fmt::format("densities: {} listed twice", d));
+  }
+  if (c.episodes < 1) throw InputError(fmt::format("episodes: must be >= 1, got {}", c.episodes));
+  if (!std::isfinite(c.duration) || !(c.duration > 0.0))
+    throw InputError(fmt::format("duration: must be > 0 [s], got {}", c.duration));
+  if (c.jobs < 1 || c.jobs > 64) throw InputError(fmt::format("jobs: must be in 1..64, got {}", c.jobs));
+  if (c.horizon < 1) throw InputError(fmt::format("horizon: must be >= 1, got {}", c.horizon));
+  if (!std::isfinite(c.time_budget)) throw InputError("time_budget: must be a number [s]");
+  if (!std::isfinite(c.w3) || c.w3 < 0.0) throw InputError(fmt::format("w3: must be >= 0, got {}", c.w3));
+  if (c.out_dir.empty()) throw InputError("out_dir: empty");
+  if (c.study == Study::kPreferences) {
+    if (c.preferences.empty()) throw InputError("preferences: empty list");
+    std::set<std::string> names;
+    for (const std::string& p : c.preferences) {
+      if (p.empty() || p.find('/') != std::string::npos || p.find(',') != std::string::npos)
+        throw InputError(fmt::format("preferences: bad name '{}' (a file stem in {}, or 'none')", p, c.preferences_dir));
+      if (!names.insert(p).second) throw InputError(fmt::format("preferences: '{}' listed twice", p));
+    }
+    for (const std::string& a : c.agents)
+      if (a != "lgl") throw InputError(fmt::format("agents: the preference study runs lgl only, got '{}'", a));
+  }
+}
+
+std::vector<EpisodeSpec> plan_episodes(const ExperimentConfig& c) {
+  const std::vector<std::string> prefs =
+      c.study == Study::kPreferences ? c.preferences : std::vector<std::string>{"none"};
+  std::vector<EpisodeSpec> out;
+  for (const std::string& agent : c.agents)
+    for (double density : c.densities)
+      for (const std::string& pref : prefs)
+        for (int i = 0; i < c.episodes; ++i)
+          out.push_back({agent, pref, density, c.first_seed + static_cast<std::uint64_t>(i), c.duration});
+  return out;
+}
+
+nlohmann::json fingerprint(const ExperimentConfig& c) {
+  return {{"study", to_string(c.study)}, {"duration", c.duration}, {"horizon", c.horizon},
+          {"time_budget", c.time_budget}, {"w3", c.w3}};
+}
+
+// ----------------------------------------------------------------------------------------------------
+// Rows
+
+EpisodeRow make_row(const agents::EpisodeResult& r, const EpisodeSpec& spec, double wall_time) {
+  const sim::EpisodeMetrics& m = r.metrics;
+  EpisodeRow row;
+  row.agent = spec.agent;
+  row.preference = spec.preference;
+  row.density = spec.density;
+  row.seed = spec.seed;
+  row.sim_time = m.time;
+  row.frames = m.frames;
+  row.mean_speed = m.mean_speed;
+  if (std::isfinite(m.min_ttc_front)) row.min_ttc_front = m.min_ttc_front;
+  if (std::isfinite(m.min_ttc_rear)) row.min_ttc_rear = m.min_ttc_rear;
+  row.crashed = m.crashed;
+  row.success = m.success;
+  row.lane_changes = m.lane_changes;
+  row.overtakes_left = m.overtakes_left;
+  row.overtakes_right = m.overtakes_right;
+  row.lane_time_share = m.lane_time_share;
+  row.sandwiched_time = m.sandwiched_time;
+  row.rss_violation_frames = m.rss_violation_frames;
+  row.fallback_cycles = r.counters.fallback_cycles;
+  if (!r.trace.empty()) {
+    // Lane-change directions from the step trace (lane 0 is the leftmost: a decrease is a move left).
+    row.lane_changes_left = 0;
+    row.lane_changes_right = 0;
+    double lane_sum = 0.0;
+    for (std::size_t i = 0; i < r.trace.size(); ++i) {
+      lane_sum += r.trace[i].lane;
+      if (i == 0) continue;
+      if (r.trace[i].lane < r.trace[i - 1].lane) ++row.lane_changes_left;
+      if (r.trace[i].lane > r.trace[i - 1].lane) ++row.lane_changes_right;
+    }
+    row.mean_lane = lane_sum / static_cast<double>(r.trace.size());
+  }
+  row.wall_time = wall_time;
+  return row;
+}
+
+nlohmann::json to_json(const EpisodeRow& r) {
+  auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  return {{"agent", r.agent},
+          {"preference", r.preference},
+          {"density", r.density},
+          {"seed", r.seed},
+          {"sim_time", r.sim_time},
+          {"frames", r.frames},
+          {"mean_speed", r.mean_speed},
+          {"min_ttc_front", opt(r.min_ttc_front)},
+          {"min_ttc_rear", opt(r.min_ttc_rear)},
+          {"crashed", r.crashed},
+          {"success", r.success},
+          {"lane_changes", r.lane_changes},
+          {"overtakes_left", r.overtakes_left},
+          {"overtakes_right", r.overtakes_right},
+          {"lane_time_share", r.lane_time_share},
+          {"sandwiched_time", opt(r.sandwiched_time)},
+          {"rss_violation_frames", r.rss_violation_frames},
+          {"lane_changes_left", r.lane_changes_left},
+          {"lane_changes_right", r.lane_changes_right},
+          {"mean_lane", r.mean_lane},
+          {"fallback_cycles", r.fallback_cycles},
+          {"preferences_applied", r.preferences_applied},
+          {"wall_time", r.wall_time}};
+}
+
+EpisodeRow row_from_json(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(fmt::format("{}: expected a JSON object", where));
+  auto field = [&](const char* key) -> const nlohmann::json& {
+    const auto it = j.find(key);
+    if (it == j.end()) throw InputError(fmt::format("{}: missing field '{}'", where, key));
+    return *it;
+  };
+  auto get = [&](const char* key, auto& out, bool (nlohmann::json::*is)() const noexcept, const char* what) {
+    const nlohmann::json& v = field(key);
+    if (!(v.*is)()) throw InputError(fmt::format("{}: field '{}': expected {}", where, key, what));
+    out = v.get<std::decay_t<decltype(out)>>();
+  };
+  auto get_opt = [&](const char* key, std::optional<double>& out) {
+    const nlohmann::json& v = field(key);
+    if (v.is_null()) out.reset();
+    else if (v.is_number()) out = v.get<double>();
+    else throw InputError(fmt::format("{}: field '{}': expected a number or null", where, key));
+  };
+  EpisodeRow r;
+  get("agent", r.agent, &nlohmann::json::is_string, "a string");
+  get("preference", r.preference, &nlohmann::json::is_string, "a string");
+  get("density", r.density, &nlohmann::json::is_number, "a number");
+  get("seed", r.seed, &nlohmann::json::is_number_unsigned, "a non-negative integer");
+  get("sim_time", r.sim_time, &nlohmann::json::is_number, "a number");
+  get("frames", r.frames, &nlohmann::json::is_number_integer, "an integer");
+  get("mean_speed", r.mean_speed, &nlohmann::json::is_number, "a number");
+  get_opt("min_ttc_front", r.min_ttc_front);
+  get_opt("min_ttc_rear", r.min_ttc_rear);
+  get("crashed", r.crashed, &nlohmann::json::is_boolean, "true or false");
+  get("success", r.success, &nlohmann::json::is_boolean, "true or false");
+  get("lane_changes", r.lane_changes, &nlohmann::json::is_number_integer, "an integer");
+  get("overtakes_left", r.overtakes_left, &nlohmann::json::is_number_integer, "an integer");
+  get("overtakes_right", r.overtakes_right, &nlohmann::json::is_number_integer, "an integer");
+  const nlohmann::json& share = field("lane_time_share");
+  if (!share.is_array()) throw InputError(fmt::format("{}: field 'lane_time_share': expected a list", where));
+  for (const auto& s : share) {
+    if (!s.is_number()) throw InputError(fmt::format("{}: field 'lane_time_share': expected numbers", where));
+    r.lane_time_share.push_back(s.get<double>());
+  }
+  get_opt("sandwiched_time", r.sandwiched_time);
+  get("rss_violation_frames", r.rss_violation_frames, &nlohmann::json::is_number_integer, "an integer");
+  get("lane_changes_left", r.lane_changes_left, &nlohmann::json::is_number_integer, "an integer");
+  get("lane_changes_right", r.lane_changes_right, &nlohmann::json::is_number_integer, "an integer");
+  get("mean_lane", r.mean_lane, &nlohmann::json::is_number, "a number");
+  get("fallback_cycles", r.fallback_cycles, &nlohmann::json::is_number_integer, "an integer");
+  get("preferences_applied", r.preferences_applied, &nlohmann::json::is_boolean, "true or false");
+  get("wall_time", r.wall_time, &nlohmann::json::is_number, "a number");
+  return r;
+}
+
+// ----------------------------------------------------------------------------------------------------
+// Episodes
+
+namespace {
+
+std::string shell_quote(const std::string& s) { return "'" + replace_all(s, "'", "'\\''") + "'"; }
+
+// One DQN episode by lgl-dqn, read back from its `lgl run`-style summary (agents::print_summary).
+EpisodeRow run_dqn_episode(const fs::path& binary, const std::string& model, const EpisodeSpec& spec) {
+  const std::string cmd = fmt::format("{} run --agent dqn --model {} --env paper --density {} --duration {} --seed {} --episodes 1",
+                                      shell_quote(binary.string()), shell_quote(model), spec.density, spec.duration, spec.seed);
+  const auto start = std::chrono::steady_clock::now();
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) throw std::runtime_error(fmt::format("cannot run '{}': {}", cmd, std::strerror(errno)));
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
+  const int status = ::pclose(pipe);
+  if (status != 0) throw std::runtime_error(fmt::format("'{}' failed (status {})", cmd, status));
+  EpisodeRow row;
+  row.agent = spec.agent;
+  row.preference = spec.preference;
+  row.density = spec.density;
+  row.seed = spec.seed;
+  int found = 0;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    auto value_after = [&](std::string_view prefix) -> std::optional<std::string> {
+      if (line.rfind(prefix, 0) != 0) return std::nullopt;
+      std::istringstream rest(line.substr(prefix.size()));
+      std::string v;
+      rest >> v;
+      return v;
+    };
+    auto number = [](const std::string& v) {
+      return v == "inf" ? std::numeric_limits<double>::infinity() : std::stod(v);
+    };
+    if (line.rfind("agent ", 0) == 0) {
+      const auto d = line.find("duration ");
+      const auto f = line.find('(', d);
+      if (d != std::string::npos && f != std::string::npos) {
+        row.sim_time = std::stod(line.substr(d + 9));
+        row.frames = std::stoi(line.substr(f + 1));
+        ++found;
+      }
+    } else if (auto v = value_after("mean speed")) {
+      row.mean_speed = number(*v);
+      ++found;
+    } else if (auto v = value_after("min TTC front")) {
+      const double t = number(*v);
+      if (std::isfinite(t)) row.min_ttc_front = t;
+      ++found;
+    } else if (auto v = value_after("min TTC rear")) {
+      const double t = number(*v);
+      if (std::isfinite(t)) row.min_ttc_rear = t;
+    } else if (auto v = value_after("success")) {
+      row.success = *v == "yes";
+      row.crashed = line.find("crashed: yes") != std::string::npos;
+      ++found;
+    } else if (auto v = value_after("lane changes")) {
+      row.lane_changes = std::stoi(*v);
+    } else if (line.rfind("overtakes", 0) == 0) {
+      std::sscanf(line.c_str(), "overtakes %*d (left %d, right %d)", &row.overtakes_left, &row.overtakes_right);
+    } else if (auto v = value_after("R0 violation")) {
+      row.rss_violation_frames = std::stoi(*v);
+    } else if (auto v = value_after("fallbacks")) {
+      row.fallback_cycles = std::stol(*v);
+    }
+  }
+  if (found < 4) throw std::runtime_error(fmt::format("'{}': no episode summary in its output", cmd));
+  row.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return row;
+}
+
+}  // namespace
+
+EpisodeFn make_episode_fn(const ExperimentConfig& config) {
+  validate(config);
+  // Parse every preference file now: a bad file fails before any episode runs.
+  auto prefs = std::make_shared<std::map<std::string, std::vector<htsl::Preference>>>();
+  if (config.study == Study::kPreferences) {
+    for (const std::string& name : config.preferences) {
+      if (name == "none") continue;
+      const fs::path path = fs::path(config.preferences_dir) / (name + ".pref");
+      std::ifstream f(path);
+      if (!f) throw InputError(fmt::format("preferences: cannot read '{}'", path.string()));
+      std::stringstream text;
+      text << f.rdbuf();
+      (*prefs)[name] = htsl::parse_preferences(text.str(), path.string());
+    }
+  }
+  const bool want_dqn = std::find(config.agents.begin(), config.agents.end(), "dqn") != config.agents.end();
+  const fs::path dqn_binary = dqn_binary_of(config);
+  if (want_dqn) {
+    if (::access(dqn_binary.c_str(), X_OK) != 0)
+      throw InputError(fmt::format("agents: dqn needs the lgl-dqn program, not found at '{}' (build with "
+                                   "-DLGL_WITH_TORCH=ON or set dqn_binary)", dqn_binary.string()));
+    for (double d : config.densities)
+      if (!fs::exists(dqn_model_for(config, d)))
+        throw InputError(fmt::format("dqn_model: no model file '{}' for density {}", dqn_model_for(config, d), d));
+  }
+  agents::AgentOptions options;
+  options.time_budget = config.time_budget;
+  options.horizon = config.horizon;
+  options.w3 = config.w3;
+  return [config, prefs, options, dqn_binary](const EpisodeSpec& spec) -> EpisodeRow {
+    if (spec.agent == "dqn") return run_dqn_episode(dqn_binary, dqn_model_for(config, spec.density), spec);
+    agents::AgentOptions agent_options = options;
+    bool applied = false;
+    if (spec.preference != "none") {
+      if (spec.agent != "lgl") throw InputError(fmt::format("preference '{}': only for agent lgl", spec.preference));
+      const auto it = prefs->find(spec.preference);
+      if (it == prefs->end()) throw InputError(fmt::format("preference '{}': not loaded", spec.preference));
+      agent_options.preferences = it->second;
+      applied = true;
+    }
+    const std::unique_ptr<agents::Agent> agent = agents::make_agent(spec.agent, agent_options);
+    sim::SimConfig sc = agents::paper_sim_config(spec.density, spec.seed);
+    sc.duration = spec.duration;
+    sim::Simulator simulator(sc);
+    const auto start = std::chrono::steady_clock::now();
+    const agents::EpisodeResult result = agents::run_episode(simulator, *agent, spec.seed);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EpisodeRow row = make_row(result, spec, wall);
+    row.preferences_applied = applied;
+    return row;
+  };
+}
+
+// ----------------------------------------------------------------------------------------------------
+// Results file
+
+namespace {
+
+using RowKey = std::tuple<std::string, std::string, double, std::uint64_t>;
+RowKey key_of(const EpisodeRow& r) { return {r.agent, r.preference, r.density, r.seed}; }
+RowKey key_of(const EpisodeSpec& s) { return {s.agent, s.preference, s.density, s.seed}; }
+
+void write_all(int fd, const std::string& data, const std::string& path) {
+  std::size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(fmt::format("{}: write failed: {}", path, std::strerror(errno)));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+// Writes `text` to `path` via a temporary file, fsync and rename: the file is either old or complete.
+void write_atomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", tmp.string(), std::strerror(errno)));
+  try {
+    write_all(fd, text, tmp.string());
+    ::fsync(fd);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+ResultsFile read_results(const std::string& path) {
+  ResultsFile out;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return out;
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(fmt::format("{}: cannot read", path));
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) {  // interrupted while writing this row: it does not count
+      out.torn_tail = true;
+      break;
+    }
+    ++line_no;
+    const std::string line = text.substr(pos, end - pos);
+    const std::string where = fmt::format("{}:{}", path, line_no);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(fmt::format("{}: not a JSON line: {}", where, e.what()));
+    }
+    if (line_no == 1) {
+      if (!j.is_object() || !j.contains("header"))
+        throw InputError(fmt::format("{}: not an `lgl experiment` results file (no header line)", where));
+      out.header = j["header"];
+    } else {
+      out.rows.push_back(row_from_json(j, where));
+    }
+    pos = end + 1;
+    out.valid_bytes = pos;
+  }
+  if (line_no == 0 && !text.empty())
+    throw InputError(fmt::format("{}: not an `lgl experiment` results file (no header line)", path));
+  return out;
+}
+
+RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episode, const ProgressFn& progress) {
+  validate(config);
+  const fs::path dir(config.out_dir);
+  const fs::path path = dir / "results.jsonl";
+  const nlohmann::json fp = fingerprint(config);
+  ResultsFile existing = read_results(path.string());
+  if (!existing.header.is_null()) {
+    if (!existing.header.is_object())
+      throw InputError(fmt::format("{}: malformed header", path.string()));
+    for (const auto& [key, value] : fp.items()) {
+      const auto it = existing.header.find(key);
+      if (it == existing.header.end() || *it != value)
+        throw InputError(fmt::format("{}: written by another config ({} = {} there, {} now); use another --out",
+                                     path.string(), key, it == existing.header.end() ? "missing" : it->dump(),
+                                     value.dump()));
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(fmt::format("out_dir: cannot create '{}': {}", dir.string(), ec.message()));
+  if (existing.header.is_null()) {
+    write_atomically(path, nlohmann::json{{"header", fp}}.dump() + "\n");
+  } else if (existing.torn_tail) {
+    fs::resize_file(path, existing.valid_bytes);  // drop the row a crash left half-written
+  }
+
+  std::set<RowKey> done;
+  for (const EpisodeRow& r : existing.rows) done.insert(key_of(r));
+  std::vector<EpisodeSpec> todo;
+  RunReport report;
+  for (const EpisodeSpec& s : plan_episodes(config)) {
+    if (done.count(key_of(s))) ++report.skipped;
+    else todo.push_back(s);
+  }
+  if (todo.empty()) return report;
+
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND);
+  if (fd < 0) throw InputError(fmt::format("{}: cannot append: {}", path.string(), std::strerror(errno)));
+  std::mutex mutex;
+  std::exception_ptr failure;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  const int total = static_cast<int>(todo.size());
+  auto worker = [&] {
+    while (!stop.load()) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= todo.size()) return;
+      try {
+        const EpisodeRow row = episode(todo[i]);
+        const std::string line = to_json(row).dump() + "\n";
+        std::lock_guard<std::mutex> lock(mutex);
+        write_all(fd, line, path.string());  // one write() of the whole line, then fsync
+        ::fsync(fd);
+        ++report.ran;
+        if (progress) progress(row, report.ran, total);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+        stop.store(true);
+        return;
+      }
+    }
+  };
+  const int jobs = std::min<int>(config.jobs, total);
+  if (jobs <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> threads;
+    for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
+    for (std::thread& t : threads) t.join();
+  }
+  ::close(fd);
+  if (failure) std::rethrow_exception(failure);
+  return report;
+}
+
+// ----------------------------------------------------------------------------------------------------
+// Summary
+
+Stat stat_of(const std::vector<double>& values) {
+  Stat s;
+  double sum = 0.0;
+  std::vector<double> finite;
+  for (double v : values)
+    if (std::isfinite(v)) {
+      sum += v;
+      finite.push_back(v);
+    }
+  s.n = static_cast<int>(finite.size());
+  if (s.n == 0) return s;
+  s.mean = sum / s.n;
+  std::sort(finite.begin(), finite.end());
+  const std::size_t mid = finite.size() / 2;
+  s.median = finite.size() % 2 ? finite[mid] : 0.5 * (finite[mid - 1] + finite[mid]);
+  if (s.n < 2) return s;
+  double sq = 0.0;
+  for (double v : values)
+    if (std::isfinite(v)) sq += (v - s.mean) * (v - s.mean);
+  s.sd = std::sqrt(sq / (s.n - 1));
+  return s;
+}
+
+namespace {
+
+int agent_rank(const std::string& a) {
+  static const std::vector<std::string> order{"lgl", "lattice", "dqn", "idm-mobil"};
+  const auto it = std::find(order.begin(), order.end(), a);
+  return static_cast<int>(it - order.begin());
+}
+
+// "none" first, then pf1 < pf2 < ... < pf10 (numeric suffix), then other names alphabetically.
+bool pref_less(const std::string& a, const std::string& b) {
+  auto rank = [](const std::string& p) -> std::pair<int, long> {
+    if (p == "none") return {0, 0};
+    if (p.size() > 2 && p.rfind("pf", 0) == 0 && std::all_of(p.begin() + 2, p.end(), ::isdigit))
+      return {1, std::stol(p.substr(2))};
+    return {2, 0};
+  };
+  const auto ra = rank(a), rb = rank(b);
+  if (ra != rb) return ra < rb;
+  return a < b;
+}
+
+const char* method_name(const std::string& agent) {
+  if (agent == "lgl") return "LGL+Lattice";
+  if (agent == "lattice") return "Lattice";
+  if (agent == "dqn") return "RL (DQN)";
+  if (agent == "idm-mobil") return "IDM+MOBIL";
+  return nullptr;
+}
+
+std::string density_label(double d) {
+  if (d == 1.0) return "High (1.0)";
+  if (d == 0.5) return "Low (0.5)";
+  return fmt::format("{:g}", d);
+}
+
+std::string cell(const Stat& s, int digits = 2) {
+  if (s.n == 0) return "–";
+  if (s.n < 2) return fmt::format("{:.{}f} (–)", s.mean, digits);
+  return fmt::format("{:.{}f} ({:.{}f})", s.mean, digits, s.sd, digits);
+}
+
+nlohmann::json stat_json(const Stat& s) {
+  return {{"n", s.n}, {"mean", s.n ? nlohmann::json(s.mean) : nlohmann::json(nullptr)},
+          {"sd", s.n >= 2 ? nlohmann::json(s.sd) : nlohmann::json(nullptr)},
+          {"median", s.n ? nlohmann::json(s.median) : nlohmann::json(nullptr)}};
+}
+
+}  // namespace
+
+std::vector<GroupSummary> summarise(const std::vector<EpisodeRow>& rows) {
+  std::set<RowKey> seen;
+  std::vector<std::vector<const EpisodeRow*>> groups;
+  std::vector<GroupSummary> out;
+  for (const EpisodeRow& r : rows) {
+    if (!seen.insert(key_of(r)).second) continue;
+    std::size_t g = 0;
+    while (g < out.size() && !(out[g].agent == r.agent && out[g].preference == r.preference && out[g].density == r.density))
+      ++g;
+    if (g == out.size()) {
+      GroupSummary s;
+      s.agent = r.agent;
+      s.preference = r.preference;
+      s.density = r.density;
+      out.push_back(s);
+      groups.emplace_back();
+    }
+    groups[g].push_back(&r);
+  }
+  for (std::size_t g = 0; g < out.size(); ++g) {
+    GroupSummary& s = out[g];
+    const auto& rs = groups[g];
+    s.episodes = static_cast<int>(rs.size());
+    auto collect = [&](auto fn) {
+      std::vector<double> v;
+      for (const EpisodeRow* r : rs) {
+        const std::optional<double> x = fn(*r);
+        if (x) v.push_back(*x);
+      }
+      return stat_of(v);
+    };
+    using O = std::optional<double>;
+    s.speed = collect([](const EpisodeRow& r) { return O(r.mean_speed); });
+    s.min_ttc = collect([](const EpisodeRow& r) { return r.min_ttc_front; });
+    int successes = 0;
+    for (const EpisodeRow* r : rs) {
+      successes += r->success ? 1 : 0;
+      s.crashes += r->crashed ? 1 : 0;
+    }
+    s.success_pct = 100.0 * successes / static_cast<double>(rs.size());
+    s.overtakes_right = collect([](const EpisodeRow& r) { return O(r.overtakes_right); });
+    s.overtakes_left = collect([](const EpisodeRow& r) { return O(r.overtakes_left); });
+    s.lane_changes = collect([](const EpisodeRow& r) { return O(r.lane_changes); });
+    s.lane_changes_left = collect([](const EpisodeRow& r) { return r.lane_changes_left < 0 ? O() : O(r.lane_changes_left); });
+    s.lane_changes_right = collect([](const EpisodeRow& r) { return r.lane_changes_right < 0 ? O() : O(r.lane_changes_right); });
+    s.rightmost_share = collect([](const EpisodeRow& r) { return r.lane_time_share.empty() ? O() : O(r.lane_time_share.back()); });
+    s.leftmost_share = collect([](const EpisodeRow& r) { return r.lane_time_share.empty() ? O() : O(r.lane_time_share.front()); });
+    s.mean_lane = collect([](const EpisodeRow& r) { return r.mean_lane < 0 ? O() : O(r.mean_lane); });
+    s.sandwiched_time = collect([](const EpisodeRow& r) { return r.sandwiched_time; });
+    s.rss_violation_frames = collect([](const EpisodeRow& r) { return O(r.rss_violation_frames); });
+    s.wall_time = collect([](const EpisodeRow& r) { return O(r.wall_time); });
+  }
+  std::stable_sort(out.begin(), out.end(), [](const GroupSummary& a, const GroupSummary& b) {
+    if (a.density != b.density) return a.density > b.density;
+    if (agent_rank(a.agent) != agent_rank(b.agent)) return agent_rank(a.agent) < agent_rank(b.agent);
+    if (a.agent != b.agent) return a.agent < b.agent;
+    return pref_less(a.preference, b.preference);
+  });
+  return out;
+}
+
+std::string table1_markdown(const std::vector<GroupSummary>& groups) {
+  std::string md =
+      "| Dens. | Method | Ave. Speed [m/s] | Min. TTC [s] | Succ.% | episodes | finite TTC | median min. TTC [s] | crashes | R0 frames |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const GroupSummary& g : groups) {
+    if (g.preference != "none") continue;
+    const char* m = method_name(g.agent);
+    md += fmt::format("| {} | {} | {} | {} | {:.1f} | {} | {} | {} | {} | {} |\n", density_label(g.density),
+                      m ? m : g.agent.c_str(), cell(g.speed), cell(g.min_ttc), g.success_pct, g.episodes, g.min_ttc.n,
+                      g.min_ttc.n ? fmt::format("{:.2f}", g.min_ttc.median) : "–", g.crashes,
+                      cell(g.rss_violation_frames, 1));
+  }
+  return md;
+}
+
+std::string preferences_markdown(const std::vector<GroupSummary>& groups) {
+  const bool any = std::any_of(groups.begin(), groups.end(), [](const GroupSummary& g) { return g.preference != "none"; });
+  if (!any) return "";
+  std::string md =
+      "| Dens. | Pref. | episodes | overtakes right | overtakes left | rightmost lane share | leftmost lane share | "
+      "mean lane | sandwiched [s] | lane changes (left/right) | Ave. Speed [m/s] | Succ.% |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const GroupSummary& g : groups) {
+    if (g.agent != "lgl") continue;
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1f} / {:.1f} | {} | {:.1f} |\n",
+                      density_label(g.density), g.preference, g.episodes, cell(g.overtakes_right), cell(g.overtakes_left),
+                      cell(g.rightmost_share), cell(g.leftmost_share), cell(g.mean_lane), cell(g.sandwiched_time),
+                      g.lane_changes_left.mean, g.lane_changes_right.mean, cell(g.speed), g.success_pct);
+  }
+  return md;
+}
+
+nlohmann::json summary_json(const std::vector<GroupSummary>& groups) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const GroupSummary& g : groups) {
+    arr.push_back({{"agent", g.agent},
+                   {"preference", g.preference},
+                   {"density", g.density},
+                   {"episodes", g.episodes},
+                   {"ave_speed", stat_json(g.speed)},
+                   {"min_ttc_front", stat_json(g.min_ttc)},
+                   {"success_pct", g.success_pct},
+                   {"crashes", g.crashes},
+                   {"overtakes_right", stat_json(g.overtakes_right)},
+                   {"overtakes_left", stat_json(g.overtakes_left)},
+                   {"lane_changes", stat_json(g.lane_changes)},
+                   {"lane_changes_left", stat_json(g.lane_changes_left)},
+                   {"lane_changes_right", stat_json(g.lane_changes_right)},
+                   {"rightmost_lane_share", stat_json(g.rightmost_share)},
+                   {"leftmost_lane_share", stat_json(g.leftmost_share)},
+                   {"mean_lane", stat_json(g.mean_lane)},
+                   {"sandwiched_time", stat_json(g.sandwiched_time)},
+                   {"rss_violation_frames", stat_json(g.rss_violation_frames)},
+                   {"wall_time", stat_json(g.wall_time)}});
+  }
+  return {{"groups", arr}};
+}
+
+std::string summarise_dir(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("{}: not a directory", dir));
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_regular_file() && e.path().extension() == ".jsonl") files.push_back(e.path());
+  if (files.empty()) throw InputError(fmt::format("{}: no *.jsonl results file", dir));
+  std::sort(files.begin(), files.end());
+  std::vector<EpisodeRow> rows;
+  for (const fs::path& f : files) {
+    ResultsFile r = read_results(f.string());
+    rows.insert(rows.end(), r.rows.begin(), r.rows.end());
+  }
+  if (rows.empty()) throw InputError(fmt::format("{}: the results files hold no episode yet", dir));
+  const std::vector<GroupSummary> groups = summarise(rows);
+  write_atomically(fs::path(dir) / "summary.json", summary_json(groups).dump(2) + "\n");
+  std::string md = table1_markdown(groups);
+  const std::string pref = preferences_markdown(groups);
+  if (!pref.empty()) md += "\n" + pref;
+  return md;
+}
+
+}  // namespace lgl::experiment

@@ -1,0 +1,182 @@
+// Real (short) episodes through the experiment's episode function, and the command line.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <algorithm>
+#include <filesystem>
+#include <unistd.h>
+#include <sys/wait.h>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "lgl/agents/lgl_agent.hpp"
+#include "lgl/experiment/experiment.hpp"
+#include "lgl/util/error.hpp"
+
+namespace fs = std::filesystem;
+using namespace lgl::experiment;
+
+namespace {
+
+nlohmann::json without_wall_time(const EpisodeRow& r) {
+  nlohmann::json j = to_json(r);
+  j.erase("wall_time");
+  return j;
+}
+
+
+struct CliResult {
+  int status = 0;
+  std::string out;
+};
+
+CliResult run_cli(const std::string& args) {
+  const std::string cmd = std::string(LGL_CLI) + " " + args + " 2>&1";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
+  CliResult r;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe.get())) > 0;) r.out.append(buf, n);
+  const int status = ::pclose(pipe.release());
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+}  // namespace
+
+TEST(ExperimentEpisodes, SameSeedGivesTheSameRowForEveryAgent) {
+  ExperimentConfig c;
+  const EpisodeFn fn = make_episode_fn(c);
+  for (const char* agent : {"lgl", "lattice", "idm-mobil"}) {
+    const EpisodeSpec spec{agent, "none", 1.0, 11, 3.0};
+    const EpisodeRow a = fn(spec);
+    const EpisodeRow b = fn(spec);
+    EXPECT_EQ(without_wall_time(a), without_wall_time(b)) << agent;
+    EXPECT_EQ(a.agent, agent);
+    EXPECT_EQ(a.seed, 11u);
+    EXPECT_EQ(a.frames, 45);  // 3 s at 15 Hz
+    EXPECT_NEAR(a.sim_time, 3.0, 1e-9);
+    EXPECT_TRUE(a.success) << agent;
+    EXPECT_GT(a.mean_speed, 10.0);
+    ASSERT_EQ(a.lane_time_share.size(), 4u);
+    EXPECT_GE(a.mean_lane, 0.0);
+    EXPECT_LE(a.mean_lane, 3.0);
+    // Each lane change seen in the trace has a direction.
+    EXPECT_EQ(a.lane_changes_left + a.lane_changes_right, a.lane_changes) << agent;
+    // Another seed is another episode.
+    const EpisodeRow other = fn({agent, "none", 1.0, 12, 3.0});
+    EXPECT_NE(without_wall_time(other), without_wall_time(a)) << agent;
+  }
+}
+
+TEST(ExperimentEpisodes, PreferenceEpisodesReportWhetherTheAgentTookThePreferences) {
+  ExperimentConfig c = default_config(Study::kPreferences);
+  c.preferences = {"none", "pf3"};
+  const EpisodeFn fn = make_episode_fn(c);
+  const EpisodeRow base = fn({"lgl", "none", 1.0, 5, 3.0});
+  const EpisodeRow pf3 = fn({"lgl", "pf3", 1.0, 5, 3.0});
+  EXPECT_FALSE(base.preferences_applied);
+  EXPECT_EQ(pf3.preference, "pf3");
+  EXPECT_TRUE(pf3.preferences_applied);
+}
+
+TEST(ExperimentCli, BadInputExitsTwoAndWritesNothing) {
+  const fs::path out = fs::temp_directory_path() / ("lgl_exp_cli_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  CliResult r = run_cli("experiment table1 --agents lgl,warp-drive --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("warp-drive"), std::string::npos) << r.out;
+  r = run_cli("experiment table1 --densities 1.0,abc --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("abc"), std::string::npos) << r.out;
+  r = run_cli("experiment table1 --config /nonexistent/exp.yaml --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("/nonexistent/exp.yaml"), std::string::npos) << r.out;
+  r = run_cli("experiment preferences --preferences none,pf9 --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("pf9.pref"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out));
+  r = run_cli("experiment summary " + out.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+}
+
+TEST(ExperimentCli, ShortRunPrintsTableAndResumes) {
+  const fs::path out = fs::temp_directory_path() / ("lgl_exp_cli_run_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string args = "experiment table1 --agents idm-mobil --densities 1.0 --episodes 2 --duration 2 --quiet --out " + out.string();
+  CliResult r = run_cli(args);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("| High (1.0) | IDM+MOBIL |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 episodes run, 0 already"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  r = run_cli(args);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("0 episodes run, 2 already"), std::string::npos) << r.out;
+  // Another duration into the same directory is refused.
+  r = run_cli("experiment table1 --agents idm-mobil --densities 1.0 --episodes 2 --duration 3 --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("another config"), std::string::npos) << r.out;
+  r = run_cli("experiment summary " + out.string());
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("| High (1.0) | IDM+MOBIL |"), std::string::npos) << r.out;
+  fs::remove_all(out);
+}
+
+TEST(ExperimentEpisodes, DqnRowsAreReadFromTheLglDqnSummary) {
+  const fs::path dir = fs::temp_directory_path() / ("lgl_exp_fake_dqn_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path model = dir / "model_1.0.pt";
+  std::ofstream(model) << "not a real model";
+  // A stand-in for lgl-dqn printing agents::print_summary's layout.
+  const fs::path fake = dir / "lgl-dqn";
+  {
+    std::ofstream f(fake);
+    f << "#!/bin/sh\n"
+         "echo 'episode seed reward steps crashed success mean_speed_mps distance_m lane_changes rss_violation_frames'\n"
+         "echo '0 42 10.0 20 1 0 27.500 550.0 4 7'\n"
+         "echo 'agent dqn  density 1  seed 42  duration 20.3 s (305 frames)'\n"
+         "echo 'mean speed      27.50 m/s   (paper LGL+Lattice, high density: 24.75)'\n"
+         "echo 'min TTC front   0.75 s     (paper: 1.98)'\n"
+         "echo 'min TTC rear    inf s'\n"
+         "echo 'success         no  (crashed: yes)'\n"
+         "echo 'lane changes    4'\n"
+         "echo 'overtakes       3  (left 1, right 2)'\n"
+         "echo 'R0 violation    7 frames'\n"
+         "echo 'fallbacks       0 cycles: unsat=0'\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  ExperimentConfig c;
+  c.agents = {"dqn"};
+  c.densities = {1.0};
+  c.dqn_binary = fake.string();
+  c.dqn_model = (dir / "model_{density}.pt").string();
+  const EpisodeFn fn = make_episode_fn(c);
+  const EpisodeRow r = fn({"dqn", "none", 1.0, 42, 60.0});
+  EXPECT_EQ(r.agent, "dqn");
+  EXPECT_EQ(r.seed, 42u);
+  EXPECT_DOUBLE_EQ(r.sim_time, 20.3);
+  EXPECT_EQ(r.frames, 305);
+  EXPECT_DOUBLE_EQ(r.mean_speed, 27.5);
+  ASSERT_TRUE(r.min_ttc_front.has_value());
+  EXPECT_DOUBLE_EQ(*r.min_ttc_front, 0.75);
+  EXPECT_FALSE(r.min_ttc_rear.has_value());
+  EXPECT_FALSE(r.success);
+  EXPECT_TRUE(r.crashed);
+  EXPECT_EQ(r.lane_changes, 4);
+  EXPECT_EQ(r.overtakes_left, 1);
+  EXPECT_EQ(r.overtakes_right, 2);
+  EXPECT_EQ(r.rss_violation_frames, 7);
+  EXPECT_TRUE(r.lane_time_share.empty());  // not reported by lgl-dqn
+  EXPECT_FALSE(r.sandwiched_time.has_value());
+  // A model for a density that has none is an input error before anything runs.
+  c.densities = {0.5};
+  EXPECT_THROW((void)make_episode_fn(c), lgl::InputError);
+  // A failing lgl-dqn fails the episode.
+  std::ofstream(fake) << "#!/bin/sh\necho 'lgl-dqn: error' >&2\nexit 2\n";
+  c.densities = {1.0};
+  EXPECT_THROW((void)make_episode_fn(c)({"dqn", "none", 1.0, 1, 60.0}), std::runtime_error);
+  fs::remove_all(dir);
+}

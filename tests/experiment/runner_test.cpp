@@ -1,0 +1,385 @@
+// The experiment runner: one complete row per finished episode, crash safety, resume, config checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <unistd.h>
+#include <atomic>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lgl/experiment/experiment.hpp"
+#include "lgl/util/error.hpp"
+
+namespace fs = std::filesystem;
+using namespace lgl::experiment;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("lgl_exp_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// A fake episode whose row is a pure function of the spec (no simulator).
+EpisodeRow fake_row(const EpisodeSpec& s) {
+  EpisodeRow r;
+  r.agent = s.agent;
+  r.preference = s.preference;
+  r.density = s.density;
+  r.seed = s.seed;
+  r.sim_time = s.duration;
+  r.frames = static_cast<int>(s.duration * 15);
+  r.mean_speed = 20.0 + static_cast<double>(s.seed);
+  r.min_ttc_front = 1.0 + 0.25 * static_cast<double>(s.seed);
+  r.success = true;
+  r.lane_time_share = {0.25, 0.25, 0.25, 0.25};
+  r.sandwiched_time = 0.5;
+  return r;
+}
+
+ExperimentConfig small_config(const fs::path& out, int episodes = 5) {
+  ExperimentConfig c;
+  c.agents = {"lgl", "idm-mobil"};
+  c.densities = {1.0};
+  c.episodes = episodes;
+  c.first_seed = 100;
+  c.duration = 2.0;
+  c.out_dir = out.string();
+  return c;
+}
+
+// Every line ends with '\n' and parses; returns the number of row lines (header excluded).
+int complete_rows(const fs::path& file) {
+  const std::string text = slurp(file);
+  EXPECT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');
+  std::istringstream in(text);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) {
+    EXPECT_TRUE(nlohmann::json::accept(line)) << line;
+    ++lines;
+  }
+  return lines - 1;
+}
+
+}  // namespace
+
+TEST(ExperimentRunner, PlanUsesExplicitSeedsForEveryAgent) {
+  ExperimentConfig c = small_config("/nonexistent", 3);
+  c.densities = {1.0, 0.5};
+  const auto plan = plan_episodes(c);
+  ASSERT_EQ(plan.size(), 2u * 2u * 3u);
+  std::multiset<std::uint64_t> seeds;
+  for (const auto& s : plan) {
+    seeds.insert(s.seed);
+    EXPECT_EQ(s.preference, "none");
+    EXPECT_DOUBLE_EQ(s.duration, 2.0);
+  }
+  // Seeds 100, 101, 102, each once per (agent, density) pair.
+  EXPECT_EQ(seeds.count(100), 4u);
+  EXPECT_EQ(seeds.count(102), 4u);
+  EXPECT_EQ(seeds.count(103), 0u);
+}
+
+TEST(ExperimentRunner, CrashAfterKRowsLeavesExactlyKCompleteRowsAndResumeRunsTheRest) {
+  const fs::path out = fresh_dir("crash");
+  const ExperimentConfig c = small_config(out);  // 2 agents x 5 seeds = 10 episodes
+  const int k = 4;
+  int calls = 0;
+  const EpisodeFn crashing = [&](const EpisodeSpec& s) -> EpisodeRow {
+    if (calls++ == k) throw std::runtime_error("simulated crash");
+    return fake_row(s);
+  };
+  EXPECT_THROW(run_experiment(c, crashing), std::runtime_error);
+  const fs::path file = out / "results.jsonl";
+  EXPECT_EQ(complete_rows(file), k);
+  const ResultsFile before = read_results(file.string());
+  ASSERT_EQ(before.rows.size(), static_cast<std::size_t>(k));
+  EXPECT_FALSE(before.torn_tail);
+
+  std::set<std::pair<std::string, std::uint64_t>> present, rerun;
+  for (const EpisodeRow& r : before.rows) present.insert({r.agent, r.seed});
+  const EpisodeFn recording = [&](const EpisodeSpec& s) {
+    rerun.insert({s.agent, s.seed});
+    return fake_row(s);
+  };
+  const RunReport report = run_experiment(c, recording);
+  EXPECT_EQ(report.skipped, k);
+  EXPECT_EQ(report.ran, 10 - k);
+  EXPECT_EQ(rerun.size(), static_cast<std::size_t>(10 - k));
+  for (const auto& key : rerun) EXPECT_EQ(present.count(key), 0u) << key.first << " " << key.second;
+  EXPECT_EQ(complete_rows(file), 10);
+  // A third run has nothing left to do.
+  int third = 0;
+  const RunReport again = run_experiment(c, [&](const EpisodeSpec& s) {
+    ++third;
+    return fake_row(s);
+  });
+  EXPECT_EQ(third, 0);
+  EXPECT_EQ(again.skipped, 10);
+  fs::remove_all(out);
+}
+
+TEST(ExperimentRunner, TornLastLineIsDroppedAndItsEpisodeRerun) {
+  const fs::path out = fresh_dir("torn");
+  const ExperimentConfig c = small_config(out, 3);
+  int calls = 0;
+  EXPECT_THROW(run_experiment(c,
+                              [&](const EpisodeSpec& s) -> EpisodeRow {
+                                if (calls++ == 2) throw std::runtime_error("crash");
+                                return fake_row(s);
+                              }),
+               std::runtime_error);
+  const fs::path file = out / "results.jsonl";
+  // A crash in the middle of a write: half of a row, no newline.
+  const std::string full = to_json(fake_row({"lgl", "none", 1.0, 102, 2.0})).dump();
+  {
+    std::ofstream f(file, std::ios::app | std::ios::binary);
+    f << full.substr(0, full.size() / 2);
+  }
+  const ResultsFile torn = read_results(file.string());
+  EXPECT_TRUE(torn.torn_tail);
+  EXPECT_EQ(torn.rows.size(), 2u);
+  std::vector<std::uint64_t> rerun;
+  const RunReport report = run_experiment(c, [&](const EpisodeSpec& s) {
+    rerun.push_back(s.seed);
+    return fake_row(s);
+  });
+  EXPECT_EQ(report.skipped, 2);
+  EXPECT_EQ(report.ran, 4);
+  EXPECT_EQ(complete_rows(file), 6);
+  EXPECT_FALSE(read_results(file.string()).torn_tail);
+  fs::remove_all(out);
+}
+
+TEST(ExperimentRunner, ParallelJobsWriteCompleteRowsAndStopOnFailure) {
+  const fs::path out = fresh_dir("jobs");
+  ExperimentConfig c = small_config(out, 6);
+  c.jobs = 2;
+  std::atomic<int> calls{0};
+  EXPECT_THROW(run_experiment(c,
+                              [&](const EpisodeSpec& s) -> EpisodeRow {
+                                if (s.agent == "idm-mobil" && s.seed == 102) throw std::runtime_error("crash");
+                                ++calls;
+                                return fake_row(s);
+                              }),
+               std::runtime_error);
+  const fs::path file = out / "results.jsonl";
+  const int written = complete_rows(file);
+  EXPECT_EQ(written, calls.load());  // every finished episode was written, and only those
+  EXPECT_LT(written, 12);
+  const RunReport report = run_experiment(c, fake_row);
+  EXPECT_EQ(report.skipped + report.ran, 12);
+  EXPECT_EQ(complete_rows(file), 12);
+  std::set<std::pair<std::string, std::uint64_t>> keys;
+  for (const EpisodeRow& r : read_results(file.string()).rows) keys.insert({r.agent, r.seed});
+  EXPECT_EQ(keys.size(), 12u);
+  fs::remove_all(out);
+}
+
+TEST(ExperimentRunner, RowJsonRoundTrip) {
+  EpisodeRow r = fake_row({"lattice", "pf3", 0.5, 7, 60.0});
+  r.min_ttc_rear.reset();
+  r.crashed = true;
+  r.overtakes_right = 3;
+  r.lane_changes_left = 2;
+  r.mean_lane = 1.25;
+  const EpisodeRow back = row_from_json(nlohmann::json::parse(to_json(r).dump()), "test");
+  EXPECT_EQ(to_json(back), to_json(r));
+  EXPECT_FALSE(back.min_ttc_rear.has_value());
+  EXPECT_DOUBLE_EQ(*back.min_ttc_front, *r.min_ttc_front);
+}
+
+TEST(ExperimentRunner, ResultsFileOfAnotherConfigIsRefusedAndLeftUnchanged) {
+  const fs::path out = fresh_dir("fingerprint");
+  ExperimentConfig c = small_config(out, 2);
+  run_experiment(c, fake_row);
+  const fs::path file = out / "results.jsonl";
+  const std::string before = slurp(file);
+  c.duration = 3.0;
+  int calls = 0;
+  try {
+    run_experiment(c, [&](const EpisodeSpec& s) {
+      ++calls;
+      return fake_row(s);
+    });
+    FAIL() << "expected lgl::InputError";
+  } catch (const lgl::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("results.jsonl"), std::string::npos) << what;
+    EXPECT_NE(what.find("duration"), std::string::npos) << what;
+  }
+  EXPECT_EQ(calls, 0);
+  EXPECT_EQ(slurp(file), before);
+  // More episodes / agents of the same config extend the file instead.
+  c.duration = 2.0;
+  c.episodes = 3;
+  EXPECT_EQ(run_experiment(c, fake_row).ran, 2);
+  fs::remove_all(out);
+}
+
+TEST(ExperimentRunner, MalformedResultsFilesAreInputErrorsNamingTheLine) {
+  const fs::path out = fresh_dir("malformed");
+  fs::create_directories(out);
+  const fs::path file = out / "results.jsonl";
+  {
+    std::ofstream f(file);
+    f << "{\"agent\":\"lgl\"}\n";
+  }
+  EXPECT_THROW(read_results(file.string()), lgl::InputError);
+  const ExperimentConfig c = small_config(out, 1);
+  EXPECT_THROW(run_experiment(c, fake_row), lgl::InputError);
+  {
+    std::ofstream f(file);
+    f << nlohmann::json{{"header", fingerprint(c)}}.dump() << "\n"
+      << to_json(fake_row({"lgl", "none", 1.0, 100, 2.0})).dump() << "\n"
+      << "{\"agent\": 3}\n";
+  }
+  const std::string before = slurp(file);
+  try {
+    read_results(file.string());
+    FAIL() << "expected lgl::InputError";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("results.jsonl:3"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(run_experiment(c, fake_row), lgl::InputError);
+  EXPECT_EQ(slurp(file), before);
+  fs::remove_all(out);
+}
+
+TEST(ExperimentConfigCheck, BadValuesNameTheField) {
+  auto message = [](const ExperimentConfig& c) -> std::string {
+    try {
+      validate(c);
+    } catch (const lgl::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  ExperimentConfig c;
+  EXPECT_EQ(message(c), "");
+  c.agents = {"lgl", "rl-magic"};
+  EXPECT_NE(message(c).find("rl-magic"), std::string::npos);
+  c = {};
+  c.agents = {"lgl", "lgl"};
+  EXPECT_NE(message(c).find("twice"), std::string::npos);
+  for (double d : {0.0, -0.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    c = {};
+    c.densities = {1.0, d};
+    EXPECT_NE(message(c).find("densities[1]"), std::string::npos) << d;
+  }
+  c = {};
+  c.episodes = 0;
+  EXPECT_NE(message(c).find("episodes"), std::string::npos);
+  c = {};
+  c.duration = -1.0;
+  EXPECT_NE(message(c).find("duration"), std::string::npos);
+  c = {};
+  c.jobs = 0;
+  EXPECT_NE(message(c).find("jobs"), std::string::npos);
+  c = default_config(Study::kPreferences);
+  EXPECT_EQ(message(c), "");
+  c.agents = {"lattice"};
+  EXPECT_NE(message(c).find("lgl only"), std::string::npos);
+}
+
+TEST(ExperimentConfigCheck, YamlConfigIsReadAndBadFilesAreNamed) {
+  const fs::path out = fresh_dir("yaml");
+  fs::create_directories(out);
+  const fs::path good = out / "good.yaml";
+  {
+    std::ofstream f(good);
+    f << "agents: [lattice, idm-mobil]\ndensities: [0.5]\nepisodes: 3\nfirst_seed: 9\nduration: 4.5\n"
+         "out_dir: somewhere\njobs: 2\nhorizon: 6\ntime_budget: 0\nw3: 0.5\n";
+  }
+  const ExperimentConfig c = load_config(good.string(), ExperimentConfig{});
+  EXPECT_EQ(c.agents, (std::vector<std::string>{"lattice", "idm-mobil"}));
+  EXPECT_EQ(c.densities, std::vector<double>{0.5});
+  EXPECT_EQ(c.episodes, 3);
+  EXPECT_EQ(c.first_seed, 9u);
+  EXPECT_DOUBLE_EQ(c.duration, 4.5);
+  EXPECT_EQ(c.out_dir, "somewhere");
+  EXPECT_EQ(c.jobs, 2);
+  EXPECT_EQ(c.horizon, 6);
+  EXPECT_DOUBLE_EQ(c.w3, 0.5);
+
+  auto message = [](const std::string& path) -> std::string {
+    try {
+      load_config(path, ExperimentConfig{});
+    } catch (const lgl::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message((out / "missing.yaml").string()).find("missing.yaml"), std::string::npos);
+  const fs::path unknown = out / "unknown.yaml";
+  std::ofstream(unknown) << "episodes: 3\nepsiodes: 4\n";
+  EXPECT_NE(message(unknown.string()).find("epsiodes"), std::string::npos);
+  const fs::path badval = out / "badval.yaml";
+  std::ofstream(badval) << "episodes: many\n";
+  const std::string m = message(badval.string());
+  EXPECT_NE(m.find("badval.yaml"), std::string::npos) << m;
+  EXPECT_NE(m.find("episodes"), std::string::npos) << m;
+  const fs::path notlist = out / "notlist.yaml";
+  std::ofstream(notlist) << "densities: 1.0\n";
+  EXPECT_NE(message(notlist.string()).find("densities"), std::string::npos);
+  // The shipped config is valid.
+  EXPECT_NO_THROW(validate(load_config(std::string(LGL_DATA_DIR) + "/../config/experiment_table1.yaml", {})));
+  EXPECT_NO_THROW(validate(load_config(std::string(LGL_DATA_DIR) + "/../config/experiment_preferences.yaml",
+                                       default_config(Study::kPreferences))));
+  fs::remove_all(out);
+}
+
+TEST(ExperimentConfigCheck, UnreadablePreferenceFileFailsBeforeAnythingIsWritten) {
+  const fs::path out = fresh_dir("badpref");
+  ExperimentConfig c = default_config(Study::kPreferences);
+  c.preferences = {"none", "pf_does_not_exist"};
+  c.out_dir = out.string();
+  try {
+    (void)make_episode_fn(c);
+    FAIL() << "expected lgl::InputError";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pf_does_not_exist.pref"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out));
+  // A malformed preference file is a parse error naming the file.
+  fs::create_directories(out);
+  std::ofstream(out / "broken.pref") << "-1 : F on(ego,\n";
+  c.preferences_dir = out.string();
+  c.preferences = {"broken"};
+  try {
+    (void)make_episode_fn(c);
+    FAIL() << "expected lgl::InputError";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.pref"), std::string::npos) << e.what();
+  }
+  fs::remove_all(out);
+}
+
+TEST(ExperimentConfigCheck, DqnNeedsTheProgram) {
+  ExperimentConfig c;
+  c.agents = {"dqn"};
+  c.dqn_binary = "/nonexistent/lgl-dqn";
+  try {
+    (void)make_episode_fn(c);
+    FAIL() << "expected lgl::InputError";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/lgl-dqn"), std::string::npos) << e.what();
+  }
+}
