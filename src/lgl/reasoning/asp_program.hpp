@@ -2,8 +2,8 @@
 //
 // Parts, grounded once per problem shape (cars, lanes, horizon H, formulas, predictions) in one call:
 //   base      domains, the S0 externals on0/2, d0/3, sd/3, the length choice end(n), live(t), #show
-//   state(t)  t = 0..H: the sign-order rule, every HTSL subformula at t (temporal ones through placeholders
-//             for t+1, fixed by query(t) at the last step), the goal (at the last step, not before)
+//   state(t)  t = 0..H: the sign-order rule, every HTSL subformula at t (temporal ones refer to t+1 and
+//             end where live(t+1) is false), the goal (at the last step, not before)
 //   step(t)   t = 1..H: actions at t-1, transition S_{t-1} -> S_t, safety R0-R3 and C (dead after end)
 //   check     psat(K) (preference K holds at step 0), pu(V) (utility level), ok(N,V)
 // The snapshot itself is `snapshot` (facts for the externals), used for printing only: the reasoner
@@ -22,7 +22,7 @@ struct AspProgram {
   std::string base, state, step, check;
   std::string snapshot;  ///< S0 as facts over on0/2, d0/3, sd/3
   int horizon = 0;       ///< H [steps]
-  std::vector<int> pref_utility;  ///< utility of preference K (psat(K, n))
+  std::vector<int> pref_utility;  ///< utility of preference K (psat(K))
   /// moves[i] != 0: car i may change distances (the ego, or a predicted inc_dist/dec_dist); d/4 atoms exist
   /// only for pairs with such a car, the other pairs are the time-free sd/3.
   std::vector<char> moves;
