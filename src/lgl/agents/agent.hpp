@@ -50,6 +50,8 @@ struct AgentCounters {
   std::array<long, 2> plan_attempts{};  ///< LGL: plan_in calls, areas on the ego's lane [0] / another lane [1]
   std::vector<double> cycle_ms;  ///< wall time of every act() [ms]
   std::vector<double> lgl_ms;    ///< LGL+Lattice: wall time of reasoning + guidance + ranking, on cycles that reasoned [ms]
+  double warmup_ms = 0.0;        ///< LGL: wall time of grounding the reasoner's shapes before the first cycle [ms]
+  long grounding_calls = 0;      ///< LGL: reasoning calls that had to ground a shape (none after a complete warm-up)
 };
 
 /// What the last act() did, for traces and drawings. Pointers stay valid until the next act()/reset().

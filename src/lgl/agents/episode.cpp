@@ -124,6 +124,9 @@ void print_summary(std::ostream& out, const EpisodeResult& r) {
   if (c.reasoning_calls > 0)
     fmt::print(out, "LGL latency     p50 {:.2f} ms  p99 {:.2f} ms  ({} reasoning calls, {} cycles reused S1, {} empty areas)\n",
                percentile(c.lgl_ms, 0.5), percentile(c.lgl_ms, 0.99), c.reasoning_calls, c.reused_cycles, c.empty_areas);
+  if (c.warmup_ms > 0.0 || c.grounding_calls > 0)
+    fmt::print(out, "LGL warm-up     {:.1f} ms grounding the reasoner before the first cycle; {} groundings while driving\n",
+               c.warmup_ms, c.grounding_calls);
   if (c.shield_cycles > 0) fmt::print(out, "R0 shield       braked in {} cycles\n", c.shield_cycles);
   if (c.rss_rejected_plans > 0) fmt::print(out, "R0-rejected     {} planned trajectories\n", c.rss_rejected_plans);
   fmt::print(out, "fallbacks       {} cycles:", c.fallback_cycles);

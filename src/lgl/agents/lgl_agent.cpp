@@ -60,8 +60,6 @@ void LglLatticeAgent::reset() {
   // the calls it served, so an episode could depend on the episodes before it.
   reasoner_ = std::make_unique<reasoning::Reasoner>(params_.reasoning);
   warmed_lanes_ = -1;
-  warmup_ms_ = 0.0;
-  grounding_calls_ = 0;
   counters_ = {};
   step_ = {};
 }
@@ -91,7 +89,7 @@ void LglLatticeAgent::warm_up(int lanes) {
   for (int k = 0; k <= 2 * lanes; ++k)
     reasoner_->prepare(make_problem(warm_up_snapshot(k, lanes, params_.selection, params_.rss)));
   warmed_lanes_ = lanes;
-  warmup_ms_ += ms_since(start);
+  counters_.warmup_ms += ms_since(start);
 }
 
 void LglLatticeAgent::ensure_planner(const sim::Road& road) {
@@ -217,7 +215,7 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
     bool reasoned_ok = true;
     try {
       reasoning_ = reasoner_->solve(make_problem(snapshot));
-      if (reasoning_.stats.ground_ms > 0.0) ++grounding_calls_;
+      if (reasoning_.stats.ground_ms > 0.0) ++counters_.grounding_calls;
     } catch (const std::exception&) {
       reasoned_ok = false;
       reasoning_ = {};

@@ -109,9 +109,9 @@ class LglLatticeAgent final : public Agent {
   /// reasoner with its groundings: for benchmarks of the reasoning cycle.
   void forget_choice();
   /// Wall time spent in warm_up() since reset() [ms].
-  [[nodiscard]] double warmup_ms() const { return warmup_ms_; }
+  [[nodiscard]] double warmup_ms() const { return counters_.warmup_ms; }
   /// Reasoning calls since reset() that had to ground a shape (none after a complete warm-up).
-  [[nodiscard]] long grounding_calls() const { return grounding_calls_; }
+  [[nodiscard]] long grounding_calls() const { return counters_.grounding_calls; }
   [[nodiscard]] std::string_view name() const override { return "lgl"; }
   [[nodiscard]] const LglAgentParams& params() const { return params_; }
   /// The last reasoning result (candidates in the reasoner's order).
@@ -147,8 +147,6 @@ class LglLatticeAgent final : public Agent {
   reasoning::ReasoningResult reasoning_;
   double last_cons_ = 0.0;
   int warmed_lanes_ = -1;  ///< lanes of the last warm_up() since reset(), -1: none
-  double warmup_ms_ = 0.0;
-  long grounding_calls_ = 0;
   // Buffers reused between cycles.
   std::vector<htsl::Car> cars_;
   std::vector<planning::Obstacle> obstacles_;
