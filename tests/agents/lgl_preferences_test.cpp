@@ -40,4 +40,20 @@ TEST(LglPreferences, PreferencesReachTheReasoner) {
   EXPECT_EQ(calls_with_preference_utility({}, 3), 0);
 }
 
+TEST(LglPreferences, APreferenceNamingAnAbsentCarIsACountedFallbackNotACrash) {
+  // The warm-up snapshots and the observed cars lack "nosuchcar": every reasoning call is ill-formed.
+  agents::LglAgentParams p;
+  p.reasoning.horizon = 8;
+  p.reasoning.time_budget = 0.0;
+  p.preferences = htsl::parse_preferences("1 : on(nosuchcar, 0)", "test");
+  agents::LglLatticeAgent agent(p);
+  sim::SimConfig config = agents::paper_sim_config(1.0, 2);
+  config.duration = 3.0;
+  sim::Simulator simulator(config);
+  agents::EpisodeResult result;
+  EXPECT_NO_THROW(result = agents::run_episode(simulator, agent, 2));
+  EXPECT_GT(agent.counters().fallbacks[static_cast<int>(agents::FallbackReason::kReasonerError)], 0);
+  EXPECT_EQ(agent.counters().cycles, static_cast<long>(result.trace.size()));
+}
+
 }  // namespace

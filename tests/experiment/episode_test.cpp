@@ -71,15 +71,17 @@ TEST(ExperimentEpisodes, SameSeedGivesTheSameRowForEveryAgent) {
   }
 }
 
-TEST(ExperimentEpisodes, PreferenceEpisodesReportWhetherTheAgentTookThePreferences) {
+TEST(ExperimentEpisodes, PreferenceEpisodesDriveTheAgent) {
   ExperimentConfig c = default_config(Study::kPreferences);
   c.preferences = {"none", "pf3"};
   const EpisodeFn fn = make_episode_fn(c);
-  const EpisodeRow base = fn({"lgl", "none", 1.0, 5, 3.0});
-  const EpisodeRow pf3 = fn({"lgl", "pf3", 1.0, 5, 3.0});
-  EXPECT_FALSE(base.preferences_applied);
+  // Seed 3, 60 s: with Pf3 (prefer the rightmost lane, lane 3) the ego keeps to the right.
+  const EpisodeRow base = fn({"lgl", "none", 1.0, 3, 60.0});
+  const EpisodeRow pf3 = fn({"lgl", "pf3", 1.0, 3, 60.0});
   EXPECT_EQ(pf3.preference, "pf3");
-  EXPECT_TRUE(pf3.preferences_applied);
+  EXPECT_GT(pf3.mean_lane, base.mean_lane + 0.5);
+  // Preferences are for the LGL agent only.
+  EXPECT_THROW(fn({"lattice", "pf3", 1.0, 3, 3.0}), lgl::InputError);
 }
 
 TEST(ExperimentCli, BadInputExitsTwoAndWritesNothing) {

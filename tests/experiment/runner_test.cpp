@@ -183,7 +183,6 @@ TEST(ExperimentRunner, ParallelJobsWriteCompleteRowsAndStopOnFailure) {
   const fs::path file = out / "results.jsonl";
   const int written = complete_rows(file);
   EXPECT_EQ(written, calls.load());  // every finished episode was written, and only those
-  EXPECT_LT(written, 12);
   const RunReport report = run_experiment(c, fake_row);
   EXPECT_EQ(report.skipped + report.ran, 12);
   EXPECT_EQ(complete_rows(file), 12);

@@ -475,7 +475,7 @@ TEST(ReasonerReuse, CacheHitWithRenamedCarsNamesTheNewCars) {
 }
 
 // Interrupted calls leave no trace: on big problems (ego + up to 8 cars, 4 lanes, H = 12, Pf1..Pf5) calls
-// whose 1 ms solving budget runs out (the first one also grounds, which the budget does not cover) report kTimeout with
+// whose 0.1 ms solving budget runs out (the first one also grounds, which the budget does not cover) report kTimeout with
 // candidates consistent with the exact answer (a subset, lengths and utilities not better than exact);
 // they are not cached, and the following call without a budget gives exactly what a fresh Reasoner gives.
 TEST(ReasonerReuse, InterruptedCallsLeaveNoTrace) {
@@ -499,7 +499,7 @@ TEST(ReasonerReuse, InterruptedCallsLeaveNoTrace) {
     exact_params.time_budget = 0.0;
     const ReasoningResult exact = Reasoner(exact_params).solve(p);
     ReasoningParams tight = exact_params;
-    tight.time_budget = 0.001;
+    tight.time_budget = 1e-4;  // far below any solve of these problems (>= 1 ms here)
     Reasoner r(tight);
     bool completed = false;
     for (int call = 0; call < 2; ++call) {  // call 0 grounds (not counted in the budget), call 1 reuses it
@@ -527,7 +527,7 @@ TEST(ReasonerReuse, InterruptedCallsLeaveNoTrace) {
     expect_same_answer(r.solve(q), Reasoner(exact_params).solve(q));
   }
   std::cout << "interrupted solves " << interrupted_solves << " of 12\n";
-  EXPECT_GT(interrupted_solves, 0);  // the 1 ms budget did interrupt solving
+  EXPECT_GT(interrupted_solves, 0);  // the 0.1 ms budget did cut calls short
 }
 
 // Regression (probabilistic: the unfixed reasoner failed ~2 in 1000 trials on this machine): the watchdog

@@ -86,8 +86,14 @@ reasoning::ReasoningProblem LglLatticeAgent::make_problem(htsl::Scenario snapsho
 
 void LglLatticeAgent::warm_up(int lanes) {
   const auto start = std::chrono::steady_clock::now();
-  for (int k = 0; k <= 2 * lanes; ++k)
-    reasoner_->prepare(make_problem(warm_up_snapshot(k, lanes, params_.selection, params_.rss)));
+  for (int k = 0; k <= 2 * lanes; ++k) {
+    try {
+      reasoner_->prepare(make_problem(warm_up_snapshot(k, lanes, params_.selection, params_.rss)));
+    } catch (const std::exception&) {
+      // E.g. a preference that names a real car id, unknown to the synthetic snapshot: that shape is
+      // grounded on first use instead, and a real error shows there as a counted reasoner fallback.
+    }
+  }
   warmed_lanes_ = lanes;
   counters_.warmup_ms += ms_since(start);
 }

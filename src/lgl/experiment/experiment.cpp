@@ -106,6 +106,7 @@ ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
   if (root.IsNull()) return c;
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping of keys", path));
   for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) throw InputError(fmt::format("{}: keys must be names", path));
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     const std::string where = fmt::format("{}: {}", path, key);
@@ -246,7 +247,6 @@ nlohmann::json to_json(const EpisodeRow& r) {
           {"lane_changes_right", r.lane_changes_right},
           {"mean_lane", r.mean_lane},
           {"fallback_cycles", r.fallback_cycles},
-          {"preferences_applied", r.preferences_applied},
           {"wall_time", r.wall_time}};
 }
 
@@ -295,7 +295,6 @@ EpisodeRow row_from_json(const nlohmann::json& j, const std::string& where) {
   get("lane_changes_right", r.lane_changes_right, &nlohmann::json::is_number_integer, "an integer");
   get("mean_lane", r.mean_lane, &nlohmann::json::is_number, "a number");
   get("fallback_cycles", r.fallback_cycles, &nlohmann::json::is_number_integer, "an integer");
-  get("preferences_applied", r.preferences_applied, &nlohmann::json::is_boolean, "true or false");
   get("wall_time", r.wall_time, &nlohmann::json::is_number, "a number");
   return r;
 }
@@ -408,13 +407,11 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
   return [config, prefs, options, dqn_binary](const EpisodeSpec& spec) -> EpisodeRow {
     if (spec.agent == "dqn") return run_dqn_episode(dqn_binary, dqn_model_for(config, spec.density), spec);
     agents::AgentOptions agent_options = options;
-    bool applied = false;
     if (spec.preference != "none") {
       if (spec.agent != "lgl") throw InputError(fmt::format("preference '{}': only for agent lgl", spec.preference));
       const auto it = prefs->find(spec.preference);
       if (it == prefs->end()) throw InputError(fmt::format("preference '{}': not loaded", spec.preference));
       agent_options.preferences = it->second;
-      applied = true;
     }
     const std::unique_ptr<agents::Agent> agent = agents::make_agent(spec.agent, agent_options);
     sim::SimConfig sc = agents::paper_sim_config(spec.density, spec.seed);
@@ -423,9 +420,7 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
     const auto start = std::chrono::steady_clock::now();
     const agents::EpisodeResult result = agents::run_episode(simulator, *agent, spec.seed);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    EpisodeRow row = make_row(result, spec, wall);
-    row.preferences_applied = applied;
-    return row;
+    return make_row(result, spec, wall);
   };
 }
 
@@ -457,7 +452,7 @@ void write_atomically(const fs::path& path, const std::string& text) {
   if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", tmp.string(), std::strerror(errno)));
   try {
     write_all(fd, text, tmp.string());
-    ::fsync(fd);
+    if (::fsync(fd) != 0) throw std::runtime_error(fmt::format("{}: fsync failed: {}", tmp.string(), std::strerror(errno)));
   } catch (...) {
     ::close(fd);
     throw;
@@ -549,6 +544,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   if (fd < 0) throw InputError(fmt::format("{}: cannot append: {}", path.string(), std::strerror(errno)));
   std::mutex mutex;
   std::exception_ptr failure;
+  bool write_failed = false;  // guarded by mutex
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   const int total = static_cast<int>(todo.size());
@@ -560,8 +556,17 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
         const EpisodeRow row = episode(todo[i]);
         const std::string line = to_json(row).dump() + "\n";
         std::lock_guard<std::mutex> lock(mutex);
-        write_all(fd, line, path.string());  // one write() of the whole line, then fsync
-        ::fsync(fd);
+        if (write_failed) return;  // the file may end in a partial line: append nothing more
+        try {
+          write_all(fd, line, path.string());  // one write() of the whole line, then fsync
+          if (::fsync(fd) != 0)
+            throw std::runtime_error(fmt::format("{}: fsync failed: {}", path.string(), std::strerror(errno)));
+        } catch (...) {  // recorded before the lock is released, so no other worker appends after it
+          write_failed = true;
+          if (!failure) failure = std::current_exception();
+          stop.store(true);
+          return;
+        }
         ++report.ran;
         if (progress) progress(row, report.ran, total);
       } catch (...) {
@@ -623,7 +628,8 @@ int agent_rank(const std::string& a) {
 bool pref_less(const std::string& a, const std::string& b) {
   auto rank = [](const std::string& p) -> std::pair<int, long> {
     if (p == "none") return {0, 0};
-    if (p.size() > 2 && p.rfind("pf", 0) == 0 && std::all_of(p.begin() + 2, p.end(), ::isdigit))
+    if (p.size() > 2 && p.size() < 12 && p.rfind("pf", 0) == 0 &&
+        std::all_of(p.begin() + 2, p.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
       return {1, std::stol(p.substr(2))};
     return {2, 0};
   };
@@ -661,10 +667,16 @@ nlohmann::json stat_json(const Stat& s) {
 }  // namespace
 
 std::vector<GroupSummary> summarise(const std::vector<EpisodeRow>& rows) {
+  // Sums in seed order, not file order (parallel jobs and resumes append in completion order), so that
+  // the same episodes give the same figures bit for bit; stable, so the first of duplicates wins.
+  std::vector<const EpisodeRow*> sorted;
+  for (const EpisodeRow& r : rows) sorted.push_back(&r);
+  std::stable_sort(sorted.begin(), sorted.end(), [](const EpisodeRow* a, const EpisodeRow* b) { return key_of(*a) < key_of(*b); });
   std::set<RowKey> seen;
   std::vector<std::vector<const EpisodeRow*>> groups;
   std::vector<GroupSummary> out;
-  for (const EpisodeRow& r : rows) {
+  for (const EpisodeRow* rp : sorted) {
+    const EpisodeRow& r = *rp;
     if (!seen.insert(key_of(r)).second) continue;
     std::size_t g = 0;
     while (g < out.size() && !(out[g].agent == r.agent && out[g].preference == r.preference && out[g].density == r.density))

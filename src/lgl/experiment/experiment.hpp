@@ -89,9 +89,6 @@ struct EpisodeRow {
   int lane_changes_right = -1;        ///< steps whose lane index increased (-1: no trace)
   double mean_lane = -1.0;            ///< mean lane index over steps [-] (-1: no trace)
   long fallback_cycles = 0;           ///< agent cycles handled by a fallback
-  /// The preference set reached the agent (false for "none" and while LglAgentParams has no
-  /// `preferences` field; then a preference episode is the baseline episode).
-  bool preferences_applied = false;
   double wall_time = 0.0;             ///< wall-clock time of the episode [s] (not deterministic)
 };
 

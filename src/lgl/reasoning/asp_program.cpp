@@ -523,16 +523,6 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
       }
     }
   b += "\n";
-  b += "lanemover(0). ";  // cars that may change lanes: the ego and predicted cutters
-  for (const auto& [car, acts] : problem.predictions) {
-    const auto idx = sc.car_index(car);
-    for (htsl::Action a : acts)
-      if (a == htsl::Action::kCutLeft || a == htsl::Action::kCutRight) {
-        b += fmt::format("lanemover({}). ", *idx);
-        break;
-      }
-  }
-  b += "\n";
   for (const auto& [car, acts] : problem.predictions) {
     const auto idx = sc.car_index(car);
     for (std::size_t t = 0; t < acts.size(); ++t)

@@ -173,7 +173,7 @@ std::vector<int> candidate_key(htsl::Action a, const htsl::LogicalState& s1) {
 struct Shape {
   std::unique_ptr<Clingo::Control> ctl;
   std::string messages;  // clingo's errors (warnings are expected: e.g. atoms never defined)
-  int cars = 0, lanes = 0, horizon = 0;
+  int cars = 0, lanes = 0;
   std::vector<char> moves;
   std::vector<int> pref_utility;
   // S0 externals: on0[c*M + l]; d0 / sd[(i*N + j)*5 + D + 2] (i < j)
@@ -198,7 +198,6 @@ std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes)
   auto sh = std::make_unique<Shape>();
   sh->cars = cars;
   sh->lanes = lanes;
-  sh->horizon = prog.horizon;
   sh->moves = prog.moves;
   sh->pref_utility = prog.pref_utility;
   Shape* raw = sh.get();
@@ -393,6 +392,15 @@ struct Collector {
   }
 };
 
+// The deadline passed after a solve had ended (or while it failed): clingo keeps such an interrupt for the
+// next solve call of that Control, which would then stop at once. A solve under contradictory assumptions
+// takes it now.
+void take_pending_interrupt(Shape& sh) {
+  const Clingo::literal_t l = sh.goal_on != 0 ? sh.goal_on : sh.end.at(1);
+  const std::array<Clingo::literal_t, 2> contradiction{l, -l};
+  sh.ctl->solve(Clingo::LiteralSpan{contradiction.data(), contradiction.size()}).get();
+}
+
 int select_best(const std::vector<Candidate>& cands) {
   int best = -1;
   for (std::size_t i = 0; i < cands.size(); ++i) {
@@ -505,16 +513,10 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
       for (const Clingo::Model& m : handle) col.add(m);
       interrupted = handle.get().is_interrupted();
     } catch (const std::exception& e) {
-      if (deadline) impl_->watchdog.disarm();
+      if (deadline && impl_->watchdog.disarm()) take_pending_interrupt(sh);
       throw std::runtime_error(fmt::format("clingo: {}: {}", e.what(), sh.messages));
     }
-    if (deadline && impl_->watchdog.disarm() && !interrupted) {
-      // The deadline passed after the solve had ended: clingo keeps such an interrupt for the next solve
-      // call, which would then stop at once. A solve under contradictory assumptions takes it now.
-      const Clingo::literal_t l = sh.goal_on != 0 ? sh.goal_on : sh.end.at(1);
-      const std::array<Clingo::literal_t, 2> contradiction{l, -l};
-      sh.ctl->solve(Clingo::LiteralSpan{contradiction.data(), contradiction.size()}).get();
-    }
+    if (deadline && impl_->watchdog.disarm() && !interrupted) take_pending_interrupt(sh);
     res.stats.solve_ms += ms_since(ts);
     res.stats.models += col.models;
     ++res.stats.solves;
