@@ -382,3 +382,67 @@ TEST(ExperimentConfigCheck, DqnNeedsTheProgram) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/lgl-dqn"), std::string::npos) << e.what();
   }
 }
+
+namespace {
+
+TEST(ExperimentRunner, AnEditedPreferenceFileIsAnotherConfig) {
+  const fs::path out = fresh_dir("prefedit");
+  const fs::path prefs = fresh_dir("prefedit_files");
+  fs::create_directories(prefs);
+  std::ofstream(prefs / "mine.pref") << "1 : F on(ego, leftmost)\n";
+  ExperimentConfig c = small_config(out, 2);
+  c.study = Study::kPreferences;
+  c.agents = {"lgl"};
+  c.preferences = {"none", "mine"};
+  c.preferences_dir = prefs.string();
+  EXPECT_EQ(run_experiment(c, fake_row).ran, 4);
+  std::ofstream(prefs / "mine.pref") << "-1 : F on(ego, leftmost)\n";
+  c.episodes = 3;
+  const std::string before = slurp(out / "results.jsonl");
+  try {
+    run_experiment(c, fake_row);
+    ADD_FAILURE() << "resumed a file written with another preference text";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("preferences"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(slurp(out / "results.jsonl"), before);
+  fs::remove_all(out);
+  fs::remove_all(prefs);
+}
+
+TEST(ExperimentRunner, SecondWriterOfOneResultsFileIsRefused) {
+  const fs::path out = fresh_dir("lock");
+  ExperimentConfig c = small_config(out, 3);
+  bool inner_refused = false;
+  EXPECT_EQ(run_experiment(c,
+                           [&](const EpisodeSpec& s) {
+                             if (s.agent == "lgl" && s.seed == 101) {
+                               try {
+                                 run_experiment(c, fake_row);
+                               } catch (const lgl::InputError& e) {
+                                 inner_refused = std::string(e.what()).find("another lgl experiment") != std::string::npos;
+                               }
+                             }
+                             return fake_row(s);
+                           })
+                .ran,
+            6);
+  EXPECT_TRUE(inner_refused);
+  EXPECT_EQ(complete_rows(out / "results.jsonl"), 6);
+  fs::remove_all(out);
+}
+
+TEST(ExperimentSummaryDir, FilesOfDifferentEpisodeLengthsAreNotMerged) {
+  const fs::path out = fresh_dir("mixed");
+  ExperimentConfig c = small_config(out, 2);
+  run_experiment(c, fake_row);
+  ExperimentConfig d = c;
+  d.duration = 5.0;
+  d.out_dir = (out / "other").string();
+  run_experiment(d, fake_row);
+  fs::copy_file(out / "other" / "results.jsonl", out / "dqn.jsonl");
+  EXPECT_THROW(summarise_dir(out.string()), lgl::InputError);
+  fs::remove_all(out);
+}
+
+}  // namespace

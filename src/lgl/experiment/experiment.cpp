@@ -1,6 +1,7 @@
 #include "lgl/experiment/experiment.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -179,8 +180,21 @@ std::vector<EpisodeSpec> plan_episodes(const ExperimentConfig& c) {
 }
 
 nlohmann::json fingerprint(const ExperimentConfig& c) {
-  return {{"study", to_string(c.study)}, {"duration", c.duration}, {"horizon", c.horizon},
-          {"time_budget", c.time_budget}, {"w3", c.w3}};
+  nlohmann::json fp{{"study", to_string(c.study)}, {"duration", c.duration}, {"horizon", c.horizon},
+                    {"time_budget", c.time_budget}, {"w3", c.w3}, {"dqn_model", c.dqn_model}};
+  if (c.study == Study::kPreferences) {
+    // The preference texts themselves: an edited .pref file must not be mixed with rows of the old one.
+    nlohmann::json texts = nlohmann::json::object();
+    for (const std::string& name : c.preferences) {
+      if (name == "none") continue;
+      std::ifstream f(fs::path(c.preferences_dir) / (name + ".pref"));
+      std::ostringstream text;
+      text << f.rdbuf();
+      texts[name] = text.str();
+    }
+    fp["preferences"] = texts;
+  }
+  return fp;
 }
 
 // ----------------------------------------------------------------------------------------------------
@@ -542,6 +556,10 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
 
   const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND);
   if (fd < 0) throw InputError(fmt::format("{}: cannot append: {}", path.string(), std::strerror(errno)));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {  // released when fd is closed
+    ::close(fd);
+    throw InputError(fmt::format("{}: another lgl experiment is writing it; use another --out", path.string()));
+  }
   std::mutex mutex;
   std::exception_ptr failure;
   bool write_failed = false;  // guarded by mutex
@@ -800,8 +818,21 @@ std::string summarise_dir(const std::string& dir) {
   if (files.empty()) throw InputError(fmt::format("{}: no *.jsonl results file", dir));
   std::sort(files.begin(), files.end());
   std::vector<EpisodeRow> rows;
+  nlohmann::json first_header;
+  std::string first_file;
   for (const fs::path& f : files) {
     ResultsFile r = read_results(f.string());
+    // Files of one table must describe the same experiment (e.g. a DQN file of another episode length).
+    for (const char* key : {"study", "duration"}) {
+      if (!r.header.is_object() || !r.header.contains(key)) continue;
+      if (first_header.is_null()) {
+        first_header = r.header;
+        first_file = f.string();
+      } else if (first_header.contains(key) && first_header[key] != r.header[key]) {
+        throw InputError(fmt::format("{}: {} = {}, but {} has {}", f.string(), key, r.header[key].dump(), first_file,
+                                     first_header[key].dump()));
+      }
+    }
     rows.insert(rows.end(), r.rows.begin(), r.rows.end());
   }
   if (rows.empty()) throw InputError(fmt::format("{}: the results files hold no episode yet", dir));
