@@ -7,6 +7,7 @@
 #include "lgl/htsl/parser.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 #include "oracle.hpp"
+#include "oracle_check.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -37,12 +38,6 @@ oracle::Problem random_problem(std::mt19937_64& rng, const Config& cfg) {
   return p;
 }
 
-std::vector<int> utilities(const oracle::Problem& p) {
-  std::vector<int> u;
-  for (const auto& pf : p.prefs) u.push_back(pf.utility);
-  return u;
-}
-
 // Runs one instance; returns the number of candidates checked.
 std::size_t run_instance(std::uint64_t seed, const Config& cfg) {
   std::mt19937_64 rng(seed);
@@ -57,52 +52,7 @@ std::size_t run_instance(std::uint64_t seed, const Config& cfg) {
   SCOPED_TRACE(::testing::Message() << "seed " << seed << " pref " << cfg.pref << " H " << p.horizon << "\n"
                                     << reasoner.program_text(rp).substr(0, 400));
 
-  auto expected = oracle::solve(p);
-  bool goal = !expected.empty();
-  if (!goal) {
-    expected = oracle::one_step(p);
-    EXPECT_EQ(res.status, expected.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback);
-  } else {
-    EXPECT_EQ(res.status, ReasoningStatus::kGoal);
-  }
-  EXPECT_EQ(res.candidates.size(), expected.size());
-  const auto u = utilities(p);
-  for (const auto& c : res.candidates) {
-    const auto it = expected.find(oracle::key_of(c.action, c.next));
-    if (it == expected.end()) {
-      ADD_FAILURE() << "candidate not in the oracle's set: " << lgl::htsl::to_string(c.action);
-      continue;
-    }
-    EXPECT_EQ(c.length, it->second.min_length());
-    EXPECT_DOUBLE_EQ(c.utility, it->second.best_utility(u, params.w1, params.w2));
-    // The witness: legal, safe, reaches the goal exactly at its end, attains the reported utility.
-    EXPECT_EQ(oracle::check_scenario(p, c.witness, goal), "");
-    EXPECT_EQ(c.witness.states.at(1), c.next);
-    EXPECT_EQ(c.witness.actions.at(0).at(0), c.action);
-    const unsigned mask = oracle::preference_mask(p, c.witness);
-    int up = 0;
-    for (std::size_t k = 0; k < u.size(); ++k)
-      if (mask & (1u << k)) up += u[k];
-    EXPECT_EQ(c.u_pref, up);
-    EXPECT_EQ(c.u_pref, lgl::htsl::preference_utility(p.prefs, c.witness));  // the htsl evaluator agrees
-    EXPECT_DOUBLE_EQ(c.u_effi, -static_cast<double>(c.witness.length()));
-    EXPECT_DOUBLE_EQ(c.utility, params.w1 * c.u_effi + params.w2 * c.u_pref);
-    if (goal) {
-      const std::size_t n = c.witness.length();
-      EXPECT_TRUE(lgl::htsl::holds(*p.goal_phi, c.witness, n));
-      for (std::size_t i = 1; i < n; ++i) EXPECT_FALSE(lgl::htsl::holds(*p.goal_phi, c.witness, i));
-    }
-    // Among equally good scenarios the witness is a shortest one.
-    for (const auto& [n, m] : it->second.achievable) {
-      int upm = 0;
-      for (std::size_t k = 0; k < u.size(); ++k)
-        if (m & (1u << k)) upm += u[k];
-      if (params.w1 * -n + params.w2 * upm == c.utility) {
-        EXPECT_LE(static_cast<int>(c.witness.length()), n);
-        break;
-      }
-    }
-  }
+  testutil::expect_matches_oracle(p, res, params.w1, params.w2);
   return res.candidates.size();
 }
 

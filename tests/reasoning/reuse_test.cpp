@@ -15,6 +15,7 @@
 #include "lgl/htsl/parser.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 #include "oracle.hpp"
+#include "oracle_check.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -51,19 +52,6 @@ ReasoningResult solve_fresh(const Instance& in) {
   return r.solve(testutil::to_problem(in.problem));
 }
 
-int utility_of_mask(const std::vector<lgl::htsl::Preference>& prefs, unsigned mask) {
-  int u = 0;
-  for (std::size_t k = 0; k < prefs.size(); ++k)
-    if (mask & (1u << k)) u += prefs[k].utility;
-  return u;
-}
-
-std::vector<int> utilities(const oracle::Problem& p) {
-  std::vector<int> u;
-  for (const auto& pf : p.prefs) u.push_back(pf.utility);
-  return u;
-}
-
 std::string describe(const Instance& in) {
   std::string s = fmt::format("H {} w1 {} w2 {} prefs {} lanes {} cars", in.problem.horizon, in.w1, in.w2,
                               in.problem.prefs.size(), in.problem.s0.num_lanes);
@@ -75,49 +63,9 @@ std::string describe(const Instance& in) {
   return s;
 }
 
-// Checks a result against the oracle: status, candidate keys, minimal lengths, utilities, and every witness
-// (legal, safe, goal exactly at its end, the reported preference utility, a shortest among the best).
+// Checks a result against the oracle (oracle_check.hpp).
 void expect_matches_oracle(const Instance& in, const ReasoningResult& res) {
-  const oracle::Problem& p = in.problem;
-  auto expected = oracle::solve(p);
-  const bool goal = !expected.empty();
-  if (goal) {
-    EXPECT_EQ(res.status, ReasoningStatus::kGoal);
-  } else {
-    expected = oracle::one_step(p);
-    EXPECT_EQ(res.status, expected.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback);
-  }
-  ASSERT_EQ(res.candidates.size(), expected.size());
-  const auto u = utilities(p);
-  for (const Candidate& c : res.candidates) {
-    const auto it = expected.find(oracle::key_of(c.action, c.next));
-    if (it == expected.end()) {
-      ADD_FAILURE() << "candidate not in the oracle's set: " << lgl::htsl::to_string(c.action);
-      continue;
-    }
-    const double best = it->second.best_utility(u, in.w1, in.w2);
-    SCOPED_TRACE(::testing::Message() << "candidate " << lgl::htsl::to_string(c.action) << " ego lane at S1 "
-                                      << c.next.lane[0] << " length " << c.length);
-    EXPECT_EQ(c.length, it->second.min_length());
-    EXPECT_DOUBLE_EQ(c.utility, best);
-    int shortest_best = -1;  // the witness must be a shortest among the scenarios attaining `best`
-    for (const auto& [n, m] : it->second.achievable)
-      if (in.w1 * -n + in.w2 * utility_of_mask(p.prefs, m) == best) {
-        shortest_best = n;
-        break;
-      }
-    EXPECT_EQ(static_cast<int>(c.witness.length()), shortest_best);
-    EXPECT_EQ(c.witness.cars, p.s0.cars);
-    const lgl::htsl::Scenario& w = c.witness;
-    EXPECT_EQ(oracle::check_scenario(p, w, goal), "");
-    ASSERT_GE(c.witness.states.size(), 2u);
-    EXPECT_EQ(c.witness.states.at(1), c.next);
-    EXPECT_EQ(c.witness.actions.at(0).at(0), c.action);
-    EXPECT_EQ(c.u_pref, utility_of_mask(p.prefs, oracle::preference_mask(p, w)));
-    EXPECT_EQ(c.u_pref, lgl::htsl::preference_utility(p.prefs, w));
-    EXPECT_DOUBLE_EQ(c.u_effi, -static_cast<double>(c.witness.length()));
-    EXPECT_DOUBLE_EQ(c.utility, in.w1 * c.u_effi + in.w2 * c.u_pref);
-  }
+  testutil::expect_matches_oracle(in.problem, res, in.w1, in.w2);
 }
 
 // Two results agree on everything that is determined by the problem: status, candidate keys in order,

@@ -1,0 +1,65 @@
+#include "oracle_check.hpp"
+
+#include <gtest/gtest.h>
+
+#include "lgl/htsl/evaluator.hpp"
+
+namespace testutil {
+
+int utility_of_mask(const std::vector<lgl::htsl::Preference>& prefs, unsigned mask) {
+  int u = 0;
+  for (std::size_t k = 0; k < prefs.size(); ++k)
+    if (mask & (1u << k)) u += prefs[k].utility;
+  return u;
+}
+
+void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::ReasoningResult& res, double w1, double w2) {
+  using lgl::reasoning::ReasoningStatus;
+  auto expected = oracle::solve(p);
+  const bool goal = !expected.empty();
+  if (goal) {
+    EXPECT_EQ(res.status, ReasoningStatus::kGoal);
+  } else {
+    expected = oracle::one_step(p);
+    EXPECT_EQ(res.status, expected.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback);
+  }
+  ASSERT_EQ(res.candidates.size(), expected.size());
+  std::vector<int> u;
+  for (const auto& pf : p.prefs) u.push_back(pf.utility);
+  for (const lgl::reasoning::Candidate& c : res.candidates) {
+    const auto it = expected.find(oracle::key_of(c.action, c.next));
+    if (it == expected.end()) {
+      ADD_FAILURE() << "candidate not in the oracle's set: " << lgl::htsl::to_string(c.action);
+      continue;
+    }
+    const double best = it->second.best_utility(u, w1, w2);
+    SCOPED_TRACE(::testing::Message() << "candidate " << lgl::htsl::to_string(c.action) << " ego lane at S1 "
+                                      << c.next.lane[0] << " length " << c.length);
+    EXPECT_EQ(c.length, it->second.min_length());
+    EXPECT_DOUBLE_EQ(c.utility, best);
+    int shortest_best = -1;  // the witness must be a shortest among the scenarios attaining `best`
+    for (const auto& [n, m] : it->second.achievable)
+      if (w1 * -n + w2 * utility_of_mask(p.prefs, m) == best) {
+        shortest_best = n;
+        break;
+      }
+    const lgl::htsl::Scenario& w = c.witness;
+    EXPECT_EQ(static_cast<int>(w.length()), shortest_best);
+    EXPECT_EQ(w.cars, p.s0.cars);
+    EXPECT_EQ(oracle::check_scenario(p, w, goal), "");  // legal transitions, safety, goal only at the end
+    ASSERT_GE(w.states.size(), 2u);
+    EXPECT_EQ(w.states.at(1), c.next);
+    EXPECT_EQ(w.actions.at(0).at(0), c.action);
+    EXPECT_EQ(c.u_pref, utility_of_mask(p.prefs, oracle::preference_mask(p, w)));
+    EXPECT_EQ(c.u_pref, lgl::htsl::preference_utility(p.prefs, w));  // the htsl evaluator agrees
+    EXPECT_DOUBLE_EQ(c.u_effi, -static_cast<double>(w.length()));
+    EXPECT_DOUBLE_EQ(c.utility, w1 * c.u_effi + w2 * c.u_pref);
+    if (goal) {
+      const std::size_t n = w.length();
+      EXPECT_TRUE(lgl::htsl::holds(*p.goal_phi, w, n));
+      for (std::size_t i = 1; i < n; ++i) EXPECT_FALSE(lgl::htsl::holds(*p.goal_phi, w, i));
+    }
+  }
+}
+
+}  // namespace testutil
