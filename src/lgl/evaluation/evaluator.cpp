@@ -24,11 +24,10 @@ std::vector<RankedCandidate> rank(const std::vector<reasoning::Candidate>& candi
   }
   std::stable_sort(out.begin(), out.end(), [&](const RankedCandidate& a, const RankedCandidate& b) {
     if (a.utility != b.utility) return a.utility > b.utility;
-    const std::size_t la = candidates[a.index].witness.length();
-    const std::size_t lb = candidates[b.index].witness.length();
-    if (la != lb) return la < lb;
-    const int pa = reasoning::progress(candidates[a.index].next), pb = reasoning::progress(candidates[b.index].next);
-    if (pa != pb) return pa > pb;
+    const reasoning::Candidate& ca = candidates[a.index];
+    const reasoning::Candidate& cb = candidates[b.index];
+    if (reasoning::goes_before_in_tie(ca, cb)) return true;
+    if (reasoning::goes_before_in_tie(cb, ca)) return false;
     return a.index < b.index;
   });
   return out;

@@ -37,6 +37,11 @@ int progress(const htsl::LogicalState& s1) {
   return sum;
 }
 
+bool goes_before_in_tie(const Candidate& a, const Candidate& b) {
+  if (a.witness.length() != b.witness.length()) return a.witness.length() < b.witness.length();
+  return progress(a.next) > progress(b.next);
+}
+
 htsl::FormulaPtr overtake_all_goal() {
   static const htsl::FormulaPtr goal =
       htsl::parse_formula("F forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 0)", "<overtake_all>");
@@ -332,6 +337,15 @@ struct Collector {
   long models = 0;
   std::vector<Clingo::literal_t> clause;
 
+  // The candidates in canonical order (ego action, then S1: the key order of `index`), so that the result
+  // does not depend on the order in which the solver, whose learnt state is kept between calls, found them.
+  std::vector<Candidate> take_in_key_order() {
+    std::vector<Candidate> out;
+    out.reserve(candidates.size());
+    for (const auto& [key, i] : index) out.push_back(std::move(candidates[i]));
+    return out;
+  }
+
   double utility(int length, int u_pref) const {
     return params->w1 * -static_cast<double>(length) + params->w2 * static_cast<double>(u_pref);
   }
@@ -403,21 +417,10 @@ void take_pending_interrupt(Shape& sh) {
 
 int select_best(const std::vector<Candidate>& cands) {
   int best = -1;
-  for (std::size_t i = 0; i < cands.size(); ++i) {
-    if (best < 0) {
+  for (std::size_t i = 0; i < cands.size(); ++i)
+    if (best < 0 || cands[i].utility > cands[best].utility ||
+        (cands[i].utility == cands[best].utility && goes_before_in_tie(cands[i], cands[best])))
       best = static_cast<int>(i);
-      continue;
-    }
-    const Candidate& a = cands[i];
-    const Candidate& b = cands[best];
-    if (a.utility != b.utility) {
-      if (a.utility > b.utility) best = static_cast<int>(i);
-    } else if (a.witness.length() != b.witness.length()) {
-      if (a.witness.length() < b.witness.length()) best = static_cast<int>(i);
-    } else if (progress(a.next) > progress(b.next)) {
-      best = static_cast<int>(i);
-    }
-  }
   return best;
 }
 
@@ -526,7 +529,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   Collector goal_col;
   const bool complete = solve_into(goal_col, {sh.goal_on});
   if (!goal_col.candidates.empty()) {
-    res.candidates = std::move(goal_col.candidates);
+    res.candidates = goal_col.take_in_key_order();
     res.status = complete ? ReasoningStatus::kGoal : ReasoningStatus::kTimeout;
   } else if (!complete) {
     res.status = ReasoningStatus::kTimeout;
@@ -534,15 +537,10 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     // No scenario reaches the goal within H: the goal-free safe one-step successors.
     Collector one_step;
     const bool done = solve_into(one_step, {-sh.goal_on, sh.end.at(1)});
-    res.candidates = std::move(one_step.candidates);
+    res.candidates = one_step.take_in_key_order();
     if (!done) res.status = ReasoningStatus::kTimeout;
     else res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
   }
-  // Canonical order (ego action, then S1), so that the result does not depend on the order in which the
-  // solver, whose learnt state is kept between calls, happened to find the classes.
-  std::sort(res.candidates.begin(), res.candidates.end(), [](const Candidate& a, const Candidate& b) {
-    return candidate_key(a.action, a.next) < candidate_key(b.action, b.next);
-  });
   res.selected = select_best(res.candidates);
   if (res.status != ReasoningStatus::kTimeout) {
     if (sh.result_order.size() >= kResultCacheSize) {

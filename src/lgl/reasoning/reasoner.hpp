@@ -81,8 +81,13 @@ struct ReasoningResult {
 };
 
 /// Progress of a next snapshot: the sum over the other cars of D(ego, c), higher when the ego is further
-/// ahead. Breaks ties between candidates of equal utility and witness length (then the lower index).
+/// ahead.
 int progress(const htsl::LogicalState& s1);
+
+/// The tie-break between candidates of equal utility, shared by the reasoner's `selected` and the
+/// evaluation layer's ranking: true if `a` goes before `b` (shorter witness, then more progress); false
+/// for a full tie (then the lower index wins).
+bool goes_before_in_tie(const Candidate& a, const Candidate& b);
 
 /// The default goal: `F forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 0)` (overtake all).
 htsl::FormulaPtr overtake_all_goal();
