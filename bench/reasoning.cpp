@@ -6,6 +6,7 @@
 // grounding. Counters:
 //   p50/p95/p99/max_ms          wall latency per call [ms]; cpu_p50/p95/p99_ms thread CPU time per call [ms]
 //   mean_ground_ms (timed calls, expected 0), mean_solve_ms, mean_models, mean_candidates
+//   conflicts_p50 / conflicts_p99  clasp conflicts per call
 //   timeout_share, goal_share, cache_hit_share (share of timed calls answered from the result cache: the
 //     scenes are kept as generated, and small ones repeat, e.g. the ego alone on one of 4 lanes)
 //   miss_p50_ms / miss_p95_ms   wall latency of the calls that were not cache hits [ms]
@@ -120,7 +121,7 @@ void run(benchmark::State& state, bool prefs, double budget) {
     reasoner.prepare(p);
     if (is_new) cold.push_back(ms_between(t0, std::chrono::steady_clock::now()));
   }
-  std::vector<double> lat, cpu, miss;
+  std::vector<double> lat, cpu, miss, conflicts;
   long timeouts = 0, goals = 0, hits = 0;
   double ground = 0, solve = 0, models = 0, cands = 0;
   for (auto _ : state) {
@@ -139,6 +140,7 @@ void run(benchmark::State& state, bool prefs, double budget) {
       ground += res.stats.ground_ms;
       solve += res.stats.solve_ms;
       models += static_cast<double>(res.stats.models);
+      conflicts.push_back(static_cast<double>(res.stats.conflicts));
       cands += static_cast<double>(res.candidates.size());
     }
   }
@@ -154,6 +156,8 @@ void run(benchmark::State& state, bool prefs, double budget) {
   state.counters["mean_solve_ms"] = solve / calls;
   state.counters["mean_models"] = models / calls;
   state.counters["mean_candidates"] = cands / calls;
+  state.counters["conflicts_p50"] = pct(conflicts, 0.50);  // clasp conflicts per call: how hard the search is
+  state.counters["conflicts_p99"] = pct(conflicts, 0.99);
   state.counters["timeout_share"] = static_cast<double>(timeouts) / calls;
   state.counters["goal_share"] = static_cast<double>(goals) / calls;
   state.counters["cache_hit_share"] = static_cast<double>(hits) / calls;

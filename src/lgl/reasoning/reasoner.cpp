@@ -523,6 +523,12 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     res.stats.solve_ms += ms_since(ts);
     res.stats.models += col.models;
     ++res.stats.solves;
+    {  // clasp's counters of the last solve call
+      const Clingo::Statistics stats = sh.ctl->statistics();
+      const Clingo::Statistics solvers = stats["solving"]["solvers"];
+      res.stats.conflicts += static_cast<long>(static_cast<double>(solvers["conflicts"]));
+      res.stats.choices += static_cast<long>(static_cast<double>(solvers["choices"]));
+    }
     return !interrupted;
   };
 

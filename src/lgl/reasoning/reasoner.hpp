@@ -66,8 +66,10 @@ struct Candidate {
 struct ReasoningStats {
   double ground_ms = 0.0;  ///< time spent grounding [ms]
   double solve_ms = 0.0;   ///< time spent solving, model extraction included [ms]
-  long models = 0;         ///< models enumerated (projected)
+  long models = 0;         ///< models enumerated
   int solves = 0;          ///< clingo solve calls
+  long conflicts = 0;      ///< clasp conflicts in those solve calls (how hard the search was)
+  long choices = 0;        ///< clasp decisions in those solve calls
   bool cache_hit = false;  ///< the result was reused from an earlier call with the same problem
 };
 
