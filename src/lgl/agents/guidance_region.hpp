@@ -12,7 +12,8 @@ namespace lgl::agents {
 /// How the lattice samples end states inside a guidance area. Defaults: twice as dense in T and v as
 /// the authors' LGL lattice (prototype §4.3: T in {1, 2, 3, 4} s, v in {15, 20, 25, 30} m/s): T in
 /// {1, 1.5, .., 4} s, v in {15, 17.5, .., 30} m/s, because the areas are often narrow (over seeds 1-10
-/// fallback cycles 134 -> 120 per episode, lane changes 21 -> 31, R0 frames 0 both). 7 s-values per cell
+/// fallback cycles 134 -> 120 per episode, lane changes 21 -> 31, R0 frames 0 both; historical, measured
+/// with `scripts/episodes lgl 1.0 10` on the agent of that time, docs/agents.md). 7 s-values per cell
 /// inside the area's interval, cells shorter than 2 m (DISTANCE_TOLERANCE) dropped (0.5 m: R0 frames).
 struct GuidanceRegionParams {
   planning::Grid t{1.0, 4.0, 7};   ///< manoeuvre durations [s]

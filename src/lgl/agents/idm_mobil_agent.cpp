@@ -9,10 +9,6 @@
 
 namespace lgl::agents {
 
-namespace {
-double along(const sim::VehicleState& v) { return v.speed * std::cos(v.heading); }
-}  // namespace
-
 IdmMobilAgent::IdmMobilAgent(IdmMobilParams params) : params_(params) {}
 
 void IdmMobilAgent::reset() {
@@ -28,17 +24,17 @@ bool IdmMobilAgent::mobil(const sim::Observation& obs, int lane) const {
   const auto& p = params_.idm;
   auto acc = [&](double v, double v0, const sim::VehicleState* front, double x_rear) {
     if (!front) return sim::idm_acceleration(p, params_.delta, v, v0, false, 0.0, 0.0);
-    return sim::idm_acceleration(p, params_.delta, v, v0, true, front->x - x_rear, v - along(*front));
+    return sim::idm_acceleration(p, params_.delta, v, v0, true, front->x - x_rear, v - front->vx());
   };
   const auto np = leader_in_lane(obs, lane);
   const auto nf = follower_in_lane(obs, lane);
   const sim::VehicleState* new_pre = np ? &obs.others[*np] : nullptr;
   const sim::VehicleState* new_fol = nf ? &obs.others[*nf] : nullptr;
   const sim::VehicleState& ego = obs.ego;
-  const double v_ego = along(ego);
+  const double v_ego = ego.vx();
   double new_fol_a = 0.0, new_fol_pred_a = 0.0;
   if (new_fol) {
-    const double vf = along(*new_fol);
+    const double vf = new_fol->vx();
     new_fol_a = acc(vf, vf, new_pre, new_fol->x);
     new_fol_pred_a = acc(vf, vf, &ego, new_fol->x);
     if (new_fol_pred_a < -p.lane_change_max_braking_imposed) return false;
@@ -51,7 +47,7 @@ bool IdmMobilAgent::mobil(const sim::Observation& obs, int lane) const {
   double old_fol_a = 0.0, old_fol_pred_a = 0.0;
   if (of) {
     const sim::VehicleState& f = obs.others[*of];
-    const double vf = along(f);
+    const double vf = f.vx();
     old_fol_a = acc(vf, vf, &ego, f.x);
     old_fol_pred_a = acc(vf, vf, old_pre, f.x);
   }
@@ -81,12 +77,12 @@ sim::EgoCommand IdmMobilAgent::act(const sim::Observation& obs) {
     }
   }
   // Longitudinal: IDM behind the current lane's leader, and the target lane's during a change.
-  const double v = along(obs.ego);
+  const double v = obs.ego.vx();
   auto follow = [&](int lane) {
     const auto leader = leader_in_lane(obs, lane);
     if (!leader) return sim::idm_acceleration(params_.idm, params_.delta, v, params_.target_speed, false, 0.0, 0.0);
     const sim::VehicleState& f = obs.others[*leader];
-    return sim::idm_acceleration(params_.idm, params_.delta, v, params_.target_speed, true, f.x - obs.ego.x, v - along(f));
+    return sim::idm_acceleration(params_.idm, params_.delta, v, params_.target_speed, true, f.x - obs.ego.x, v - f.vx());
   };
   double acc = follow(obs.ego.lane);
   if (target_lane_ != obs.ego.lane) acc = std::min(acc, follow(target_lane_));
@@ -94,8 +90,7 @@ sim::EgoCommand IdmMobilAgent::act(const sim::Observation& obs) {
   const double steer = sim::lane_steering_control(obs.ego.y, obs.ego.heading, obs.ego.speed,
                                                   obs.road.lane_center_y(target_lane_), obs.ego.length);
   step_.target_lane = target_lane_;
-  counters_.cycle_ms.push_back(
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  counters_.cycle_ms.push_back(ms_since(start));
   return sim::EgoCommand::continuous(acc, steer);
 }
 

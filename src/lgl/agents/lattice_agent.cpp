@@ -62,8 +62,7 @@ sim::EgoCommand LatticeAgent::act(const sim::Observation& obs) {
     step_.target_lane = obs.ego.lane;
     command = emergency_command(obs, params_.emergency);
   }
-  counters_.cycle_ms.push_back(
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  counters_.cycle_ms.push_back(ms_since(start));
   return command;
 }
 

@@ -16,12 +16,6 @@
 
 namespace lgl::agents {
 
-namespace {
-double ms_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
-}  // namespace
-
 htsl::Scenario warm_up_snapshot(int others, int lanes, const htsl::SelectionParams& selection,
                                 const htsl::RssParams& rss) {
   if (lanes < 1) throw std::invalid_argument(fmt::format("warm_up_snapshot: lanes must be >= 1, got {}", lanes));
@@ -251,14 +245,14 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
       const bool any_nonempty = !ranked_.empty();
       for (const evaluation::RankedCandidate& rc : ranked_) {
         const std::size_t idx = rc.index;
-        const guidance::GuidanceArea& area = candidate_areas_[idx];
+        guidance::GuidanceArea& area = candidate_areas_[idx];
         if (!plan_in(area, obs)) continue;
         planned = true;
         executing_ = true;
         exec_s0_ = std::move(snapshot);
         exec_s1_ = cands[idx].next;
         exec_start_lane_ = obs.ego.lane;
-        area_.emplace(area);
+        area_.emplace(std::move(area));  // candidate_areas_ is refilled on the next reasoning cycle
         last_cons_ = rc.u_cons;
         break;
       }
@@ -267,14 +261,12 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
   }
 
   sim::EgoCommand command;
+  bool track_trajectory = true;  // pure pursuit on trajectory_ (planned or held), else the emergency policy
   if (planned) {
     prev_area_ = area_;
     step_.trajectory = &trajectory_;
     step_.area = &*area_;
     step_.target_lane = area_->lane();
-    const planning::ControlCommand c =
-        pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview, params_.pursuit);
-    command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   } else if (can_hold(obs)) {
     // Still a fallback cycle (counted by reason), but driven by the last accepted trajectory, which is
     // collision-free and keeps R0 from the fresh state: no swerve back to the nearest lane centre.
@@ -284,16 +276,19 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
     ++counters_.held_cycles;
     step_.trajectory = &trajectory_;
     step_.target_lane = obs.road.lane_at(trajectory_.points.back().y);
-    const planning::ControlCommand c =
-        pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview, params_.pursuit);
-    command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   } else {
     // The executing choice is dropped; the next cycle reasons again.
+    track_trajectory = false;
     executing_ = false;
     has_trajectory_ = false;
     area_.reset();
     step_.target_lane = obs.ego.lane;
     command = emergency_command(obs, params_.emergency);
+  }
+  if (track_trajectory) {
+    const planning::ControlCommand c =
+        pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview, params_.pursuit);
+    command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   }
   if (params_.shield) {
     const double dt = 1.0 / 15.0;  // one policy period of the paper's setting

@@ -46,6 +46,7 @@ struct LglAgentParams {
   bool check_rss_on_the_way = true;
   double rss_check_extra_gap = 3.0;  ///< margin over the RSS distance in that check [m] (tracking error,
                                      ///< leaders braking below constant speed); 0 gave 1-7 R0 frames/episode
+                                     ///< (historical, measured during development)
   double rss_recover_time = 2.0;  ///< a car already inside the margin must see it restored within this [s]
   int rss_replans = 6;  ///< re-plans per candidate without the rejected end state(s)
   /// Commit to a lane change once started: while the executing S1's target lane differs from the lane

@@ -48,14 +48,14 @@ bool keeps_rss_front(const planning::Trajectory& traj, std::span<const planning:
 
 double rss_front_margin_after(const sim::Observation& obs, double accel, double dt, const htsl::RssParams& rss) {
   const sim::VehicleState& e = obs.ego;
-  const double evx = e.speed * std::cos(e.heading);
+  const double evx = e.vx();
   const double v1 = std::max(0.0, evx + accel * dt);
   const double x1 = e.x + 0.5 * (evx + v1) * dt;
-  const double y1 = e.y + e.speed * std::sin(e.heading) * dt;
+  const double y1 = e.y + e.vy() * dt;
   double best = std::numeric_limits<double>::infinity();
   for (const sim::VehicleState& o : obs.others) {
-    const double vx = o.speed * std::cos(o.heading);
-    const double xo = o.x + vx * dt, yo = o.y + o.speed * std::sin(o.heading) * dt;
+    const double vx = o.vx();
+    const double xo = o.x + vx * dt, yo = o.y + o.vy() * dt;
     if (xo < x1 || !(shares_lane(obs.road, y1, e.width, yo) || shares_lane(obs.road, e.y, e.width, o.y))) continue;
     const double gap = xo - x1 - 0.5 * (o.length + e.length);
     best = std::min(best, gap - htsl::rss_distance(vx, v1, rss));

@@ -51,6 +51,7 @@ ExperimentConfig default_config(Study study) {
 
 namespace {
 
+// In Table I's row order (agent_rank).
 const std::vector<std::string>& known_agents() {
   static const std::vector<std::string> k{"lgl", "lattice", "dqn", "idm-mobil"};
   return k;
@@ -636,8 +637,9 @@ Stat stat_of(const std::vector<double>& values) {
 
 namespace {
 
+// Table I's row order: known_agents() is listed in it; other names after them.
 int agent_rank(const std::string& a) {
-  static const std::vector<std::string> order{"lgl", "lattice", "dqn", "idm-mobil"};
+  const std::vector<std::string>& order = known_agents();
   const auto it = std::find(order.begin(), order.end(), a);
   return static_cast<int>(it - order.begin());
 }
