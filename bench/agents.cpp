@@ -84,7 +84,7 @@ void BM_LglCycleEpisodeMix(benchmark::State& state) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(agent.act(obs[i++]));
-    ms.push_back(agents::ms_since(t0));
+    ms.push_back(lgl::ms_since(t0));
   }
   report(state, ms);
   report_agent(state, agent, warmup_ms, ground_calls + agent.grounding_calls());
@@ -109,7 +109,7 @@ void BM_LglCycleAlwaysReason(benchmark::State& state) {
     agent.forget_choice();
     const auto t0 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(agent.act(obs[i]));
-    ms.push_back(agents::ms_since(t0));
+    ms.push_back(lgl::ms_since(t0));
     i = (i + 7) % obs.size();
   }
   report(state, ms);
@@ -126,7 +126,7 @@ void BM_LatticeCycle(benchmark::State& state) {
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(agent.act(obs[i]));
-    ms.push_back(agents::ms_since(t0));
+    ms.push_back(lgl::ms_since(t0));
     i = (i + 1) % obs.size();
   }
   report(state, ms);

@@ -8,6 +8,7 @@
 
 #include "lgl/guidance/area.hpp"
 #include "lgl/planning/trajectory.hpp"
+#include "lgl/util/clock.hpp"
 #include "lgl/sim/observation.hpp"
 #include "lgl/sim/simulator.hpp"
 
@@ -87,11 +88,6 @@ class Agent {
   AgentCounters counters_;
   StepInfo step_;
 };
-
-/// Wall time since `start` [ms] (AgentCounters::cycle_ms, lgl_ms, warmup_ms).
-inline double ms_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
 
 /// The p-quantile (0..1) of `samples` by linear interpolation between order statistics; 0 if empty.
 double percentile(std::vector<double> samples, double p);

@@ -15,6 +15,7 @@
 
 #include "lgl/htsl/parser.hpp"
 #include "lgl/reasoning/asp_program.hpp"
+#include "lgl/util/clock.hpp"
 #include "lgl/util/error.hpp"
 
 namespace lgl::reasoning {
@@ -161,7 +162,6 @@ class Watchdog {
 
 namespace {
 
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 constexpr std::size_t kShapeCacheSize = 16;   // groundings kept (one per problem shape)
 constexpr std::size_t kResultCacheSize = 32;  // results kept per shape
