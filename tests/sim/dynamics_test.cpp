@@ -10,6 +10,20 @@ namespace {
 
 using namespace lgl::sim;
 
+// The ego alone on a 4-lane road at (x, y) [m], 25 m/s, policy at `policy_frequency` [Hz].
+Simulator lone_ego(double x, double y, double policy_frequency) {
+  InitialState s;
+  s.lanes = 4;
+  VehicleInit e;
+  e.id = 0; e.is_ego = true; e.x = x; e.y = y; e.speed = 25;
+  s.vehicles = {e};
+  SimConfig cfg;
+  cfg.policy_frequency = policy_frequency;
+  Simulator sim(cfg);
+  sim.reset(s);
+  return sim;
+}
+
 TEST(SimMath, WrapToPiUsesFlooredModulo) {
   EXPECT_NEAR(wrap_to_pi(-0.5), -0.5, 1e-15);  // plain fmod would give 2 pi - 0.5 - pi
   EXPECT_NEAR(wrap_to_pi(3 * kPi / 2), -kPi / 2, 1e-12);
@@ -200,15 +214,7 @@ TEST(SimCollision, ImpactTimingMatchesHighwayEnv) {
 
 TEST(SimMetaActions, LaneRightResponseMatchesHighwayEnvRun) {
   // highway_env.md 5 (run): ego alone in lane 1, v = 25, LANE_RIGHT at t = 0.
-  InitialState s;
-  s.lanes = 4;
-  VehicleInit e;
-  e.id = 0; e.is_ego = true; e.x = 180.76; e.y = 4; e.speed = 25;
-  s.vehicles = {e};
-  SimConfig cfg;
-  cfg.policy_frequency = 15;
-  Simulator sim(cfg);
-  sim.reset(s);
+  Simulator sim = lone_ego(180.76, 4, 15);
   const EgoCommand right = EgoCommand::meta_action(MetaAction::LaneRight);
   const EgoCommand idle = EgoCommand::meta_action(MetaAction::Idle);
   struct Ref { int frame; double y, psi, delta; int lane; };
@@ -231,14 +237,7 @@ TEST(SimMetaActions, LaneRightResponseMatchesHighwayEnvRun) {
 }
 
 TEST(SimMetaActions, FasterTracksThirtyWithKpOneOverTau) {
-  InitialState s;
-  VehicleInit e;
-  e.id = 0; e.is_ego = true; e.x = 180.76; e.y = 4; e.speed = 25;
-  s.vehicles = {e};
-  SimConfig cfg;
-  cfg.policy_frequency = 15;
-  Simulator sim(cfg);
-  sim.reset(s);
+  Simulator sim = lone_ego(180.76, 4, 15);
   sim.step(EgoCommand::meta_action(MetaAction::Faster));
   EXPECT_NEAR(sim.observe().ego.speed, 25.555556, 1e-6);
   EXPECT_NEAR(sim.observe().ego_target_speed, 30.0, 0);
@@ -254,12 +253,7 @@ TEST(SimMetaActions, FasterTracksThirtyWithKpOneOverTau) {
 }
 
 TEST(SimMetaActions, LaneLeftAtTheEdgeIsANoOp) {
-  InitialState s;
-  VehicleInit e;
-  e.id = 0; e.is_ego = true; e.x = 180; e.y = 0; e.speed = 25;
-  s.vehicles = {e};
-  Simulator sim;
-  sim.reset(s);
+  Simulator sim = lone_ego(180, 0, SimConfig{}.policy_frequency);
   sim.step(EgoCommand::meta_action(MetaAction::LaneLeft));
   EXPECT_EQ(sim.observe().ego_target_lane, 0);
   EXPECT_NEAR(sim.observe().ego.y, 0.0, 1e-12);

@@ -60,7 +60,7 @@ struct Replay {
   int crash_mismatches = 0;
   int frames = 0;
   bool ego_crashed = false;
-  int lane_changes = 0;         // lane-index changes in our replay (golden: 26/12/15/27/22)
+  int lane_changes = 0;         // lane-index changes in our replay (printed per seed by the test)
   int golden_lane_changes = 0;
 };
 
@@ -112,8 +112,11 @@ class SimGoldenTrace : public ::testing::TestWithParam<int> {};
 
 TEST_P(SimGoldenTrace, MatchesHighwayEnvWithinOneMicrometre) {
   const Replay r = replay(GetParam(), /*float32_action=*/true);
+  // The figures of docs/sim.md's golden-trace table.
+  std::printf("seed %d: %d frames, max error %.2g m (all frames), lane changes %d (golden %d)\n", GetParam(),
+              r.frames, r.max_err_all, r.lane_changes, r.golden_lane_changes);
   EXPECT_LT(r.max_err_150, 1e-6);
-  EXPECT_LT(r.max_err_all, 1e-9);  // measured <= 2.3e-13 over every whole trace
+  EXPECT_LT(r.max_err_all, 1e-9);  // measured <= 2.3e-13 over every whole trace (printed above)
   EXPECT_EQ(r.lane_mismatches, 0);  // every lane-change decision matches, whole trace
   EXPECT_GE(r.golden_lane_changes, 10);  // the traces do exercise MOBIL
   EXPECT_EQ(r.lane_changes, r.golden_lane_changes);
@@ -124,6 +127,8 @@ TEST_P(SimGoldenTrace, MatchesHighwayEnvWithinOneMicrometre) {
 TEST_P(SimGoldenTrace, PlainDoubleActionStillWithinToleranceFor150Frames) {
   // Without float32 quantisation of the action (0.5 vs 0.50000000745 m/s^2) seeds 3/4 drift by ~4e-7 m.
   const Replay r = replay(GetParam(), /*float32_action=*/false);
+  std::printf("seed %d, plain double action: max error %.2g m (frames <= 150), %.2g m (all frames)\n",
+              GetParam(), r.max_err_150, r.max_err_all);
   EXPECT_LT(r.max_err_150, 1e-6);
   EXPECT_EQ(r.lane_mismatches, 0);
 }

@@ -26,7 +26,6 @@ TrafficStats measure_traffic(const SimConfig& config, int episodes, std::uint64_
   double sum = 0.0, sum2 = 0.0;
   std::vector<double> headways;
   Observation obs;
-  std::vector<int> front;
   double crashed_share_sum = 0.0;
   for (int ep = 0; ep < episodes; ++ep) {
     sim.reset(seed0 + static_cast<std::uint64_t>(ep));
@@ -48,7 +47,6 @@ TrafficStats measure_traffic(const SimConfig& config, int episodes, std::uint64_
           lane_prev[i] = obs.others[i].lane;
         }
       }
-      front.assign(n, -1);
       for (std::size_t i = 0; i < n; ++i) {
         const VehicleState& u = obs.others[i];
         if (u.crashed) continue;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -26,7 +27,6 @@ constexpr double kVehicleLength = 5.0;  // HighwayEnv Vehicle.LENGTH (lane margi
 constexpr double kMaxSpeed = 40.0;
 constexpr double kMinSpeed = -40.0;
 constexpr double kKpA = 1.0 / 0.6;
-constexpr double kMaxSteering = kPi / 3.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Bumper-to-bumper gap [m] over closing speed [m/s]: 0 when the boxes touch, `otherwise` [s] while
@@ -60,7 +60,6 @@ struct Veh {
   int speed_index = 0;
   // NDE driver.
   double v0 = 30.0, headway = 1.5, noise = 0.0;
-  int prev_lane = 0;
 };
 
 // Seeded generator with our own portable transforms (std distributions are implementation-defined).
@@ -82,7 +81,6 @@ struct Rng {
 struct Simulator::Impl {
   SimConfig cfg;
   Road road;
-  IdmParams idm;  // = cfg.idm
   double dt = 1.0 / 15.0;
   int frames_per_step = 1;
   int max_frames = 600;
@@ -98,7 +96,10 @@ struct Simulator::Impl {
   int prev_ego_lane = 0;
   std::vector<signed char> ahead;  // per vehicle: +1 ahead of the ego, -1 behind, 0 level
   std::vector<int> lane_frames;
-  long traffic_lcs = 0;
+  // NDE constants fixed per configuration (hoisted out of the per-vehicle, per-frame model).
+  double nde_noise_phi = 0.0;    // OU decay per frame exp(-dt / noise_tau) [-]
+  double nde_noise_scale = 0.0;  // OU innovation s.d. noise_sd * sqrt(1 - phi^2) [m/s^2]
+  double nde_two_sqrt_ab = 0.0;  // 2 sqrt(a b) of the NDE IDM [m/s^2]
 
   explicit Impl(SimConfig c) : cfg(std::move(c)) { configure(); }
 
@@ -112,13 +113,15 @@ struct Simulator::Impl {
     if (!(cfg.density > 0)) throw InputError("sim config: density: must be > 0");
     if (cfg.target_speeds.empty()) throw InputError("sim config: target_speeds: must not be empty");
     if (cfg.ego_initial_lane >= cfg.lanes) throw InputError("sim config: ego_initial_lane: out of range");
-    idm = cfg.idm;
     road.lanes = cfg.lanes;
     road.lane_width = cfg.lane_width;
     road.speed_limit = cfg.speed_limit;
     dt = 1.0 / cfg.simulation_frequency;
     frames_per_step = static_cast<int>(std::floor(cfg.simulation_frequency / cfg.policy_frequency));
     max_frames = static_cast<int>(std::llround(cfg.duration * cfg.simulation_frequency));
+    nde_noise_phi = std::exp(-dt / cfg.nde.noise_tau);
+    nde_noise_scale = cfg.nde.noise_sd * std::sqrt(1.0 - nde_noise_phi * nde_noise_phi);
+    nde_two_sqrt_ab = 2.0 * std::sqrt(cfg.nde.acc_max * cfg.nde.comfort_brake);
   }
 
   // ---- road geometry (HighwayEnv StraightLane) ----
@@ -191,9 +194,9 @@ struct Simulator::Impl {
     const Veh& E = v[e];
     double v0 = E.has_target_speed ? E.target_speed : 0.0;
     v0 = std::clamp(v0, 0.0, road.speed_limit);
-    if (f < 0) return idm_acceleration(idm, v[self].delta, E.speed, v0, false, 0.0, 0.0);
+    if (f < 0) return idm_acceleration(cfg.idm, v[self].delta, E.speed, v0, false, 0.0, 0.0);
     const Veh& F = v[f];
-    return idm_acceleration(idm, v[self].delta, E.speed, v0, true, F.x - E.x, projected_dv(E, F));
+    return idm_acceleration(cfg.idm, v[self].delta, E.speed, v0, true, F.x - E.x, projected_dv(E, F));
   }
 
   [[nodiscard]] bool is_controlled(const Veh& u) const { return u.kind != Kind::Ego || u.meta; }
@@ -211,7 +214,7 @@ struct Simulator::Impl {
       const Veh& u = v[j];
       if (u.lane != me.target_lane && is_controlled(u) && u.target_lane == me.target_lane) {
         const double d = u.x - me.x;
-        const double d_star = idm_desired_gap(idm, me.speed, projected_dv(me, u));
+        const double d_star = idm_desired_gap(cfg.idm, me.speed, projected_dv(me, u));
         if (0.0 < d && d < d_star) {
           me.target_lane = me.lane;
           break;
@@ -220,49 +223,66 @@ struct Simulator::Impl {
     }
   }
 
-  [[nodiscard]] bool mobil(int i, int lane) const {
+  // MOBIL incentive of moving vehicle i from its lane (leader `of`, follower `orr`) to `lane` under the
+  // car-following model acc(follower, leader), shared by IDM and NDE traffic. Empty when the new follower
+  // would have to brake harder than max_braking, or (block_overlap) a target-lane car overlaps i.
+  template <class Acc>
+  [[nodiscard]] std::optional<double> mobil_gain(int i, int lane, int of, int orr, double politeness,
+                                                 double max_braking, bool block_overlap, const Acc& acc) const {
     int nf, nr;
     neighbours(i, lane, nf, nr);
-    const double new_following_a = hw_acc(i, nr, nf);
-    const double new_following_pred_a = hw_acc(i, nr, i);
-    if (new_following_pred_a < -idm.lane_change_max_braking_imposed) return false;
-    int of, orr;
-    neighbours(i, v[i].lane, of, orr);
-    const double self_pred_a = hw_acc(i, i, nf);
-    const double self_a = hw_acc(i, i, of);
-    const double old_following_a = hw_acc(i, orr, i);
-    const double old_following_pred_a = hw_acc(i, orr, of);
-    const double jerk = self_pred_a - self_a + idm.politeness * (new_following_pred_a - new_following_a +
-                                                                 old_following_pred_a - old_following_a);
-    return !(jerk < idm.lane_change_min_acc_gain);
+    const Veh& me = v[i];
+    if (block_overlap) {
+      if (nf >= 0 && v[nf].x - me.x < (v[nf].length + me.length) / 2.0) return std::nullopt;
+      if (nr >= 0 && me.x - v[nr].x < (v[nr].length + me.length) / 2.0) return std::nullopt;
+    }
+    const double new_following_a = acc(nr, nf);
+    const double new_following_pred_a = acc(nr, i);
+    if (new_following_pred_a < -max_braking) return std::nullopt;
+    const double self_pred_a = acc(i, nf);
+    const double self_a = acc(i, of);
+    const double old_following_a = acc(orr, i);
+    const double old_following_pred_a = acc(orr, of);
+    return self_pred_a - self_a +
+           politeness * (new_following_pred_a - new_following_a + old_following_pred_a - old_following_a);
+  }
+
+  // Acceleration of vehicle i behind its leader `front`; during a lane change the smaller of that and the
+  // one behind the target lane's leader (HighwayEnv IDMVehicle.act; NDE cars do the same).
+  template <class Acc>
+  [[nodiscard]] double follow_acc(int i, int front, const Acc& acc) const {
+    double a = acc(i, front);
+    const Veh& me = v[i];
+    if (me.lane != me.target_lane) {
+      int tf, tr;
+      neighbours(i, me.target_lane, tf, tr);
+      a = std::min(a, acc(i, tf));
+    }
+    return a;
   }
 
   void idm_act(int i) {
+    const IdmParams& p = cfg.idm;
     Veh& me = v[i];
     if (me.crashed) return;
+    int front, rear;  // current-lane neighbours: the lane decision below moves nobody
+    neighbours(i, me.lane, front, rear);
+    const auto acc = [this, i](int e, int f) { return hw_acc(i, e, f); };
     if (me.lane != me.target_lane) {
       abort_check(i);
-    } else if (idm.lane_change_delay < me.timer) {
+    } else if (p.lane_change_delay < me.timer) {
       me.timer = 0.0;
       for (int cand : {me.lane - 1, me.lane + 1}) {
         if (cand < 0 || cand >= road.lanes) continue;
         if (!reachable(cand, me)) continue;
         if (std::abs(me.speed) < 1.0) continue;
-        if (mobil(i, cand)) me.target_lane = cand;
+        const std::optional<double> gain =
+            mobil_gain(i, cand, front, rear, p.politeness, p.lane_change_max_braking_imposed, false, acc);
+        if (gain && !(*gain < p.lane_change_min_acc_gain)) me.target_lane = cand;
       }
     }
-    const double steering = std::clamp(steer_to(me, me.target_lane),
-                                       -kMaxSteering, kMaxSteering);
-    int front, rear;
-    neighbours(i, me.lane, front, rear);
-    double acc = hw_acc(i, i, front);
-    if (me.lane != me.target_lane) {
-      neighbours(i, me.target_lane, front, rear);
-      acc = std::min(acc, hw_acc(i, i, front));
-    }
-    acc = std::clamp(acc, -idm.acc_max, idm.acc_max);
-    me.steering = steering;
-    me.acceleration = acc;
+    me.steering = steer_to(me, me.target_lane);
+    me.acceleration = std::clamp(follow_acc(i, front, acc), -p.acc_max, p.acc_max);
   }
 
   // ---- NDE driver model ----
@@ -279,32 +299,10 @@ struct Simulator::Impl {
       const Veh& F = v[f];
       const double gap = std::max((F.x - E.x) - (F.length + E.length) / 2.0, 0.1);
       const double s_star =
-          p.jam_gap + std::max(0.0, vv * T + vv * projected_dv(E, F) / (2.0 * std::sqrt(p.acc_max * p.comfort_brake)));
+          p.jam_gap + std::max(0.0, vv * T + vv * projected_dv(E, F) / nde_two_sqrt_ab);
       acc -= p.acc_max * (s_star / gap) * (s_star / gap);
     }
     return acc;
-  }
-
-  // MOBIL gain for moving vehicle i to `lane` with the NDE model; -inf if unsafe or blocked.
-  [[nodiscard]] double nde_gain(int i, int lane) const {
-    const NdeParams& p = cfg.nde;
-    int nf, nr;
-    neighbours(i, lane, nf, nr);
-    const Veh& me = v[i];
-    // A car overlapping us longitudinally in the target lane blocks the move.
-    if (nf >= 0 && v[nf].x - me.x < (v[nf].length + me.length) / 2.0) return -kInf;
-    if (nr >= 0 && me.x - v[nr].x < (v[nr].length + me.length) / 2.0) return -kInf;
-    const double new_following_a = nde_acc(nr, nf);
-    const double new_following_pred_a = nde_acc(nr, i);
-    if (new_following_pred_a < -p.lc_max_braking) return -kInf;
-    int of, orr;
-    neighbours(i, me.lane, of, orr);
-    const double self_pred_a = nde_acc(i, nf);
-    const double self_a = nde_acc(i, of);
-    const double old_following_a = nde_acc(orr, i);
-    const double old_following_pred_a = nde_acc(orr, of);
-    return self_pred_a - self_a +
-           p.lc_politeness * (new_following_pred_a - new_following_a + old_following_pred_a - old_following_a);
   }
 
   void nde_act(int i) {
@@ -313,6 +311,7 @@ struct Simulator::Impl {
     if (me.crashed) return;
     int front, rear;
     neighbours(i, me.lane, front, rear);
+    const auto acc = [this](int e, int f) { return nde_acc(e, f); };
     if (me.lane != me.target_lane) {
       abort_check(i);
     } else if (p.lc_decision_period < me.timer) {
@@ -323,7 +322,8 @@ struct Simulator::Impl {
         int best = -1;
         for (int cand : {me.lane - 1, me.lane + 1}) {
           if (cand < 0 || cand >= road.lanes) continue;
-          const double g = nde_gain(i, cand);
+          const double g =
+              mobil_gain(i, cand, front, rear, p.lc_politeness, p.lc_max_braking, true, acc).value_or(-kInf);
           if (g > best_gain) {
             best_gain = g;
             best = cand;
@@ -335,26 +335,19 @@ struct Simulator::Impl {
         }
       }
     }
-    const double steering = std::clamp(steer_to(me, me.target_lane),
-                                       -kMaxSteering, kMaxSteering);
-    double acc = nde_acc(i, front);
-    if (me.lane != me.target_lane) {
-      int f2, r2;
-      neighbours(i, me.target_lane, f2, r2);
-      acc = std::min(acc, nde_acc(i, f2));
-    }
+    me.steering = steer_to(me, me.target_lane);
+    double a = follow_acc(i, front, acc);
     // Ornstein-Uhlenbeck acceleration noise with stationary s.d. noise_sd.
-    const double phi = std::exp(-dt / p.noise_tau);
-    me.noise = me.noise * phi + p.noise_sd * std::sqrt(1.0 - phi * phi) * rng.normal();
-    acc += me.noise;
-    acc = std::clamp(acc, -p.acc_limit, p.acc_limit);
-    acc = std::max(acc, -std::max(me.speed, 0.0) / dt);  // never reverse
-    me.steering = steering;
-    me.acceleration = acc;
+    me.noise = me.noise * nde_noise_phi + nde_noise_scale * rng.normal();
+    a += me.noise;
+    a = std::clamp(a, -p.acc_limit, p.acc_limit);
+    a = std::max(a, -std::max(me.speed, 0.0) / dt);  // never reverse
+    me.acceleration = a;
   }
 
   // ---- ego ----
-  // lane_steering_control with an exact fast path: centred (r = 0) and heading 0 give steering 0.
+  // lane_steering_control (already clipped to +-pi/3) with an exact fast path: centred (r = 0) and
+  // heading 0 give steering 0.
   [[nodiscard]] double steer_to(const Veh& u, int lane) const {
     const double ly = lane_y(lane);
     if (u.y == ly && u.heading == 0.0) return 0.0;
@@ -371,9 +364,7 @@ struct Simulator::Impl {
   }
 
   void ego_controller(Veh& e) {
-    const double steering = std::clamp(steer_to(e, e.target_lane),
-                                       -kMaxSteering, kMaxSteering);
-    e.steering = std::clamp(steering, -kMaxSteering, kMaxSteering);
+    e.steering = steer_to(e, e.target_lane);
     e.acceleration = kKpA * (e.target_speed - e.speed);
   }
 
@@ -426,7 +417,8 @@ struct Simulator::Impl {
       default:
         throw InputError("ego command: unknown meta action " + std::to_string(static_cast<int>(c.meta)));
     }
-    ego_controller(e);
+    // No controller call here: the act pass of this frame runs ego_controller for the meta ego anyway
+    // (HighwayEnv computes it twice; the first result is overwritten unread).
   }
 
   // ---- one frame ----
@@ -466,21 +458,18 @@ struct Simulator::Impl {
     } else if (u.speed < kMinSpeed) {
       u.acceleration = std::max(u.acceleration, 1.0 * (kMinSpeed - u.speed));
     }
-    const double beta = u.steering == 0.0 ? 0.0 : std::atan(0.5 * std::tan(u.steering));
-    double c, s;
-    cos_sin(u.heading + beta, c, s);
-    const double vx = u.speed * c;
-    const double vy = u.speed * s;
-    u.x += vx * dt;
-    u.y += vy * dt;
-    if (u.has_impact) {
+    Kinematics k{u.x, u.y, u.heading, u.speed};
+    bicycle_step(k, u.acceleration, u.steering, dt, kVehicleLength);
+    u.x = k.x;
+    u.y = k.y;
+    u.heading = k.heading;
+    u.speed = k.speed;
+    if (u.has_impact) {  // after the position update, as HighwayEnv
       u.x += u.impact_x;
       u.y += u.impact_y;
       u.crashed = true;
       u.has_impact = false;
     }
-    u.heading += u.speed * (beta == 0.0 ? 0.0 : std::sin(beta)) / (kVehicleLength / 2.0) * dt;
-    u.speed += u.acceleration * dt;
     u.lane = closest_lane(u.x, u.y, u.heading);
   }
 
@@ -521,15 +510,11 @@ struct Simulator::Impl {
     fm = FrameMetrics{};
     speed_sum = 0.0;
     frame = 0;
-    traffic_lcs = 0;
     const Veh& e = v[ego];
     start_x = e.x;
     prev_ego_lane = e.lane;
     ahead.assign(v.size(), 0);
-    for (std::size_t j = 0; j < v.size(); ++j) {
-      v[j].prev_lane = v[j].lane;
-      ahead[j] = v[j].x > e.x ? 1 : (v[j].x < e.x ? -1 : 0);
-    }
+    for (std::size_t j = 0; j < v.size(); ++j) ahead[j] = v[j].x > e.x ? 1 : (v[j].x < e.x ? -1 : 0);
     fill_frame_metrics();
   }
 
@@ -590,10 +575,8 @@ struct Simulator::Impl {
       m.lane_time_share[static_cast<std::size_t>(l)] = static_cast<double>(lane_frames[static_cast<std::size_t>(l)]) / frame;
     const int n = static_cast<int>(v.size());
     for (int j = 0; j < n; ++j) {
-      Veh& u = v[j];
-      if (j != ego && u.lane != u.prev_lane) ++traffic_lcs;
-      u.prev_lane = u.lane;
       if (j == ego) continue;
+      const Veh& u = v[j];
       const signed char now = u.x > e.x ? 1 : (u.x < e.x ? -1 : 0);
       if (now == 0) continue;  // level: keep the previous side
       if (ahead[static_cast<std::size_t>(j)] == 1 && now == -1) {
@@ -617,7 +600,6 @@ struct Simulator::Impl {
     u.lane = closest_lane(x, y, 0.0);
     u.target_lane = u.lane;
     u.target_speed = speed;
-    u.prev_lane = u.lane;
     return u;
   }
 
@@ -646,7 +628,7 @@ struct Simulator::Impl {
       const double x = max_x + offset * rng.uniform(0.9, 1.1);
       Veh u = make_vehicle(k, Kind::Idm, x, lane_y(lane), speed);
       u.delta = rng.uniform(3.5, 4.5);
-      u.timer = py_mod((u.x + u.y) * kPi, idm.lane_change_delay);
+      u.timer = py_mod((u.x + u.y) * kPi, cfg.idm.lane_change_delay);
       v.push_back(u);
       max_x = std::max(max_x, x);
     }
@@ -751,12 +733,11 @@ struct Simulator::Impl {
       u.width = w.width;
       u.diagonal = std::sqrt(u.length * u.length + u.width * u.width);
       u.lane = closest_lane(u.x, u.y, u.heading);
-      u.prev_lane = u.lane;
       if (w.target_lane >= road.lanes) throw InputError(where + ".target_lane: out of range");
       u.target_lane = w.target_lane >= 0 ? w.target_lane : u.lane;
       u.target_speed = w.target_speed >= 0 ? w.target_speed : w.speed;
       u.delta = w.delta;
-      u.timer = w.timer >= 0 ? w.timer : py_mod((u.x + u.y) * kPi, idm.lane_change_delay);
+      u.timer = w.timer >= 0 ? w.timer : py_mod((u.x + u.y) * kPi, cfg.idm.lane_change_delay);
       if (w.is_ego) {
         ++egos;
         ego = static_cast<int>(v.size());
@@ -851,6 +832,5 @@ double Simulator::reward() const {
 const EpisodeMetrics& Simulator::metrics() const { return impl_->m; }
 const FrameMetrics& Simulator::frame_metrics() const { return impl_->fm; }
 const SimConfig& Simulator::config() const { return impl_->cfg; }
-long Simulator::traffic_lane_changes() const { return impl_->traffic_lcs; }
 
 }  // namespace lgl::sim

@@ -202,8 +202,6 @@ class Simulator {
   [[nodiscard]] const EpisodeMetrics& metrics() const;
   [[nodiscard]] const FrameMetrics& frame_metrics() const;  ///< measured after the last frame
   [[nodiscard]] const SimConfig& config() const;
-  /// Number of lane changes started by other vehicles since reset (for calibration).
-  [[nodiscard]] long traffic_lane_changes() const;
 
  private:
   struct Impl;
