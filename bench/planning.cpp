@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "lgl/htsl/model.hpp"
 #include "lgl/planning/lattice.hpp"
 
 using namespace lgl::planning;
@@ -43,8 +44,9 @@ std::vector<BenchScene> make_scenes(int n, std::uint64_t seed) {
   return scenes;
 }
 
-// A guidance-like region: the ego's lane, behind the nearest car ahead in that lane by an RSS gap
-// (the authors' D = 2 class), 4 x 4 (t, v) grid and 7 s-samples per cell.
+// A guidance-like region: the ego's lane, behind the nearest car ahead in that lane by 5 m plus the
+// RSS distance (the authors' D = 2 class; htsl::rss_distance with the default RssParams), 4 x 4
+// (t, v) grid and 7 s-samples per cell.
 SltvBoxRegion guidance_region(const BenchScene& s) {
   double lead_x = std::numeric_limits<double>::infinity(), lead_v = 0.0;
   for (const auto& o : s.obstacles)
@@ -55,10 +57,8 @@ SltvBoxRegion guidance_region(const BenchScene& s) {
   const double lead_s = lead_x;  // s = x on the highway reference line
   p.s_interval = [lead_s, lead_v](double t, double v) {
     if (!std::isfinite(lead_s)) return Interval{};
-    const double rho = 0.1, a = 5.0;
-    const double d = v * rho + (v + rho * a) * (v + rho * a) / (2 * a) + 0.5 * a * rho * rho -
-                     lead_v * lead_v / (2 * a);
-    return Interval{-std::numeric_limits<double>::infinity(), lead_s + lead_v * t - 5.0 - std::max(d, 0.0)};
+    const double gap = 5.0 + lgl::htsl::rss_distance(lead_v, v, lgl::htsl::RssParams{});
+    return Interval{-std::numeric_limits<double>::infinity(), lead_s + lead_v * t - gap};
   };
   return SltvBoxRegion(p);
 }
@@ -90,7 +90,7 @@ void run(benchmark::State& state, bool guided) {
   for (const auto& s : scenes) guided_regions.push_back(guidance_region(s));
   const DefaultRegion def(DefaultRegionParams{kRoad});
   LatticePlanner planner({}, kRoad);
-  Trajectory out, prev;
+  Trajectory out;
   std::vector<double> wall, cpu;
   wall.reserve(1 << 20);
   cpu.reserve(1 << 20);

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "area_helpers.hpp"
 #include "lgl/guidance/area.hpp"
 
 using namespace lgl;
@@ -13,21 +14,8 @@ using htsl::LogicalState;
 
 namespace {
 
-// S1 over `cars` (ego first) with the given lanes and D(car i, ego) for i >= 1; other pairs 0
-// (they do not matter for the ego's area).
-LogicalState make_s1(const std::vector<int>& lanes, const std::vector<int>& d_to_ego) {
-  LogicalState s;
-  s.lane = lanes;
-  s.dist.assign(lanes.size() * lanes.size(), 0);
-  for (std::size_t i = 1; i < lanes.size(); ++i) s.set_d(i, 0, d_to_ego[i - 1]);
-  return s;
-}
-
-std::vector<std::string> ids_of(const std::vector<Car>& cars) {
-  std::vector<std::string> ids;
-  for (const Car& c : cars) ids.push_back(c.id);
-  return ids;
-}
+using guidance_test::ids_of;
+using guidance_test::make_s1;
 
 GuidanceParams wide_reach() {
   GuidanceParams p;
@@ -37,11 +25,7 @@ GuidanceParams wide_reach() {
 
 GuidanceArea area_of(const std::vector<Car>& cars, const std::vector<int>& d, int ego_lane = 0,
                      GuidanceParams p = wide_reach()) {
-  std::vector<int> lanes;
-  for (const Car& c : cars) lanes.push_back(c.lane);
-  lanes[0] = ego_lane;
-  const auto ids = ids_of(cars);
-  return compute_area(cars, ids, make_s1(lanes, d), 0.0, htsl::RssParams{}, p);
+  return guidance_test::area_from_classes(cars, d, ego_lane, 0.0, p);
 }
 
 const Car kEgo{"ego", 0, 0.0, 25.0, 5.0};

@@ -5,27 +5,18 @@
 #include <string>
 #include <vector>
 
+#include "area_helpers.hpp"
 #include "lgl/guidance/measure.hpp"
 
 using namespace lgl;
 using namespace lgl::guidance;
 using htsl::Car;
-using htsl::LogicalState;
 
 namespace {
 
 GuidanceArea area_of(const std::vector<Car>& cars, const std::vector<int>& d, int ego_lane, double origin = 0.0,
                      GuidanceParams p = {}) {
-  LogicalState s;
-  std::vector<std::string> ids;
-  for (const Car& c : cars) {
-    s.lane.push_back(c.lane);
-    ids.push_back(c.id);
-  }
-  s.lane[0] = ego_lane;
-  s.dist.assign(cars.size() * cars.size(), 0);
-  for (std::size_t i = 1; i < cars.size(); ++i) s.set_d(i, 0, d[i - 1]);
-  return compute_area(cars, ids, s, origin, htsl::RssParams{}, p);
+  return guidance_test::area_from_classes(cars, d, ego_lane, origin, p);
 }
 
 // Independent oracle: midpoint rule in absolute time with many steps, the same trapezoid nodes in v,

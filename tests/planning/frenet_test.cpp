@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -7,6 +8,22 @@
 #include "lgl/planning/vehicle_model.hpp"
 
 using namespace lgl::planning;
+
+namespace {
+
+// The six fields of a state in declaration order, for field-by-field comparison.
+std::array<double, 6> fields(const CartesianState& c) {
+  return {c.x, c.y, c.heading, c.speed, c.acceleration, c.curvature};
+}
+std::array<double, 6> fields(const FrenetState& f) { return {f.s, f.s_d, f.s_dd, f.l, f.l_d, f.l_dd}; }
+
+template <class State>
+void expect_fields_near(const State& got, const State& want, double tol) {
+  const auto g = fields(got), w = fields(want);
+  for (std::size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(g[i], w[i], tol) << "field " << i;
+}
+
+}  // namespace
 
 TEST(Frenet, HighwayConventionLaneCentres) {
   const RoadGeometry road{4, 4.0};
@@ -30,13 +47,7 @@ TEST(Frenet, CartesianToFrenetToCartesianRoundTrip) {
   const StraightReferenceLine ref(-2.0, 3.0);
   for (int i = 0; i < 1000; ++i) {
     const CartesianState c{pos(rng), pos(rng), head(rng), speed(rng), acc(rng), curv(rng)};
-    const CartesianState back = ref.to_cartesian(ref.to_frenet(c));
-    EXPECT_NEAR(back.x, c.x, 1e-9);
-    EXPECT_NEAR(back.y, c.y, 1e-9);
-    EXPECT_NEAR(back.heading, c.heading, 1e-9);
-    EXPECT_NEAR(back.speed, c.speed, 1e-9);
-    EXPECT_NEAR(back.acceleration, c.acceleration, 1e-9);
-    EXPECT_NEAR(back.curvature, c.curvature, 1e-9);
+    expect_fields_near(ref.to_cartesian(ref.to_frenet(c)), c, 1e-9);
   }
 }
 
@@ -47,13 +58,7 @@ TEST(Frenet, FrenetToCartesianToFrenetRoundTrip) {
   const StraightReferenceLine ref = highway_reference_line(4.0);
   for (int i = 0; i < 1000; ++i) {
     const FrenetState f{s(rng), sd(rng), sdd(rng), l(rng), ld(rng), ldd(rng)};
-    const FrenetState back = ref.to_frenet(ref.to_cartesian(f));
-    EXPECT_NEAR(back.s, f.s, 1e-9);
-    EXPECT_NEAR(back.s_d, f.s_d, 1e-9);
-    EXPECT_NEAR(back.s_dd, f.s_dd, 1e-9);
-    EXPECT_NEAR(back.l, f.l, 1e-9);
-    EXPECT_NEAR(back.l_d, f.l_d, 1e-9);
-    EXPECT_NEAR(back.l_dd, f.l_dd, 1e-9);
+    expect_fields_near(ref.to_frenet(ref.to_cartesian(f)), f, 1e-9);
   }
 }
 

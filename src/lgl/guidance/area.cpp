@@ -177,8 +177,7 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
         add(Side::kUpper, len12, Term::kEgoAhead, 1.0);
         break;
       case -2: add(Side::kLower, len12, Term::kEgoAhead, 1.0); break;
-      default:
-        throw std::invalid_argument(fmt::format("guidance: D({}, ego) = {} is outside -2..2", c.id, d));
+      default: break;  // unreachable: d was checked above
     }
   }
   return GuidanceArea(s1.lane[0], origin_time, std::move(bounds), rss, params);

@@ -27,6 +27,15 @@ int points_for(double T, const LatticeParams& p) {
   return static_cast<int>(std::ceil(std::max(T, p.horizon) / p.dt - 1e-9)) + 1;
 }
 
+// The ego box (inflated by the margins) at point q overlaps obstacle o predicted to q's time.
+// The one collision test of the planner and of trajectory_collides.
+bool point_collides(const TrajectoryPoint& q, double cos_q, double sin_q, double box_length,
+                    double box_width, const PredictedObstacle& o) {
+  const OrientedBox ego{q.x, q.y, q.heading, box_length, box_width};
+  const OrientedBox ob{o.x + o.vx * q.t, o.y + o.vy * q.t, 0.0, o.length, o.width};
+  return boxes_overlap(ego, cos_q, sin_q, ob, o.c, o.s);
+}
+
 // Position of `prev` at absolute time t_abs by linear interpolation; false outside its span.
 // `hint` is a monotone cursor into prev.points (queries come in increasing time).
 bool previous_at(const Trajectory& prev, double t_abs, std::size_t& hint, double& x, double& y) {
@@ -59,6 +68,12 @@ void validate(const LatticeParams& p) {
 
 }  // namespace
 
+PredictedObstacle::PredictedObstacle(const Obstacle& o)
+    : x(o.x), y(o.y), c(std::cos(o.heading)), s(std::sin(o.heading)), length(o.length), width(o.width) {
+  vx = o.speed * c;
+  vy = o.speed * s;
+}
+
 LatticePlanner::LatticePlanner(LatticeParams params, RoadGeometry road,
                                std::shared_ptr<const ReferenceLine> reference)
     : params_(params), road_(road), reference_(std::move(reference)) {
@@ -72,11 +87,13 @@ LatticePlanner::LatticePlanner(LatticeParams params, RoadGeometry road,
   candidates_.reserve(256);
   order_.reserve(256);
   obstacles_.reserve(64);
-  points_.reserve(256 * static_cast<std::size_t>(points_for(params_.horizon, params_)));
+  const auto horizon_points = static_cast<std::size_t>(points_for(params_.horizon, params_));
+  points_.reserve(256 * horizon_points);
+  previous_.reserve(horizon_points);
 }
 
-bool LatticePlanner::build(const FrenetState& f0, const PlanRequest& req, Candidate& cand,
-                           TrajectoryPoint* pts) {
+bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryPoint* pts) const {
+  const FrenetState& f0 = start.f0;
   const EndState& e = cand.end;
   const double T = e.t;
   const Polynomial lat = quintic(f0.l, f0.l_d, f0.l_dd, e.l, 0.0, 0.0, T);
@@ -86,24 +103,19 @@ bool LatticePlanner::build(const FrenetState& f0, const PlanRequest& req, Candid
   const LatticeParams& p = params_;
   const LatticeCostWeights& w = p.cost;
 
-  // Offsets in C_lat are from the centre of the ego's current lane (the authors' choice: it is what
-  // makes a lane change cost something).
-  const double l_ref = road_.lane_center_l(road_.lane_of_l(f0.l));
-  const double dl0 = f0.l - l_ref;
+  const double l_ref = start.l_ref, dl0 = start.dl0;
 
   // The speed cap (LatticeParams::speed_cap): cap + tolerance, or, from an initial speed above
   // that, a bound falling from v0 at speed_cap_decel. The tolerance is not added to v0: re-planning
   // every cycle from the speed reached would otherwise ratchet it up by the tolerance each cycle.
-  const double v0 = std::hypot(f0.s_d, f0.l_d);
   const auto speed_bound = [&](double t) {
-    return std::max(p.speed_cap + p.speed_cap_tolerance, v0 - p.speed_cap_decel * t);
+    return std::max(p.speed_cap + p.speed_cap_tolerance, start.v0 - p.speed_cap_decel * t);
   };
 
-  bool feasible = true;
   double speed_num = 0.0, speed_den = 1e-6, lat_num = 0.0, lat_den = 1e-6;
   double cons_sum = 0.0;
   int cons_n = 0;
-  std::size_t hint = 0;
+  const bool consistency = !previous_.empty();
   const int n = cand.n_points;
   for (int k = 0; k < n; ++k) {
     const double t = k * p.dt;
@@ -123,7 +135,7 @@ bool LatticePlanner::build(const FrenetState& f0, const PlanRequest& req, Candid
         (c.speed > p.curvature_min_speed && std::abs(c.curvature) > p.curvature_max) ||
         std::abs(c.curvature) * c.speed * c.speed > p.lateral_accel_max ||
         (p.check_road && (f.l < 0.0 || f.l > road_.width()))) {
-      feasible = false;
+      return false;
     }
     if (t <= T + 1e-9) {
       const double t2 = t * t;
@@ -134,15 +146,11 @@ bool LatticePlanner::build(const FrenetState& f0, const PlanRequest& req, Candid
       lat_num += wk * dl * dl;
       lat_den += wk * std::abs(dl);
     }
-    if (req.previous && w.consistency != 0.0) {
-      double px, py;
-      if (previous_at(*req.previous, req.t_now + t, hint, px, py)) {
-        cons_sum += std::hypot(c.x - px, c.y - py);
-        ++cons_n;
-      }
+    if (consistency && previous_[k].valid) {
+      cons_sum += std::hypot(c.x - previous_[k].x, c.y - previous_[k].y);
+      ++cons_n;
     }
   }
-  cand.feasible = feasible;
   const double c_speed = speed_num / speed_den;
   const double c_progress = 1.0 / (1.0 + std::max(sT - f0.s, 0.0));
   const double c_lat = lat_num / lat_den;
@@ -150,7 +158,7 @@ bool LatticePlanner::build(const FrenetState& f0, const PlanRequest& req, Candid
   cand.cost = w.speed * c_speed + w.progress * c_progress + w.lat_offset * c_lat +
               w.jerk_lat * lat.squared_jerk_integral(T) + w.jerk_lon * lon.squared_jerk_integral(T) +
               w.time * T + w.consistency * c_cons;
-  return feasible;
+  return true;
 }
 
 bool LatticePlanner::collides(const TrajectoryPoint* pts, int n) const {
@@ -159,12 +167,9 @@ bool LatticePlanner::collides(const TrajectoryPoint* pts, int n) const {
   const double W = params_.ego_width + 2 * params_.margin_lat;
   for (int k = 0; k < n; ++k) {
     const TrajectoryPoint& q = pts[k];
-    const OrientedBox ego{q.x, q.y, q.heading, L, W};
     const double ce = std::cos(q.heading), se = std::sin(q.heading);
-    for (const PredictedObstacle& o : obstacles_) {
-      const OrientedBox ob{o.x + o.vx * q.t, o.y + o.vy * q.t, 0.0, o.length, o.width};
-      if (boxes_overlap(ego, ce, se, ob, o.c, o.s)) return true;
-    }
+    for (const PredictedObstacle& o : obstacles_)
+      if (point_collides(q, ce, se, L, W, o)) return true;
   }
   return false;
 }
@@ -180,6 +185,10 @@ PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
   PlanResult result;
 
   const FrenetState f0 = reference_->to_frenet(e);
+  // Offsets in C_lat are from the centre of the ego's current lane (the authors' choice: it is what
+  // makes a lane change cost something).
+  const double l_ref = road_.lane_center_l(road_.lane_of_l(f0.l));
+  const CycleStart start{f0, l_ref, f0.l - l_ref, std::hypot(f0.s_d, f0.l_d)};
   const PlanningContext ctx{f0, road_, params_.accel_max, params_.decel_max,
                             params_.speed_cap + params_.speed_cap_tolerance};
   req.region->sample(ctx, samples_);
@@ -190,10 +199,7 @@ PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
   }
 
   obstacles_.clear();
-  for (const Obstacle& o : req.obstacles) {
-    const double c = std::cos(o.heading), s = std::sin(o.heading);
-    obstacles_.push_back({o.x, o.y, o.speed * c, o.speed * s, c, s, o.length, o.width});
-  }
+  for (const Obstacle& o : req.obstacles) obstacles_.emplace_back(o);
 
   int max_n = 0;
   candidates_.resize(samples_.size());
@@ -202,14 +208,24 @@ PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
     if (!(s.t > 0.0) || !std::isfinite(s.t) || !std::isfinite(s.l) || !std::isfinite(s.v) ||
         (s.has_s && !std::isfinite(s.s)))
       throw std::invalid_argument("LatticePlanner::plan: region proposed a non-finite or T <= 0 end state");
-    candidates_[i] = Candidate{s, 0.0, points_for(s.t, params_), false};
+    candidates_[i] = Candidate{s, 0.0, points_for(s.t, params_)};
     max_n = std::max(max_n, candidates_[i].n_points);
   }
   points_.resize(samples_.size() * static_cast<std::size_t>(max_n));
 
+  previous_.clear();
+  if (req.previous && params_.cost.consistency != 0.0) {
+    previous_.resize(static_cast<std::size_t>(max_n));
+    std::size_t hint = 0;
+    for (int k = 0; k < max_n; ++k) {
+      PreviousSample& q = previous_[k];
+      q.valid = previous_at(*req.previous, req.t_now + k * params_.dt, hint, q.x, q.y);
+    }
+  }
+
   order_.clear();
   for (std::size_t i = 0; i < candidates_.size(); ++i) {
-    if (build(f0, req, candidates_[i], &points_[i * max_n])) {
+    if (build(start, candidates_[i], &points_[i * max_n])) {
       order_.push_back(static_cast<int>(i));
     } else {
       ++result.stats.infeasible;
@@ -247,12 +263,9 @@ bool trajectory_collides(const Trajectory& trajectory, std::span<const Obstacle>
   const double L = params.ego_length + 2 * params.margin_lon;
   const double W = params.ego_width + 2 * params.margin_lat;
   for (const TrajectoryPoint& q : trajectory.points) {
-    const OrientedBox ego{q.x, q.y, q.heading, L, W};
-    for (const Obstacle& o : obstacles) {
-      const OrientedBox ob{o.x + o.speed * std::cos(o.heading) * q.t,
-                           o.y + o.speed * std::sin(o.heading) * q.t, o.heading, o.length, o.width};
-      if (boxes_overlap(ego, ob)) return true;
-    }
+    const double ce = std::cos(q.heading), se = std::sin(q.heading);
+    for (const Obstacle& o : obstacles)
+      if (point_collides(q, ce, se, L, W, PredictedObstacle(o))) return true;
   }
   return false;
 }

@@ -45,8 +45,8 @@ struct LatticeParams {
   /// speed_cap_tolerance, v0 - speed_cap_decel * t), v0 = the ego's speed at plan time, so a plan
   /// never drives faster than the target speed, and one that starts above it slows down at least at
   /// speed_cap_decel. Why: with an s-target at the far end of the area, the progress cost chose
-  /// quintics that overshot the 30 m/s end speed (seed 1: 617 of 794 plans above 30.5 m/s, ego up to
-  /// 38.6 m/s). The s samples are clipped to what the cap lets the ego reach (reachable_s).
+  /// quintics that overshot the 30 m/s end speed (historical probe, seed 1: 617 of 794 plans above
+  /// 30.5 m/s, ego up to 38.6 m/s; see docs/planning.md). The s samples are clipped to what the cap lets the ego reach (reachable_s).
   /// Infinity turns it off.
   double speed_cap = 30.0;            ///< [m/s]: the paper's target speed (= cost.target_speed)
   double speed_cap_tolerance = 0.5;   ///< [m/s]: room for the quintic's approach to the cap
@@ -97,8 +97,15 @@ struct PlanRequest {
   double t_now = 0.0;                    ///< absolute plan time; becomes Trajectory::t0 [s]
 };
 
-/// Lattice planner with buffers reused between calls (no allocation once warmed up, except if a
-/// region proposes more candidates than ever before). Not thread-safe; one instance per thread.
+/// An obstacle prepared for constant-speed prediction: velocity and heading cos/sin precomputed.
+struct PredictedObstacle {
+  double x, y, vx, vy, c, s, length, width;  ///< [m], [m], [m/s], [m/s], cos, sin, [m], [m]
+  explicit PredictedObstacle(const Obstacle& o);
+};
+
+/// Lattice planner with buffers reused between calls: no allocation once warmed up (checked by
+/// LatticeAllocation.WarmPlanCallsDoNotAllocate), except if a region proposes more candidates than
+/// ever before. Not thread-safe; one instance per thread.
 class LatticePlanner {
  public:
   /// `reference` defaults to highway_reference_line(road.lane_width).
@@ -117,27 +124,36 @@ class LatticePlanner {
  private:
   struct Candidate {
     EndState end;
-    double cost = 0.0;
+    double cost = 0.0;  // set only for feasible candidates
     int n_points = 0;
-    bool feasible = false;
   };
-  struct PredictedObstacle {
-    double x, y, vx, vy, c, s, length, width;
+  // What every candidate of one call shares: the start state and what derives from it alone.
+  struct CycleStart {
+    FrenetState f0;
+    double l_ref = 0.0;  // centre of the ego's current lane [m]
+    double dl0 = 0.0;    // f0.l - l_ref [m]
+    double v0 = 0.0;     // speed at plan time [m/s]
+  };
+  // The previous trajectory at the sample times t_now + k dt (the same for every candidate).
+  struct PreviousSample {
+    double x = 0.0, y = 0.0;
+    bool valid = false;  // false where the previous trajectory does not cover that time
   };
 
-  // Fills points_[offset..offset+n) for the candidate and returns feasibility; computes its cost.
-  bool build(const FrenetState& f0, const PlanRequest& req, Candidate& cand, TrajectoryPoint* pts);
+  // Fills pts[0..n) for the candidate and returns feasibility; computes its cost if feasible
+  // (an infeasible candidate stops at its first violation: its points and cost are never used).
+  bool build(const CycleStart& start, Candidate& cand, TrajectoryPoint* pts) const;
   bool collides(const TrajectoryPoint* pts, int n) const;
 
   LatticeParams params_;
   RoadGeometry road_;
   std::shared_ptr<const ReferenceLine> reference_;
-  int max_points_ = 0;
   std::vector<EndStateSample> samples_;
   std::vector<Candidate> candidates_;
   std::vector<TrajectoryPoint> points_;
   std::vector<int> order_;
   std::vector<PredictedObstacle> obstacles_;
+  std::vector<PreviousSample> previous_;  // empty when the consistency cost is off this call
 };
 
 /// True if the ego box (inflated by the margins in `params`) at any point of `trajectory` overlaps an

@@ -56,13 +56,13 @@ ControlCommand pure_pursuit(const BicycleState& car, const Trajectory& trajector
   bool found = false;
   double tx = 0.0, ty = 0.0;
   for (std::size_t i = closest; i + 1 < pts.size() && !found; ++i) {
+    const double d = std::hypot(pts[i].x - car.x, pts[i].y - car.y);
     double u;
-    if (std::hypot(pts[i].x - car.x, pts[i].y - car.y) < ld &&
-        leave_circle(pts[i].x, pts[i].y, pts[i + 1].x, pts[i + 1].y, car.x, car.y, ld, u)) {
+    if (d < ld && leave_circle(pts[i].x, pts[i].y, pts[i + 1].x, pts[i + 1].y, car.x, car.y, ld, u)) {
       tx = pts[i].x + u * (pts[i + 1].x - pts[i].x);
       ty = pts[i].y + u * (pts[i + 1].y - pts[i].y);
       found = true;
-    } else if (std::hypot(pts[i].x - car.x, pts[i].y - car.y) >= ld) {
+    } else if (d >= ld) {
       tx = pts[i].x;
       ty = pts[i].y;
       found = true;
