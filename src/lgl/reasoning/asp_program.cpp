@@ -54,7 +54,7 @@ snear(I,J) :- sdist(I,J,D), I != J, -1 <= D, D <= 1.
 query(T) :- end(T).
 live(T) :- time(T), end(E), T <= E.
 % search shorter scenarios first (clasp's domain heuristic): the length is decided before anything else
-#heuristic end(T) : time(T), T > 0, horizon(H). [H+1-T, true]
+#heuristic end(T) : time(T), T > 0, horizon(H). [2*H+2-T, true]
 #heuristic psat(K) : putil(K,U), U > 0. [1, true]
 #heuristic psat(K) : putil(K,U), U < 0. [1, false]
 % goal_on is false only for the goal-free one-step successors (the fallback)
@@ -62,10 +62,22 @@ live(T) :- time(T), end(E), T <= E.
 #show do/3. #show on/3. #show d/4. #show psat/1. #show end/1.
 )";
 
+// Without preferences the best scenario of a class is its shortest one: after the length, decide the ego's
+// actions in time order (a plan grows from S0, where propagation starts) and let an ego that moves change
+// the classes (ch/2 true first). Measured on the benchmark's 500 scenes: a quarter fewer conflicts, a third
+// fewer at p99. With preferences it costs more than it saves (the psat/1 heuristic steers better), so it is
+// only added without them.
+constexpr const char* kPlanOrderHeuristic = R"(% ---- no preferences: the plan in time order
+#heuristic do(0,A,T) : action(A), time(T), horizon(H). [H+1-T, level]
+#heuristic ch(J,T) : ef(J), time(T). [1, true]
+)";
+
 constexpr const char* kStateRules = R"(% ---- snapshot t (0..H). D(I,J) of a varying pair is d(I,J,D,t) with I < J (no view for the other
 % orientation: rules match d/4 both ways)
 % sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego)
 egosign(C,-S,t) :- d(0,C,E,t), sg(E,S).
+% a car that never changes lanes (lanefix/1) is on its S0 lane at every step: one atom for all steps
+on(C,L,t) :- on0(C,L), lanefix(C).
 % for R1-R3: close(C1,C2,t): D(C1,C2) in {0,1}; near(C1,C2,t): D(C1,C2) in -1..1 (varying pairs)
 close(I,J,t) :- d(I,J,D,t), 0 <= D, D <= 1.
 close(J,I,t) :- d(I,J,D,t), -1 <= D, D <= 0.
@@ -83,8 +95,8 @@ do(C,keep,t-1) :- other(C), not haspred(C,t-1), live(t).
 mv(C,t-1) :- do(C,A,t-1), eff(A,X), X != 0.
 act(C,t-1) :- do(C,A,t-1), A != keep.
 % ---- lanes
-on(C,L+X,t) :- on(C,L,t-1), do(C,A,t-1), ldelta(A,X), lane(L+X).
-:- on(C,L,t-1), do(C,A,t-1), ldelta(A,X), not lane(L+X).
+on(C,L+X,t) :- on(C,L,t-1), do(C,A,t-1), ldelta(A,X), lane(L+X), not lanefix(C).
+:- on(C,L,t-1), do(C,A,t-1), ldelta(A,X), not lane(L+X), not lanefix(C).
 % ---- distances d(I,J,D,t), I < J, D = D(I,J), only for pairs with a car that may do inc_dist/dec_dist.
 % Pairs (ego, J) with J never moving (ef(J)): D(ego,J) moves by eff(A_ego) or stays; ch(J,t): it moves.
 edir(X,t-1) :- do(0,A,t-1), eff(A,X), X != 0.
@@ -211,6 +223,7 @@ class Compiler {
   }
 
   std::string state_rules;
+  std::string last_rules;  // time-free rules (rules of the check part)
 
   // Reference to a node's atom at time expression `time`.
   static std::string ref(const Node& n, const std::string& time) { return ref(n.pred, n.free, time); }
@@ -423,6 +436,20 @@ class Compiler {
       line(ref(cex, "t"), at_t(negated(c)), c.free);
       return inline_node(n.free, {"not " + ref(cex, "$T")}, ref(cex, "$T"));
     }
+    // On a finite trace, F G phi and G F phi hold (at any step) iff phi holds at the last step: one time-free
+    // atom instead of a chain over all steps, which spares the solver a case split over the step where G starts.
+    if ((f.op == Op::kFinally && f.children.at(0)->op == Op::kGlobally) ||
+        (f.op == Op::kGlobally && f.children.at(0)->op == Op::kFinally)) {
+      const Node phi = compile(*f.children.at(0)->children.at(0), env);
+      std::vector<std::string> args;
+      for (const Var& v : phi.free) args.push_back(var_name(v.id));
+      const std::string atom = args.empty() ? fresh_pred() : fmt::format("{}({})", fresh_pred(), fmt::join(args, ","));
+      std::vector<std::string> body{"query(T)"};
+      for (auto& l : lits_at(phi, "T")) body.push_back(std::move(l));
+      for (auto& d : domains(phi.free)) body.push_back(std::move(d));
+      last_rules += fmt::format("{} :- {}.\n", atom, fmt::join(body, ", "));
+      return inline_node(phi.free, {atom}, "not " + atom);
+    }
     std::vector<Node> ch;
     for (const auto& c : f.children) ch.push_back(compile(*c, env));
     for (const Node& c : ch) n.free = merge(n.free, c.free);
@@ -510,6 +537,18 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     for (htsl::Action a : acts)
       if (a == htsl::Action::kIncDist || a == htsl::Action::kDecDist) p.moves[*idx] = 1;
   }
+  p.lane_moves.assign(n, 0);
+  p.acts.assign(n, 0);
+  p.lane_moves[0] = p.acts[0] = 1;
+  for (const auto& [car, acts] : problem.predictions) {
+    const std::size_t idx = *sc.car_index(car);
+    p.acts[idx] = 1;
+    for (htsl::Action a : acts)
+      if (a == htsl::Action::kCutLeft || a == htsl::Action::kCutRight) p.lane_moves[idx] = 1;
+  }
+  for (std::size_t i = 1; i < n; ++i)
+    if (!p.lane_moves[i]) b += fmt::format("lanefix({}). ", i);
+  b += "\n";
   for (std::size_t i = 0; i < n; ++i) p.snapshot += fmt::format("on0({},{}). ", i, s0.lane[i]);
   p.snapshot += "\n";
   for (std::size_t i = 0; i < n; ++i)
@@ -530,6 +569,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     b += "\n";
   }
   b += kBaseRules;
+  if (problem.preferences.empty()) b += kPlanOrderHeuristic;
 
   Compiler comp(sc, "goal");
   p.state = kStateRules;
@@ -552,6 +592,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     p.pref_utility.push_back(pref.utility);
   }
   p.state += comp.state_rules + goal_rules;
+  if (!comp.last_rules.empty()) p.check += "% ---- F G phi / G F phi: phi at the last step\n" + comp.last_rules;
   p.step = kStepRules;
   return p;
 }

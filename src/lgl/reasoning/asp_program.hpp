@@ -26,6 +26,9 @@ struct AspProgram {
   /// moves[i] != 0: car i may change distances (the ego, or a predicted inc_dist/dec_dist); d/4 atoms exist
   /// only for pairs with such a car, the other pairs are the time-free sd/3.
   std::vector<char> moves;
+  /// lane_moves[i] != 0: car i may change lanes (the ego, or a predicted cut); acts[i] != 0: car i may do
+  /// anything but keep (the ego, or any prediction). The others' lanes and actions are S0's and keep.
+  std::vector<char> lane_moves, acts;
   /// All parts with their #program headers and the snapshot facts, as --print-program shows them.
   std::string full_text() const;
   /// The S0-independent text: programs with equal keys share one grounding.

@@ -178,8 +178,8 @@ std::vector<int> candidate_key(htsl::Action a, const htsl::LogicalState& s1) {
 struct Shape {
   std::unique_ptr<Clingo::Control> ctl;
   std::string messages;  // clingo's errors (warnings are expected: e.g. atoms never defined)
-  int cars = 0, lanes = 0;
-  std::vector<char> moves;
+  int cars = 0, lanes = 0, horizon = 0;
+  std::vector<char> moves, lane_moves, acts;
   std::vector<int> pref_utility;
   // S0 externals: on0[c*M + l]; d0 / sd[(i*N + j)*5 + D + 2] (i < j)
   std::vector<Clingo::literal_t> on0, d0, sd;
@@ -192,11 +192,20 @@ struct Shape {
     Clingo::literal_t lit = 0;
   };
   std::vector<Level> ok;  // ok(N,V): length N, preference utility V
+  // Every atom a model is decoded from (reading literals is much cheaper than building its symbols):
+  // do_[(t*N + c)*5 + a] (cars that act), on_[(t*N + c)*M + l] (cars that change lanes),
+  // d_[(t*N + i)*N + j)*5 + D + 2] (varying pairs, i < j), psat[k]
+  std::vector<Clingo::literal_t> do_, on_, d_, psat;
   // Results of recent snapshots of this shape (keyed by S0 and weights; timeouts are not kept).
   std::map<std::vector<double>, ReasoningResult> results;
   std::deque<std::vector<double>> result_order;
 
   std::size_t pair(int i, int j, int d) const { return (static_cast<std::size_t>(i) * cars + j) * 5 + (d + 2); }
+  std::size_t at(int t, std::size_t i) const { return static_cast<std::size_t>(t) * cars * cars * 5 + i; }
+  std::size_t do_at(int t, int c, htsl::Action a) const {
+    return (static_cast<std::size_t>(t) * cars + c) * 5 + static_cast<std::size_t>(a);
+  }
+  std::size_t on_at(int t, int c, int l) const { return (static_cast<std::size_t>(t) * cars + c) * lanes + l; }
 };
 
 std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes) {
@@ -204,6 +213,9 @@ std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes)
   sh->cars = cars;
   sh->lanes = lanes;
   sh->moves = prog.moves;
+  sh->lane_moves = prog.lane_moves;
+  sh->acts = prog.acts;
+  sh->horizon = prog.horizon;
   sh->pref_utility = prog.pref_utility;
   Shape* raw = sh.get();
   // Domain heuristic: the #heuristic statements of the encoding (shorter scenarios first).
@@ -237,6 +249,11 @@ std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes)
   sh->d1.assign(n * n * 5, 0);
   sh->do0.assign(5, 0);
   sh->end.assign(prog.horizon + 1, 0);
+  const std::size_t steps = static_cast<std::size_t>(prog.horizon) + 1;
+  sh->do_.assign(steps * n * 5, 0);
+  sh->on_.assign(steps * n * m, 0);
+  sh->d_.assign(steps * n * n * 5, 0);
+  sh->psat.assign(prog.pref_utility.size(), 0);
   const Clingo::SymbolicAtoms atoms = ctl.symbolic_atoms();
   auto each = [&](const char* name, int arity, auto&& fn) {
     for (auto it = atoms.begin(Clingo::Signature(name, arity)); it != atoms.end(); ++it)
@@ -247,14 +264,23 @@ std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes)
   each("sd", 3, [&](auto args, Clingo::literal_t l) { sh->sd[sh->pair(args[0].number(), args[1].number(), args[2].number())] = l; });
   each("end", 1, [&](auto args, Clingo::literal_t l) { sh->end.at(args[0].number()) = l; });
   each("on", 3, [&](auto args, Clingo::literal_t l) {
-    if (args[2].number() == 1) sh->on1[args[0].number() * m + args[1].number()] = l;
+    const int c = args[0].number(), lane = args[1].number(), t = args[2].number();
+    if (t == 1) sh->on1[c * m + lane] = l;
+    if (t <= prog.horizon) sh->on_[sh->on_at(t, c, lane)] = l;
   });
   each("d", 4, [&](auto args, Clingo::literal_t l) {
-    if (args[3].number() == 1) sh->d1[sh->pair(args[0].number(), args[1].number(), args[2].number())] = l;
+    const std::size_t k = sh->pair(args[0].number(), args[1].number(), args[2].number());
+    const int t = args[3].number();
+    if (t == 1) sh->d1[k] = l;
+    if (t <= prog.horizon) sh->d_[sh->at(t, k)] = l;
   });
   each("do", 3, [&](auto args, Clingo::literal_t l) {
-    if (args[0].number() == 0 && args[2].number() == 0) sh->do0[static_cast<int>(*htsl::parse_action(args[1].name()))] = l;
+    const htsl::Action a = *htsl::parse_action(args[1].name());
+    const int c = args[0].number(), t = args[2].number();
+    if (c == 0 && t == 0) sh->do0[static_cast<int>(a)] = l;
+    if (t < prog.horizon) sh->do_[sh->do_at(t, c, a)] = l;
   });
+  each("psat", 1, [&](auto args, Clingo::literal_t l) { sh->psat.at(args[0].number()) = l; });
   each("ok", 2, [&](auto args, Clingo::literal_t l) { sh->ok.push_back({args[0].number(), args[1].number(), l}); });
   each("goal_on", 0, [&](auto, Clingo::literal_t l) { sh->goal_on = l; });
   // The S0 externals and goal_on are set per solve call by assumptions.
@@ -287,39 +313,47 @@ std::vector<Clingo::literal_t> snapshot_assumptions(const Shape& sh, const htsl:
   return out;
 }
 
-// Decodes one model (shown atoms do/3, on/3, d/4, psat/1, end/1) into a scenario and its preference utility.
+// Decodes one model into a scenario and its preference utility, reading the truth of the shape's atoms.
 struct Decoded {
   htsl::Scenario scenario;
   int u_pref = 0;
 };
 
-Decoded decode(const Clingo::SymbolVector& syms, const htsl::Scenario& s0, const std::vector<int>& pref_utility) {
-  int horizon = 0;
-  for (const Clingo::Symbol& s : syms)
-    if (s.name()[0] == 'e') horizon = s.arguments()[0].number();
+Decoded decode(const Clingo::Model& model, const Shape& sh, const htsl::Scenario& s0) {
+  auto is_true = [&](Clingo::literal_t l) { return l != 0 && model.is_true(l); };
+  int length = 0;
+  for (int t = 1; t <= sh.horizon && length == 0; ++t)
+    if (is_true(sh.end[static_cast<std::size_t>(t)])) length = t;
   Decoded out;
   htsl::Scenario& sc = out.scenario;
   sc.num_lanes = s0.num_lanes;
   sc.cars = s0.cars;
-  const std::size_t n = sc.cars.size();
-  sc.states.assign(horizon + 1, s0.states[0]);
-  sc.actions.assign(horizon, std::vector<htsl::Action>(n, htsl::Action::kKeep));
-  for (const Clingo::Symbol& s : syms) {
-    const auto args = s.arguments();
-    const char* name = s.name();
-    if (name[0] == 'd' && name[1] == 'o') {
-      const int t = args[2].number();
-      if (t < horizon) sc.actions[t][args[0].number()] = *htsl::parse_action(args[1].name());
-    } else if (name[0] == 'o') {
-      const int t = args[2].number();
-      if (t <= horizon) sc.states[t].lane[args[0].number()] = args[1].number();
-    } else if (name[0] == 'd') {
-      const int t = args[3].number();
-      if (t <= horizon) sc.states[t].set_d(args[0].number(), args[1].number(), args[2].number());
-    } else if (name[0] == 'p') {
-      out.u_pref += pref_utility.at(args[0].number());
-    }
+  const int n = sh.cars;
+  sc.states.assign(static_cast<std::size_t>(length) + 1, s0.states[0]);
+  sc.actions.assign(static_cast<std::size_t>(length), std::vector<htsl::Action>(static_cast<std::size_t>(n), htsl::Action::kKeep));
+  for (int t = 0; t < length; ++t)
+    for (int c = 0; c < n; ++c)
+      if (sh.acts[static_cast<std::size_t>(c)])
+        for (int a = 0; a < 5; ++a)
+          if (is_true(sh.do_[sh.do_at(t, c, static_cast<htsl::Action>(a))])) sc.actions[t][c] = static_cast<htsl::Action>(a);
+  for (int t = 1; t <= length; ++t) {
+    htsl::LogicalState& st = sc.states[static_cast<std::size_t>(t)];
+    st = sc.states[static_cast<std::size_t>(t) - 1];
+    for (int c = 0; c < n; ++c)
+      if (sh.lane_moves[static_cast<std::size_t>(c)])
+        for (int l = 0; l < sh.lanes; ++l)
+          if (is_true(sh.on_[sh.on_at(t, c, l)])) st.lane[static_cast<std::size_t>(c)] = l;
+    // a class moves by at most one per step
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        if (sh.moves[static_cast<std::size_t>(i)] || sh.moves[static_cast<std::size_t>(j)]) {
+          const int prev = st.d(i, j);
+          for (int d = std::max(-2, prev - 1); d <= std::min(2, prev + 1); ++d)
+            if (is_true(sh.d_[sh.at(t, sh.pair(i, j, d))])) st.set_d(i, j, d);
+        }
   }
+  for (std::size_t k = 0; k < sh.psat.size(); ++k)
+    if (is_true(sh.psat[k])) out.u_pref += sh.pref_utility[k];
   return out;
 }
 
@@ -352,7 +386,7 @@ struct Collector {
 
   void add(const Clingo::Model& m) {
     ++models;
-    Decoded dec = decode(m.symbols(Clingo::ShowType::Shown), *s0, shape->pref_utility);
+    Decoded dec = decode(m, *shape, *s0);
     const int length = static_cast<int>(dec.scenario.actions.size());
     const double u = utility(length, dec.u_pref);
     const htsl::Action a0 = dec.scenario.actions.at(0).at(0);
