@@ -53,10 +53,11 @@ snear(I,J) :- sdist(I,J,D), I != J, -1 <= D, D <= 1.
 1 { end(T) : time(T), T > 0 } 1.
 query(T) :- end(T).
 live(T) :- time(T), end(E), T <= E.
-% search shorter scenarios first (clasp's domain heuristic): the length is decided before anything else
+% search shorter scenarios first (clasp's domain heuristic): the length is decided before anything else,
+% then the preferences that earn utility are tried first (a heuristic that also avoids the penalising ones
+% first costs more conflicts on the benchmark than it saves)
 #heuristic end(T) : time(T), T > 0, horizon(H). [2*H+2-T, true]
 #heuristic psat(K) : putil(K,U), U > 0. [1, true]
-#heuristic psat(K) : putil(K,U), U < 0. [1, false]
 % goal_on is false only for the goal-free one-step successors (the fallback)
 #external goal_on.
 #show do/3. #show on/3. #show d/4. #show psat/1. #show end/1.
