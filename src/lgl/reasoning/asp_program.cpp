@@ -79,6 +79,9 @@ constexpr const char* kStateRules = R"(% ---- snapshot t (0..H). D(I,J) of a var
 egosign(C,-S,t) :- d(0,C,E,t), sg(E,S).
 % a car that never changes lanes (lanefix/1) is on its S0 lane at every step: one atom for all steps
 on(C,L,t) :- on0(C,L), lanefix(C).
+% redundant (one lane per car follows from the transitions) but it lets propagation see it at once, e.g.
+% that a scenario cannot end both on the leftmost and on the rightmost lane
+:- on(C,L1,t), on(C,L2,t), L1 < L2, not lanefix(C).
 % for R1-R3: close(C1,C2,t): D(C1,C2) in {0,1}; near(C1,C2,t): D(C1,C2) in -1..1 (varying pairs)
 close(I,J,t) :- d(I,J,D,t), 0 <= D, D <= 1.
 close(J,I,t) :- d(I,J,D,t), -1 <= D, D <= 0.
@@ -140,6 +143,7 @@ chg(J,t) :- gp(I,J), mv(J,t-1), d(I,J,D,t-1), not d(I,J,D,t).
 // The reasoner prunes with clauses over ok/2 (see reasoner.cpp).
 constexpr const char* kCheckRules = R"(% ---- preference utility of the scenario
 pu(V) :- V = #sum { U,K : psat(K), putil(K,U) }.
+:- pu(V1), pu(V2), V1 < V2.  % redundant, as above
 ok(N,V) :- end(N), pu(V).
 )";
 
