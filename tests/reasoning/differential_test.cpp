@@ -19,6 +19,7 @@ struct Config {
   int pref = 0;  // 0: none, 1..5: Pf k
   double w2 = 1.0;
   const char* extra = nullptr;  // instead of Pf k: this preference text
+  double w1 = 1.0;
 };
 
 oracle::Problem random_problem(std::mt19937_64& rng, const Config& cfg) {
@@ -45,6 +46,7 @@ std::size_t run_instance(std::uint64_t seed, const Config& cfg) {
   lgl::reasoning::ReasoningParams params;
   params.horizon = p.horizon;
   params.time_budget = 0.0;  // no budget: exact answers
+  params.w1 = cfg.w1;
   params.w2 = cfg.w2;
   lgl::reasoning::Reasoner reasoner(params);
   const lgl::reasoning::ReasoningProblem rp = testutil::to_problem(p);
@@ -98,6 +100,19 @@ TEST_P(DifferentialOperators, MatchesOracle) {
 }
 
 INSTANTIATE_TEST_SUITE_P(XUOccursG, DifferentialOperators, ::testing::Range(0, 6));
+
+// Without preferences and predictions the reasoner skips scenarios that repeat a snapshot (a keep after
+// step 0, a cut undone at once) as long as shorter is better (w1 >= 0). With w1 < 0 longer scenarios are
+// better and nothing may be skipped; with w1 = 0 all lengths tie and the shortest witness wins.
+TEST(DifferentialEfficiencyWeight, NonPositiveW1MatchesOracle) {
+  std::size_t total = 0;
+  for (int i = 0; i < 60 && !HasFailure(); ++i) {
+    Config cfg{0, 1.0};
+    cfg.w1 = i % 2 == 0 ? -1.0 : 0.0;
+    total += run_instance(9000029ULL + static_cast<std::uint64_t>(i), cfg);
+  }
+  EXPECT_GT(total, 0u);
+}
 
 }  // namespace
 

@@ -73,6 +73,17 @@ constexpr const char* kPlanOrderHeuristic = R"(% ---- no preferences: the plan i
 #heuristic ch(J,T) : ef(J), time(T). [1, true]
 )";
 
+// Symmetry breaking without preferences and predictions: a scenario with a keep after step 0, or with a cut
+// that the next step undoes (after step 0), repeats a snapshot, and dropping the repeat gives a shorter
+// scenario with the same A0 and S1, as safe and as goal-reaching. When shorter is better (shortest_best, set
+// per call: w1 >= 0) such scenarios never decide the answer, so they need not be searched.
+constexpr const char* kShortestBest = R"(% ---- no preferences, no predictions: no repeated snapshot after S1
+#external shortest_best.
+:- do(0,keep,T), T >= 1, shortest_best.
+:- do(0,cut_left,T-1), do(0,cut_right,T), T >= 2, shortest_best.
+:- do(0,cut_right,T-1), do(0,cut_left,T), T >= 2, shortest_best.
+)";
+
 constexpr const char* kStateRules = R"(% ---- snapshot t (0..H). D(I,J) of a varying pair is d(I,J,D,t) with I < J (no view for the other
 % orientation: rules match d/4 both ways)
 % sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego)
@@ -575,6 +586,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   }
   b += kBaseRules;
   if (problem.preferences.empty()) b += kPlanOrderHeuristic;
+  if (problem.preferences.empty() && problem.predictions.empty()) b += kShortestBest;
 
   Compiler comp(sc, "goal");
   p.state = kStateRules;

@@ -183,7 +183,7 @@ struct Shape {
   std::vector<int> pref_utility;
   // S0 externals: on0[c*M + l]; d0 / sd[(i*N + j)*5 + D + 2] (i < j)
   std::vector<Clingo::literal_t> on0, d0, sd;
-  Clingo::literal_t goal_on = 0;
+  Clingo::literal_t goal_on = 0, shortest_best = 0;
   std::vector<Clingo::literal_t> end;  // end[n], n = 1..H
   // S1 atoms: the ego's first action do0[a], on1[c*M + l], d1[(i*N + j)*5 + D + 2]
   std::vector<Clingo::literal_t> do0, on1, d1;
@@ -283,11 +283,13 @@ std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes)
   each("psat", 1, [&](auto args, Clingo::literal_t l) { sh->psat.at(args[0].number()) = l; });
   each("ok", 2, [&](auto args, Clingo::literal_t l) { sh->ok.push_back({args[0].number(), args[1].number(), l}); });
   each("goal_on", 0, [&](auto, Clingo::literal_t l) { sh->goal_on = l; });
+  each("shortest_best", 0, [&](auto, Clingo::literal_t l) { sh->shortest_best = l; });
   // The S0 externals and goal_on are set per solve call by assumptions.
   for (const auto* v : {&sh->on0, &sh->d0, &sh->sd})
     for (Clingo::literal_t l : *v)
       if (l != 0) ctl.assign_external(l, Clingo::TruthValue::Free);
-  if (sh->goal_on != 0) ctl.assign_external(sh->goal_on, Clingo::TruthValue::Free);
+  for (Clingo::literal_t l : {sh->goal_on, sh->shortest_best})
+    if (l != 0) ctl.assign_external(l, Clingo::TruthValue::Free);
   // clasp translates the program to clauses at the first solve call: do it now, under contradictory
   // assumptions (no search), so that it counts as grounding, not against the first call's budget.
   if (sh->goal_on != 0) {
@@ -534,6 +536,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   }
 
   std::vector<Clingo::literal_t> assumptions = snapshot_assumptions(sh, s0);
+  if (sh.shortest_best != 0) assumptions.push_back(params_.w1 >= 0.0 ? sh.shortest_best : -sh.shortest_best);
   // Solves with the given extra assumptions into `col`; returns false if the budget ran out.
   auto solve_into = [&](Collector& col, std::initializer_list<Clingo::literal_t> extra) {
     if (deadline && Clock::now() >= *deadline) return false;  // e.g. spent on the goal solve
