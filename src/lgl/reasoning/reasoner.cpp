@@ -194,7 +194,7 @@ struct Shape {
   std::vector<Level> ok;  // ok(N,V): length N, preference utility V
   // Every atom a model is decoded from (reading literals is much cheaper than building its symbols):
   // do_[(t*N + c)*5 + a] (cars that act), on_[(t*N + c)*M + l] (cars that change lanes),
-  // d_[(t*N + i)*N + j)*5 + D + 2] (varying pairs, i < j), psat[k]
+  // d_[((t*N + i)*N + j)*5 + D + 2] (varying pairs, i < j), psat[k]
   std::vector<Clingo::literal_t> do_, on_, d_, psat;
   // Results of recent snapshots of this shape (keyed by S0 and weights; timeouts are not kept).
   std::map<std::vector<double>, ReasoningResult> results;
