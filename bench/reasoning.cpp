@@ -6,7 +6,8 @@
 // grounding. Counters:
 //   p50/p95/p99/max_ms          wall latency per call [ms]; cpu_p50/p95/p99_ms thread CPU time per call [ms]
 //   mean_ground_ms (timed calls, expected 0), mean_solve_ms, mean_models, mean_candidates
-//   conflicts_p50 / conflicts_p99  clasp conflicts per call
+//   conflicts_p50 / conflicts_p99  clasp conflicts per call; conflicts_total over all 500 calls (cache hits add
+//     none; deterministic for a given commit, unlike the times, so it compares encodings across commits)
 //   timeout_share, goal_share, cache_hit_share (share of timed calls answered from the result cache: the
 //     scenes are kept as generated, and small ones repeat, e.g. the ego alone on one of 4 lanes)
 //   miss_p50_ms / miss_p95_ms   wall latency of the calls that were not cache hits [ms]
@@ -25,6 +26,7 @@
 #include <ctime>
 #include <chrono>
 #include <fstream>
+#include <numeric>
 #include <random>
 #include <set>
 #include <string>
@@ -158,6 +160,7 @@ void run(benchmark::State& state, bool prefs, double budget) {
   state.counters["mean_candidates"] = cands / calls;
   state.counters["conflicts_p50"] = pct(conflicts, 0.50);  // clasp conflicts per call: how hard the search is
   state.counters["conflicts_p99"] = pct(conflicts, 0.99);
+  state.counters["conflicts_total"] = std::accumulate(conflicts.begin(), conflicts.end(), 0.0);
   state.counters["timeout_share"] = static_cast<double>(timeouts) / calls;
   state.counters["goal_share"] = static_cast<double>(goals) / calls;
   state.counters["cache_hit_share"] = static_cast<double>(hits) / calls;

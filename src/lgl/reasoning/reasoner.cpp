@@ -185,16 +185,15 @@ struct Shape {
   std::vector<Clingo::literal_t> on0, d0, sd;
   Clingo::literal_t goal_on = 0, shortest_best = 0;
   std::vector<Clingo::literal_t> end;  // end[n], n = 1..H
-  // S1 atoms: the ego's first action do0[a], on1[c*M + l], d1[(i*N + j)*5 + D + 2]
-  std::vector<Clingo::literal_t> do0, on1, d1;
   struct Level {
     int length = 0, pref = 0;
     Clingo::literal_t lit = 0;
   };
   std::vector<Level> ok;  // ok(N,V): length N, preference utility V
-  // Every atom a model is decoded from (reading literals is much cheaper than building its symbols):
-  // do_[(t*N + c)*5 + a] (cars that act), on_[(t*N + c)*M + l] (cars that change lanes),
-  // d_[((t*N + i)*N + j)*5 + D + 2] (varying pairs, i < j), psat[k]
+  // The atoms of every step: a model is decoded by reading their truth (much cheaper than building its
+  // symbols), and a class's improvement clause names its step-0 action and step-1 atoms.
+  // do_[(t*N + c)*5 + a], on_[(t*N + c)*M + l], d_[((t*N + i)*N + j)*5 + D + 2] (varying pairs, i < j),
+  // psat[k]; 0 where the atom does not exist
   std::vector<Clingo::literal_t> do_, on_, d_, psat;
   // Results of recent snapshots of this shape (keyed by S0 and weights; timeouts are not kept).
   std::map<std::vector<double>, ReasoningResult> results;
@@ -243,11 +242,8 @@ std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes)
   }
   const std::size_t n = static_cast<std::size_t>(cars), m = static_cast<std::size_t>(lanes);
   sh->on0.assign(n * m, 0);
-  sh->on1.assign(n * m, 0);
   sh->d0.assign(n * n * 5, 0);
   sh->sd.assign(n * n * 5, 0);
-  sh->d1.assign(n * n * 5, 0);
-  sh->do0.assign(5, 0);
   sh->end.assign(prog.horizon + 1, 0);
   const std::size_t steps = static_cast<std::size_t>(prog.horizon) + 1;
   sh->do_.assign(steps * n * 5, 0);
@@ -265,19 +261,16 @@ std::unique_ptr<Shape> ground_shape(const AspProgram& prog, int cars, int lanes)
   each("end", 1, [&](auto args, Clingo::literal_t l) { sh->end.at(args[0].number()) = l; });
   each("on", 3, [&](auto args, Clingo::literal_t l) {
     const int c = args[0].number(), lane = args[1].number(), t = args[2].number();
-    if (t == 1) sh->on1[c * m + lane] = l;
     if (t <= prog.horizon) sh->on_[sh->on_at(t, c, lane)] = l;
   });
   each("d", 4, [&](auto args, Clingo::literal_t l) {
     const std::size_t k = sh->pair(args[0].number(), args[1].number(), args[2].number());
     const int t = args[3].number();
-    if (t == 1) sh->d1[k] = l;
     if (t <= prog.horizon) sh->d_[sh->at(t, k)] = l;
   });
   each("do", 3, [&](auto args, Clingo::literal_t l) {
     const htsl::Action a = *htsl::parse_action(args[1].name());
     const int c = args[0].number(), t = args[2].number();
-    if (c == 0 && t == 0) sh->do0[static_cast<int>(a)] = l;
     if (t < prog.horizon) sh->do_[sh->do_at(t, c, a)] = l;
   });
   each("psat", 1, [&](auto args, Clingo::literal_t l) { sh->psat.at(args[0].number()) = l; });
@@ -427,11 +420,12 @@ struct Collector {
       clause.push_back(-l);
       return true;
     };
-    bool ok = neg(sh.do0[static_cast<int>(c.action)]);
-    for (int i = 0; ok && i < sh.cars; ++i) ok = neg(sh.on1[static_cast<std::size_t>(i * sh.lanes + c.next.lane[i])]);
+    // the class: A0 (the ego's action in step 0) and S1 (the atoms of snapshot 1)
+    bool ok = neg(sh.do_[sh.do_at(0, 0, c.action)]);
+    for (int i = 0; ok && i < sh.cars; ++i) ok = neg(sh.on_[sh.on_at(1, i, c.next.lane[i])]);
     for (int i = 0; ok && i < sh.cars; ++i)
       for (int j = i + 1; ok && j < sh.cars; ++j)
-        if (sh.moves[i] || sh.moves[j]) ok = neg(sh.d1[sh.pair(i, j, c.next.d(i, j))]);
+        if (sh.moves[i] || sh.moves[j]) ok = neg(sh.d_[sh.at(1, sh.pair(i, j, c.next.d(i, j)))]);
     if (!ok) return;  // cannot happen for a decoded S1; without the clause the search is only slower
     const int wl = static_cast<int>(c.witness.length());
     for (const Shape::Level& lv : sh.ok) {
