@@ -1,6 +1,7 @@
 // Differential test: the clingo reasoner against the brute-force oracle on seeded random instances.
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <random>
 
 #include "lgl/htsl/evaluator.hpp"
@@ -39,8 +40,9 @@ oracle::Problem random_problem(std::mt19937_64& rng, const Config& cfg) {
   return p;
 }
 
-// Runs one instance; returns the number of candidates checked.
-std::size_t run_instance(std::uint64_t seed, const Config& cfg) {
+// Runs one instance; returns the number of candidates checked. `early_stops` (optional) counts the calls
+// whose goal search stopped early (stats.early_stop).
+std::size_t run_instance(std::uint64_t seed, const Config& cfg, int* early_stops = nullptr) {
   std::mt19937_64 rng(seed);
   const oracle::Problem p = random_problem(rng, cfg);
   lgl::reasoning::ReasoningParams params;
@@ -55,6 +57,7 @@ std::size_t run_instance(std::uint64_t seed, const Config& cfg) {
                                     << reasoner.program_text(rp).substr(0, 400));
 
   testutil::expect_matches_oracle(p, res, params.w1, params.w2);
+  if (early_stops != nullptr && res.stats.early_stop) ++*early_stops;
   return res.candidates.size();
 }
 
@@ -112,6 +115,19 @@ TEST(DifferentialEfficiencyWeight, NonPositiveW1MatchesOracle) {
     total += run_instance(9000029ULL + static_cast<std::uint64_t>(i), cfg);
   }
   EXPECT_GT(total, 0u);
+}
+
+// Without preferences the goal search stops once every safe one-step successor has its shortest
+// scenario, without proving that nothing else exists within H. Instances where that happens, against the
+// oracle: a stop before every class or its minimal length was found shows as a missing candidate or a
+// longer length.
+TEST(DifferentialEarlyStop, StoppedSearchesMatchOracle) {
+  int stopped = 0;
+  std::size_t total = 0;
+  for (int i = 0; i < 80 && !HasFailure(); ++i) total += run_instance(7000003ULL + static_cast<std::uint64_t>(i), Config{0, 1.0}, &stopped);
+  EXPECT_GT(total, 0u);
+  EXPECT_GE(stopped, 20) << "too few instances exercise the early stop";
+  std::cout << "early stops " << stopped << " of 80\n";
 }
 
 }  // namespace

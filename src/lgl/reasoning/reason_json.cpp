@@ -251,7 +251,7 @@ json result_to_json(const ReasoningResult& r) {
   out["selected"] = r.selected >= 0 ? json(r.selected) : json();
   out["stats"] = {{"ground_ms", r.stats.ground_ms}, {"solve_ms", r.stats.solve_ms}, {"models", r.stats.models},
                   {"solves", r.stats.solves}, {"conflicts", r.stats.conflicts}, {"choices", r.stats.choices},
-                  {"cache_hit", r.stats.cache_hit}};
+                  {"early_stop", r.stats.early_stop}, {"cache_hit", r.stats.cache_hit}};
   return out;
 }
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -181,6 +182,9 @@ struct Shape {
   int cars = 0, lanes = 0, horizon = 0;
   std::vector<char> moves, lane_moves, acts;
   std::vector<int> pref_utility;
+  // Without preferences: the same problem with H = 1, for the safe one-step successors (a far smaller
+  // program than this one with the length fixed to 1); null with preferences or if H = 1.
+  std::unique_ptr<Shape> one_step;
   // S0 externals: on0[c*M + l]; d0 / sd[(i*N + j)*5 + D + 2] (i < j)
   std::vector<Clingo::literal_t> on0, d0, sd;
   Clingo::literal_t goal_on = 0, shortest_best = 0;
@@ -365,6 +369,21 @@ struct Collector {
   std::map<std::vector<int>, std::size_t> index;
   long models = 0;
   std::vector<Clingo::literal_t> clause;
+  // Early stop: the (A0, S1) classes of the safe one-step successors, a superset of the goal-reaching ones
+  // (null: unknown). improvable_upto[i]: the longest length at which candidate i could still improve.
+  const std::map<std::vector<int>, std::size_t>* expected = nullptr;
+  std::vector<int> improvable_upto;
+  int last_length = 0;
+
+  // True when no further model can change the answer: every expected class has been found, and none can
+  // improve at the current length or later. Shorter lengths are exhausted, as the domain heuristic decides
+  // the length first, shortest first (so models come in non-decreasing length).
+  bool complete() const {
+    if (expected == nullptr || candidates.size() < expected->size()) return false;
+    for (int upto : improvable_upto)
+      if (upto >= last_length) return false;
+    return true;
+  }
 
   // The candidates in canonical order (ego action, then S1: the key order of `index`), so that the result
   // does not depend on the order in which the solver, whose learnt state is kept between calls, found them.
@@ -384,6 +403,7 @@ struct Collector {
     Decoded dec = decode(m, *shape, *s0);
     const int length = static_cast<int>(dec.scenario.actions.size());
     const double u = utility(length, dec.u_pref);
+    last_length = std::max(last_length, length);
     const htsl::Action a0 = dec.scenario.actions.at(0).at(0);
     const htsl::LogicalState& s1 = dec.scenario.states.at(1);
     const auto key = candidate_key(a0, s1);
@@ -399,6 +419,7 @@ struct Collector {
       c.witness = std::move(dec.scenario);
       it = index.emplace(key, candidates.size()).first;
       candidates.push_back(std::move(c));
+      improvable_upto.push_back(0);
     } else {
       Candidate& c = candidates[it->second];
       c.length = std::min(c.length, length);
@@ -409,10 +430,11 @@ struct Collector {
         c.witness = std::move(dec.scenario);
       }
     }
-    exclude_unless_better(m, candidates[it->second]);
+    improvable_upto[it->second] = exclude_unless_better(m, candidates[it->second]);
   }
 
-  void exclude_unless_better(const Clingo::Model& m, const Candidate& c) {
+  // Returns the longest length at which the class could still improve (0: none).
+  int exclude_unless_better(const Clingo::Model& m, const Candidate& c) {
     const Shape& sh = *shape;
     clause.clear();
     auto neg = [&](Clingo::literal_t l) {
@@ -426,13 +448,18 @@ struct Collector {
     for (int i = 0; ok && i < sh.cars; ++i)
       for (int j = i + 1; ok && j < sh.cars; ++j)
         if (sh.moves[i] || sh.moves[j]) ok = neg(sh.d_[sh.at(1, sh.pair(i, j, c.next.d(i, j)))]);
-    if (!ok) return;  // cannot happen for a decoded S1; without the clause the search is only slower
+    if (!ok) return sh.horizon;  // cannot happen for a decoded S1; without the clause the search is only slower
     const int wl = static_cast<int>(c.witness.length());
+    int upto = 0;
     for (const Shape::Level& lv : sh.ok) {
       const double u = utility(lv.length, lv.pref);
-      if (u > c.utility || (u == c.utility && lv.length < wl) || lv.length < c.length) clause.push_back(lv.lit);
+      if (u > c.utility || (u == c.utility && lv.length < wl) || lv.length < c.length) {
+        clause.push_back(lv.lit);
+        upto = std::max(upto, lv.length);
+      }
     }
     m.context().add_clause(Clingo::LiteralSpan{clause.data(), clause.size()});
+    return upto;
   }
 };
 
@@ -462,7 +489,9 @@ struct Reasoner::Impl {
   std::map<std::string, std::unique_ptr<Shape>> shapes;
   std::deque<std::string> shape_order;
 
-  Shape& shape_for(const AspProgram& prog, const htsl::Scenario& sc, bool* grounded) {
+  // `one_step`: the problem's program with H = 1 (compiled only when the shape is new).
+  Shape& shape_for(const AspProgram& prog, const std::function<AspProgram()>& one_step,
+                   const htsl::Scenario& sc, bool* grounded) {
     std::string key = prog.shape_key();
     if (auto it = shapes.find(key); it != shapes.end()) {
       *grounded = false;
@@ -476,6 +505,8 @@ struct Reasoner::Impl {
       shape_order.pop_front();
     }
     auto sh = ground_shape(prog, static_cast<int>(sc.cars.size()), sc.num_lanes);
+    if (prog.horizon > 1 && prog.pref_utility.empty())
+      sh->one_step = ground_shape(one_step(), static_cast<int>(sc.cars.size()), sc.num_lanes);
     Shape& ref = *sh;
     shapes.emplace(key, std::move(sh));
     shape_order.push_back(std::move(key));
@@ -497,7 +528,8 @@ void Reasoner::prepare(const ReasoningProblem& problem) {
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   bool grounded = false;
-  impl_->shape_for(compile_program(problem, *goal, params_.horizon), problem.snapshot, &grounded);
+  impl_->shape_for(compile_program(problem, *goal, params_.horizon),
+                   [&] { return compile_program(problem, *goal, 1); }, problem.snapshot, &grounded);
 }
 
 ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
@@ -510,7 +542,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   const AspProgram prog = compile_program(problem, *goal, params_.horizon);
   bool grounded = false;
   const auto ground_start = Clock::now();
-  Shape& sh = impl_->shape_for(prog, problem.snapshot, &grounded);
+  Shape& sh = impl_->shape_for(prog, [&] { return compile_program(problem, *goal, 1); }, problem.snapshot, &grounded);
   if (grounded) res.stats.ground_ms = ms_since(ground_start);
   // The budget covers solving: grounding a new shape is a one-off cost per shape (prepare() pays it ahead).
   std::optional<Clock::time_point> deadline;
@@ -529,33 +561,43 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     return hit;
   }
 
-  std::vector<Clingo::literal_t> assumptions = snapshot_assumptions(sh, s0);
-  if (sh.shortest_best != 0) assumptions.push_back(params_.w1 >= 0.0 ? sh.shortest_best : -sh.shortest_best);
-  // Solves with the given extra assumptions into `col`; returns false if the budget ran out.
-  auto solve_into = [&](Collector& col, std::initializer_list<Clingo::literal_t> extra) {
-    if (deadline && Clock::now() >= *deadline) return false;  // e.g. spent on the goal solve
-    std::vector<Clingo::literal_t> assume = assumptions;
+  // Solves `shape` for S0 with the given extra assumptions into `col`; returns false if the budget ran out.
+  auto solve_into = [&](Shape& shape, Collector& col, std::initializer_list<Clingo::literal_t> extra) {
+    if (deadline && Clock::now() >= *deadline) return false;  // e.g. spent on the one-step solve
+    std::vector<Clingo::literal_t> assume = snapshot_assumptions(shape, s0);
+    if (shape.shortest_best != 0) assume.push_back(params_.w1 >= 0.0 ? shape.shortest_best : -shape.shortest_best);
     assume.insert(assume.end(), extra.begin(), extra.end());
     col.params = &params_;
-    col.shape = &sh;
+    col.shape = &shape;
     col.s0 = &problem.snapshot;
     const auto ts = Clock::now();
-    if (deadline) impl_->watchdog.arm(sh.ctl->to_c(), *deadline);
+    if (deadline) impl_->watchdog.arm(shape.ctl->to_c(), *deadline);
     bool interrupted = false;
     try {
-      auto handle = sh.ctl->solve(Clingo::LiteralSpan{assume.data(), assume.size()});
-      for (const Clingo::Model& m : handle) col.add(m);
-      interrupted = handle.get().is_interrupted();
+      auto handle = shape.ctl->solve(Clingo::LiteralSpan{assume.data(), assume.size()});
+      bool stopped = false;
+      for (const Clingo::Model& m : handle) {
+        col.add(m);
+        if (col.complete()) {
+          // the rest of the search could only prove that nothing changes (C API: the C++ cancel() of
+          // clingo 5.4.1 frees the handle it still uses)
+          Clingo::Detail::handle_error(clingo_solve_handle_cancel(handle.to_c()));
+          stopped = true;
+          break;
+        }
+      }
+      interrupted = handle.get().is_interrupted() && !stopped;
+      res.stats.early_stop = res.stats.early_stop || stopped;
     } catch (const std::exception& e) {
-      if (deadline && impl_->watchdog.disarm()) take_pending_interrupt(sh);
-      throw std::runtime_error(fmt::format("clingo: {}: {}", e.what(), sh.messages));
+      if (deadline && impl_->watchdog.disarm()) take_pending_interrupt(shape);
+      throw std::runtime_error(fmt::format("clingo: {}: {}", e.what(), shape.messages));
     }
-    if (deadline && impl_->watchdog.disarm() && !interrupted) take_pending_interrupt(sh);
+    if (deadline && impl_->watchdog.disarm() && !interrupted) take_pending_interrupt(shape);
     res.stats.solve_ms += ms_since(ts);
     res.stats.models += col.models;
     ++res.stats.solves;
     {  // clasp's counters of the last solve call
-      const Clingo::Statistics stats = sh.ctl->statistics();
+      const Clingo::Statistics stats = shape.ctl->statistics();
       const Clingo::Statistics solvers = stats["solving"]["solvers"];
       res.stats.conflicts += static_cast<long>(static_cast<double>(solvers["conflicts"]));
       res.stats.choices += static_cast<long>(static_cast<double>(solvers["choices"]));
@@ -563,20 +605,36 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     return !interrupted;
   };
 
-  Collector goal_col;
-  const bool complete = solve_into(goal_col, {sh.goal_on});
-  if (!goal_col.candidates.empty()) {
-    res.candidates = goal_col.take_in_key_order();
-    res.status = complete ? ReasoningStatus::kGoal : ReasoningStatus::kTimeout;
-  } else if (!complete) {
-    res.status = ReasoningStatus::kTimeout;
+  // The goal-free safe one-step successors: the fallback answer, and a superset of the goal-reaching
+  // classes. Without preferences they are computed first, on the shape's small H = 1 program, so that the
+  // goal-reaching search stops once it has found them all (then none can improve): the proof that nothing
+  // else exists within H is otherwise a large part of the slow calls. With preferences a class may improve
+  // up to H, so they are only computed if no scenario reaches the goal.
+  Collector one_step;
+  bool one_step_done = false;
+  auto solve_one_step = [&] {
+    Shape& one = sh.one_step ? *sh.one_step : sh;
+    one_step_done = solve_into(one, one_step, {-one.goal_on, one.end.at(1)});
+  };
+  if (sh.one_step) solve_one_step();
+  if (one_step_done && one_step.candidates.empty()) {
+    res.status = ReasoningStatus::kUnsat;  // no safe successor, so no goal-reaching scenario either
   } else {
-    // No scenario reaches the goal within H: the goal-free safe one-step successors.
-    Collector one_step;
-    const bool done = solve_into(one_step, {-sh.goal_on, sh.end.at(1)});
-    res.candidates = one_step.take_in_key_order();
-    if (!done) res.status = ReasoningStatus::kTimeout;
-    else res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
+    Collector goal_col;
+    if (one_step_done) goal_col.expected = &one_step.index;
+    const bool complete = solve_into(sh, goal_col, {sh.goal_on});
+    if (!goal_col.candidates.empty()) {
+      res.candidates = goal_col.take_in_key_order();
+      res.status = complete ? ReasoningStatus::kGoal : ReasoningStatus::kTimeout;
+    } else if (!complete) {
+      res.status = ReasoningStatus::kTimeout;
+    } else {
+      // No scenario reaches the goal within H: the goal-free safe one-step successors.
+      if (!sh.one_step) solve_one_step();
+      res.candidates = one_step.take_in_key_order();
+      if (!one_step_done) res.status = ReasoningStatus::kTimeout;
+      else res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
+    }
   }
   res.selected = select_best(res.candidates);
   if (res.status != ReasoningStatus::kTimeout) {

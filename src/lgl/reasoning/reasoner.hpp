@@ -71,6 +71,9 @@ struct ReasoningStats {
   long conflicts = 0;      ///< clasp conflicts in those solve calls (how hard the search was)
   long choices = 0;        ///< clasp decisions in those solve calls
   bool cache_hit = false;  ///< the result was reused from an earlier call with the same problem
+  /// The goal search stopped as soon as every safe one-step successor had a scenario that no longer one
+  /// could improve (without preferences): the proof that nothing else exists within H was not needed.
+  bool early_stop = false;
 };
 
 struct ReasoningResult {
