@@ -103,7 +103,8 @@ htsl::FormulaPtr overtake_all_goal();
 void validate(const ReasoningProblem& problem);
 
 /// Reusable reasoner. Keeps a watchdog thread, the groundings of the last 16 problem shapes (a new shape
-/// costs one grounding, 5-60 ms for ego + 8 cars at H = 12; prepare() can pay it ahead) and, per shape,
+/// costs one grounding, 5-60 ms for ego + 8 cars at H = 12, plus a small H = 1 one for the one-step
+/// successors when it has no preferences; prepare() can pay it ahead) and, per shape,
 /// the results of the last 32 snapshots (timeouts are not kept), so an unchanged snapshot costs only the
 /// compilation to text. Results do not depend on earlier calls except for which of several equally good
 /// witnesses is returned. Not thread-safe (use one per thread).
