@@ -9,7 +9,9 @@
 //   conflicts_p50 / conflicts_p99  clasp conflicts per call; conflicts_total over all 500 calls (cache hits add
 //     none; deterministic for a given commit, unlike the times, so it compares encodings across commits)
 //   timeout_share, goal_share, cache_hit_share (share of timed calls answered from the result cache: the
-//     scenes are kept as generated, and small ones repeat, e.g. the ego alone on one of 4 lanes)
+//     scenes are kept as generated, and small ones repeat, e.g. the ego alone on one of 4 lanes),
+//   early_stop_share (share of the goal calls that were not cache hits whose search stopped once every
+//     one-step successor was found, stats.early_stop)
 //   miss_p50_ms / miss_p95_ms   wall latency of the calls that were not cache hits [ms]
 //   shapes                      distinct problem shapes (groundings) among the scenes
 //   cold_ground_mean_ms / cold_ground_max_ms  wall time of the prepare() calls that grounded (first of
@@ -40,6 +42,7 @@
 #include "lgl/htsl/parser.hpp"
 #include "lgl/reasoning/asp_program.hpp"
 #include "lgl/reasoning/reasoner.hpp"
+#include "lgl/util/clock.hpp"
 
 namespace {
 
@@ -91,10 +94,6 @@ double pct(std::vector<double> v, double q) {
   return v[i];
 }
 
-double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
 void run(benchmark::State& state, bool prefs, double budget) {
   const char* env = std::getenv("LGL_BENCH_SCENES");  // fewer scenes for quick profiling
   const auto sc = scenes(env ? std::atoi(env) : 500, 20261213);
@@ -121,10 +120,10 @@ void run(benchmark::State& state, bool prefs, double budget) {
                             .second;
     const auto t0 = std::chrono::steady_clock::now();
     reasoner.prepare(p);
-    if (is_new) cold.push_back(ms_between(t0, std::chrono::steady_clock::now()));
+    if (is_new) cold.push_back(lgl::ms_since(t0));
   }
   std::vector<double> lat, cpu, miss, conflicts;
-  long timeouts = 0, goals = 0, hits = 0;
+  long timeouts = 0, goals = 0, hits = 0, goal_misses = 0, early_stops = 0;
   double ground = 0, solve = 0, models = 0, cands = 0;
   for (auto _ : state) {
     for (const auto& p : problems) {
@@ -132,12 +131,16 @@ void run(benchmark::State& state, bool prefs, double budget) {
       const double c0 = thread_cpu_ms();
       auto res = reasoner.solve(p);
       res.selected = lgl::evaluation::select_best(res.candidates, lgl::evaluation::evaluation_params(params));
-      lat.push_back(ms_between(t0, std::chrono::steady_clock::now()));
+      lat.push_back(lgl::ms_since(t0));
       cpu.push_back(thread_cpu_ms() - c0);
       benchmark::DoNotOptimize(res.selected);
       timeouts += res.status == lgl::reasoning::ReasoningStatus::kTimeout;
       goals += res.status == lgl::reasoning::ReasoningStatus::kGoal;
       hits += res.stats.cache_hit;
+      if (res.status == lgl::reasoning::ReasoningStatus::kGoal && !res.stats.cache_hit) {
+        ++goal_misses;
+        early_stops += res.stats.early_stop;
+      }
       if (!res.stats.cache_hit) miss.push_back(lat.back());
       ground += res.stats.ground_ms;
       solve += res.stats.solve_ms;
@@ -164,6 +167,7 @@ void run(benchmark::State& state, bool prefs, double budget) {
   state.counters["timeout_share"] = static_cast<double>(timeouts) / calls;
   state.counters["goal_share"] = static_cast<double>(goals) / calls;
   state.counters["cache_hit_share"] = static_cast<double>(hits) / calls;
+  state.counters["early_stop_share"] = goal_misses == 0 ? 0.0 : static_cast<double>(early_stops) / static_cast<double>(goal_misses);
   state.counters["miss_p50_ms"] = miss.empty() ? 0.0 : pct(miss, 0.50);
   state.counters["miss_p95_ms"] = miss.empty() ? 0.0 : pct(miss, 0.95);
   state.counters["shapes"] = static_cast<double>(shapes.size());

@@ -24,8 +24,9 @@ namespace lgl::agents {
 struct LglAgentParams {
   htsl::RssParams rss;                  ///< RSS constants of the distance classes and the area
   htsl::SelectionParams selection;      ///< which cars enter the reasoning (150 m / 30 m)
-  /// Horizon, time budget, weights w1..w3. H = 8 in the closed loop (the spec's 12 misses the 10 ms
-  /// control-cycle target; docs/agents.md), the rest as ReasoningParams.
+  /// Horizon, time budget, weights w1..w3. H = 8 in the closed loop (the 10-episode and Table I figures
+  /// are measured with it; the spec's 12 until they are re-measured, docs/agents.md), the rest as
+  /// ReasoningParams.
   reasoning::ReasoningParams reasoning{.horizon = 8};
   /// User preferences `u : phi` (HTSL), weighed by w2 in the ranking (the paper's Pf1..Pf5); none by default.
   std::vector<htsl::Preference> preferences;

@@ -22,13 +22,10 @@ std::vector<RankedCandidate> rank(const std::vector<reasoning::Candidate>& candi
     r.utility = params.w1 * r.u_effi + params.w2 * r.u_pref + params.w3 * r.u_cons;
     out.push_back(r);
   }
+  // stable: a full tie keeps the lower index first
   std::stable_sort(out.begin(), out.end(), [&](const RankedCandidate& a, const RankedCandidate& b) {
     if (a.utility != b.utility) return a.utility > b.utility;
-    const reasoning::Candidate& ca = candidates[a.index];
-    const reasoning::Candidate& cb = candidates[b.index];
-    if (reasoning::goes_before_in_tie(ca, cb)) return true;
-    if (reasoning::goes_before_in_tie(cb, ca)) return false;
-    return a.index < b.index;
+    return reasoning::goes_before_in_tie(candidates[a.index], candidates[b.index]);
   });
   return out;
 }

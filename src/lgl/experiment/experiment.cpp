@@ -30,6 +30,7 @@
 
 #include "lgl/agents/lgl_agent.hpp"
 #include "lgl/htsl/parser.hpp"
+#include "lgl/util/clock.hpp"
 #include "lgl/util/error.hpp"
 
 namespace lgl::experiment {
@@ -180,6 +181,19 @@ std::vector<EpisodeSpec> plan_episodes(const ExperimentConfig& c) {
   return out;
 }
 
+namespace {
+
+// The whole file; InputError naming what it is and its path if it cannot be read.
+std::string read_text(const fs::path& path, const char* what) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(fmt::format("{}: cannot read '{}'", what, path.string()));
+  std::ostringstream text;
+  text << f.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
 nlohmann::json fingerprint(const ExperimentConfig& c) {
   nlohmann::json fp{{"study", to_string(c.study)}, {"duration", c.duration}, {"horizon", c.horizon},
                     {"time_budget", c.time_budget}, {"w3", c.w3}, {"dqn_model", c.dqn_model}};
@@ -188,10 +202,7 @@ nlohmann::json fingerprint(const ExperimentConfig& c) {
     nlohmann::json texts = nlohmann::json::object();
     for (const std::string& name : c.preferences) {
       if (name == "none") continue;
-      std::ifstream f(fs::path(c.preferences_dir) / (name + ".pref"));
-      std::ostringstream text;
-      text << f.rdbuf();
-      texts[name] = text.str();
+      texts[name] = read_text(fs::path(c.preferences_dir) / (name + ".pref"), "preferences");
     }
     fp["preferences"] = texts;
   }
@@ -384,7 +395,7 @@ EpisodeRow run_dqn_episode(const fs::path& binary, const std::string& model, con
     }
   }
   if (found < 4) throw std::runtime_error(fmt::format("'{}': no episode summary in its output", cmd));
-  row.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  row.wall_time = ms_since(start) / 1000.0;
   return row;
 }
 
@@ -398,11 +409,7 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
     for (const std::string& name : config.preferences) {
       if (name == "none") continue;
       const fs::path path = fs::path(config.preferences_dir) / (name + ".pref");
-      std::ifstream f(path);
-      if (!f) throw InputError(fmt::format("preferences: cannot read '{}'", path.string()));
-      std::stringstream text;
-      text << f.rdbuf();
-      (*prefs)[name] = htsl::parse_preferences(text.str(), path.string());
+      (*prefs)[name] = htsl::parse_preferences(read_text(path, "preferences"), path.string());
     }
   }
   const bool want_dqn = std::find(config.agents.begin(), config.agents.end(), "dqn") != config.agents.end();
@@ -434,7 +441,7 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
     sim::Simulator simulator(sc);
     const auto start = std::chrono::steady_clock::now();
     const agents::EpisodeResult result = agents::run_episode(simulator, *agent, spec.seed);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double wall = ms_since(start) / 1000.0;
     return make_row(result, spec, wall);
   };
 }
@@ -482,11 +489,7 @@ ResultsFile read_results(const std::string& path) {
   ResultsFile out;
   std::error_code ec;
   if (!fs::exists(path, ec)) return out;
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(fmt::format("{}: cannot read", path));
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = read_text(path, "results");
   std::size_t pos = 0;
   int line_no = 0;
   while (pos < text.size()) {
@@ -624,14 +627,12 @@ Stat stat_of(const std::vector<double>& values) {
   s.n = static_cast<int>(finite.size());
   if (s.n == 0) return s;
   s.mean = sum / s.n;
-  std::sort(finite.begin(), finite.end());
-  const std::size_t mid = finite.size() / 2;
-  s.median = finite.size() % 2 ? finite[mid] : 0.5 * (finite[mid - 1] + finite[mid]);
-  if (s.n < 2) return s;
-  double sq = 0.0;
-  for (double v : values)
-    if (std::isfinite(v)) sq += (v - s.mean) * (v - s.mean);
-  s.sd = std::sqrt(sq / (s.n - 1));
+  if (s.n >= 2) {
+    double sq = 0.0;
+    for (double v : finite) sq += (v - s.mean) * (v - s.mean);
+    s.sd = std::sqrt(sq / (s.n - 1));
+  }
+  s.median = agents::percentile(std::move(finite), 0.5);
   return s;
 }
 
@@ -692,16 +693,14 @@ std::vector<GroupSummary> summarise(const std::vector<EpisodeRow>& rows) {
   std::vector<const EpisodeRow*> sorted;
   for (const EpisodeRow& r : rows) sorted.push_back(&r);
   std::stable_sort(sorted.begin(), sorted.end(), [](const EpisodeRow* a, const EpisodeRow* b) { return key_of(*a) < key_of(*b); });
-  std::set<RowKey> seen;
+  // Sorted by key, a group's rows and a row's duplicates are adjacent.
   std::vector<std::vector<const EpisodeRow*>> groups;
   std::vector<GroupSummary> out;
+  const EpisodeRow* prev = nullptr;
   for (const EpisodeRow* rp : sorted) {
     const EpisodeRow& r = *rp;
-    if (!seen.insert(key_of(r)).second) continue;
-    std::size_t g = 0;
-    while (g < out.size() && !(out[g].agent == r.agent && out[g].preference == r.preference && out[g].density == r.density))
-      ++g;
-    if (g == out.size()) {
+    if (prev != nullptr && key_of(*prev) == key_of(r)) continue;
+    if (prev == nullptr || prev->agent != r.agent || prev->preference != r.preference || prev->density != r.density) {
       GroupSummary s;
       s.agent = r.agent;
       s.preference = r.preference;
@@ -709,7 +708,8 @@ std::vector<GroupSummary> summarise(const std::vector<EpisodeRow>& rows) {
       out.push_back(s);
       groups.emplace_back();
     }
-    groups[g].push_back(&r);
+    groups.back().push_back(&r);
+    prev = &r;
   }
   for (std::size_t g = 0; g < out.size(); ++g) {
     GroupSummary& s = out[g];

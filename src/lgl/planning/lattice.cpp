@@ -262,10 +262,11 @@ bool trajectory_collides(const Trajectory& trajectory, std::span<const Obstacle>
                          const LatticeParams& params) {
   const double L = params.ego_length + 2 * params.margin_lon;
   const double W = params.ego_width + 2 * params.margin_lat;
+  const std::vector<PredictedObstacle> predicted(obstacles.begin(), obstacles.end());  // once, not per point
   for (const TrajectoryPoint& q : trajectory.points) {
     const double ce = std::cos(q.heading), se = std::sin(q.heading);
-    for (const Obstacle& o : obstacles)
-      if (point_collides(q, ce, se, L, W, PredictedObstacle(o))) return true;
+    for (const PredictedObstacle& o : predicted)
+      if (point_collides(q, ce, se, L, W, o)) return true;
   }
   return false;
 }

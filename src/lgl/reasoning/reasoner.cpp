@@ -4,7 +4,6 @@
 #include <array>
 #include <condition_variable>
 #include <deque>
-#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -489,9 +488,9 @@ struct Reasoner::Impl {
   std::map<std::string, std::unique_ptr<Shape>> shapes;
   std::deque<std::string> shape_order;
 
-  // `one_step`: the problem's program with H = 1 (compiled only when the shape is new).
-  Shape& shape_for(const AspProgram& prog, const std::function<AspProgram()>& one_step,
-                   const htsl::Scenario& sc, bool* grounded) {
+  // The grounding of `prog`, the program of `problem` with `goal`; a new shape without preferences also
+  // grounds the problem with H = 1 for its one-step successors.
+  Shape& shape_for(const AspProgram& prog, const ReasoningProblem& problem, const htsl::Formula& goal, bool* grounded) {
     std::string key = prog.shape_key();
     if (auto it = shapes.find(key); it != shapes.end()) {
       *grounded = false;
@@ -504,9 +503,9 @@ struct Reasoner::Impl {
       shapes.erase(shape_order.front());
       shape_order.pop_front();
     }
-    auto sh = ground_shape(prog, static_cast<int>(sc.cars.size()), sc.num_lanes);
-    if (prog.horizon > 1 && prog.pref_utility.empty())
-      sh->one_step = ground_shape(one_step(), static_cast<int>(sc.cars.size()), sc.num_lanes);
+    const int cars = static_cast<int>(problem.snapshot.cars.size()), lanes = problem.snapshot.num_lanes;
+    auto sh = ground_shape(prog, cars, lanes);
+    if (prog.horizon > 1 && prog.pref_utility.empty()) sh->one_step = ground_shape(compile_program(problem, goal, 1), cars, lanes);
     Shape& ref = *sh;
     shapes.emplace(key, std::move(sh));
     shape_order.push_back(std::move(key));
@@ -528,8 +527,7 @@ void Reasoner::prepare(const ReasoningProblem& problem) {
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   bool grounded = false;
-  impl_->shape_for(compile_program(problem, *goal, params_.horizon),
-                   [&] { return compile_program(problem, *goal, 1); }, problem.snapshot, &grounded);
+  impl_->shape_for(compile_program(problem, *goal, params_.horizon), problem, *goal, &grounded);
 }
 
 ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
@@ -542,7 +540,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   const AspProgram prog = compile_program(problem, *goal, params_.horizon);
   bool grounded = false;
   const auto ground_start = Clock::now();
-  Shape& sh = impl_->shape_for(prog, [&] { return compile_program(problem, *goal, 1); }, problem.snapshot, &grounded);
+  Shape& sh = impl_->shape_for(prog, problem, *goal, &grounded);
   if (grounded) res.stats.ground_ms = ms_since(ground_start);
   // The budget covers solving: grounding a new shape is a one-off cost per shape (prepare() pays it ahead).
   std::optional<Clock::time_point> deadline;

@@ -23,10 +23,10 @@ void bicycle_step(Kinematics& k, double acceleration, double steering, double dt
   // Exact fast paths for the common straight case (atan 0 = 0, cos 0 = 1, sin 0 = 0): same values, cheaper.
   const double beta = steering == 0.0 ? 0.0 : std::atan(0.5 * std::tan(steering));
   const double course = k.heading + beta;
-  const double vx = k.speed * (course == 0.0 ? 1.0 : std::cos(course));
-  const double vy = k.speed * (course == 0.0 ? 0.0 : std::sin(course));
-  k.x += vx * dt;
-  k.y += vy * dt;
+  double c, s;
+  cos_sin(course, c, s);
+  k.x += k.speed * c * dt;
+  k.y += k.speed * s * dt;
   k.heading += k.speed * (beta == 0.0 ? 0.0 : std::sin(beta)) / (length / 2.0) * dt;
   k.speed += acceleration * dt;
 }

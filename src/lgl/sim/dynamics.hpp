@@ -15,6 +15,16 @@ double wrap_to_pi(double x);
 double not_zero(double x, double eps = 0.01);
 /// Python float `a % b` (floored modulo, result has the sign of b).
 double py_mod(double a, double b);
+/// cos and sin of `angle` [rad], with an exact fast path for the common 0 (cos 0 = 1, sin 0 = 0 bit for bit).
+inline void cos_sin(double angle, double& c, double& s) {
+  if (angle == 0.0) {
+    c = 1.0;
+    s = 0.0;
+  } else {
+    c = std::cos(angle);
+    s = std::sin(angle);
+  }
+}
 
 /// Planar state integrated by the kinematic bicycle model.
 struct Kinematics {

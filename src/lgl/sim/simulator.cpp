@@ -168,17 +168,6 @@ struct Simulator::Impl {
     }
   }
 
-  // cos/sin with an exact fast path for the common heading 0 (cos 0 = 1, sin 0 = 0 bit for bit).
-  static void cos_sin(double h, double& c, double& s) {
-    if (h == 0.0) {
-      c = 1.0;
-      s = 0.0;
-    } else {
-      c = std::cos(h);
-      s = std::sin(h);
-    }
-  }
-
   [[nodiscard]] static double projected_dv(const Veh& e, const Veh& f) {
     double c, s, fc, fs;
     cos_sin(e.heading, c, s);
@@ -478,6 +467,9 @@ struct Simulator::Impl {
     for (int i = 0; i < n; ++i) {
       Veh& a = v[i];
       const double reach = a.speed * dt;
+      // a's polygon and displacement, built for its first near neighbour only (most vehicles have none)
+      std::optional<Polygon> pa;
+      double adx = 0.0, ady = 0.0;
       for (int j = i + 1; j < n; ++j) {
         Veh& b = v[j];
         const double radius = (a.diagonal + b.diagonal) / 2.0 + reach;
@@ -485,11 +477,14 @@ struct Simulator::Impl {
         if (std::abs(dx) > radius + 1e-9) continue;  // cheap reject, implied by the exact test below
         const double dy = b.y - a.y;
         if (std::sqrt(dx * dx + dy * dy) > radius) continue;
-        const Polygon pa = vehicle_polygon(a.x, a.y, a.heading, a.length, a.width);
+        if (!pa) {
+          pa = vehicle_polygon(a.x, a.y, a.heading, a.length, a.width);
+          adx = a.speed * std::cos(a.heading) * dt;
+          ady = a.speed * std::sin(a.heading) * dt;
+        }
         const Polygon pb = vehicle_polygon(b.x, b.y, b.heading, b.length, b.width);
-        const CollisionTest t =
-            polygons_intersecting(pa, pb, a.speed * std::cos(a.heading) * dt, a.speed * std::sin(a.heading) * dt,
-                                  b.speed * std::cos(b.heading) * dt, b.speed * std::sin(b.heading) * dt);
+        const CollisionTest t = polygons_intersecting(*pa, pb, adx, ady, b.speed * std::cos(b.heading) * dt,
+                                                      b.speed * std::sin(b.heading) * dt);
         if (t.will_intersect) {
           a.has_impact = b.has_impact = true;
           a.impact_x = t.tx / 2.0;
