@@ -112,7 +112,7 @@ void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
   cmd->add_option("--out", a.out, preferences ? "output directory [out/preferences]" : "output directory [out/table1]");
   cmd->add_option("--jobs", a.jobs, "episodes run in parallel [1]");
   cmd->add_option("--duration", a.duration, "episode length [s] [60]");
-  cmd->add_option("--horizon", a.horizon, "LGL reasoning horizon H [steps] [8]");
+  cmd->add_option("--horizon", a.horizon, fmt::format("LGL reasoning horizon H [steps] [{}]", agents::kLglHorizon));
   if (!preferences) {
     cmd->add_option("--dqn-model", a.dqn_model, "dqn: model file, {density} -> 1.0 / 0.5 [models/dqn_density{density}.pt]");
     cmd->add_option("--dqn-binary", a.dqn_binary, "dqn: the lgl-dqn program [next to lgl]");

@@ -28,9 +28,7 @@ struct RunOptions {
   std::uint64_t seed = 0;
   std::string out;  // empty: no files
   double time_budget = 0.0;  // LGL reasoning budget per call [s]; <= 0: none (deterministic)
-  // H = 8, not the spec's 12: the 10-episode and Table I figures are measured with it (docs/agents.md,
-  // latency; bench: lgl_bench_agents BM_LglCycleEpisodeMix/H:12).
-  int horizon = 8;
+  int horizon = agents::kLglHorizon;
   std::string lane_scope = "all";
   bool no_commit = false;  // LGL: re-reason on every snapshot change, even mid-lane-change
   bool no_hold = false;    // LGL: IDM fallback only (no tracking of the last trajectory)

@@ -98,6 +98,8 @@ nlohmann::json metrics_json(const sim::Simulator& s) {
   j["success"] = m.success;
   j["rss_violation_frames"] = m.rss_violation_frames;
   j["lane_changes"] = m.lane_changes;
+  j["lane_changes_left"] = m.lane_changes_left;
+  j["lane_changes_right"] = m.lane_changes_right;
   j["overtakes_left"] = m.overtakes_left;
   j["overtakes_right"] = m.overtakes_right;
   j["lane_time_share"] = m.lane_time_share;

@@ -23,6 +23,7 @@
 #include "lgl/agents/dqn/params.hpp"
 #include "lgl/agents/dqn/q_learner.hpp"
 #include "lgl/agents/dqn/trainer.hpp"
+#include "lgl/experiment/experiment.hpp"
 #include "lgl/sim/config.hpp"
 #include "lgl/util/error.hpp"
 
@@ -158,8 +159,24 @@ struct RunArgs {
   std::uint64_t seed = 0;
   int episodes = 1;
   bool quiet = false;
+  bool row_json = false;
   EnvOptions env;
 };
+
+// One episode through the shared agent runner, printed as the experiment's result row (one JSON line):
+// what `lgl experiment` reads for its DQN rows.
+int run_row_json(const RunArgs& a, const lgl::sim::SimConfig& config, std::shared_ptr<QLearner> q) {
+  if (a.episodes != 1) throw lgl::InputError("--row-json: one episode only (--episodes 1)");
+  lgl::sim::Simulator sim(config);
+  DqnAgent agent(std::move(q));
+  const auto start = std::chrono::steady_clock::now();
+  lgl::agents::EpisodeResult r = lgl::agents::run_episode(sim, agent, a.seed);
+  r.agent = a.agent;
+  r.density = a.env.density;
+  const lgl::experiment::EpisodeSpec spec{a.agent, "none", a.env.density, a.seed, config.duration};
+  std::cout << lgl::experiment::to_json(lgl::experiment::make_row(r, spec, lgl::ms_since(start) / 1000.0)).dump() << "\n";
+  return 0;
+}
 
 int run(const RunArgs& a) {
   if (a.agent != "dqn" && a.agent != "random" && a.agent != "dqn-untrained")
@@ -175,6 +192,10 @@ int run(const RunArgs& a) {
       throw lgl::InputError(a.model + ": model dimensions do not match the Kinematics observation");
   } else if (a.agent == "dqn-untrained") {
     q = std::make_shared<QLearner>(env.observation_size(), env.action_count(), DqnParams{}, mix_seed(a.seed, 0xA11CE));
+  }
+  if (a.row_json) {
+    if (!q) throw lgl::InputError("--row-json: needs --agent dqn or dqn-untrained");
+    return run_row_json(a, config, q);
   }
   Rng rng(mix_seed(a.seed, 0xE7A1));
   int successes = 0, crashes = 0;
@@ -240,6 +261,7 @@ int main(int argc, char** argv) {
   rn->add_option("--seed", ra.seed, "Seed of the first episode (episode i uses seed + i)")->capture_default_str();
   rn->add_option("--episodes", ra.episodes, "Episodes to run")->capture_default_str();
   rn->add_flag("--quiet", ra.quiet, "Summary line only");
+  rn->add_flag("--row-json", ra.row_json, "Print the episode as one `lgl experiment` result row (JSON line) only");
   add_env_options(rn, ra.env, "paper");
   try {
     app.parse(argc, argv);

@@ -126,29 +126,38 @@ TEST(ExperimentCli, ShortRunPrintsTableAndResumes) {
   fs::remove_all(out);
 }
 
-TEST(ExperimentEpisodes, DqnRowsAreReadFromTheLglDqnSummary) {
+TEST(ExperimentEpisodes, DqnRowsAreReadFromLglDqnsRowJson) {
   const fs::path dir = fs::temp_directory_path() / ("lgl_exp_fake_dqn_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path model = dir / "model_1.0.pt";
   std::ofstream(model) << "not a real model";
-  // A stand-in for lgl-dqn printing agents::print_summary's layout.
+  EpisodeRow given;
+  given.agent = "dqn";
+  given.density = 1.0;
+  given.seed = 42;
+  given.sim_time = 20.3;
+  given.frames = 305;
+  given.mean_speed = 27.5;
+  given.min_ttc_front = 0.75;
+  given.crashed = true;
+  given.lane_changes = 4;
+  given.lane_changes_left = 1;
+  given.lane_changes_right = 3;
+  given.overtakes_left = 1;
+  given.overtakes_right = 2;
+  given.lane_time_share = {0.25, 0.5, 0.25, 0.0};
+  given.mean_lane = 1.0;
+  given.sandwiched_time = 0.4;
+  given.rss_violation_frames = 7;
+  // A stand-in for lgl-dqn: prints the row only when asked for --row-json (the JSON has no single quote).
   const fs::path fake = dir / "lgl-dqn";
-  {
+  auto write_fake = [&](const std::string& output) {
     std::ofstream f(fake);
-    f << "#!/bin/sh\n"
-         "echo 'episode seed reward steps crashed success mean_speed_mps distance_m lane_changes rss_violation_frames'\n"
-         "echo '0 42 10.0 20 1 0 27.500 550.0 4 7'\n"
-         "echo 'agent dqn  density 1  seed 42  duration 20.3 s (305 frames)'\n"
-         "echo 'mean speed      27.50 m/s   (paper LGL+Lattice, high density: 24.75)'\n"
-         "echo 'min TTC front   0.75 s     (paper: 1.98)'\n"
-         "echo 'min TTC rear    inf s'\n"
-         "echo 'success         no  (crashed: yes)'\n"
-         "echo 'lane changes    4'\n"
-         "echo 'overtakes       3  (left 1, right 2)'\n"
-         "echo 'R0 violation    7 frames'\n"
-         "echo 'fallbacks       0 cycles: unsat=0'\n";
-  }
+    f << "#!/bin/sh\ncase \"$*\" in *--row-json*) ;; *) echo 'no --row-json' >&2; exit 2;; esac\n"
+      << "printf '%s\\n' '" << output << "'\n";
+  };
+  write_fake(to_json(given).dump());
   fs::permissions(fake, fs::perms::owner_all);
   ExperimentConfig c;
   c.agents = {"dqn"};
@@ -156,23 +165,15 @@ TEST(ExperimentEpisodes, DqnRowsAreReadFromTheLglDqnSummary) {
   c.dqn_binary = fake.string();
   c.dqn_model = (dir / "model_{density}.pt").string();
   const EpisodeFn fn = make_episode_fn(c);
-  const EpisodeRow r = fn({"dqn", "none", 1.0, 42, 60.0});
-  EXPECT_EQ(r.agent, "dqn");
-  EXPECT_EQ(r.seed, 42u);
-  EXPECT_DOUBLE_EQ(r.sim_time, 20.3);
-  EXPECT_EQ(r.frames, 305);
-  EXPECT_DOUBLE_EQ(r.mean_speed, 27.5);
-  ASSERT_TRUE(r.min_ttc_front.has_value());
-  EXPECT_DOUBLE_EQ(*r.min_ttc_front, 0.75);
-  EXPECT_FALSE(r.min_ttc_rear.has_value());
-  EXPECT_FALSE(r.success);
-  EXPECT_TRUE(r.crashed);
-  EXPECT_EQ(r.lane_changes, 4);
-  EXPECT_EQ(r.overtakes_left, 1);
-  EXPECT_EQ(r.overtakes_right, 2);
-  EXPECT_EQ(r.rss_violation_frames, 7);
-  EXPECT_TRUE(r.lane_time_share.empty());  // not reported by lgl-dqn
-  EXPECT_FALSE(r.sandwiched_time.has_value());
+  EpisodeRow r = fn({"dqn", "none", 1.0, 42, 60.0});
+  EXPECT_GT(r.wall_time, 0.0);
+  r.wall_time = given.wall_time;
+  EXPECT_EQ(to_json(r), to_json(given));
+  // Output that is not a row, or the row of another episode, fails the episode.
+  write_fake("agent dqn  density 1  seed 42");
+  EXPECT_THROW((void)fn({"dqn", "none", 1.0, 42, 60.0}), std::runtime_error);
+  write_fake(to_json(given).dump());
+  EXPECT_THROW((void)fn({"dqn", "none", 1.0, 43, 60.0}), std::runtime_error);
   // A model for a density that has none is an input error before anything runs.
   c.densities = {0.5};
   EXPECT_THROW((void)make_episode_fn(c), lgl::InputError);

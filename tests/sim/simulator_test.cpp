@@ -207,11 +207,20 @@ TEST(SimMetrics, LaneChangesAndLaneShare) {
   for (int k = 0; k < 44; ++k) sim.step(EgoCommand::meta_action(MetaAction::Idle));  // 3 s total
   const EpisodeMetrics& m = sim.metrics();
   EXPECT_EQ(m.lane_changes, 1);
+  EXPECT_EQ(m.lane_changes_right, 1);  // lane 1 -> 2: to the right (lane 0 is the leftmost)
+  EXPECT_EQ(m.lane_changes_left, 0);
   EXPECT_EQ(sim.observe().ego.lane, 2);
   const double sum = m.lane_time_share[0] + m.lane_time_share[1] + m.lane_time_share[2] + m.lane_time_share[3];
   EXPECT_NEAR(sum, 1.0, 1e-12);
   EXPECT_GE(m.lane_time_share[1], 5.0 / 45.0 - 1e-12);  // lane 2 reached between frames 6 and 8 (run table)
   EXPECT_LE(m.lane_time_share[1], 7.0 / 45.0 + 1e-12);
+  // and back to the left
+  sim.step(EgoCommand::meta_action(MetaAction::LaneLeft));
+  for (int k = 0; k < 44; ++k) sim.step(EgoCommand::meta_action(MetaAction::Idle));
+  EXPECT_EQ(sim.observe().ego.lane, 1);
+  EXPECT_EQ(m.lane_changes, 2);
+  EXPECT_EQ(m.lane_changes_left, 1);
+  EXPECT_EQ(m.lane_changes_right, 1);
 }
 
 TEST(SimMetrics, Sandwiched) {

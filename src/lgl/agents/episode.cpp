@@ -115,7 +115,7 @@ void print_summary(std::ostream& out, const EpisodeResult& r) {
   fmt::print(out, "min TTC front   {:.2f} s     (paper: 1.98)\n", m.min_ttc_front);
   fmt::print(out, "min TTC rear    {:.2f} s\n", m.min_ttc_rear);
   fmt::print(out, "success         {}  (crashed: {})\n", m.success ? "yes" : "no", m.crashed ? "yes" : "no");
-  fmt::print(out, "lane changes    {}\n", m.lane_changes);
+  fmt::print(out, "lane changes    {}  (left {}, right {})\n", m.lane_changes, m.lane_changes_left, m.lane_changes_right);
   fmt::print(out, "overtakes       {}  (left {}, right {})\n", m.overtakes_left + m.overtakes_right, m.overtakes_left,
              m.overtakes_right);
   fmt::print(out, "R0 violation    {} frames\n", m.rss_violation_frames);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lgl/agents/agent.hpp"
+#include "lgl/agents/lgl_agent.hpp"
 #include "lgl/htsl/formula.hpp"
 #include "lgl/sim/simulator.hpp"
 
@@ -23,7 +24,7 @@ sim::SimConfig paper_sim_config(double density, std::uint64_t seed);
 struct AgentOptions {
   double time_budget = 0.0;  ///< LGL: wall-clock budget per reasoning call [s]; <= 0: none, so that an
                              ///< episode is the same on every machine (latency is measured, not enforced)
-  int horizon = 8;           ///< LGL: reasoning horizon H [steps] (LglAgentParams' default)
+  int horizon = kLglHorizon;  ///< LGL: reasoning horizon H [steps]
   guidance::LaneScope lane_scope = guidance::LaneScope::kAllLanes;  ///< LGL: which cars bound the area
   bool commit_lane_change = true;    ///< LGL: LglAgentParams::commit_lane_change
   bool hold_last_trajectory = true;  ///< LGL: LglAgentParams::hold_last_trajectory

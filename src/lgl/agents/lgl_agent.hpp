@@ -19,15 +19,18 @@
 
 namespace lgl::agents {
 
+/// The reasoning horizon H of LGL+Lattice in the closed loop [steps]: 8, not the spec's 12, because the
+/// 10-episode and Table I figures are measured with it (docs/agents.md; H = 12 is measured beside it by
+/// lgl_bench_agents). The default of LglAgentParams, AgentOptions, `lgl run` and `lgl experiment`.
+inline constexpr int kLglHorizon = 8;
+
 /// Everything LGL+Lattice is tuned by. The lattice, pursuit and emergency parameters are shared
 /// with the plain Lattice agent so that the two differ only in the sampling region.
 struct LglAgentParams {
   htsl::RssParams rss;                  ///< RSS constants of the distance classes and the area
   htsl::SelectionParams selection;      ///< which cars enter the reasoning (150 m / 30 m)
-  /// Horizon, time budget, weights w1..w3. H = 8 in the closed loop (the 10-episode and Table I figures
-  /// are measured with it; the spec's 12 until they are re-measured, docs/agents.md), the rest as
-  /// ReasoningParams.
-  reasoning::ReasoningParams reasoning{.horizon = 8};
+  /// Horizon (kLglHorizon), time budget, weights w1..w3; the rest as ReasoningParams.
+  reasoning::ReasoningParams reasoning{.horizon = kLglHorizon};
   /// User preferences `u : phi` (HTSL), weighed by w2 in the ranking (the paper's Pf1..Pf5); none by default.
   std::vector<htsl::Preference> preferences;
   guidance::GuidanceParams guidance;    ///< extent of the guidance area

@@ -233,18 +233,11 @@ EpisodeRow make_row(const agents::EpisodeResult& r, const EpisodeSpec& spec, dou
   row.sandwiched_time = m.sandwiched_time;
   row.rss_violation_frames = m.rss_violation_frames;
   row.fallback_cycles = r.counters.fallback_cycles;
-  if (!r.trace.empty()) {
-    // Lane-change directions from the step trace (lane 0 is the leftmost: a decrease is a move left).
-    row.lane_changes_left = 0;
-    row.lane_changes_right = 0;
-    double lane_sum = 0.0;
-    for (std::size_t i = 0; i < r.trace.size(); ++i) {
-      lane_sum += r.trace[i].lane;
-      if (i == 0) continue;
-      if (r.trace[i].lane < r.trace[i - 1].lane) ++row.lane_changes_left;
-      if (r.trace[i].lane > r.trace[i - 1].lane) ++row.lane_changes_right;
-    }
-    row.mean_lane = lane_sum / static_cast<double>(r.trace.size());
+  row.lane_changes_left = m.lane_changes_left;
+  row.lane_changes_right = m.lane_changes_right;
+  if (!m.lane_time_share.empty()) {
+    row.mean_lane = 0.0;  // over frames, as the shares
+    for (std::size_t l = 0; l < m.lane_time_share.size(); ++l) row.mean_lane += static_cast<double>(l) * m.lane_time_share[l];
   }
   row.wall_time = wall_time;
   return row;
@@ -332,9 +325,10 @@ namespace {
 
 std::string shell_quote(const std::string& s) { return "'" + replace_all(s, "'", "'\\''") + "'"; }
 
-// One DQN episode by lgl-dqn, read back from its `lgl run`-style summary (agents::print_summary).
+// One DQN episode by lgl-dqn (`run --row-json`: the episode through the shared agent runner, printed as
+// one result row), so the DQN rows have every field the other agents' rows have.
 EpisodeRow run_dqn_episode(const fs::path& binary, const std::string& model, const EpisodeSpec& spec) {
-  const std::string cmd = fmt::format("{} run --agent dqn --model {} --env paper --density {} --duration {} --seed {} --episodes 1",
+  const std::string cmd = fmt::format("{} run --agent dqn --model {} --env paper --density {} --duration {} --seed {} --episodes 1 --row-json",
                                       shell_quote(binary.string()), shell_quote(model), spec.density, spec.duration, spec.seed);
   const auto start = std::chrono::steady_clock::now();
   FILE* pipe = ::popen(cmd.c_str(), "r");
@@ -344,57 +338,16 @@ EpisodeRow run_dqn_episode(const fs::path& binary, const std::string& model, con
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
   const int status = ::pclose(pipe);
   if (status != 0) throw std::runtime_error(fmt::format("'{}' failed (status {})", cmd, status));
-  EpisodeRow row;
-  row.agent = spec.agent;
-  row.preference = spec.preference;
-  row.density = spec.density;
-  row.seed = spec.seed;
-  int found = 0;
-  std::istringstream lines(out);
-  for (std::string line; std::getline(lines, line);) {
-    auto value_after = [&](std::string_view prefix) -> std::optional<std::string> {
-      if (line.rfind(prefix, 0) != 0) return std::nullopt;
-      std::istringstream rest(line.substr(prefix.size()));
-      std::string v;
-      rest >> v;
-      return v;
-    };
-    auto number = [](const std::string& v) {
-      return v == "inf" ? std::numeric_limits<double>::infinity() : std::stod(v);
-    };
-    if (line.rfind("agent ", 0) == 0) {
-      const auto d = line.find("duration ");
-      const auto f = line.find('(', d);
-      if (d != std::string::npos && f != std::string::npos) {
-        row.sim_time = std::stod(line.substr(d + 9));
-        row.frames = std::stoi(line.substr(f + 1));
-        ++found;
-      }
-    } else if (auto v = value_after("mean speed")) {
-      row.mean_speed = number(*v);
-      ++found;
-    } else if (auto v = value_after("min TTC front")) {
-      const double t = number(*v);
-      if (std::isfinite(t)) row.min_ttc_front = t;
-      ++found;
-    } else if (auto v = value_after("min TTC rear")) {
-      const double t = number(*v);
-      if (std::isfinite(t)) row.min_ttc_rear = t;
-    } else if (auto v = value_after("success")) {
-      row.success = *v == "yes";
-      row.crashed = line.find("crashed: yes") != std::string::npos;
-      ++found;
-    } else if (auto v = value_after("lane changes")) {
-      row.lane_changes = std::stoi(*v);
-    } else if (line.rfind("overtakes", 0) == 0) {
-      std::sscanf(line.c_str(), "overtakes %*d (left %d, right %d)", &row.overtakes_left, &row.overtakes_right);
-    } else if (auto v = value_after("R0 violation")) {
-      row.rss_violation_frames = std::stoi(*v);
-    } else if (auto v = value_after("fallbacks")) {
-      row.fallback_cycles = std::stol(*v);
-    }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(out);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(fmt::format("'{}': its output is not one JSON row: {}", cmd, e.what()));
   }
-  if (found < 4) throw std::runtime_error(fmt::format("'{}': no episode summary in its output", cmd));
+  EpisodeRow row = row_from_json(j, fmt::format("'{}' output", cmd));
+  if (row.agent != spec.agent || row.density != spec.density || row.seed != spec.seed)
+    throw std::runtime_error(fmt::format("'{}': its row is for agent {}, density {}, seed {}", cmd, row.agent, row.density, row.seed));
+  row.preference = spec.preference;
   row.wall_time = ms_since(start) / 1000.0;
   return row;
 }

@@ -32,7 +32,7 @@ struct ExperimentConfig {
   std::string out_dir = "out/table1";       ///< holds results.jsonl and summary.json
   int jobs = 1;                             ///< episodes run in parallel [-]
   // LGL+Lattice options, as `lgl run` (agents::AgentOptions).
-  int horizon = 8;           ///< reasoning horizon H [steps] (`lgl run` default; docs/agents.md)
+  int horizon = agents::kLglHorizon;  ///< reasoning horizon H [steps]
   double time_budget = 0.0;  ///< wall-clock budget of one reasoning call [s]; <= 0: none (deterministic)
   double w3 = 0.0;           ///< weight of U_cons [-]
   /// Preference study: preference sets by name; "none" = no preference (the baseline), any other name
@@ -84,15 +84,14 @@ struct EpisodeRow {
   std::vector<double> lane_time_share;  ///< fraction of frames per lane, lane 0 = leftmost [-]
   std::optional<double> sandwiched_time;  ///< time with a close leader and close follower [s]
   int rss_violation_frames = 0;       ///< frames with R0 violated
-  // From the per-step trace (not in the simulator's metrics).
-  int lane_changes_left = -1;         ///< steps whose lane index decreased (-1: no trace)
-  int lane_changes_right = -1;        ///< steps whose lane index increased (-1: no trace)
-  double mean_lane = -1.0;            ///< mean lane index over steps [-] (-1: no trace)
+  int lane_changes_left = -1;         ///< frames whose ego lane index decreased (-1: not measured)
+  int lane_changes_right = -1;        ///< frames whose ego lane index increased (-1: not measured)
+  double mean_lane = -1.0;            ///< mean ego lane index over frames [-] (-1: not measured)
   long fallback_cycles = 0;           ///< agent cycles handled by a fallback
   double wall_time = 0.0;             ///< wall-clock time of the episode [s] (not deterministic)
 };
 
-/// The row of a finished episode (trace-derived fields included).
+/// The row of a finished episode.
 EpisodeRow make_row(const agents::EpisodeResult& result, const EpisodeSpec& spec, double wall_time);
 
 nlohmann::json to_json(const EpisodeRow& row);

@@ -563,7 +563,10 @@ struct Simulator::Impl {
       ++m.sandwiched_frames;
       m.sandwiched_time = m.sandwiched_frames * dt;
     }
-    if (e.lane != prev_ego_lane) ++m.lane_changes;
+    if (e.lane != prev_ego_lane) {
+      ++m.lane_changes;
+      ++(e.lane < prev_ego_lane ? m.lane_changes_left : m.lane_changes_right);
+    }
     prev_ego_lane = e.lane;
     ++lane_frames[static_cast<std::size_t>(e.lane)];
     for (int l = 0; l < road.lanes; ++l)

@@ -155,6 +155,8 @@ struct EpisodeMetrics {
   bool success = false;         ///< reached the duration without crashing
   int rss_violation_frames = 0; ///< frames with R0 violated
   int lane_changes = 0;         ///< changes of the ego's lane index between frames
+  int lane_changes_left = 0;    ///< of these, to a smaller lane index (lane 0 is the leftmost)
+  int lane_changes_right = 0;   ///< of these, to a larger lane index
   int overtakes_left = 0;       ///< vehicles passed while the ego was in a lane left of theirs
   int overtakes_right = 0;      ///< vehicles passed while the ego was in a lane right of theirs
   std::vector<double> lane_time_share;  ///< fraction of frames in each lane (size = lanes)
