@@ -13,6 +13,8 @@
 //   early_stop_share (share of the goal calls that were not cache hits whose search stopped once every
 //     one-step successor was found, stats.early_stop)
 //   miss_p50_ms / miss_p95_ms   wall latency of the calls that were not cache hits [ms]
+//   one_step_share, proof_share  shares of the solve time spent in the one-step solve and, in the goal solve,
+//     after its last model (proving that nothing better exists); tail_*: the same over the 5 % slowest calls
 //   shapes                      distinct problem shapes (groundings) among the scenes
 //   cold_ground_mean_ms / cold_ground_max_ms  wall time of the prepare() calls that grounded (first of
 //     their shape) [ms]: the one-off cold cost
@@ -123,6 +125,10 @@ void run(benchmark::State& state, bool prefs, double budget) {
     if (is_new) cold.push_back(lgl::ms_since(t0));
   }
   std::vector<double> lat, cpu, miss, conflicts;
+  struct Split {
+    double solve, one_step, proof;
+  };
+  std::vector<Split> splits;  // per call, for the shares
   long timeouts = 0, goals = 0, hits = 0, goal_misses = 0, early_stops = 0;
   double ground = 0, solve = 0, models = 0, cands = 0;
   for (auto _ : state) {
@@ -146,6 +152,7 @@ void run(benchmark::State& state, bool prefs, double budget) {
       solve += res.stats.solve_ms;
       models += static_cast<double>(res.stats.models);
       conflicts.push_back(static_cast<double>(res.stats.conflicts));
+      splits.push_back({res.stats.solve_ms, res.stats.one_step_ms, res.stats.goal_solve_ms - res.stats.last_model_ms});
       cands += static_cast<double>(res.candidates.size());
     }
   }
@@ -171,6 +178,21 @@ void run(benchmark::State& state, bool prefs, double budget) {
   state.counters["miss_p50_ms"] = miss.empty() ? 0.0 : pct(miss, 0.50);
   state.counters["miss_p95_ms"] = miss.empty() ? 0.0 : pct(miss, 0.95);
   state.counters["shapes"] = static_cast<double>(shapes.size());
+  auto shares = [](const std::vector<Split>& v, double Split::*part) {
+    double all = 0, of = 0;
+    for (const Split& x : v) {
+      all += x.solve;
+      of += x.*part;
+    }
+    return all > 0 ? of / all : 0.0;
+  };
+  std::vector<Split> tail = splits;
+  std::sort(tail.begin(), tail.end(), [](const Split& a, const Split& b) { return a.solve > b.solve; });
+  tail.resize(std::max<std::size_t>(1, tail.size() / 20));
+  state.counters["one_step_share"] = shares(splits, &Split::one_step);
+  state.counters["proof_share"] = shares(splits, &Split::proof);
+  state.counters["tail_one_step_share"] = shares(tail, &Split::one_step);
+  state.counters["tail_proof_share"] = shares(tail, &Split::proof);
   double cold_sum = 0;
   for (double c : cold) cold_sum += c;
   state.counters["cold_ground_mean_ms"] = cold.empty() ? 0.0 : cold_sum / static_cast<double>(cold.size());

@@ -201,3 +201,38 @@ TEST(PaperCases, NextIsFalseAtTheLastStep) {
     }
   }
 }
+
+// The stats split solve_ms into its solve calls: the one-step successors, the goal search and, within it, the
+// time to its last model.
+TEST(PaperCases, StatsSplitTheSolveTime) {
+  const auto sc = snapshot(3, {{"ego", 1}, {"f", 1}}, {{0, 1, -2}});
+  const auto r = run(sc);
+  ASSERT_EQ(r.status, ReasoningStatus::kGoal);
+  EXPECT_EQ(r.stats.solves, 2);
+  EXPECT_GT(r.stats.one_step_ms, 0.0);
+  EXPECT_GT(r.stats.goal_solve_ms, 0.0);
+  EXPECT_NEAR(r.stats.one_step_ms + r.stats.goal_solve_ms, r.stats.solve_ms, 1e-9);
+  EXPECT_GT(r.stats.last_model_ms, 0.0);
+  EXPECT_LE(r.stats.last_model_ms, r.stats.goal_solve_ms);
+  // With a preference the one-step successors are only solved for when no goal is reachable.
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = sc;
+  p.preferences = lgl::htsl::parse_preferences("1 : F on(ego, 0)", "test");
+  lgl::reasoning::ReasoningParams params;
+  params.time_budget = 0.0;
+  lgl::reasoning::Reasoner reasoner(params);
+  const auto pr = reasoner.solve(p);
+  ASSERT_EQ(pr.status, ReasoningStatus::kGoal);
+  EXPECT_EQ(pr.stats.solves, 1);
+  EXPECT_EQ(pr.stats.one_step_ms, 0.0);
+  EXPECT_NEAR(pr.stats.goal_solve_ms, pr.stats.solve_ms, 1e-9);
+  // A cached answer solves nothing.
+  const auto again = reasoner.solve(p);
+  EXPECT_TRUE(again.stats.cache_hit);
+  EXPECT_EQ(again.stats.goal_solve_ms + again.stats.one_step_ms + again.stats.last_model_ms, 0.0);
+  // No goal within H: the goal search finds no model, the one-step solve gives the fallback.
+  const auto fb = run(snapshot(1, {{"ego", 0}, {"f", 0}}, {{0, 1, -2}}), "", 6);
+  ASSERT_EQ(fb.status, ReasoningStatus::kFallback);
+  EXPECT_EQ(fb.stats.last_model_ms, 0.0);
+  EXPECT_GT(fb.stats.one_step_ms, 0.0);
+}

@@ -373,6 +373,7 @@ struct Collector {
   const std::map<std::vector<int>, std::size_t>* expected = nullptr;
   std::vector<int> improvable_upto;
   int last_length = 0;
+  double solve_ms = 0.0, last_model_ms = 0.0;  // wall time of the solve call, and of its last model [ms]
 
   // True when no further model can change the answer: every expected class has been found, and none can
   // improve at the current length or later. Shorter lengths are exhausted, as the domain heuristic decides
@@ -576,6 +577,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
       bool stopped = false;
       for (const Clingo::Model& m : handle) {
         col.add(m);
+        col.last_model_ms = ms_since(ts);
         if (col.complete()) {
           // the rest of the search could only prove that nothing changes (C API: the C++ cancel() of
           // clingo 5.4.1 frees the handle it still uses)
@@ -591,7 +593,8 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
       throw std::runtime_error(fmt::format("clingo: {}: {}", e.what(), shape.messages));
     }
     if (deadline && impl_->watchdog.disarm() && !interrupted) take_pending_interrupt(shape);
-    res.stats.solve_ms += ms_since(ts);
+    col.solve_ms = ms_since(ts);
+    res.stats.solve_ms += col.solve_ms;
     res.stats.models += col.models;
     ++res.stats.solves;
     {  // clasp's counters of the last solve call
@@ -621,6 +624,8 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     Collector goal_col;
     if (one_step_done) goal_col.expected = &one_step.index;
     const bool complete = solve_into(sh, goal_col, {sh.goal_on});
+    res.stats.goal_solve_ms = goal_col.solve_ms;
+    res.stats.last_model_ms = goal_col.last_model_ms;
     if (!goal_col.candidates.empty()) {
       res.candidates = goal_col.take_in_key_order();
       res.status = complete ? ReasoningStatus::kGoal : ReasoningStatus::kTimeout;
@@ -634,6 +639,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
       else res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
     }
   }
+  res.stats.one_step_ms = one_step.solve_ms;
   res.selected = select_best(res.candidates);
   if (res.status != ReasoningStatus::kTimeout) {
     if (sh.result_order.size() >= kResultCacheSize) {

@@ -66,6 +66,11 @@ struct Candidate {
 struct ReasoningStats {
   double ground_ms = 0.0;  ///< time spent grounding [ms]
   double solve_ms = 0.0;   ///< time spent solving, model extraction included [ms]
+  double one_step_ms = 0.0;    ///< of solve_ms: the solve for the safe one-step successors [ms] (0: none)
+  double goal_solve_ms = 0.0;  ///< of solve_ms: the goal-reaching solve [ms] (0: none)
+  /// From the start of the goal-reaching solve to its last model [ms] (0: no model); the rest of that solve
+  /// proved that nothing better exists.
+  double last_model_ms = 0.0;
   long models = 0;         ///< models enumerated
   int solves = 0;          ///< clingo solve calls
   long conflicts = 0;      ///< clasp conflicts in those solve calls (how hard the search was)
