@@ -14,7 +14,8 @@
 //     one-step successor was found, stats.early_stop)
 //   miss_p50_ms / miss_p95_ms   wall latency of the calls that were not cache hits [ms]
 //   one_step_share, proof_share  shares of the solve time spent in the one-step solve and, in the goal solve,
-//     after its last model (proving that nothing better exists); tail_*: the same over the 5 % slowest calls
+//     after its last model (proving that nothing better exists); tail_*: the same over the 5 % of the calls
+//     (cache hits included) with the longest solve_ms
 //   shapes                      distinct problem shapes (groundings) among the scenes
 //   cold_ground_mean_ms / cold_ground_max_ms  wall time of the prepare() calls that grounded (first of
 //     their shape) [ms]: the one-off cold cost

@@ -12,6 +12,9 @@ foreach(dir ${TEST_LAYERS})
       target_compile_definitions(lgl_test_${layer} PRIVATE
         LGL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared" LGL_CLI="$<TARGET_FILE:lgl_cli>")
       add_dependencies(lgl_test_${layer} lgl_cli)
+      if(TARGET lgl_dqn_cli)  # tests that run lgl-dqn (skipped without it) must not run a stale one
+        add_dependencies(lgl_test_${layer} lgl_dqn_cli)
+      endif()
       gtest_discover_tests(lgl_test_${layer} DISCOVERY_TIMEOUT 60)
     endif()
   endif()

@@ -163,25 +163,23 @@ struct RunArgs {
   EnvOptions env;
 };
 
-// One episode through the shared agent runner, printed as the experiment's result row (one JSON line):
-// what `lgl experiment` reads for its DQN rows.
-int run_row_json(const RunArgs& a, const lgl::sim::SimConfig& config, std::shared_ptr<QLearner> q) {
-  if (a.episodes != 1) throw lgl::InputError("--row-json: one episode only (--episodes 1)");
+// One episode through the shared agent runner (agents::run_episode with DqnAgent), as `lgl run` drives the
+// other agents.
+lgl::agents::EpisodeResult run_shared_episode(const RunArgs& a, const lgl::sim::SimConfig& config, std::shared_ptr<QLearner> q) {
   lgl::sim::Simulator sim(config);
   DqnAgent agent(std::move(q));
-  const auto start = std::chrono::steady_clock::now();
   lgl::agents::EpisodeResult r = lgl::agents::run_episode(sim, agent, a.seed);
   r.agent = a.agent;
   r.density = a.env.density;
-  const lgl::experiment::EpisodeSpec spec{a.agent, "none", a.env.density, a.seed, config.duration};
-  std::cout << lgl::experiment::to_json(lgl::experiment::make_row(r, spec, lgl::ms_since(start) / 1000.0)).dump() << "\n";
-  return 0;
+  return r;
 }
 
 int run(const RunArgs& a) {
   if (a.agent != "dqn" && a.agent != "random" && a.agent != "dqn-untrained")
     throw lgl::InputError("--agent: '" + a.agent + "' is not handled by lgl-dqn (dqn | dqn-untrained | random)");
   if (a.episodes < 1) throw lgl::InputError("--episodes: must be >= 1");
+  if (a.row_json && a.episodes != 1) throw lgl::InputError("--row-json: one episode only (--episodes 1)");
+  if (a.row_json && a.agent == "random") throw lgl::InputError("--row-json: needs --agent dqn or dqn-untrained");
   const lgl::sim::SimConfig config = make_config(a.env, a.seed);
   HighwayDqnEnv env(config);
   std::shared_ptr<QLearner> q;
@@ -193,9 +191,12 @@ int run(const RunArgs& a) {
   } else if (a.agent == "dqn-untrained") {
     q = std::make_shared<QLearner>(env.observation_size(), env.action_count(), DqnParams{}, mix_seed(a.seed, 0xA11CE));
   }
-  if (a.row_json) {
-    if (!q) throw lgl::InputError("--row-json: needs --agent dqn or dqn-untrained");
-    return run_row_json(a, config, q);
+  if (a.row_json) {  // the episode as one `lgl experiment` result row: what the experiment reads for DQN rows
+    const auto start = std::chrono::steady_clock::now();
+    const lgl::agents::EpisodeResult r = run_shared_episode(a, config, q);
+    const lgl::experiment::EpisodeSpec spec{a.agent, "none", a.env.density, a.seed, config.duration};
+    std::cout << lgl::experiment::to_json(lgl::experiment::make_row(r, spec, lgl::ms_since(start) / 1000.0)).dump() << "\n";
+    return 0;
   }
   Rng rng(mix_seed(a.seed, 0xE7A1));
   int successes = 0, crashes = 0;
@@ -222,12 +223,7 @@ int run(const RunArgs& a) {
   }
   if (a.episodes == 1 && q && !a.quiet) {
     // The same episode through the shared agent runner, printed like `lgl run` prints other agents.
-    lgl::sim::Simulator sim(config);
-    DqnAgent agent(q);
-    lgl::agents::EpisodeResult r = lgl::agents::run_episode(sim, agent, a.seed);
-    r.agent = a.agent;
-    r.density = a.env.density;
-    lgl::agents::print_summary(std::cout, r);
+    lgl::agents::print_summary(std::cout, run_shared_episode(a, config, q));
   }
   const double n = a.episodes;
   std::cout << fmt::format(

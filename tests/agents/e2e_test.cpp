@@ -18,7 +18,7 @@ using namespace lgl;
 namespace {
 agents::LglAgentParams lgl_params() {
   agents::LglAgentParams p;
-  p.reasoning.horizon = 8;        // the CLI default (docs/agents.md)
+  p.reasoning.horizon = agents::kLglHorizon;  // the CLI default (docs/agents.md)
   p.reasoning.time_budget = 0.0;  // no wall-clock cut-off: the episode is the same on every machine
   return p;
 }
@@ -56,6 +56,21 @@ TEST(EndToEnd, LglLatticeAtHighDensityNeverCollidesNorBreaksR0) {
     EXPECT_EQ(traced_fallbacks, c.fallback_cycles);
     EXPECT_LT(c.fallback_cycles, c.cycles / 2) << "seed " << seed;
     lane_changes += r.metrics.lane_changes;
+    // The simulator's lane-change directions and lane shares against the step trace (one row per frame at
+    // the paper's 15 Hz control): lane 0 is the leftmost, so a smaller index is a move left.
+    ASSERT_EQ(static_cast<int>(r.trace.size()), r.metrics.frames);
+    int left = 0, right = 0;
+    double lane_sum = r.trace.front().lane, mean_lane_of_shares = 0.0;
+    for (std::size_t i = 1; i < r.trace.size(); ++i) {
+      left += r.trace[i].lane < r.trace[i - 1].lane;
+      right += r.trace[i].lane > r.trace[i - 1].lane;
+      lane_sum += r.trace[i].lane;
+    }
+    for (std::size_t l = 0; l < r.metrics.lane_time_share.size(); ++l)
+      mean_lane_of_shares += static_cast<double>(l) * r.metrics.lane_time_share[l];
+    EXPECT_EQ(r.metrics.lane_changes_left, left) << "seed " << seed;
+    EXPECT_EQ(r.metrics.lane_changes_right, right) << "seed " << seed;
+    EXPECT_NEAR(mean_lane_of_shares, lane_sum / static_cast<double>(r.trace.size()), 1e-9) << "seed " << seed;
   }
   // Before lane-change commitment the LGL ego completed no lane change on these seeds (abandoned
   // mid-change); the simulator counts changes of the ego's lane index.

@@ -15,7 +15,7 @@ namespace {
 
 agents::LglAgentParams lgl_params(bool warm_up = true) {
   agents::LglAgentParams p;
-  p.reasoning.horizon = 8;        // the CLI default (docs/agents.md)
+  p.reasoning.horizon = agents::kLglHorizon;  // the CLI default (docs/agents.md)
   p.reasoning.time_budget = 0.0;  // no wall-clock cut-off: results do not depend on the machine
   p.warm_up = warm_up;
   return p;

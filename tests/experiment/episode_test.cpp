@@ -63,7 +63,7 @@ TEST(ExperimentEpisodes, SameSeedGivesTheSameRowForEveryAgent) {
     ASSERT_EQ(a.lane_time_share.size(), 4u);
     EXPECT_GE(a.mean_lane, 0.0);
     EXPECT_LE(a.mean_lane, 3.0);
-    // Each lane change seen in the trace has a direction.
+    // The directions are the simulator's (checked against the step trace in EndToEnd).
     EXPECT_EQ(a.lane_changes_left + a.lane_changes_right, a.lane_changes) << agent;
     // Another seed is another episode.
     const EpisodeRow other = fn({agent, "none", 1.0, 12, 3.0});
@@ -150,12 +150,13 @@ TEST(ExperimentEpisodes, DqnRowsAreReadFromLglDqnsRowJson) {
   given.mean_lane = 1.0;
   given.sandwiched_time = 0.4;
   given.rss_violation_frames = 7;
-  // A stand-in for lgl-dqn: prints the row only when asked for --row-json (the JSON has no single quote).
-  const fs::path fake = dir / "lgl-dqn";
-  auto write_fake = [&](const std::string& output) {
+  // A stand-in for lgl-dqn: lists --row-json in its help, records its arguments, prints `output` (the JSON
+  // has no single quote) and exits with `status`.
+  const fs::path fake = dir / "lgl-dqn", args = dir / "args";
+  auto write_fake = [&](const std::string& output, int status = 0, bool knows_row_json = true) {
     std::ofstream f(fake);
-    f << "#!/bin/sh\ncase \"$*\" in *--row-json*) ;; *) echo 'no --row-json' >&2; exit 2;; esac\n"
-      << "printf '%s\\n' '" << output << "'\n";
+    f << "#!/bin/sh\ncase \"$*\" in *--help*) echo '" << (knows_row_json ? "--row-json" : "--quiet") << "'; exit 0;; esac\n"
+      << "echo \"$@\" > '" << args.string() << "'\nprintf '%s\\n' '" << output << "'\nexit " << status << "\n";
   };
   write_fake(to_json(given).dump());
   fs::permissions(fake, fs::perms::owner_all);
@@ -165,21 +166,41 @@ TEST(ExperimentEpisodes, DqnRowsAreReadFromLglDqnsRowJson) {
   c.dqn_binary = fake.string();
   c.dqn_model = (dir / "model_{density}.pt").string();
   const EpisodeFn fn = make_episode_fn(c);
-  EpisodeRow r = fn({"dqn", "none", 1.0, 42, 60.0});
+  EpisodeRow r = fn({"dqn", "none", 1.0, 42, 20.3});
   EXPECT_GT(r.wall_time, 0.0);
   r.wall_time = given.wall_time;
   EXPECT_EQ(to_json(r), to_json(given));
-  // Output that is not a row, or the row of another episode, fails the episode.
-  write_fake("agent dqn  density 1  seed 42");
-  EXPECT_THROW((void)fn({"dqn", "none", 1.0, 42, 60.0}), std::runtime_error);
+  std::string argv;
+  std::getline(std::ifstream(args), argv);
+  EXPECT_EQ(argv, "run --agent dqn --model " + model.string() +
+                      " --env paper --density 1 --duration 20.3 --seed 42 --episodes 1 --row-json");
+  // Anything but the requested episode's row is a failure of lgl-dqn (not an input error).
+  auto fails_as_runtime_error = [&](const EpisodeSpec& spec) {
+    try {
+      (void)fn(spec);
+    } catch (const lgl::InputError&) {
+      return false;
+    } catch (const std::runtime_error&) {
+      return true;
+    }
+    return false;
+  };
+  write_fake("agent dqn  density 1  seed 42");  // not JSON
+  EXPECT_TRUE(fails_as_runtime_error({"dqn", "none", 1.0, 42, 20.3}));
+  write_fake("{\"agent\": \"dqn\"}");  // a row without its fields
+  EXPECT_TRUE(fails_as_runtime_error({"dqn", "none", 1.0, 42, 20.3}));
   write_fake(to_json(given).dump());
-  EXPECT_THROW((void)fn({"dqn", "none", 1.0, 43, 60.0}), std::runtime_error);
-  // A model for a density that has none is an input error before anything runs.
+  EXPECT_TRUE(fails_as_runtime_error({"dqn", "none", 1.0, 43, 20.3}));  // another seed
+  given.crashed = false;
+  write_fake(to_json(given).dump());
+  EXPECT_TRUE(fails_as_runtime_error({"dqn", "none", 1.0, 42, 60.0}));  // 20.3 s without a crash: too short
+  write_fake(to_json(given).dump(), 2);
+  EXPECT_TRUE(fails_as_runtime_error({"dqn", "none", 1.0, 42, 20.3}));  // lgl-dqn failed
+  // Before anything runs: a model missing for a density, or an lgl-dqn without --row-json, is an input error.
   c.densities = {0.5};
   EXPECT_THROW((void)make_episode_fn(c), lgl::InputError);
-  // A failing lgl-dqn fails the episode.
-  std::ofstream(fake) << "#!/bin/sh\necho 'lgl-dqn: error' >&2\nexit 2\n";
   c.densities = {1.0};
-  EXPECT_THROW((void)make_episode_fn(c)({"dqn", "none", 1.0, 1, 60.0}), std::runtime_error);
+  write_fake(to_json(given).dump(), 0, false);
+  EXPECT_THROW((void)make_episode_fn(c), lgl::InputError);
   fs::remove_all(dir);
 }

@@ -88,7 +88,7 @@ TEST(ExperimentSummary, GroupsGiveTableOneColumns) {
   EXPECT_DOUBLE_EQ(lgl.rightmost_share.mean, 0.25);  // (0 + 0.75 + 0) / 3
   EXPECT_DOUBLE_EQ(lgl.leftmost_share.mean, 0.5);    // (0.5 + 0 + 1) / 3
   EXPECT_DOUBLE_EQ(lgl.sandwiched_time.mean, 1.0);   // (0.5 + 1.0 + 1.5) / 3
-  EXPECT_EQ(lgl.lane_changes_left.n, 0);             // -1 = no trace: left out
+  EXPECT_EQ(lgl.lane_changes_left.n, 0);             // -1 = not measured: left out
 
   const std::string md = table1_markdown(g);
   EXPECT_NE(md.find("| High (1.0) | LGL+Lattice | 23.00 (3.61) | 2.00 (1.41) | 66.7 | 3 | 2 |"), std::string::npos) << md;

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -195,7 +196,9 @@ std::string read_text(const fs::path& path, const char* what) {
 }  // namespace
 
 nlohmann::json fingerprint(const ExperimentConfig& c) {
-  nlohmann::json fp{{"study", to_string(c.study)}, {"duration", c.duration}, {"horizon", c.horizon},
+  // row_format 2: every row's fields from the simulator's metrics (DQN rows from lgl-dqn --row-json; before,
+  // DQN rows lacked lane shares and directions): files of the older format are not resumed.
+  nlohmann::json fp{{"study", to_string(c.study)}, {"row_format", 2}, {"duration", c.duration}, {"horizon", c.horizon},
                     {"time_budget", c.time_budget}, {"w3", c.w3}, {"dqn_model", c.dqn_model}};
   if (c.study == Study::kPreferences) {
     // The preference texts themselves: an edited .pref file must not be mixed with rows of the old one.
@@ -325,28 +328,38 @@ namespace {
 
 std::string shell_quote(const std::string& s) { return "'" + replace_all(s, "'", "'\\''") + "'"; }
 
-// One DQN episode by lgl-dqn (`run --row-json`: the episode through the shared agent runner, printed as
-// one result row), so the DQN rows have every field the other agents' rows have.
-EpisodeRow run_dqn_episode(const fs::path& binary, const std::string& model, const EpisodeSpec& spec) {
-  const std::string cmd = fmt::format("{} run --agent dqn --model {} --env paper --density {} --duration {} --seed {} --episodes 1 --row-json",
-                                      shell_quote(binary.string()), shell_quote(model), spec.density, spec.duration, spec.seed);
-  const auto start = std::chrono::steady_clock::now();
+// Runs `cmd` through the shell; returns its standard output and exit status (-1: killed by a signal).
+std::pair<std::string, int> run_command(const std::string& cmd) {
   FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) throw std::runtime_error(fmt::format("cannot run '{}': {}", cmd, std::strerror(errno)));
+  if (!pipe) throw std::runtime_error(fmt::format("cannot run {}: {}", cmd, std::strerror(errno)));
   std::string out;
   char buf[4096];
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
   const int status = ::pclose(pipe);
-  if (status != 0) throw std::runtime_error(fmt::format("'{}' failed (status {})", cmd, status));
-  nlohmann::json j;
+  return {out, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
+}
+
+// One DQN episode by lgl-dqn (`run --row-json`: the episode through the shared agent runner, printed as
+// one result row), so the DQN rows have every field the other agents' rows have. Anything else than the
+// requested episode's row is a failure of lgl-dqn (std::runtime_error), not bad user input.
+EpisodeRow run_dqn_episode(const fs::path& binary, const std::string& model, const EpisodeSpec& spec) {
+  const std::string cmd = fmt::format("{} run --agent dqn --model {} --env paper --density {} --duration {} --seed {} --episodes 1 --row-json",
+                                      shell_quote(binary.string()), shell_quote(model), spec.density, spec.duration, spec.seed);
+  const auto start = std::chrono::steady_clock::now();
+  const auto [out, status] = run_command(cmd);
+  if (status != 0) throw std::runtime_error(fmt::format("{}: failed (exit status {})", cmd, status));
+  EpisodeRow row;
   try {
-    j = nlohmann::json::parse(out);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(fmt::format("'{}': its output is not one JSON row: {}", cmd, e.what()));
+    row = row_from_json(nlohmann::json::parse(out), "its output");
+  } catch (const std::exception& e) {  // not JSON, or a malformed row
+    throw std::runtime_error(fmt::format("{}: not one result row: {}", cmd, e.what()));
   }
-  EpisodeRow row = row_from_json(j, fmt::format("'{}' output", cmd));
-  if (row.agent != spec.agent || row.density != spec.density || row.seed != spec.seed)
-    throw std::runtime_error(fmt::format("'{}': its row is for agent {}, density {}, seed {}", cmd, row.agent, row.density, row.seed));
+  // A crash ends the episode early; otherwise it lasts the requested duration (to within one frame).
+  const double frame = 1.0 / agents::paper_sim_config(spec.density, spec.seed).simulation_frequency;  // [s]
+  const bool full_length = row.crashed || std::abs(row.sim_time - spec.duration) < frame;
+  if (row.agent != spec.agent || row.density != spec.density || row.seed != spec.seed || !full_length)
+    throw std::runtime_error(fmt::format("{}: its row is for agent {}, density {}, seed {}, {} s", cmd, row.agent,
+                                         row.density, row.seed, row.sim_time));
   row.preference = spec.preference;
   row.wall_time = ms_since(start) / 1000.0;
   return row;
@@ -374,6 +387,10 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
     for (double d : config.densities)
       if (!fs::exists(dqn_model_for(config, d)))
         throw InputError(fmt::format("dqn_model: no model file '{}' for density {}", dqn_model_for(config, d), d));
+    // An lgl-dqn from before --row-json would fail every DQN episode: say so before anything runs.
+    const auto [help, status] = run_command(shell_quote(dqn_binary.string()) + " run --help 2>/dev/null");
+    if (status != 0 || help.find("--row-json") == std::string::npos)
+      throw InputError(fmt::format("dqn_binary: '{}' has no 'run --row-json' (an older lgl-dqn? rebuild it)", dqn_binary.string()));
   }
   agents::AgentOptions options;
   options.time_budget = config.time_budget;
