@@ -422,6 +422,33 @@ TEST(ReasonerReuse, CacheHitWithRenamedCarsNamesTheNewCars) {
   expect_same_answer(b, solve_fresh(renamed));
 }
 
+// A call whose compile inputs were seen before reuses their program without compiling. The inputs include
+// the indices of the cars a formula names: the same snapshot with two cars' ids swapped makes the
+// preference about car `a` speak of the other car, and must not get the first program.
+TEST(ReasonerReuse, NamedCarsSelectTheProgram) {
+  int differing = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    std::mt19937_64 rng(seed);
+    Instance in;
+    in.problem = problem_for(Spec{0, 0, 4}, snapshot_with(rng, 3, 3));
+    in.problem.s0.cars = {"ego", "a", "b"};
+    in.problem.prefs = lgl::htsl::parse_preferences("2 : F (dist(a, ego, 0) | dist(a, ego, -1))", "test");
+    Instance swapped = in;
+    swapped.problem.s0.cars = {"ego", "b", "a"};
+    Reasoner r;
+    for (const Instance* x : {&in, &swapped, &in}) {
+      const ReasoningResult res = solve_with(r, *x);
+      expect_matches_oracle(*x, res);
+      expect_same_answer(res, solve_fresh(*x));
+    }
+    const ReasoningResult a = solve_fresh(in), b = solve_fresh(swapped);
+    bool same = a.candidates.size() == b.candidates.size();
+    for (std::size_t i = 0; same && i < a.candidates.size(); ++i) same = a.candidates[i].utility == b.candidates[i].utility;
+    differing += !same;
+  }
+  EXPECT_GT(differing, 0);  // else the swap could not tell the programs apart
+}
+
 // Interrupted calls leave no trace: on big problems (ego + up to 8 cars, 4 lanes, H = 12, Pf1..Pf5) calls
 // whose 0.1 ms solving budget runs out (the first one also grounds, which the budget does not cover) report kTimeout with
 // candidates consistent with the exact answer (a subset, lengths and utilities not better than exact);

@@ -7,6 +7,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -481,6 +482,44 @@ int select_best(const std::vector<Candidate>& cands) {
   return best;
 }
 
+// Appends the formula's whole tree to `key` (operators, terms with kind, sort and value, bound variables)
+// and collects the car ids it names.
+void serialize(const htsl::Formula& f, std::string& key, std::set<std::string>& cars) {
+  key += fmt::format("({}", static_cast<int>(f.op));
+  for (const htsl::Term& t : f.terms) {
+    key += fmt::format(" {}.{}.{}:{}.{}", static_cast<int>(t.kind), static_cast<int>(t.sort), t.name.size(), t.name, t.value);
+    if (t.kind == htsl::Term::Kind::kCar) cars.insert(t.name);
+  }
+  for (const htsl::Variable& v : f.vars) key += fmt::format(" v{}:{}.{}", v.name.size(), v.name, static_cast<int>(v.sort));
+  for (const auto& c : f.children) serialize(*c, key, cars);
+  key += ')';
+}
+
+// What compile_program's output (apart from the S0 facts and the legend) depends on: the number of cars
+// and lanes, H, the formulas, the predictions and the indices of the cars that formulas and predictions
+// name, not S0's values nor the other cars' ids. Building it costs a few µs against ~0.1 ms for compiling
+// with Pf1..Pf5 (0.02 ms without).
+std::string compile_inputs(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon) {
+  const htsl::Scenario& sc = problem.snapshot;
+  auto index_of = [&](const std::string& id) {
+    const auto i = sc.car_index(id);
+    return i ? std::to_string(*i) : std::string("?");
+  };
+  std::string key = fmt::format("{} {} {} goal", sc.cars.size(), sc.num_lanes, horizon);
+  std::set<std::string> named;
+  serialize(goal, key, named);
+  for (const htsl::Preference& pref : problem.preferences) {
+    key += fmt::format(" pref {}", pref.utility);
+    if (pref.formula) serialize(*pref.formula, key, named);
+  }
+  for (const auto& [car, acts] : problem.predictions) {
+    key += " pred " + index_of(car);  // a prediction for an unknown car fails in compile_program
+    for (htsl::Action a : acts) key += fmt::format(" {}", htsl::to_string(a));
+  }
+  for (const std::string& id : named) key += fmt::format(" {}:{}={}", id.size(), id, index_of(id));
+  return key;
+}
+
 }  // namespace
 
 struct Reasoner::Impl {
@@ -488,6 +527,25 @@ struct Reasoner::Impl {
   // Groundings by shape key (least recently used last out).
   std::map<std::string, std::unique_ptr<Shape>> shapes;
   std::deque<std::string> shape_order;
+  // Shape keys by compile_inputs, so that a call whose inputs were compiled before skips compile_program.
+  std::map<std::string, std::string> shape_key_of;
+
+  // The grounding for `problem` with `goal` and horizon H, compiled and grounded if needed.
+  Shape& shape_of(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon, bool* grounded) {
+    std::string inputs = compile_inputs(problem, goal, horizon);
+    if (auto known = shape_key_of.find(inputs); known != shape_key_of.end())
+      if (auto it = shapes.find(known->second); it != shapes.end()) {
+        *grounded = false;
+        shape_order.erase(std::find(shape_order.begin(), shape_order.end(), known->second));
+        shape_order.push_back(known->second);
+        return *it->second;
+      }
+    const AspProgram prog = compile_program(problem, goal, horizon);
+    Shape& sh = shape_for(prog, problem, goal, grounded);
+    if (shape_key_of.size() >= 16 * kShapeCacheSize) shape_key_of.clear();  // bounded; refilled as calls come
+    shape_key_of[std::move(inputs)] = prog.shape_key();
+    return sh;
+  }
 
   // The grounding of `prog`, the program of `problem` with `goal`; a new shape without preferences also
   // grounds the problem with H = 1 for its one-step successors.
@@ -528,7 +586,7 @@ void Reasoner::prepare(const ReasoningProblem& problem) {
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   bool grounded = false;
-  impl_->shape_for(compile_program(problem, *goal, params_.horizon), problem, *goal, &grounded);
+  impl_->shape_of(problem, *goal, params_.horizon, &grounded);
 }
 
 ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
@@ -538,10 +596,9 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   const htsl::LogicalState& s0 = problem.snapshot.states.at(0);
 
   ReasoningResult res;
-  const AspProgram prog = compile_program(problem, *goal, params_.horizon);
   bool grounded = false;
   const auto ground_start = Clock::now();
-  Shape& sh = impl_->shape_for(prog, problem, *goal, &grounded);
+  Shape& sh = impl_->shape_of(problem, *goal, params_.horizon, &grounded);
   if (grounded) res.stats.ground_ms = ms_since(ground_start);
   // The budget covers solving: grounding a new shape is a one-off cost per shape (prepare() pays it ahead).
   std::optional<Clock::time_point> deadline;
