@@ -23,7 +23,9 @@
 //   cmake -S . -B build-rtest -G Ninja -DCMAKE_BUILD_TYPE=Release -DLGL_WITH_TORCH=OFF
 //   cmake --build build-rtest -j2 --target lgl_bench_reasoning
 //   taskset -c 0 build-rtest/bench/lgl_bench_reasoning --benchmark_counters_tabular=true
-// (LGL_BENCH_SCENES=N uses the first N scenes only, for quick profiling.)
+// (LGL_BENCH_SCENES=N uses the first N scenes only, for quick profiling. LGL_BENCH_CALLS_CSV=PREFIX writes
+// one row per call to PREFIX<benchmark>.csv: scene, cars, CPU ms, the stats' split, conflicts, models,
+// candidates, longest candidate length; which scenes are slow and where their time goes.)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -97,7 +99,7 @@ double pct(std::vector<double> v, double q) {
   return v[i];
 }
 
-void run(benchmark::State& state, bool prefs, double budget) {
+void run(benchmark::State& state, bool prefs, double budget, const char* name) {
   const char* env = std::getenv("LGL_BENCH_SCENES");  // fewer scenes for quick profiling
   const auto sc = scenes(env ? std::atoi(env) : 500, 20261213);
   const auto pf = prefs ? all_prefs() : std::vector<lgl::htsl::Preference>{};
@@ -132,6 +134,11 @@ void run(benchmark::State& state, bool prefs, double budget) {
   std::vector<Split> splits;  // per call, for the shares
   long timeouts = 0, goals = 0, hits = 0, goal_misses = 0, early_stops = 0;
   double ground = 0, solve = 0, models = 0, cands = 0;
+  std::ofstream calls_csv;
+  if (const char* prefix = std::getenv("LGL_BENCH_CALLS_CSV")) {
+    calls_csv.open(std::string(prefix) + name + ".csv");
+    calls_csv << "scene,cars,cpu_ms,solve_ms,one_step_ms,goal_solve_ms,last_model_ms,conflicts,models,candidates,max_length,cache_hit\n";
+  }
   for (auto _ : state) {
     for (const auto& p : problems) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -154,6 +161,14 @@ void run(benchmark::State& state, bool prefs, double budget) {
       models += static_cast<double>(res.stats.models);
       conflicts.push_back(static_cast<double>(res.stats.conflicts));
       splits.push_back({res.stats.solve_ms, res.stats.one_step_ms, res.stats.goal_solve_ms - res.stats.last_model_ms});
+      if (calls_csv.is_open()) {
+        int longest = 0;
+        for (const auto& c : res.candidates) longest = std::max(longest, c.length);
+        calls_csv << fmt::format("{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{}\n", &p - problems.data(),
+                                 p.snapshot.cars.size(), cpu.back(), res.stats.solve_ms, res.stats.one_step_ms,
+                                 res.stats.goal_solve_ms, res.stats.last_model_ms, res.stats.conflicts,
+                                 res.stats.models, res.candidates.size(), longest, res.stats.cache_hit ? 1 : 0);
+      }
       cands += static_cast<double>(res.candidates.size());
     }
   }
@@ -200,10 +215,10 @@ void run(benchmark::State& state, bool prefs, double budget) {
   state.counters["cold_ground_max_ms"] = cold.empty() ? 0.0 : pct(cold, 1.0);
 }
 
-void BM_Reason_NoPrefs(benchmark::State& s) { run(s, false, 0.0); }
-void BM_Reason_Pf1to5(benchmark::State& s) { run(s, true, 0.0); }
-void BM_Reason_NoPrefs_Budget20ms(benchmark::State& s) { run(s, false, 0.020); }
-void BM_Reason_Pf1to5_Budget20ms(benchmark::State& s) { run(s, true, 0.020); }
+void BM_Reason_NoPrefs(benchmark::State& s) { run(s, false, 0.0, "NoPrefs"); }
+void BM_Reason_Pf1to5(benchmark::State& s) { run(s, true, 0.0, "Pf1to5"); }
+void BM_Reason_NoPrefs_Budget20ms(benchmark::State& s) { run(s, false, 0.020, "NoPrefs_Budget20ms"); }
+void BM_Reason_Pf1to5_Budget20ms(benchmark::State& s) { run(s, true, 0.020, "Pf1to5_Budget20ms"); }
 
 BENCHMARK(BM_Reason_NoPrefs)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reason_Pf1to5)->Iterations(1)->Unit(benchmark::kMillisecond);
