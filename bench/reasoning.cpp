@@ -19,6 +19,8 @@
 //   shapes                      distinct problem shapes (groundings) among the scenes
 //   cold_ground_mean_ms / cold_ground_max_ms  wall time of the prepare() calls that grounded (first of
 //     their shape) [ms]: the one-off cold cost
+// BM_CompileProgram / BM_PrepareKnownShape (arg 1: with Pf1..Pf5): what a call pays to find its shape,
+// compiling the ASP text against the compile-input key of a kept shape [us per scene].
 // Build and run (Release, one core):
 //   cmake -S . -B build-rtest -G Ninja -DCMAKE_BUILD_TYPE=Release -DLGL_WITH_TORCH=OFF
 //   cmake --build build-rtest -j2 --target lgl_bench_reasoning
@@ -220,6 +222,41 @@ void BM_Reason_Pf1to5(benchmark::State& s) { run(s, true, 0.0, "Pf1to5"); }
 void BM_Reason_NoPrefs_Budget20ms(benchmark::State& s) { run(s, false, 0.020, "NoPrefs_Budget20ms"); }
 void BM_Reason_Pf1to5_Budget20ms(benchmark::State& s) { run(s, true, 0.020, "Pf1to5_Budget20ms"); }
 
+// What a call pays to find its shape: compiling the ASP text (what every call did before the compile-input
+// key), against Reasoner::prepare on a shape that is already kept (validation, the key, the lookup), per
+// scene, cycling over the 500 scenes; arg 1: with Pf1..Pf5.
+std::vector<lgl::reasoning::ReasoningProblem> shape_problems(bool prefs) {
+  std::vector<lgl::reasoning::ReasoningProblem> out;
+  const auto pf = prefs ? all_prefs() : std::vector<lgl::htsl::Preference>{};
+  for (const auto& s : scenes(500, 20261213)) {
+    lgl::reasoning::ReasoningProblem p;
+    p.snapshot = s;
+    p.preferences = pf;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+void BM_CompileProgram(benchmark::State& state) {
+  const auto problems = shape_problems(state.range(0) != 0);
+  const auto goal = lgl::reasoning::overtake_all_goal();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto prog = lgl::reasoning::compile_program(problems[i++ % problems.size()], *goal, 12);
+    benchmark::DoNotOptimize(prog.shape_key());
+  }
+}
+
+void BM_PrepareKnownShape(benchmark::State& state) {
+  const auto problems = shape_problems(state.range(0) != 0);
+  lgl::reasoning::Reasoner reasoner;
+  for (const auto& p : problems) reasoner.prepare(p);  // every shape grounded (9: fewer than kept)
+  std::size_t i = 0;
+  for (auto _ : state) reasoner.prepare(problems[i++ % problems.size()]);
+}
+
+BENCHMARK(BM_CompileProgram)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PrepareKnownShape)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Reason_NoPrefs)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reason_Pf1to5)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reason_NoPrefs_Budget20ms)->Iterations(1)->Unit(benchmark::kMillisecond);

@@ -3,15 +3,14 @@
 #include <sys/wait.h>
 
 #include <algorithm>
-#include <array>
 #include <cstdio>
 #include <filesystem>
-#include <memory>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "lgl/experiment/experiment.hpp"
+#include "lgl/util/command.hpp"
 
 // `lgl run --agent dqn` hands over to the lgl-dqn program next to lgl (built only with libtorch).
 TEST(Cli, RunAgentDqnExecsLglDqnAndPrintsMetrics) {
@@ -22,14 +21,8 @@ TEST(Cli, RunAgentDqnExecsLglDqnAndPrintsMetrics) {
   ASSERT_TRUE(fs::exists(model)) << model;
   const std::string cmd = std::string(LGL_CLI) + " run --agent dqn --model " + model.string() +
                           " --density 1.0 --seed 1 --episodes 1 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
-  ASSERT_TRUE(pipe);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
-  const int status = ::pclose(pipe.release());
-  ASSERT_TRUE(WIFEXITED(status)) << out;
-  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  const auto [out, status] = lgl::run_command(cmd);
+  EXPECT_EQ(status, 0) << out;
   EXPECT_NE(out.find("mean speed"), std::string::npos) << out;
   EXPECT_NE(out.find("agent dqn"), std::string::npos) << out;
 }
@@ -51,13 +44,8 @@ TEST(Cli, LglDqnRowJsonIsACompleteExperimentRow) {
   ASSERT_TRUE(fs::exists(model)) << model;
   const std::string cmd = dqn.string() + " run --agent dqn --model " + model.string() +
                           " --env paper --density 1.0 --duration 8 --seed 3 --episodes 1 --row-json";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
-  ASSERT_TRUE(pipe);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
-  const int status = ::pclose(pipe.release());
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  const auto [out, status] = lgl::run_command(cmd);
+  ASSERT_EQ(status, 0) << out;
   ASSERT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;  // the row and nothing else
   const lgl::experiment::EpisodeRow r = lgl::experiment::row_from_json(nlohmann::json::parse(out), "lgl-dqn");
   EXPECT_EQ(r.agent, "dqn");

@@ -11,6 +11,7 @@
 #include "lgl/agents/dqn/highway_env.hpp"
 #include "lgl/agents/episode.hpp"
 #include "lgl/agents/dqn/rng.hpp"
+#include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
 
 using namespace lgl::agents::dqn;
@@ -80,14 +81,9 @@ TEST(DqnAgent, SameEpisodeAsTheEnvGreedyLoop) {
 #ifdef LGL_DQN_CLI
 namespace {
 int run_cli(const std::string& args, std::string* out = nullptr) {
-  const std::string cmd = std::string(LGL_DQN_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) text += buf;
-  const int status = pclose(p);
-  if (out != nullptr) *out = text;
-  return WEXITSTATUS(status);
+  const lgl::CommandResult c = lgl::run_command(std::string(LGL_DQN_CLI) + " " + args + " 2>&1");
+  if (out != nullptr) *out = c.out;
+  return c.status;
 }
 }  // namespace
 

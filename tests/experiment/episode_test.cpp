@@ -14,6 +14,7 @@
 
 #include "lgl/agents/lgl_agent.hpp"
 #include "lgl/experiment/experiment.hpp"
+#include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
 
 namespace fs = std::filesystem;
@@ -34,14 +35,8 @@ struct CliResult {
 };
 
 CliResult run_cli(const std::string& args) {
-  const std::string cmd = std::string(LGL_CLI) + " " + args + " 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
-  CliResult r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe.get())) > 0;) r.out.append(buf, n);
-  const int status = ::pclose(pipe.release());
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const lgl::CommandResult c = lgl::run_command(std::string(LGL_CLI) + " " + args + " 2>&1");
+  return {c.status, c.out};
 }
 
 }  // namespace

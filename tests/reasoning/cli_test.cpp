@@ -1,13 +1,12 @@
 // `lgl reason` end to end: example scenes, --print-program, and bad input (exit 2 naming the field).
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
+
+#include "lgl/util/command.hpp"
 
 namespace {
 
@@ -17,16 +16,8 @@ struct CliRun {
 };
 
 CliRun run(const std::string& args) {
-  const std::string cmd = std::string(LGL_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  CliRun r;
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  const lgl::CommandResult c = lgl::run_command(std::string(LGL_CLI) + " " + args + " 2>&1");
+  return {c.status, c.out};
 }
 
 std::string scene(const std::string& name) { return std::string(LGL_DATA_DIR) + "/scenes/" + name; }

@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,6 +31,7 @@
 #include "lgl/agents/lgl_agent.hpp"
 #include "lgl/htsl/parser.hpp"
 #include "lgl/util/clock.hpp"
+#include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
 
 namespace lgl::experiment {
@@ -328,17 +328,6 @@ namespace {
 
 std::string shell_quote(const std::string& s) { return "'" + replace_all(s, "'", "'\\''") + "'"; }
 
-// Runs `cmd` through the shell; returns its standard output and exit status (-1: killed by a signal).
-std::pair<std::string, int> run_command(const std::string& cmd) {
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) throw std::runtime_error(fmt::format("cannot run {}: {}", cmd, std::strerror(errno)));
-  std::string out;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
-  const int status = ::pclose(pipe);
-  return {out, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
-}
-
 // One DQN episode by lgl-dqn (`run --row-json`: the episode through the shared agent runner, printed as
 // one result row), so the DQN rows have every field the other agents' rows have. Anything else than the
 // requested episode's row is a failure of lgl-dqn (std::runtime_error), not bad user input.
@@ -346,7 +335,7 @@ EpisodeRow run_dqn_episode(const fs::path& binary, const std::string& model, con
   const std::string cmd = fmt::format("{} run --agent dqn --model {} --env paper --density {} --duration {} --seed {} --episodes 1 --row-json",
                                       shell_quote(binary.string()), shell_quote(model), spec.density, spec.duration, spec.seed);
   const auto start = std::chrono::steady_clock::now();
-  const auto [out, status] = run_command(cmd);
+  const auto [out, status] = lgl::run_command(cmd);
   if (status != 0) throw std::runtime_error(fmt::format("{}: failed (exit status {})", cmd, status));
   EpisodeRow row;
   try {
@@ -388,7 +377,7 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
       if (!fs::exists(dqn_model_for(config, d)))
         throw InputError(fmt::format("dqn_model: no model file '{}' for density {}", dqn_model_for(config, d), d));
     // An lgl-dqn from before --row-json would fail every DQN episode: say so before anything runs.
-    const auto [help, status] = run_command(shell_quote(dqn_binary.string()) + " run --help 2>/dev/null");
+    const auto [help, status] = lgl::run_command(shell_quote(dqn_binary.string()) + " run --help 2>/dev/null");
     if (status != 0 || help.find("--row-json") == std::string::npos)
       throw InputError(fmt::format("dqn_binary: '{}' has no 'run --row-json' (an older lgl-dqn? rebuild it)", dqn_binary.string()));
   }

@@ -28,12 +28,26 @@ int points_for(double T, const LatticeParams& p) {
 }
 
 // The ego box (inflated by the margins) at point q overlaps obstacle o predicted to q's time.
-// The one collision test of the planner and of trajectory_collides.
 bool point_collides(const TrajectoryPoint& q, double cos_q, double sin_q, double box_length,
                     double box_width, const PredictedObstacle& o) {
   const OrientedBox ego{q.x, q.y, q.heading, box_length, box_width};
   const OrientedBox ob{o.x + o.vx * q.t, o.y + o.vy * q.t, 0.0, o.length, o.width};
   return boxes_overlap(ego, cos_q, sin_q, ob, o.c, o.s);
+}
+
+// The one collision test of the planner and of trajectory_collides: some point of pts[0..n) collides.
+bool any_point_collides(const TrajectoryPoint* pts, std::size_t n, std::span<const PredictedObstacle> obstacles,
+                        const LatticeParams& p) {
+  if (obstacles.empty()) return false;
+  const double L = p.ego_length + 2 * p.margin_lon;
+  const double W = p.ego_width + 2 * p.margin_lat;
+  for (std::size_t k = 0; k < n; ++k) {
+    const TrajectoryPoint& q = pts[k];
+    const double ce = std::cos(q.heading), se = std::sin(q.heading);
+    for (const PredictedObstacle& o : obstacles)
+      if (point_collides(q, ce, se, L, W, o)) return true;
+  }
+  return false;
 }
 
 // Position of `prev` at absolute time t_abs by linear interpolation; false outside its span.
@@ -162,16 +176,7 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
 }
 
 bool LatticePlanner::collides(const TrajectoryPoint* pts, int n) const {
-  if (obstacles_.empty()) return false;
-  const double L = params_.ego_length + 2 * params_.margin_lon;
-  const double W = params_.ego_width + 2 * params_.margin_lat;
-  for (int k = 0; k < n; ++k) {
-    const TrajectoryPoint& q = pts[k];
-    const double ce = std::cos(q.heading), se = std::sin(q.heading);
-    for (const PredictedObstacle& o : obstacles_)
-      if (point_collides(q, ce, se, L, W, o)) return true;
-  }
-  return false;
+  return any_point_collides(pts, static_cast<std::size_t>(n), obstacles_, params_);
 }
 
 PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
@@ -260,15 +265,8 @@ PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
 
 bool trajectory_collides(const Trajectory& trajectory, std::span<const Obstacle> obstacles,
                          const LatticeParams& params) {
-  const double L = params.ego_length + 2 * params.margin_lon;
-  const double W = params.ego_width + 2 * params.margin_lat;
   const std::vector<PredictedObstacle> predicted(obstacles.begin(), obstacles.end());  // once, not per point
-  for (const TrajectoryPoint& q : trajectory.points) {
-    const double ce = std::cos(q.heading), se = std::sin(q.heading);
-    for (const PredictedObstacle& o : predicted)
-      if (point_collides(q, ce, se, L, W, o)) return true;
-  }
-  return false;
+  return any_point_collides(trajectory.points.data(), trajectory.points.size(), predicted, params);
 }
 
 }  // namespace lgl::planning

@@ -497,8 +497,8 @@ void serialize(const htsl::Formula& f, std::string& key, std::set<std::string>& 
 
 // What compile_program's output (apart from the S0 facts and the legend) depends on: the number of cars
 // and lanes, H, the formulas, the predictions and the indices of the cars that formulas and predictions
-// name, not S0's values nor the other cars' ids. Building it costs a few µs against ~0.1 ms for compiling
-// with Pf1..Pf5 (0.02 ms without).
+// name, not S0's values nor the other cars' ids. Cheaper than compiling (bench: BM_CompileProgram against
+// BM_PrepareKnownShape).
 std::string compile_inputs(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon) {
   const htsl::Scenario& sc = problem.snapshot;
   auto index_of = [&](const std::string& id) {
@@ -530,34 +530,37 @@ struct Reasoner::Impl {
   // Shape keys by compile_inputs, so that a call whose inputs were compiled before skips compile_program.
   std::map<std::string, std::string> shape_key_of;
 
+  // The kept grounding of shape `key`, now the most recently used; null if there is none.
+  Shape* kept(const std::string& key) {
+    const auto it = shapes.find(key);
+    if (it == shapes.end()) return nullptr;
+    shape_order.erase(std::find(shape_order.begin(), shape_order.end(), key));
+    shape_order.push_back(key);
+    return it->second.get();
+  }
+
   // The grounding for `problem` with `goal` and horizon H, compiled and grounded if needed.
   Shape& shape_of(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon, bool* grounded) {
     std::string inputs = compile_inputs(problem, goal, horizon);
+    *grounded = false;
     if (auto known = shape_key_of.find(inputs); known != shape_key_of.end())
-      if (auto it = shapes.find(known->second); it != shapes.end()) {
-        *grounded = false;
-        shape_order.erase(std::find(shape_order.begin(), shape_order.end(), known->second));
-        shape_order.push_back(known->second);
-        return *it->second;
-      }
+      if (Shape* sh = kept(known->second)) return *sh;
     const AspProgram prog = compile_program(problem, goal, horizon);
-    Shape& sh = shape_for(prog, problem, goal, grounded);
+    std::string key = prog.shape_key();
+    Shape* sh = kept(key);
+    if (sh == nullptr) {
+      *grounded = true;
+      sh = &ground(prog, key, problem, goal);
+    }
     if (shape_key_of.size() >= 16 * kShapeCacheSize) shape_key_of.clear();  // bounded; refilled as calls come
-    shape_key_of[std::move(inputs)] = prog.shape_key();
-    return sh;
+    shape_key_of[std::move(inputs)] = std::move(key);
+    return *sh;
   }
 
-  // The grounding of `prog`, the program of `problem` with `goal`; a new shape without preferences also
-  // grounds the problem with H = 1 for its one-step successors.
-  Shape& shape_for(const AspProgram& prog, const ReasoningProblem& problem, const htsl::Formula& goal, bool* grounded) {
-    std::string key = prog.shape_key();
-    if (auto it = shapes.find(key); it != shapes.end()) {
-      *grounded = false;
-      shape_order.erase(std::find(shape_order.begin(), shape_order.end(), key));
-      shape_order.push_back(key);
-      return *it->second;
-    }
-    *grounded = true;
+  // Grounds `prog` (shape `key`), the program of `problem` with `goal`, evicting the least recently used
+  // shape if the cache is full; a shape without preferences also grounds the problem with H = 1 for its
+  // one-step successors.
+  Shape& ground(const AspProgram& prog, const std::string& key, const ReasoningProblem& problem, const htsl::Formula& goal) {
     if (shapes.size() >= kShapeCacheSize) {
       shapes.erase(shape_order.front());
       shape_order.pop_front();
@@ -567,7 +570,7 @@ struct Reasoner::Impl {
     if (prog.horizon > 1 && prog.pref_utility.empty()) sh->one_step = ground_shape(compile_program(problem, goal, 1), cars, lanes);
     Shape& ref = *sh;
     shapes.emplace(key, std::move(sh));
-    shape_order.push_back(std::move(key));
+    shape_order.push_back(key);
     return ref;
   }
 };

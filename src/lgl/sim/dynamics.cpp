@@ -60,8 +60,8 @@ double idm_acceleration(const IdmParams& p, double delta, double v, double v0, b
 }
 
 Polygon vehicle_polygon(double x, double y, double heading, double length, double width) {
-  const double c = std::cos(heading);
-  const double s = std::sin(heading);
+  double c, s;
+  cos_sin(heading, c, s);
   const double px[4] = {-length / 2.0, -length / 2.0, length / 2.0, length / 2.0};
   const double py[4] = {-width / 2.0, width / 2.0, width / 2.0, -width / 2.0};
   Polygon poly{};

@@ -479,12 +479,15 @@ struct Simulator::Impl {
         if (std::sqrt(dx * dx + dy * dy) > radius) continue;
         if (!pa) {
           pa = vehicle_polygon(a.x, a.y, a.heading, a.length, a.width);
-          adx = a.speed * std::cos(a.heading) * dt;
-          ady = a.speed * std::sin(a.heading) * dt;
+          double c, s;
+          cos_sin(a.heading, c, s);
+          adx = a.speed * c * dt;
+          ady = a.speed * s * dt;
         }
         const Polygon pb = vehicle_polygon(b.x, b.y, b.heading, b.length, b.width);
-        const CollisionTest t = polygons_intersecting(*pa, pb, adx, ady, b.speed * std::cos(b.heading) * dt,
-                                                      b.speed * std::sin(b.heading) * dt);
+        double bc, bs;
+        cos_sin(b.heading, bc, bs);
+        const CollisionTest t = polygons_intersecting(*pa, pb, adx, ady, b.speed * bc * dt, b.speed * bs * dt);
         if (t.will_intersect) {
           a.has_impact = b.has_impact = true;
           a.impact_x = t.tx / 2.0;
