@@ -39,7 +39,7 @@ void run_reason(const ReasonOptions& opt) {
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax, or e.g. a number too large for a double
     throw InputError(fmt::format("{}: bad JSON: {}", opt.file, e.what()));
   }
   reasoning::ReasonInput in;

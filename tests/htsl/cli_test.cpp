@@ -157,4 +157,8 @@ TEST_F(FormulaCli, EvalBadInputExits2) {
   r = run("formula eval --scenario '" + notjson.string() + "' true");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("x.json"), std::string::npos) << r.err;
+  const fs::path overflow = write("big.json", "{\"lanes\": 1e999, \"cars\": [\"ego\"], \"states\": []}");
+  r = run("formula eval --scenario '" + overflow.string() + "' true");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("big.json: bad JSON"), std::string::npos) << r.err;
 }

@@ -87,6 +87,7 @@ TEST(ReasonCli, BadInputNamesTheField) {
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "prediction": {"zz": ["keep"]}})", "prediction.zz"},
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "horizons": 3})", "horizons: unknown key"},
       {"{not json", "bad JSON"},
+      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 1e999, "length": 5}]})", "bad_8.json: bad JSON"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string path = write_temp("bad_" + std::to_string(i) + ".json", cases[i].text);

@@ -194,7 +194,7 @@ Scenario read_scenario_file(const std::string& path) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // syntax, or e.g. a number too large for a double
     throw lgl::InputError(fmt::format("{}: bad JSON: {}", path, e.what()));
   }
   try {
