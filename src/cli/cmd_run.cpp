@@ -151,7 +151,9 @@ void run(const RunOptions& opt) {
 void add_run_commands(CLI::App& app) {
   auto opt = std::make_shared<RunOptions>();
   CLI::App* run_cmd = app.add_subcommand("run", "run one 60 s episode (NDE traffic, 4 lanes, 15 Hz) with an agent");
-  run_cmd->add_option("--agent", opt->agent, "lgl | lattice | idm-mobil | dqn (runs lgl-dqn)")->capture_default_str();
+  run_cmd->add_option("--agent", opt->agent, "lgl | lattice | idm-mobil | dqn (runs lgl-dqn)")
+      ->check(CLI::IsMember({"lgl", "lattice", "idm-mobil", "dqn"}))
+      ->capture_default_str();
   run_cmd->add_option("--density", opt->density, "vehicles density (paper: 1.0 high, 0.5 low)")->capture_default_str();
   run_cmd->add_option("--seed", opt->seed, "episode seed")->capture_default_str();
   run_cmd->add_option("--out", opt->out, "directory for trace.csv (and drawings)");

@@ -12,6 +12,7 @@
 #include "lgl/agents/idm_mobil_agent.hpp"
 #include "lgl/agents/lgl_agent.hpp"
 #include "lgl/sim/simulator.hpp"
+#include "lgl/util/command.hpp"
 
 using namespace lgl;
 
@@ -129,9 +130,10 @@ TEST(Cli, RunWritesATraceAndRejectsBadInput) {
   int rows = 0;
   for (std::string line; std::getline(trace, line);) ++rows;
   EXPECT_EQ(rows, 900);  // 60 s at 15 Hz
-  const std::string bad = std::string(LGL_CLI) + " run --agent nope > /dev/null 2>&1";
-  const int rc = std::system(bad.c_str());
-  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  const auto [bad_out, bad_status] = lgl::run_command(std::string(LGL_CLI) + " run --agent nope 2>&1");
+  EXPECT_EQ(bad_status, 2);
+  EXPECT_NE(bad_out.find("--agent"), std::string::npos) << bad_out;
+  EXPECT_NE(bad_out.find("dqn"), std::string::npos) << bad_out;  // every agent `lgl run` accepts is named
   const std::string bad_density = std::string(LGL_CLI) + " run --agent idm-mobil --density -1 > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(bad_density.c_str())), 2);
 }
