@@ -13,6 +13,7 @@
 #include "lgl/htsl/printer.hpp"
 #include "lgl/htsl/scenario_json.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
 
 namespace lgl::cli {
 
@@ -20,9 +21,7 @@ namespace {
 
 std::string read_text(const std::string& path) {
   if (path == "-") return std::string(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw lgl::InputError(fmt::format("{}: cannot open file", path));
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return lgl::read_file(path);
 }
 
 // A parse error is reported compiler-style ("file:line:col: message") and exits with code 2.

@@ -14,6 +14,7 @@
 #include "lgl/reasoning/reason_json.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
 
 namespace lgl::cli {
 namespace {
@@ -27,11 +28,7 @@ struct ReasonOptions {
 
 std::string read_all(const std::string& path) {
   if (path == "-") return std::string(std::istreambuf_iterator<char>(std::cin), {});
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return read_file(path);
 }
 
 void run_reason(const ReasonOptions& opt) {

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "lgl/agents/episode.hpp"
 #include "lgl/sim/simulator.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
 #include "lgl/viz/render.hpp"
 #include "lgl/viz/scene.hpp"
 #include "lgl/viz/video.hpp"
@@ -97,6 +99,7 @@ void run(const RunOptions& opt) {
     std::error_code ec;
     fs::create_directories(opt.out, ec);
     if (ec) throw InputError(fmt::format("--out: cannot create directory '{}': {}", opt.out, ec.message()));
+    for (const char* name : {"trace.csv", "demo.gif"}) check_output_path((fs::path(opt.out) / name).string());
   }
   sim::Simulator simulator(config);
   // Drawings: a GIF at 5 fps (every 3rd step of 15 Hz) and PNG frames every 10 s.
@@ -133,15 +136,11 @@ void run(const RunOptions& opt) {
   }
   for (const std::string& p : pngs) std::cout << "png: " << p << "\n";
   if (!opt.out.empty()) {
-    // Write to a temporary name first so that an interrupted run leaves no half-written trace.
+    // Written whole or not at all, so that an interrupted run leaves no half-written trace.
     const fs::path path = fs::path(opt.out) / "trace.csv";
-    const fs::path tmp = fs::path(opt.out) / "trace.csv.tmp";
-    {
-      std::ofstream f(tmp);
-      if (!f) throw InputError(fmt::format("--out: cannot write '{}'", tmp.string()));
-      agents::write_trace_csv(f, result.trace);
-    }
-    fs::rename(tmp, path);
+    std::ostringstream csv;
+    agents::write_trace_csv(csv, result.trace);
+    write_file_atomically(path.string(), csv.str());
     std::cout << "trace: " << path.string() << "\n";
   }
 }

@@ -18,6 +18,7 @@
 #include "lgl/sim/controllers.hpp"
 #include "lgl/sim/simulator.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
 
 namespace lgl::cli {
 
@@ -44,7 +45,7 @@ std::string num(double d) {
   return s;
 }
 
-// Collects trace rows in memory and writes them atomically (temp file + rename) at the end.
+// Collects trace rows in memory and writes them atomically (lgl::write_file_atomically) at the end.
 class TraceWriter {
  public:
   explicit TraceWriter(std::string path) : path_(std::move(path)) {
@@ -57,20 +58,10 @@ class TraceWriter {
   }
   void commit() const {
     if (path_.empty()) return;
-    const std::string tmp = path_ + ".tmp." + std::to_string(::getpid());
-    {
-      std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-      if (!f) throw InputError("--trace: cannot write " + path_);
-      f << out_.str();
-      f.flush();
-      if (!f) {
-        std::remove(tmp.c_str());
-        throw InputError("--trace: write failed for " + path_);
-      }
-    }
-    if (std::rename(tmp.c_str(), path_.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      throw InputError("--trace: cannot rename into " + path_);
+    try {
+      write_file_atomically(path_, out_.str());
+    } catch (const InputError& e) {
+      throw InputError(std::string("--trace: ") + e.what());
     }
   }
 
@@ -167,9 +158,7 @@ void run_sim(const SimOptions& o) {
   }
   if (!o.init.empty()) {
     const sim::InitialState st = sim::load_initial_state(o.init);
-    std::ifstream in(o.init);
-    nlohmann::json j;
-    in >> j;
+    const nlohmann::json j = nlohmann::json::parse(read_file(o.init));  // parsed above, so well-formed
     if (j.contains("simulation_frequency")) {
       if (!j["simulation_frequency"].is_number() || !(j["simulation_frequency"].get<double>() > 0))
         throw InputError(o.init + ".simulation_frequency: expected a positive number");

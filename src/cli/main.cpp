@@ -39,5 +39,10 @@ int main(int argc, char** argv) {
     std::cerr << "lgl: internal error: " << e.what() << "\n";
     return 1;
   }
+  // A full disk or a closed pipe on standard output must not pass for success (`lgl reason x > out.json`).
+  if (!std::cout.flush()) {
+    std::cerr << "lgl: error: cannot write to standard output\n";
+    return 1;
+  }
   return 0;
 }

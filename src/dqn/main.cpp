@@ -117,6 +117,9 @@ struct TrainArgs {
 
 int train(const TrainArgs& a) {
   if (a.out.empty()) throw lgl::InputError("--out: required");
+  // Before hours of training: the outputs must not be directories (their folders are created on saving).
+  for (const auto& [option, path] : {std::pair{"--out", a.out}, std::pair{"--checkpoint", a.checkpoint}})
+    if (!path.empty() && fs::is_directory(path)) throw lgl::InputError(fmt::format("{}: '{}' is a directory", option, path));
   HighwayDqnEnv env(make_config(a.env, a.seed));
   TrainOptions o;
   o.total_timesteps = a.steps;
@@ -261,8 +264,12 @@ int main(int argc, char** argv) {
   add_env_options(rn, ra.env, "paper");
   try {
     app.parse(argc, argv);
-    if (app.got_subcommand(tr)) return train(ta);
-    return run(ra);
+    const int rc = app.got_subcommand(tr) ? train(ta) : run(ra);
+    if (!std::cout.flush()) {  // a full disk or a closed pipe must not pass for success
+      std::cerr << "lgl-dqn: error: cannot write to standard output\n";
+      return 1;
+    }
+    return rc;
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;

@@ -96,6 +96,17 @@ TEST(ReasonCli, BadInputNamesTheField) {
     EXPECT_NE(r.out.find(cases[i].expect), std::string::npos) << r.out;
   }
   EXPECT_EQ(run("reason /nonexistent/file.json").code, 2);
+  const CliRun dir = run("reason " + ::testing::TempDir());  // a directory is not an input file
+  EXPECT_EQ(dir.code, 2);
+  EXPECT_NE(dir.out.find("is a directory"), std::string::npos) << dir.out;
+}
+
+TEST(ReasonCli, AFailedWriteOfTheAnswerIsAnError) {
+  // stdout on a full disk: exit 1 with a message, not a silent success
+  const lgl::CommandResult full =
+      lgl::run_command(std::string(LGL_CLI) + " reason " + scene("blocked_lane.json") + " 2>&1 >/dev/full");
+  EXPECT_EQ(full.status, 1);
+  EXPECT_NE(full.out.find("cannot write to standard output"), std::string::npos) << full.out;
 }
 
 }  // namespace

@@ -33,6 +33,7 @@
 #include "lgl/util/clock.hpp"
 #include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
 
 namespace lgl::experiment {
 namespace fs = std::filesystem;
@@ -101,9 +102,7 @@ fs::path dqn_binary_of(const ExperimentConfig& c) {
 ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(fmt::format("{}: cannot read the experiment config", path));
+    root = YAML::Load(read_file(path));
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}:{}:{}: bad YAML: {}", path, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
@@ -186,11 +185,11 @@ namespace {
 
 // The whole file; InputError naming what it is and its path if it cannot be read.
 std::string read_text(const fs::path& path, const char* what) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(fmt::format("{}: cannot read '{}'", what, path.string()));
-  std::ostringstream text;
-  text << f.rdbuf();
-  return text.str();
+  try {
+    return read_file(path.string());
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", what, e.what()));
+  }
 }
 
 }  // namespace
@@ -426,21 +425,8 @@ void write_all(int fd, const std::string& data, const std::string& path) {
   }
 }
 
-// Writes `text` to `path` via a temporary file, fsync and rename: the file is either old or complete.
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", tmp.string(), std::strerror(errno)));
-  try {
-    write_all(fd, text, tmp.string());
-    if (::fsync(fd) != 0) throw std::runtime_error(fmt::format("{}: fsync failed: {}", tmp.string(), std::strerror(errno)));
-  } catch (...) {
-    ::close(fd);
-    throw;
-  }
-  ::close(fd);
-  fs::rename(tmp, path);
-}
+// The file is either old or complete, also after a machine crash (fsync before the rename).
+void write_atomically(const fs::path& path, const std::string& text) { write_file_atomically(path.string(), text, true); }
 
 }  // namespace
 
@@ -501,6 +487,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw InputError(fmt::format("out_dir: cannot create '{}': {}", dir.string(), ec.message()));
+  check_output_path((dir / "summary.json").string());  // written at the end: fail now, not after the episodes
   if (existing.header.is_null()) {
     write_atomically(path, nlohmann::json{{"header", fp}}.dump() + "\n");
   } else if (existing.torn_tail) {

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
 
 namespace lgl::htsl {
 
@@ -187,9 +188,7 @@ Scenario read_scenario_file(const std::string& path) {
   if (path == "-") {
     text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
   } else {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw lgl::InputError(fmt::format("{}: cannot open file", path));
-    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    text = lgl::read_file(path);
   }
   json j;
   try {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
 
 namespace lgl::sim {
 
@@ -136,9 +137,7 @@ SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where)
 SimConfig load_sim_config(const std::string& path) {
   YAML::Node node;
   try {
-    node = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot read file");
+    node = YAML::Load(read_file(path));
   } catch (const YAML::Exception& e) {
     throw InputError(path + ": bad YAML: " + e.what());
   }
@@ -220,11 +219,9 @@ InitialState initial_state_from_json(const nlohmann::json& j, const std::string&
 }
 
 InitialState load_initial_state(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read file");
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(read_file(path));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": bad JSON: " + e.what());
   }

@@ -9,6 +9,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
+
 namespace lgl::viz {
 namespace {
 
@@ -205,15 +208,10 @@ void write_png(const Image& image, const std::string& path) {
     }
   }
   cairo_surface_mark_dirty(surface.get());
-  const std::string part = path + ".part";
-  if (cairo_surface_write_to_png(surface.get(), part.c_str()) != CAIRO_STATUS_SUCCESS) {
-    std::remove(part.c_str());
-    throw std::runtime_error("viz::write_png: cannot write " + path);
-  }
-  if (std::rename(part.c_str(), path.c_str()) != 0) {
-    std::remove(part.c_str());
-    throw std::runtime_error("viz::write_png: cannot rename into " + path);
-  }
+  AtomicFile file(path, ".part");
+  if (cairo_surface_write_to_png(surface.get(), file.write_path().c_str()) != CAIRO_STATUS_SUCCESS)
+    throw InputError(path + ": cannot write the PNG");
+  file.commit();
 }
 
 Image read_png(const std::string& path) {

@@ -17,8 +17,8 @@ namespace lgl::viz {
 /// Throws std::invalid_argument for a non-positive image size or scale.
 [[nodiscard]] Image render(const Scene& scene, const Camera& camera = {});
 
-/// Writes `image` as PNG to `path` (via a temporary file renamed into place).
-/// Throws std::runtime_error naming the path on failure.
+/// Writes `image` as PNG to `path` (an AtomicFile: a temporary file renamed into place).
+/// Throws lgl::InputError naming the path if it cannot be written (a directory, a missing folder, ...).
 void write_png(const Image& image, const std::string& path);
 
 /// Reads a PNG file (any cairo-readable format) into an RGB image (alpha dropped).

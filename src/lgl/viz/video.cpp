@@ -59,12 +59,13 @@ VideoFormat video_format_for(const std::string& path) {
 }
 
 VideoWriter::VideoWriter(std::string path, int width, int height, double fps, VideoFormat format)
-    : path_(std::move(path)), part_(path_ + ".part"), width_(width), height_(height) {
+    : path_(std::move(path)), width_(width), height_(height) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("viz::VideoWriter: " + path_ + ": bad frame size");
   if (!(fps > 0.0) || !std::isfinite(fps)) throw std::invalid_argument("viz::VideoWriter: " + path_ + ": fps must be > 0");
   if (!ffmpeg_available())
     throw std::runtime_error("ffmpeg not found on PATH: it is needed to write " + path_ +
                              " (install the ffmpeg package)");
+  file_ = std::make_unique<AtomicFile>(path_, ".part");
   std::string cmd = "ffmpeg -nostdin -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " +
                     std::to_string(width) + "x" + std::to_string(height) + " -r " + std::to_string(fps) +
                     " -i - ";
@@ -73,7 +74,7 @@ VideoWriter::VideoWriter(std::string path, int width, int height, double fps, Vi
   } else {
     cmd += "-vf \"pad=ceil(iw/2)*2:ceil(ih/2)*2\" -c:v libx264 -pix_fmt yuv420p -movflags +faststart -f mp4 ";
   }
-  cmd += shell_quote(part_);
+  cmd += shell_quote(file_->write_path());
   pipe_ = popen(cmd.c_str(), "w");
   if (!pipe_) throw std::runtime_error("viz::VideoWriter: " + path_ + ": cannot start ffmpeg");
 }
@@ -96,7 +97,7 @@ void VideoWriter::add(const Image& frame) {
   if (!write_all(pipe_, frame.rgb.data(), frame.rgb.size())) {
     pclose(pipe_);
     pipe_ = nullptr;
-    std::remove(part_.c_str());
+    file_.reset();  // removes the partial file
     throw std::runtime_error("viz::VideoWriter: " + path_ + ": ffmpeg stopped accepting frames");
   }
   ++frames_;
@@ -107,14 +108,11 @@ void VideoWriter::close() {
   const int status = pclose(pipe_);
   pipe_ = nullptr;
   if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || frames_ == 0) {
-    std::remove(part_.c_str());
+    file_.reset();  // removes the partial file
     throw std::runtime_error("viz::VideoWriter: " + path_ + ": ffmpeg failed" +
                              (frames_ == 0 ? std::string(" (no frames were added)") : std::string()));
   }
-  if (std::rename(part_.c_str(), path_.c_str()) != 0) {
-    std::remove(part_.c_str());
-    throw std::runtime_error("viz::VideoWriter: cannot rename into " + path_);
-  }
+  file_->commit();
 }
 
 }  // namespace lgl::viz

@@ -2,7 +2,10 @@
 #pragma once
 
 #include <cstdio>
+#include <memory>
 #include <string>
+
+#include "lgl/util/files.hpp"
 
 #include "lgl/viz/scene.hpp"
 
@@ -16,7 +19,7 @@ enum class VideoFormat {
   kMp4,  ///< H.264 (libx264), yuv420p, even-padded size
 };
 
-/// Streams frames to ffmpeg, which writes `path + ".part"`; close() renames it to `path` on success.
+/// Streams frames to ffmpeg, which writes `path + ".part"` (an AtomicFile); close() renames it to `path` on success.
 /// The destructor closes (and swallows errors); call close() to see them.
 class VideoWriter {
  public:
@@ -36,7 +39,7 @@ class VideoWriter {
 
  private:
   std::string path_;
-  std::string part_;
+  std::unique_ptr<AtomicFile> file_;  // ffmpeg writes its write_path(); close() commits it
   int width_;
   int height_;
   int frames_ = 0;

@@ -8,6 +8,7 @@
 
 #include "lgl/agents/dqn/rng.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
 
 namespace lgl::agents::dqn {
 namespace {
@@ -166,11 +167,18 @@ std::int64_t read_int(torch::serialize::InputArchive& ar, const std::string& key
 }
 
 void atomic_save(torch::serialize::OutputArchive& ar, const std::filesystem::path& path) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  ar.save_to(tmp.string());
-  std::filesystem::rename(tmp, path);
+  if (path.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(path.parent_path(), ec);
+    if (ec) throw InputError(path.string() + ": cannot create its folder: " + ec.message());
+  }
+  AtomicFile file(path.string());
+  try {
+    ar.save_to(file.write_path());
+  } catch (const c10::Error& e) {
+    throw InputError(path.string() + ": cannot write: " + e.what_without_backtrace());
+  }
+  file.commit();
 }
 
 }  // namespace

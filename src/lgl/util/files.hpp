@@ -1,0 +1,45 @@
+// Input files read whole and output files that appear complete or not at all, with errors naming the file.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace lgl {
+
+/// The content of the file at `path`. Throws InputError "<path>: cannot read: <reason>" if it does not
+/// exist, is a directory or cannot be read.
+std::string read_file(const std::string& path);
+
+/// Throws InputError naming `path` if it cannot become an output file: it is a directory, or its folder
+/// does not exist. For checking outputs before a long run; AtomicFile checks the same.
+void check_output_path(const std::string& path);
+
+/// An output file written under a temporary name beside `path` and renamed into place by commit(), so a
+/// reader sees the old file or the complete new one. A `path` that exists and is not a regular file (a
+/// device such as /dev/stdout or /dev/null, a FIFO) is written directly: renaming onto it would replace
+/// the device. Without commit(), the destructor removes the temporary file.
+class AtomicFile {
+ public:
+  /// Throws InputError naming `path` if it is a directory or its folder does not exist.
+  explicit AtomicFile(std::string path, std::string_view temp_suffix = ".tmp");
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  const std::string& path() const { return path_; }
+  /// Where the producer writes: the temporary file, or `path` itself for a device or FIFO.
+  const std::string& write_path() const { return write_path_; }
+  /// Moves the written file into place. Throws InputError naming `path` if that fails.
+  void commit();
+
+ private:
+  std::string path_;
+  std::string write_path_;
+  bool committed_ = false;
+};
+
+/// Writes `content` to `path` through an AtomicFile; `durable`: fsync before the rename, so the file
+/// survives a machine crash too. Throws InputError naming `path` if anything fails (nothing is left behind).
+void write_file_atomically(const std::string& path, std::string_view content, bool durable = false);
+
+}  // namespace lgl

@@ -1,0 +1,114 @@
+// lgl/util/files: whole reads, and outputs that are complete or absent, also for devices and FIFOs.
+#include "lgl/util/files.hpp"
+
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "lgl/util/error.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(::testing::TempDir()) / ("lgl_files_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// The InputError message of `fn`, or "" if it throws none.
+template <class F>
+std::string input_error(F&& fn) {
+  try {
+    fn();
+  } catch (const lgl::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Files, WriteReplacesTheFileWholeAndLeavesNoTemporary) {
+  const fs::path d = fresh_dir("write");
+  const std::string p = (d / "out.csv").string();
+  lgl::write_file_atomically(p, "old\n");
+  lgl::write_file_atomically(p, "new content\n", /*durable=*/true);
+  EXPECT_EQ(slurp(p), "new content\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1);  // no out.csv.tmp
+  EXPECT_EQ(lgl::read_file(p), "new content\n");
+}
+
+TEST(Files, BadOutputPathsAreInputErrorsAndCreateNothing) {
+  const fs::path d = fresh_dir("bad_out");
+  fs::create_directories(d / "sub");
+  const std::string onto_dir = input_error([&] { lgl::write_file_atomically((d / "sub").string(), "x"); });
+  EXPECT_NE(onto_dir.find((d / "sub").string() + ": cannot write: is a directory"), std::string::npos) << onto_dir;
+  const std::string no_folder = input_error([&] { lgl::write_file_atomically((d / "nope" / "f.txt").string(), "x"); });
+  EXPECT_NE(no_folder.find("does not exist"), std::string::npos) << no_folder;
+  EXPECT_FALSE(fs::exists(d / "nope"));
+  EXPECT_FALSE(fs::exists(d / "sub.tmp"));
+  EXPECT_NE(input_error([&] { lgl::check_output_path((d / "sub").string()); }), "");
+  EXPECT_EQ(input_error([&] { lgl::check_output_path((d / "new.txt").string()); }), "");
+}
+
+TEST(Files, ADeviceIsWrittenToNotReplaced) {
+  // /dev/full accepts no data: the write fails with a message naming it, and it stays a device
+  const std::string full = input_error([] { lgl::write_file_atomically("/dev/full", "data\n"); });
+  EXPECT_NE(full.find("/dev/full: cannot write"), std::string::npos) << full;
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  lgl::write_file_atomically("/dev/null", "data\n");
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+}
+
+TEST(Files, AFifoReceivesTheContentAndStaysAFifo) {
+  const fs::path d = fresh_dir("fifo");
+  const fs::path fifo = d / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string received;
+  std::thread reader([&] { received = slurp(fifo); });
+  lgl::write_file_atomically(fifo.string(), "through the pipe\n");
+  reader.join();
+  EXPECT_EQ(received, "through the pipe\n");
+  EXPECT_TRUE(fs::is_fifo(fifo));
+}
+
+TEST(Files, AtomicFileRemovesItsTemporaryUnlessCommitted) {
+  const fs::path d = fresh_dir("atomic");
+  const std::string p = (d / "frame.png").string();
+  {
+    lgl::AtomicFile f(p, ".part");
+    EXPECT_EQ(f.write_path(), p + ".part");
+    std::ofstream(f.write_path()) << "half";
+  }  // no commit: as if the producer failed
+  EXPECT_FALSE(fs::exists(p));
+  EXPECT_FALSE(fs::exists(p + ".part"));
+  {
+    lgl::AtomicFile f(p, ".part");
+    std::ofstream(f.write_path()) << "whole";
+    f.commit();
+  }
+  EXPECT_EQ(slurp(p), "whole");
+  EXPECT_FALSE(fs::exists(p + ".part"));
+}
+
+TEST(Files, ReadFileNamesTheFileItCannotRead) {
+  const fs::path d = fresh_dir("read");
+  const std::string dir = input_error([&] { (void)lgl::read_file(d.string()); });
+  EXPECT_NE(dir.find(d.string() + ": cannot read: is a directory"), std::string::npos) << dir;
+  const std::string missing = input_error([&] { (void)lgl::read_file((d / "none.json").string()); });
+  EXPECT_NE(missing.find("none.json: cannot read"), std::string::npos) << missing;
+}
