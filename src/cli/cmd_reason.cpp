@@ -45,11 +45,13 @@ void run_reason(const ReasonOptions& opt) {
   } catch (const InputError& e) {
     throw InputError(fmt::format("{}: {}", opt.file, e.what()));
   }
-  if (opt.horizon) {
-    if (*opt.horizon < 1) throw InputError("--horizon: must be >= 1");
-    in.params.horizon = *opt.horizon;
-  }
+  if (opt.horizon) in.params.horizon = *opt.horizon;
   if (opt.time_budget) in.params.time_budget = *opt.time_budget;
+  try {
+    reasoning::validate(in.params);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}{}", opt.horizon || opt.time_budget ? "--horizon / --time-budget or " : "", e.what()));
+  }
   reasoning::Reasoner reasoner(in.params);
   if (opt.print_program) {
     std::cout << reasoner.program_text(in.problem);

@@ -14,6 +14,7 @@
 #include "cmd_dqn.hpp"
 #include "commands.hpp"
 #include "lgl/agents/episode.hpp"
+#include "lgl/reasoning/reasoner.hpp"
 #include "lgl/sim/simulator.hpp"
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
@@ -81,7 +82,11 @@ viz::Scene make_scene(const sim::Observation& obs, const agents::Agent& agent) {
 }
 
 void run(const RunOptions& opt) {
-  if (opt.horizon < 1) throw InputError(fmt::format("--horizon: must be >= 1, got {}", opt.horizon));
+  if (opt.horizon < 1 || opt.horizon > reasoning::kMaxHorizon)
+    throw InputError(fmt::format("--horizon: must be in 1..{}, got {}", reasoning::kMaxHorizon, opt.horizon));
+  if (!std::isfinite(opt.time_budget) || opt.time_budget > reasoning::kMaxTimeBudget)
+    throw InputError(fmt::format("--time-budget: must be at most {} s (<= 0: none), got {}", reasoning::kMaxTimeBudget,
+                                 opt.time_budget));
   agents::AgentOptions agent_options;
   agent_options.time_budget = opt.time_budget;
   agent_options.horizon = opt.horizon;

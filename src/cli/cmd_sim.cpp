@@ -164,16 +164,15 @@ void run_sim(const SimOptions& o) {
         throw InputError(o.init + ".simulation_frequency: expected a positive number");
       cfg.simulation_frequency = j["simulation_frequency"].get<double>();
     }
-    if (!has_fixed && j.contains("ego_action") && j["ego_action"].is_object()) {
+    if (!has_fixed && j.contains("ego_action")) {  // its form is checked by load_initial_state
       const auto& a = j["ego_action"];
-      if (!a.value("acc", nlohmann::json()).is_number() || !a.value("steer", nlohmann::json()).is_number())
-        throw InputError(o.init + ".ego_action: expected numbers acc, steer");
       fixed = sim::EgoCommand::continuous(a["acc"].get<double>(), a["steer"].get<double>());
       has_fixed = true;
     }
     if (o.steps < 0) throw InputError("--steps: required with --init (number of frames)");
     cfg.policy_frequency = cfg.simulation_frequency;
-    cfg.duration = 1e9;  // no time limit: --steps frames or the ego's crash
+    if (o.steps > sim::kMaxFrames) throw InputError(fmt::format("--steps: at most {}", sim::kMaxFrames));
+    cfg.duration = sim::kMaxFrames / cfg.simulation_frequency;  // no time limit: --steps frames or the ego's crash
     s = std::make_unique<sim::Simulator>(cfg);
     s->reset(st);
   } else {

@@ -136,4 +136,9 @@ TEST(Cli, RunWritesATraceAndRejectsBadInput) {
   EXPECT_NE(bad_out.find("dqn"), std::string::npos) << bad_out;  // every agent `lgl run` accepts is named
   const std::string bad_density = std::string(LGL_CLI) + " run --agent idm-mobil --density -1 > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(bad_density.c_str())), 2);
+  // checked before the episode: a horizon that would hang the reasoner, a budget past the clock's range
+  for (const char* opt : {"--horizon 100000", "--time-budget 1e12", "--time-budget nan"}) {
+    const auto [out, status] = lgl::run_command(std::string(LGL_CLI) + " run --agent lgl " + opt + " 2>&1");
+    EXPECT_EQ(status, 2) << opt << ": " << out;
+  }
 }

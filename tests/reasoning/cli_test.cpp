@@ -88,6 +88,12 @@ TEST(ReasonCli, BadInputNamesTheField) {
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "horizons": 3})", "horizons: unknown key"},
       {"{not json", "bad JSON"},
       {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 1e999, "length": 5}]})", "bad_8.json: bad JSON"},
+      // numbers that overflow inside: a budget past the clock's range, utilities past double or int
+      {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "time_budget": 1e12})", "time_budget: must be at most 3600 s"},
+      {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "weights": {"w1": 1e308}})", "weights.w1"},
+      {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "weights": {"w3": -5}})", "weights.w3: must be >= 0"},
+      {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "preferences": ["2147483647 : true"]})",
+       "utility 2147483647 outside -1000000..1000000"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string path = write_temp("bad_" + std::to_string(i) + ".json", cases[i].text);
@@ -96,6 +102,10 @@ TEST(ReasonCli, BadInputNamesTheField) {
     EXPECT_NE(r.out.find(cases[i].expect), std::string::npos) << r.out;
   }
   EXPECT_EQ(run("reason /nonexistent/file.json").code, 2);
+  const CliRun deep = run("reason " + scene("blocked_lane.json") + " --horizon 100000");  // was a 60 s+ hang
+  EXPECT_EQ(deep.code, 2);
+  EXPECT_NE(deep.out.find("horizon: must be in 1..64"), std::string::npos) << deep.out;
+  EXPECT_EQ(run("reason " + scene("blocked_lane.json") + " --time-budget inf").code, 2);
   const CliRun dir = run("reason " + ::testing::TempDir());  // a directory is not an input file
   EXPECT_EQ(dir.code, 2);
   EXPECT_NE(dir.out.find("is a directory"), std::string::npos) << dir.out;

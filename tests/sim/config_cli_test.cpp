@@ -76,6 +76,28 @@ TEST(SimConfigYaml, BadInputNamesTheKey) {
   EXPECT_THROW(load_sim_config("/nonexistent/sim.yaml"), lgl::InputError);
 }
 
+TEST(SimConfigYaml, ValuesOutsideTheirRangeNameTheKey) {
+  // each would hang, exhaust memory, overflow the frame count or put NaN into the trace
+  expect_error_names("lanes: 17\n", "t.yaml.lanes: must be in 1..16");
+  expect_error_names("vehicles_count: 100000000\n", "t.yaml.vehicles_count");
+  expect_error_names("duration: 2e8\n", "t.yaml.duration");
+  expect_error_names("lane_width: 0\n", "t.yaml.lane_width");
+  expect_error_names("ego_initial_lane: -2\n", "t.yaml.ego_initial_lane");
+  expect_error_names("ego_initial_speed: -100\n", "t.yaml.ego_initial_speed");
+  expect_error_names("target_speeds: [-1e300, 1e300]\n", "t.yaml.target_speeds[0]");
+  expect_error_names("nde:\n  v0_min: 40\n  v0_max: 20\n", "t.yaml.nde.v0_max");
+  expect_error_names("nde:\n  acc_max: 0\n", "t.yaml.nde.acc_max");
+  expect_error_names("nde:\n  lc_prob_max: 5\n", "t.yaml.nde.lc_prob_max");
+  expect_error_names("nde:\n  noise_tau: 0\n", "t.yaml.nde.noise_tau");
+  expect_error_names("idm:\n  comfort_acc_min: 3\n", "t.yaml.idm.comfort_acc_min");
+  expect_error_names("idm:\n  time_wanted: -1\n", "t.yaml.idm.time_wanted");
+  expect_error_names("metrics:\n  rss_brake_min: 0\n", "t.yaml.metrics.rss_brake_min");
+  EXPECT_NO_THROW(validate(SimConfig{}));  // the defaults are in range
+  SimConfig c;
+  c.nde.comfort_brake = 0.0;  // a config built in code is checked by the Simulator too
+  EXPECT_THROW(Simulator{c}, lgl::InputError);
+}
+
 TEST(SimInitialStateJson, ParsesGoldenFormatAndRejectsBadFields) {
   const InitialState s = load_initial_state(std::string(LGL_SHARED_DIR) + "/data/highway_env/seed_0.init.json");
   EXPECT_EQ(s.lanes, 4);
@@ -83,7 +105,7 @@ TEST(SimInitialStateJson, ParsesGoldenFormatAndRejectsBadFields) {
   EXPECT_TRUE(s.vehicles[0].is_ego);
   EXPECT_EQ(s.vehicles[1].id, 1);
   EXPECT_NEAR(s.vehicles[1].delta, 4.313270239200272, 0);
-  auto bad = [](const char* text, const std::string& needle) {
+  auto bad = [](const std::string& text, const std::string& needle) {
     try {
       initial_state_from_json(nlohmann::json::parse(text), "s.json");
       ADD_FAILURE() << "no error for " << text;
@@ -96,6 +118,17 @@ TEST(SimInitialStateJson, ParsesGoldenFormatAndRejectsBadFields) {
   bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0}]})", "vehicles[0].speed");
   bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 1, "target_lane": 7}]})", "target_lane");
   bad(R"({"vehicles": []})", "lanes");
+  const std::string ego = R"({"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 25})";
+  bad(R"({"lanes": 1000000000, "vehicles": [)" + ego + "]}", "s.json.lanes");
+  bad(R"({"lanes": "4", "vehicles": [)" + ego + "]}", "s.json.lanes");
+  bad(R"({"lanes": 4, "foo": 1, "vehicles": [)" + ego + "]}", "s.json: unknown key \"foo\"");
+  bad(R"({"lanes": 4, "ego_action": "x", "vehicles": [)" + ego + "]}", "s.json.ego_action");
+  bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 25, "colour": 1}]})",
+      "s.json.vehicles[0]: unknown key \"colour\"");
+  bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": -1e300}]})", "vehicles[0].speed");
+  bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 1, "lane": -3}]})", "vehicles[0].lane");
+  bad(R"({"lanes": 4, "vehicles": [)" + ego + "," + ego + "]}", "s.json.vehicles[1].id: duplicate id 0");
+  bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "idm", "x": 0, "y": 0, "speed": 25}]})", "s.json.vehicles: need exactly one");
 }
 
 int run(const std::string& args, std::string* err = nullptr) {

@@ -30,6 +30,7 @@
 
 #include "lgl/agents/lgl_agent.hpp"
 #include "lgl/htsl/parser.hpp"
+#include "lgl/reasoning/reasoner.hpp"
 #include "lgl/util/clock.hpp"
 #include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
@@ -149,11 +150,14 @@ void validate(const ExperimentConfig& c) {
       if (c.densities[j] == d) throw InputError(fmt::format("densities: {} listed twice", d));
   }
   if (c.episodes < 1) throw InputError(fmt::format("episodes: must be >= 1, got {}", c.episodes));
-  if (!std::isfinite(c.duration) || !(c.duration > 0.0))
-    throw InputError(fmt::format("duration: must be > 0 [s], got {}", c.duration));
+  if (!std::isfinite(c.duration) || !(c.duration > 0.0) || c.duration > kMaxEpisodeDuration)
+    throw InputError(fmt::format("duration: must be in (0, {}] [s], got {}", kMaxEpisodeDuration, c.duration));
   if (c.jobs < 1 || c.jobs > 64) throw InputError(fmt::format("jobs: must be in 1..64, got {}", c.jobs));
-  if (c.horizon < 1) throw InputError(fmt::format("horizon: must be >= 1, got {}", c.horizon));
-  if (!std::isfinite(c.time_budget)) throw InputError("time_budget: must be a number [s]");
+  if (c.horizon < 1 || c.horizon > reasoning::kMaxHorizon)
+    throw InputError(fmt::format("horizon: must be in 1..{}, got {}", reasoning::kMaxHorizon, c.horizon));
+  if (!std::isfinite(c.time_budget) || c.time_budget > reasoning::kMaxTimeBudget)
+    throw InputError(fmt::format("time_budget: must be at most {} s (<= 0: none), got {}", reasoning::kMaxTimeBudget,
+                                 c.time_budget));
   if (!std::isfinite(c.w3) || c.w3 < 0.0) throw InputError(fmt::format("w3: must be >= 0, got {}", c.w3));
   if (c.out_dir.empty()) throw InputError("out_dir: empty");
   if (c.study == Study::kPreferences) {

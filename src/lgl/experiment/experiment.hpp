@@ -20,6 +20,9 @@ namespace lgl::experiment {
 enum class Study { kTable1, kPreferences };
 const char* to_string(Study study);
 
+/// Longest episode an experiment runs [s] (27.8 h of simulated time, 1.5 million frames at 15 Hz).
+inline constexpr double kMaxEpisodeDuration = 1e5;
+
 /// Everything an experiment is configured by (defaults: the paper's section V).
 struct ExperimentConfig {
   Study study = Study::kTable1;

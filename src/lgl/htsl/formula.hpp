@@ -68,8 +68,11 @@ bool equal(const Formula& a, const Formula& b);
 bool is_state_formula(const Formula& f);
 
 /// A user preference `u : phi`.
+/// Largest |u| of a preference `u : phi`, so that utility sums stay far from integer overflow.
+inline constexpr int kMaxPreferenceUtility = 1000000;
+
 struct Preference {
-  int utility = 0;
+  int utility = 0;  ///< u, within ±kMaxPreferenceUtility
   FormulaPtr formula;
   std::string source;  ///< where it came from ("file:line"), for messages
 };

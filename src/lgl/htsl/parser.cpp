@@ -744,6 +744,9 @@ std::vector<Preference> parse_preferences(std::string_view text, std::string_vie
     const Token& u = toks[i];
     std::size_t end = i + 2;
     while (end < toks.size() && !is_entry_start(toks, end)) ++end;
+    if (u.value < -kMaxPreferenceUtility || u.value > kMaxPreferenceUtility)  // sums must not overflow
+      throw ParseError(std::string(source), u.line, u.col,
+                       fmt::format("utility {} outside -{}..{}", u.value, kMaxPreferenceUtility, kMaxPreferenceUtility));
     Preference p;
     p.utility = u.value;
     p.formula = Parser(toks, i + 2, end, source, true).run();

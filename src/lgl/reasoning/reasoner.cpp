@@ -70,6 +70,18 @@ void check_constants(const htsl::Formula& f, const htsl::Scenario& sc, const std
 
 }  // namespace
 
+void validate(const ReasoningParams& params) {
+  if (params.horizon < 1 || params.horizon > kMaxHorizon)
+    throw InputError(fmt::format("horizon: must be in 1..{}, got {}", kMaxHorizon, params.horizon));
+  if (!std::isfinite(params.time_budget) || params.time_budget > kMaxTimeBudget)
+    throw InputError(fmt::format("time_budget: must be at most {} s (<= 0: none), got {}", kMaxTimeBudget,
+                                 params.time_budget));
+  for (const auto& [name, w] : {std::pair{"w1", params.w1}, std::pair{"w2", params.w2}, std::pair{"w3", params.w3}})
+    if (!std::isfinite(w) || std::abs(w) > kMaxWeight)
+      throw InputError(fmt::format("weights.{}: must be finite and at most {} in size, got {}", name, kMaxWeight, w));
+  if (params.w3 < 0.0) throw InputError(fmt::format("weights.w3: must be >= 0, got {}", params.w3));
+}
+
 void validate(const ReasoningProblem& problem) {
   const htsl::Scenario& sc = problem.snapshot;
   if (sc.states.size() != 1)
@@ -579,13 +591,14 @@ Reasoner::Reasoner(ReasoningParams params) : params_(params), impl_(std::make_un
 Reasoner::~Reasoner() = default;
 
 std::string Reasoner::program_text(const ReasoningProblem& problem) const {
+  validate(params_);
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   return compile_program(problem, *goal, params_.horizon).full_text();
 }
 
 void Reasoner::prepare(const ReasoningProblem& problem) {
-  if (params_.horizon < 1) throw InputError(fmt::format("horizon: must be >= 1, got {}", params_.horizon));
+  validate(params_);
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   bool grounded = false;
@@ -593,7 +606,7 @@ void Reasoner::prepare(const ReasoningProblem& problem) {
 }
 
 ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
-  if (params_.horizon < 1) throw InputError(fmt::format("horizon: must be >= 1, got {}", params_.horizon));
+  validate(params_);
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   const htsl::LogicalState& s0 = problem.snapshot.states.at(0);

@@ -102,6 +102,18 @@ bool goes_before_in_tie(const Candidate& a, const Candidate& b);
 /// The default goal: `F forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 0)` (overtake all).
 htsl::FormulaPtr overtake_all_goal();
 
+/// Longest horizon H a reasoning call accepts [steps] (the ground program grows linearly with H).
+inline constexpr int kMaxHorizon = 64;
+/// Largest time budget [s]; a budget <= 0 means none.
+inline constexpr double kMaxTimeBudget = 3600.0;
+/// Largest |w1|, |w2|, |w3|, so that utilities stay finite.
+inline constexpr double kMaxWeight = 1e6;
+
+/// Throws lgl::InputError naming the field if a parameter is outside its range: horizon 1..kMaxHorizon,
+/// time_budget not finite or above kMaxTimeBudget, a weight not finite or above kMaxWeight in size,
+/// w3 < 0 (U_cons rewards agreement with the last cycle).
+void validate(const ReasoningParams& params);
+
 /// Throws lgl::InputError naming the problem if the problem is ill-formed: not one state, an invalid
 /// scenario, an S0 that breaks the sign-order rule, a goal that is not `F phi`, a formula naming an
 /// unknown car or with free variables, a prediction for the ego or an unknown car.

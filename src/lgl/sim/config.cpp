@@ -121,16 +121,7 @@ SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where)
       {"metrics", [&metric_keys](const YAML::Node& n, const std::string& w) { apply(n, w, metric_keys); }},
   };
   apply(node, where, keys);
-  // Validate ranges here too, so a bad file is reported by name before a Simulator is built.
-  auto bad = [&where](const std::string& key, const std::string& why) { throw InputError(where + "." + key + ": " + why); };
-  if (c.lanes < 1) bad("lanes", "must be >= 1");
-  if (c.vehicles_count < 0) bad("vehicles_count", "must be >= 0");
-  if (!(c.density > 0)) bad("density", "must be > 0");
-  if (!(c.duration > 0)) bad("duration", "must be > 0");
-  if (!(c.simulation_frequency > 0)) bad("simulation_frequency", "must be > 0");
-  if (!(c.policy_frequency > 0) || c.policy_frequency > c.simulation_frequency)
-    bad("policy_frequency", "must be in (0, simulation_frequency]");
-  if (c.ego_initial_lane >= c.lanes) bad("ego_initial_lane", "must be < lanes (or -1 for random)");
+  validate(c, where);  // ranges too, so that a bad file is reported by name before a Simulator is built
   return c;
 }
 
@@ -158,14 +149,19 @@ double jnum(const nlohmann::json& o, const char* key, const std::string& where, 
   return d;
 }
 
-int jint(const nlohmann::json& o, const char* key, const std::string& where, bool required, int dflt) {
+int jint(const nlohmann::json& o, const char* key, const std::string& where, bool required, int dflt,
+         bool string_ok = false) {
   const auto it = o.find(key);
   if (it == o.end() || it->is_null()) {
     if (required) throw InputError(where + "." + key + ": missing");
     return dflt;
   }
-  if (it->is_number_integer()) return it->get<int>();
-  if (it->is_string()) {  // ids are strings in the golden files
+  if (it->is_number_integer()) {
+    const auto v = it->get<std::int64_t>();
+    if (v < -1000000000 || v > 1000000000) throw InputError(where + "." + key + ": integer out of range");
+    return static_cast<int>(v);
+  }
+  if (string_ok && it->is_string()) {  // ids are strings in the golden files
     try {
       std::size_t pos = 0;
       const int v = std::stoi(it->get<std::string>(), &pos);
@@ -176,21 +172,40 @@ int jint(const nlohmann::json& o, const char* key, const std::string& where, boo
   throw InputError(where + "." + key + ": expected an integer");
 }
 
+// Every key of `o` must be one of `known` (a misspelt key would silently keep a default).
+void check_json_keys(const nlohmann::json& o, const std::string& where, std::initializer_list<const char*> known) {
+  for (const auto& [key, value] : o.items()) {
+    bool ok = false;
+    for (const char* k : known) ok = ok || key == k;
+    if (!ok) throw InputError(where + ": unknown key \"" + key + "\"");
+  }
+}
+
 }  // namespace
 
 InitialState initial_state_from_json(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where + ": expected a JSON object");
+  // simulation_frequency and ego_action are read by `lgl sim --init`
+  check_json_keys(j, where, {"lanes", "vehicles", "simulation_frequency", "ego_action"});
+  if (j.contains("ego_action")) {
+    const nlohmann::json& a = j["ego_action"];
+    if (!a.is_object() || !a.contains("acc") || !a.contains("steer") || !a["acc"].is_number() || !a["steer"].is_number())
+      throw InputError(where + ".ego_action: expected {\"acc\": number, \"steer\": number}");
+    check_json_keys(a, where + ".ego_action", {"acc", "steer"});
+  }
   InitialState s;
   s.lanes = jint(j, "lanes", where, true, 4);
-  if (s.lanes < 1) throw InputError(where + ".lanes: must be >= 1");
+  if (s.lanes < 1 || s.lanes > kMaxLanes) throw InputError(where + ".lanes: must be in 1.." + std::to_string(kMaxLanes));
   const auto it = j.find("vehicles");
   if (it == j.end() || !it->is_array()) throw InputError(where + ".vehicles: expected an array");
   for (std::size_t k = 0; k < it->size(); ++k) {
     const nlohmann::json& o = (*it)[k];
     const std::string w = where + ".vehicles[" + std::to_string(k) + "]";
     if (!o.is_object()) throw InputError(w + ": expected an object");
+    check_json_keys(o, w, {"id", "kind", "x", "y", "heading", "speed", "lane", "target_lane", "target_speed", "delta",
+                           "timer", "length", "width"});
     VehicleInit v;
-    v.id = jint(o, "id", w, true, 0);
+    v.id = jint(o, "id", w, true, 0, /*string_ok=*/true);
     const auto kind = o.find("kind");
     if (kind == o.end() || !kind->is_string()) throw InputError(w + ".kind: expected \"ego\" or \"idm\"");
     if (*kind == "ego") {
@@ -215,6 +230,7 @@ InitialState initial_state_from_json(const nlohmann::json& j, const std::string&
     if (!(v.width > 0)) throw InputError(w + ".width: must be > 0");
     s.vehicles.push_back(v);
   }
+  validate(s, where);  // duplicate ids, the ego, ranges: named by file here, not later at reset
   return s;
 }
 

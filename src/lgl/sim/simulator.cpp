@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <random>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "lgl/sim/dynamics.hpp"
 #include "lgl/util/error.hpp"
@@ -104,15 +107,7 @@ struct Simulator::Impl {
   explicit Impl(SimConfig c) : cfg(std::move(c)) { configure(); }
 
   void configure() {
-    if (cfg.lanes < 1) throw InputError("sim config: lanes: must be >= 1");
-    if (!(cfg.simulation_frequency > 0)) throw InputError("sim config: simulation_frequency: must be > 0");
-    if (!(cfg.policy_frequency > 0) || cfg.policy_frequency > cfg.simulation_frequency)
-      throw InputError("sim config: policy_frequency: must be in (0, simulation_frequency]");
-    if (!(cfg.duration > 0)) throw InputError("sim config: duration: must be > 0");
-    if (cfg.vehicles_count < 0) throw InputError("sim config: vehicles_count: must be >= 0");
-    if (!(cfg.density > 0)) throw InputError("sim config: density: must be > 0");
-    if (cfg.target_speeds.empty()) throw InputError("sim config: target_speeds: must not be empty");
-    if (cfg.ego_initial_lane >= cfg.lanes) throw InputError("sim config: ego_initial_lane: out of range");
+    validate(cfg);
     road.lanes = cfg.lanes;
     road.lane_width = cfg.lane_width;
     road.speed_limit = cfg.speed_limit;
@@ -714,7 +709,7 @@ struct Simulator::Impl {
   }
 
   void reset_state(const InitialState& s) {
-    if (s.lanes < 1) throw InputError("initial state: lanes: must be >= 1");
+    validate(s);
     cfg.lanes = s.lanes;
     configure();
     rng.seed(cfg.seed);
@@ -722,19 +717,12 @@ struct Simulator::Impl {
     int egos = 0;
     for (std::size_t k = 0; k < s.vehicles.size(); ++k) {
       const VehicleInit& w = s.vehicles[k];
-      const std::string where = "initial state: vehicles[" + std::to_string(k) + "]";
-      for (double q : {w.x, w.y, w.heading, w.speed, w.length, w.width, w.delta})
-        if (!std::isfinite(q)) throw InputError(where + ": non-finite number");
-      if (!(w.length > 0) || !(w.width > 0)) throw InputError(where + ": length/width must be > 0");
-      for (const Veh& u : v)
-        if (u.id == w.id) throw InputError(where + ".id: duplicate id " + std::to_string(w.id));
       Veh u = make_vehicle(w.id, w.is_ego ? Kind::Ego : Kind::Idm, w.x, w.y, w.speed);
       u.heading = w.heading;
       u.length = w.length;
       u.width = w.width;
       u.diagonal = std::sqrt(u.length * u.length + u.width * u.width);
       u.lane = closest_lane(u.x, u.y, u.heading);
-      if (w.target_lane >= road.lanes) throw InputError(where + ".target_lane: out of range");
       u.target_lane = w.target_lane >= 0 ? w.target_lane : u.lane;
       u.target_speed = w.target_speed >= 0 ? w.target_speed : w.speed;
       u.delta = w.delta;
@@ -746,8 +734,6 @@ struct Simulator::Impl {
       }
       v.push_back(u);
     }
-    if (egos != 1) throw InputError("initial state: vehicles: need exactly one vehicle of kind \"ego\", got " +
-                                    std::to_string(egos));
     reset_metrics();
   }
 
@@ -781,6 +767,110 @@ struct Simulator::Impl {
     }
   }
 };
+
+void validate(const InitialState& s, const std::string& where) {
+  if (s.lanes < 1 || s.lanes > kMaxLanes)
+    throw InputError(fmt::format("{}.lanes: must be in 1..{}, got {}", where, kMaxLanes, s.lanes));
+  if (s.vehicles.size() > static_cast<std::size_t>(kMaxVehicles) + 1)
+    throw InputError(fmt::format("{}.vehicles: at most {} vehicles besides the ego, got {}", where, kMaxVehicles,
+                                 s.vehicles.size() - 1));
+  int egos = 0;
+  for (std::size_t k = 0; k < s.vehicles.size(); ++k) {
+    const VehicleInit& w = s.vehicles[k];
+    const std::string at = fmt::format("{}.vehicles[{}]", where, k);
+    for (double q : {w.x, w.y, w.heading, w.speed, w.length, w.width, w.delta, w.timer, w.target_speed})
+      if (!std::isfinite(q)) throw InputError(at + ": non-finite number");
+    if (std::abs(w.speed) > 100.0) throw InputError(fmt::format("{}.speed: must be within ±100 [m/s], got {}", at, w.speed));
+    if (w.target_speed > 100.0) throw InputError(fmt::format("{}.target_speed: must be at most 100 [m/s], got {}", at, w.target_speed));
+    if (!(w.length > 0) || !(w.width > 0)) throw InputError(at + ": length/width must be > 0");
+    if (w.lane < -1 || w.lane >= s.lanes) throw InputError(fmt::format("{}.lane: out of range, got {}", at, w.lane));
+    if (w.target_lane < -1 || w.target_lane >= s.lanes)
+      throw InputError(fmt::format("{}.target_lane: out of range, got {}", at, w.target_lane));
+    for (std::size_t j = 0; j < k; ++j)
+      if (s.vehicles[j].id == w.id) throw InputError(fmt::format("{}.id: duplicate id {}", at, w.id));
+    egos += w.is_ego ? 1 : 0;
+  }
+  if (egos != 1)
+    throw InputError(fmt::format("{}.vehicles: need exactly one vehicle of kind \"ego\", got {}", where, egos));
+}
+
+void validate(const SimConfig& c, const std::string& where) {
+  auto bad = [&where](const std::string& key, const std::string& why) { throw InputError(where + "." + key + ": " + why); };
+  // value in [lo, hi] (and finite); `why` says so in the message
+  auto in = [&bad](double v, double lo, double hi, const std::string& key, const char* why) {
+    if (!std::isfinite(v) || v < lo || v > hi) bad(key, fmt::format("{}, got {}", why, v));
+  };
+  auto above = [&bad](double v, double lo, const std::string& key, const char* why) {
+    if (!std::isfinite(v) || !(v > lo)) bad(key, fmt::format("{}, got {}", why, v));
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (c.lanes < 1 || c.lanes > kMaxLanes) bad("lanes", fmt::format("must be in 1..{}, got {}", kMaxLanes, c.lanes));
+  above(c.lane_width, 0.0, "lane_width", "must be > 0 [m]");
+  above(c.speed_limit, 0.0, "speed_limit", "must be > 0 [m/s]");
+  if (c.vehicles_count < 0 || c.vehicles_count > kMaxVehicles)
+    bad("vehicles_count", fmt::format("must be in 0..{}, got {}", kMaxVehicles, c.vehicles_count));
+  above(c.density, 0.0, "density", "must be > 0");
+  above(c.simulation_frequency, 0.0, "simulation_frequency", "must be > 0 [Hz]");
+  in(c.simulation_frequency, 0.0, 1000.0, "simulation_frequency", "must be at most 1000 [Hz]");
+  if (!std::isfinite(c.policy_frequency) || !(c.policy_frequency > 0) || c.policy_frequency > c.simulation_frequency)
+    bad("policy_frequency", fmt::format("must be in (0, simulation_frequency], got {}", c.policy_frequency));
+  above(c.duration, 0.0, "duration", "must be > 0 [s]");
+  if (c.duration * c.simulation_frequency > kMaxFrames)
+    bad("duration", fmt::format("{} s at {} Hz is more than {} frames", c.duration, c.simulation_frequency, kMaxFrames));
+  in(c.ego_initial_speed, 0.0, 100.0, "ego_initial_speed", "must be in [0, 100] [m/s]");
+  if (c.ego_initial_lane < -1 || c.ego_initial_lane >= c.lanes)
+    bad("ego_initial_lane", fmt::format("must be in 0..lanes-1 (or -1: random), got {}", c.ego_initial_lane));
+  above(c.ego_spacing, 0.0, "ego_spacing", "must be > 0");
+  above(c.max_acceleration, 0.0, "max_acceleration", "must be > 0 [m/s^2]");
+  if (!std::isfinite(c.max_steering) || !(c.max_steering > 0) || c.max_steering > M_PI / 2)
+    bad("max_steering", fmt::format("must be in (0, pi/2] [rad], got {}", c.max_steering));
+  if (c.target_speeds.empty()) bad("target_speeds", "must not be empty");
+  for (std::size_t i = 0; i < c.target_speeds.size(); ++i)
+    in(c.target_speeds[i], 0.0, 100.0, fmt::format("target_speeds[{}]", i), "must be in [0, 100] [m/s]");
+  const NdeParams& n = c.nde;
+  in(n.v0_mean, 0.0, 100.0, "nde.v0_mean", "must be in [0, 100] [m/s]");
+  in(n.v0_sd, 0.0, kInf, "nde.v0_sd", "must be >= 0 [m/s]");
+  in(n.v0_min, 0.0, 100.0, "nde.v0_min", "must be in [0, 100] [m/s]");
+  in(n.v0_max, n.v0_min, 100.0, "nde.v0_max", "must be in [v0_min, 100] [m/s]");
+  above(n.headway_median, 0.0, "nde.headway_median", "must be > 0 [s]");
+  in(n.headway_sigma_ln, 0.0, kInf, "nde.headway_sigma_ln", "must be >= 0");
+  in(n.headway_min, 0.0, kInf, "nde.headway_min", "must be >= 0 [s]");
+  in(n.jam_gap, 0.0, kInf, "nde.jam_gap", "must be >= 0 [m]");
+  above(n.acc_max, 0.0, "nde.acc_max", "must be > 0 [m/s^2]");
+  above(n.comfort_brake, 0.0, "nde.comfort_brake", "must be > 0 [m/s^2]");
+  above(n.acc_limit, 0.0, "nde.acc_limit", "must be > 0 [m/s^2]");
+  in(n.noise_sd, 0.0, kInf, "nde.noise_sd", "must be >= 0 [m/s^2]");
+  above(n.noise_tau, 0.0, "nde.noise_tau", "must be > 0 [s]");
+  above(n.lc_decision_period, 0.0, "nde.lc_decision_period", "must be > 0 [s]");
+  in(n.lc_politeness, 0.0, kInf, "nde.lc_politeness", "must be >= 0");
+  in(n.lc_min_gain, -kInf, kInf, "nde.lc_min_gain", "must be finite [m/s^2]");
+  in(n.lc_max_braking, 0.0, kInf, "nde.lc_max_braking", "must be >= 0 [m/s^2]");
+  above(n.lc_gain_scale, 0.0, "nde.lc_gain_scale", "must be > 0 [m/s^2]");
+  in(n.lc_prob_max, 0.0, 1.0, "nde.lc_prob_max", "must be in [0, 1]");
+  in(n.lc_leader_range, 0.0, kInf, "nde.lc_leader_range", "must be >= 0 [m]");
+  in(n.lc_min_speed, 0.0, kInf, "nde.lc_min_speed", "must be >= 0 [m/s]");
+  in(n.spawn_cf_share, 0.0, 1.0, "nde.spawn_cf_share", "must be in [0, 1]");
+  in(n.spawn_ff_gap_min, 0.0, kInf, "nde.spawn_ff_gap_min", "must be >= 0 [m]");
+  in(n.spawn_ff_gap_span, 0.0, kInf, "nde.spawn_ff_gap_span", "must be >= 0 [m]");
+  const IdmParams& d = c.idm;
+  above(d.comfort_acc_max, 0.0, "idm.comfort_acc_max", "must be > 0 [m/s^2]");
+  in(d.comfort_acc_min, -kInf, -1e-9, "idm.comfort_acc_min", "must be < 0 [m/s^2] (a deceleration)");
+  in(d.distance_wanted, 0.0, kInf, "idm.distance_wanted", "must be >= 0 [m]");
+  in(d.time_wanted, 0.0, kInf, "idm.time_wanted", "must be >= 0 [s]");
+  above(d.acc_max, 0.0, "idm.acc_max", "must be > 0 [m/s^2]");
+  in(d.politeness, 0.0, kInf, "idm.politeness", "must be >= 0");
+  in(d.lane_change_min_acc_gain, -kInf, kInf, "idm.lane_change_min_acc_gain", "must be finite [m/s^2]");
+  in(d.lane_change_max_braking_imposed, 0.0, kInf, "idm.lane_change_max_braking_imposed", "must be >= 0 [m/s^2]");
+  above(d.lane_change_delay, 0.0, "idm.lane_change_delay", "must be > 0 [s]");
+  const MetricsParams& m = c.metrics;
+  in(m.rss_rho, 0.0, kInf, "metrics.rss_rho", "must be >= 0 [s]");
+  in(m.rss_accel, 0.0, kInf, "metrics.rss_accel", "must be >= 0 [m/s^2]");
+  above(m.rss_brake_min, 0.0, "metrics.rss_brake_min", "must be > 0 [m/s^2]");
+  above(m.rss_brake_max, 0.0, "metrics.rss_brake_max", "must be > 0 [m/s^2]");
+  in(m.sandwich_headway, 0.0, kInf, "metrics.sandwich_headway", "must be >= 0 [s]");
+  in(m.sandwich_min_gap, 0.0, kInf, "metrics.sandwich_min_gap", "must be >= 0 [m]");
+}
+
 
 Simulator::Simulator(SimConfig config) : impl_(std::make_unique<Impl>(std::move(config))) { reset(); }
 Simulator::~Simulator() = default;

@@ -108,6 +108,16 @@ struct SimConfig {
   MetricsParams metrics;               ///< metric parameters
 };
 
+/// Most frames one episode may have (duration x simulation_frequency).
+inline constexpr double kMaxFrames = 1e8;
+/// Most lanes and other vehicles a simulation may have.
+inline constexpr int kMaxLanes = 16;
+inline constexpr int kMaxVehicles = 1000;
+
+/// Throws lgl::InputError "<where>.<key>: <why>" for the first field of `config` outside its range (e.g. a
+/// negative lane width, an NDE v0_min above v0_max, more than kMaxFrames frames, a non-finite value).
+void validate(const SimConfig& config, const std::string& where = "SimConfig");
+
 /// Full state of one vehicle for starting from an exact given state (golden traces, `lgl sim --init`).
 struct VehicleInit {
   int id = 0;                 ///< vehicle id
@@ -130,6 +140,11 @@ struct InitialState {
   int lanes = 4;
   std::vector<VehicleInit> vehicles;
 };
+
+/// Throws lgl::InputError "<where>.<field>: <why>" if `state` cannot start a simulation: lanes outside
+/// 1..kMaxLanes, too many vehicles, a non-finite number, a lane out of range, a duplicate id, not exactly
+/// one ego.
+void validate(const InitialState& state, const std::string& where = "initial state");
 
 /// Per-frame ego measurements (docs/sim.md). TTC is +inf when there is no such car or it is not closing.
 struct FrameMetrics {
