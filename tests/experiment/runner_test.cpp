@@ -335,6 +335,11 @@ TEST(ExperimentConfigCheck, YamlConfigIsReadAndBadFilesAreNamed) {
   const std::string m = message(badval.string());
   EXPECT_NE(m.find("badval.yaml"), std::string::npos) << m;
   EXPECT_NE(m.find("episodes"), std::string::npos) << m;
+  const fs::path range = out / "range.yaml";  // a value of the right type out of range: named with its file
+  std::ofstream(range) << "horizon: 100000\n";
+  EXPECT_NE(message(range.string()).find("range.yaml: horizon: must be in 1..64"), std::string::npos)
+      << message(range.string());
+  EXPECT_NE(message(out.string()).find("is a directory"), std::string::npos);
   const fs::path notlist = out / "notlist.yaml";
   std::ofstream(notlist) << "densities: 1.0\n";
   EXPECT_NE(message(notlist.string()).find("densities"), std::string::npos);
@@ -368,6 +373,21 @@ TEST(ExperimentConfigCheck, UnreadablePreferenceFileFailsBeforeAnythingIsWritten
   } catch (const lgl::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("broken.pref"), std::string::npos) << e.what();
   }
+  // Files that parse but cannot work in an episode: no entries, a car the perception never names, a directory.
+  std::ofstream(out / "empty.pref") << "# nothing\n";
+  std::ofstream(out / "named.pref") << "1 : F on(ego, leftmost)\n-1 : F on(zz, 1)\n";
+  fs::create_directories(out / "dir.pref");
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"empty", "empty.pref: no preference entries"}, {"named", "named.pref:2: names car 'zz'"}, {"dir", "is a directory"}};
+  for (const auto& [name, expected] : cases) {
+    c.preferences = {name};
+    try {
+      (void)make_episode_fn(c);
+      ADD_FAILURE() << name << ": expected lgl::InputError";
+    } catch (const lgl::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  }
   fs::remove_all(out);
 }
 
@@ -381,6 +401,26 @@ TEST(ExperimentConfigCheck, DqnNeedsTheProgram) {
   } catch (const lgl::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/lgl-dqn"), std::string::npos) << e.what();
   }
+}
+
+TEST(ExperimentConfigCheck, ACorruptDqnModelFailsBeforeAnyEpisode) {
+  const fs::path dqn = fs::path(LGL_CLI).parent_path() / "lgl-dqn";
+  if (!fs::exists(dqn)) GTEST_SKIP() << "built without libtorch: no lgl-dqn";
+  const fs::path dir = fresh_dir("corrupt_model");
+  fs::create_directories(dir);
+  std::ofstream(dir / "m.pt") << "garbage";
+  ExperimentConfig c;
+  c.agents = {"dqn"};
+  c.densities = {1.0};
+  c.dqn_binary = dqn.string();
+  c.dqn_model = (dir / "m.pt").string();
+  try {
+    (void)make_episode_fn(c);
+    FAIL() << "expected lgl::InputError";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("m.pt' does not load"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 namespace {

@@ -95,7 +95,10 @@ TEST(ScenarioJson, ErrorsNameTheJsonPath) {
       {[](json& j) { j.erase("actions"); }, "missing field \"actions\""},
       {[](json& j) { j["cars"] = {"c1", "ego", "c2"}; }, "cars[0]: must be \"ego\""},
       {[](json& j) { j["cars"] = {"ego", "c1", "c1"}; }, "cars[2]: duplicate car 'c1'"},
-      {[](json& j) { j["lanes"] = 0; }, "lanes: must be >= 1"},
+      {[](json& j) { j["lanes"] = 0; }, "lanes: must be in 1..16, got 0"},
+      {[](json& j) { j["lanes"] = 1000000000; }, "lanes: must be in 1..16"},  // a formula over lanes would not end
+      {[](json& j) { j["foo"] = 1; }, "foo: unknown key"},
+      {[](json& j) { j["states"][0]["colour"] = "red"; }, "states[0].colour: unknown key"},
       {[](json& j) { j.erase("states"); }, "missing field \"states\""},
       {[](json& j) { j["states"] = json::array(); }, "states: expected a non-empty array"},
   };

@@ -90,6 +90,9 @@ TEST(ReasonCli, BadInputNamesTheField) {
       {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 1e999, "length": 5}]})", "bad_8.json: bad JSON"},
       // numbers that overflow inside: a budget past the clock's range, utilities past double or int
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "time_budget": 1e12})", "time_budget: must be at most 3600 s"},
+      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": -25}]})", "cars[0].v: expected a speed >= 0"},
+      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 25}], "selection": {"rear_range": -10}})",
+       "selection.rear_range"},
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "weights": {"w1": 1e308}})", "weights.w1"},
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "weights": {"w3": -5}})", "weights.w3: must be >= 0"},
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "preferences": ["2147483647 : true"]})",

@@ -130,6 +130,11 @@ ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
     else if (key == "dqn_model") c.dqn_model = yaml_as<std::string>(v, where, "a path");
     else throw InputError(fmt::format("{}: unknown key '{}'", path, key));
   }
+  try {  // a value out of range is named with its file (flags are checked again after they override it)
+    validate(c);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", path, e.what()));
+  }
   return c;
 }
 
@@ -367,7 +372,15 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
     for (const std::string& name : config.preferences) {
       if (name == "none") continue;
       const fs::path path = fs::path(config.preferences_dir) / (name + ".pref");
-      (*prefs)[name] = htsl::parse_preferences(read_text(path, "preferences"), path.string());
+      auto& set = (*prefs)[name] = htsl::parse_preferences(read_text(path, "preferences"), path.string());
+      if (set.empty()) throw InputError(fmt::format("{}: no preference entries ('<integer> : formula')", path.string()));
+      // In an episode the other cars are named per cycle by the perception: a preference can name only
+      // the ego; one naming another car would fail every reasoning call (each cycle a fallback).
+      for (const htsl::Preference& p : set)
+        for (const std::string& car : htsl::car_constants(*p.formula))
+          if (car != "ego")
+            throw InputError(fmt::format("{}: names car '{}'; in an episode a preference can name only `ego` (use a "
+                                         "car variable, e.g. `exists c: ...`)", p.source, car));
     }
   }
   const bool want_dqn = std::find(config.agents.begin(), config.agents.end(), "dqn") != config.agents.end();
@@ -383,6 +396,17 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
     const auto [help, status] = lgl::run_command(shell_quote(dqn_binary.string()) + " run --help 2>/dev/null");
     if (status != 0 || help.find("--row-json") == std::string::npos)
       throw InputError(fmt::format("dqn_binary: '{}' has no 'run --row-json' (an older lgl-dqn? rebuild it)", dqn_binary.string()));
+    // Each model loads: a corrupt file is bad input now, not a failure in the first DQN episode.
+    for (double d : config.densities) {
+      const std::string model = dqn_model_for(config, d);
+      const auto [out, st] = lgl::run_command(fmt::format(
+          "{} run --agent dqn --model {} --env paper --density {} --duration 0.2 --episodes 1 --quiet 2>&1",
+          shell_quote(dqn_binary.string()), shell_quote(model), d));
+      if (st != 0) {
+        std::string why = out.substr(0, out.find('\n'));
+        throw InputError(fmt::format("dqn_model: '{}' does not load for density {}: {}", model, d, why));
+      }
+    }
   }
   agents::AgentOptions options;
   options.time_budget = config.time_budget;

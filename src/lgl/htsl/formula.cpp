@@ -1,5 +1,7 @@
 #include "lgl/htsl/formula.hpp"
 
+#include <algorithm>
+
 namespace lgl::htsl {
 
 const char* to_string(Sort sort) {
@@ -35,6 +37,21 @@ bool is_state_formula(const Formula& f) {
   for (const FormulaPtr& c : f.children)
     if (c && !is_state_formula(*c)) return false;
   return true;
+}
+
+namespace {
+void collect_cars(const Formula& f, std::vector<std::string>& out) {
+  for (const Term& t : f.terms)
+    if (t.kind == Term::Kind::kCar && std::find(out.begin(), out.end(), t.name) == out.end()) out.push_back(t.name);
+  for (const FormulaPtr& c : f.children)
+    if (c) collect_cars(*c, out);
+}
+}  // namespace
+
+std::vector<std::string> car_constants(const Formula& f) {
+  std::vector<std::string> out;
+  collect_cars(f, out);
+  return out;
 }
 
 }  // namespace lgl::htsl

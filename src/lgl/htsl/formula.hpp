@@ -67,6 +67,9 @@ bool equal(const Formula& a, const Formula& b);
 /// True if the formula contains no X, F, G or U (a state formula, as a goal's phi must be).
 bool is_state_formula(const Formula& f);
 
+/// The car constants the formula names (each once, in order of first appearance), e.g. {"ego", "c2"}.
+std::vector<std::string> car_constants(const Formula& f);
+
 /// A user preference `u : phi`.
 /// Largest |u| of a preference `u : phi`, so that utility sums stay far from integer overflow.
 inline constexpr int kMaxPreferenceUtility = 1000000;

@@ -74,6 +74,9 @@ struct LogicalState {
   bool operator==(const LogicalState&) const = default;
 };
 
+/// Most lanes a road of the logical model may have (files and JSON inputs are checked against it).
+inline constexpr int kMaxLanes = 16;
+
 /// A logical scenario S_0, A_0, S_1, ..., S_n over a fixed set of cars and lanes.
 /// A single logical snapshot is a scenario with one state and no actions.
 struct Scenario {

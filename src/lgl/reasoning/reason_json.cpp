@@ -75,6 +75,7 @@ htsl::Scenario snapshot_from_cars(const json& cars, int lanes, const htsl::RssPa
     car.s = get_number(c["s"], w + ".s");
     if (!c.contains("v")) throw InputError(w + ".v: missing");
     car.v = get_number(c["v"], w + ".v");
+    if (car.v < 0) throw InputError(w + ".v: expected a speed >= 0 [m/s]");  // RSS distances assume driving forward
     if (c.contains("length")) {
       car.length = get_number(c["length"], w + ".length");
       if (car.length <= 0) throw InputError(w + ".length: expected a positive number");
@@ -148,7 +149,7 @@ ReasonInput reason_input_from_json(const json& doc) {
                        "rss", "selection", "prediction"});
   ReasonInput in;
   if (!doc.contains("lanes")) throw InputError("lanes: missing");
-  const int lanes = get_int(doc["lanes"], "lanes", 1, 16);
+  const int lanes = get_int(doc["lanes"], "lanes", 1, htsl::kMaxLanes);
   if (doc.contains("rss")) {
     const json& r = need_object(doc["rss"], "rss");
     check_keys(r, "rss", {"rho", "a_accel", "a_brake_min", "a_brake_max"});
@@ -168,6 +169,8 @@ ReasonInput reason_input_from_json(const json& doc) {
     check_keys(r, "selection", {"front_range", "rear_range"});
     if (r.contains("front_range")) sel.front_range = get_number(r["front_range"], "selection.front_range");
     if (r.contains("rear_range")) sel.rear_range = get_number(r["rear_range"], "selection.rear_range");
+    if (sel.front_range < 0) throw InputError("selection.front_range: expected a distance >= 0 [m]");
+    if (sel.rear_range < 0) throw InputError("selection.rear_range: expected a distance >= 0 [m]");
   }
   const bool has_cars = doc.contains("cars");
   const bool has_snap = doc.contains("snapshot");
