@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -159,7 +160,7 @@ void add_run_commands(CLI::App& app) {
       ->check(CLI::IsMember({"lgl", "lattice", "idm-mobil", "dqn"}))
       ->capture_default_str();
   run_cmd->add_option("--density", opt->density, "vehicles density (paper: 1.0 high, 0.5 low)")->capture_default_str();
-  run_cmd->add_option("--seed", opt->seed, "episode seed")->capture_default_str();
+  run_cmd->add_option("--seed", opt->seed, "episode seed")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
   run_cmd->add_option("--out", opt->out, "directory for trace.csv (and drawings)");
   run_cmd->add_option("--time-budget", opt->time_budget,
                       "LGL: wall-clock budget of one reasoning call [s]; <= 0 = none (deterministic)")
@@ -187,7 +188,7 @@ void add_run_commands(CLI::App& app) {
 
   auto demo = std::make_shared<RunOptions>();
   CLI::App* demo_cmd = app.add_subcommand("demo", "one 60 s LGL+Lattice episode at density 1.0; writes out/demo/");
-  demo_cmd->add_option("--seed", demo->seed, "episode seed")->capture_default_str();
+  demo_cmd->add_option("--seed", demo->seed, "episode seed")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
   demo_cmd->add_option("--out", demo->out, "output directory")->capture_default_str();
   demo_cmd->add_option("--horizon", demo->horizon, "reasoning horizon H [steps]")->capture_default_str();
   demo->out = "out/demo";

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <limits>
 #include <string>
 #include <unistd.h>
 
@@ -209,18 +210,24 @@ void add_sim_commands(CLI::App& app) {
   auto opts = std::make_shared<SimOptions>();
   CLI::App* cmd = app.add_subcommand("sim", "Run a highway episode and write a per-frame trace");
   cmd->add_option("--config", opts->config, "SimConfig YAML file (config/sim.yaml)");
-  cmd->add_option("--seed", opts->seed, "episode seed (default: the config's)")->each([opts](const std::string&) {
-    opts->seed_given = true;
-  });
-  cmd->add_option("--trace", opts->trace, "write frame,id,x,y,heading,speed,lane,crashed CSV here");
-  cmd->add_option("--controller", opts->controller, "ego controller for random episodes: idle (meta IDLE) | idm");
-  cmd->add_option("--init", opts->init, "start from an exact state JSON (golden-trace format)");
-  cmd->add_option("--steps", opts->steps, "number of simulation frames to run (required with --init)");
-  cmd->add_option("--ego-action", opts->ego_action, "hold this continuous ego command ACC,STEER [m/s^2, rad]");
-  cmd->add_flag("--float32-action", opts->float32_action,
-                "quantise the ego command like HighwayEnv's float32 ContinuousAction (+-5 m/s^2, +-pi/4)");
-  cmd->add_flag("--calibrate", opts->calibrate, "print traffic statistics beside the NDE targets");
-  cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate");
+  CLI::Option* seed = cmd->add_option("--seed", opts->seed, "episode seed (default: the config's)")
+                          ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))
+                          ->each([opts](const std::string&) { opts->seed_given = true; });
+  CLI::Option* trace = cmd->add_option("--trace", opts->trace, "write frame,id,x,y,heading,speed,lane,crashed CSV here");
+  CLI::Option* controller =
+      cmd->add_option("--controller", opts->controller, "ego controller for random episodes: idle (meta IDLE) | idm");
+  CLI::Option* init = cmd->add_option("--init", opts->init, "start from an exact state JSON (golden-trace format)");
+  CLI::Option* steps = cmd->add_option("--steps", opts->steps, "number of simulation frames to run (required with --init)");
+  CLI::Option* action =
+      cmd->add_option("--ego-action", opts->ego_action, "hold this continuous ego command ACC,STEER [m/s^2, rad]");
+  CLI::Option* f32 = cmd->add_flag("--float32-action", opts->float32_action,
+                                   "quantise the ego command like HighwayEnv's float32 ContinuousAction (+-5 m/s^2, +-pi/4)");
+  CLI::Option* calibrate = cmd->add_flag("--calibrate", opts->calibrate, "print traffic statistics beside the NDE targets");
+  CLI::Option* episodes = cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate");
+  // Options a mode does not use are errors, not silently ignored.
+  for (CLI::Option* o : {trace, controller, init, steps, action, f32}) calibrate->excludes(o);
+  for (CLI::Option* o : {seed, controller}) init->excludes(o);
+  episodes->needs(calibrate);
   cmd->callback([opts]() { run_sim(*opts); });
 }
 

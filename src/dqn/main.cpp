@@ -11,6 +11,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <limits>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -246,7 +247,7 @@ int main(int argc, char** argv) {
   TrainArgs ta;
   auto* tr = app.add_subcommand("train-dqn", "Train a DQN agent; progress on stderr; checkpoints every K steps");
   tr->add_option("--steps", ta.steps, "Total env steps (decisions)")->capture_default_str();
-  tr->add_option("--seed", ta.seed, "Seed of weights, exploration, replay sampling and episodes")->capture_default_str();
+  tr->add_option("--seed", ta.seed, "Seed of weights, exploration, replay sampling and episodes")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
   tr->add_option("--out", ta.out, "Model file to write (network only)")->required();
   tr->add_option("--checkpoint", ta.checkpoint, "Checkpoint file (default: <out>.ckpt)");
   tr->add_option("--checkpoint-every", ta.checkpoint_every, "Env steps between checkpoints")->capture_default_str();
@@ -257,7 +258,7 @@ int main(int argc, char** argv) {
   auto* rn = app.add_subcommand("run", "Evaluate the greedy DQN policy (or a baseline) and print metrics");
   rn->add_option("--agent", ra.agent, "dqn | dqn-untrained | random")->capture_default_str();
   rn->add_option("--model", ra.model, "Model file from train-dqn");
-  rn->add_option("--seed", ra.seed, "Seed of the first episode (episode i uses seed + i)")->capture_default_str();
+  rn->add_option("--seed", ra.seed, "Seed of the first episode (episode i uses seed + i)")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
   rn->add_option("--episodes", ra.episodes, "Episodes to run")->capture_default_str();
   rn->add_flag("--quiet", ra.quiet, "Summary line only");
   rn->add_flag("--row-json", ra.row_json, "Print the episode as one `lgl experiment` result row (JSON line) only");

@@ -208,6 +208,11 @@ TEST(SimCli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
   std::ofstream(js) << R"({"lanes": 4, "vehicles": [{"id": "0", "kind": "ego", "x": 1, "y": 0, "speed": null}]})";
   EXPECT_EQ(run("sim --init " + js + " --steps 3 --trace " + out, &err), 2);
   EXPECT_NE(err.find("vehicles[0].speed"), std::string::npos) << err;
+  // an option the mode does not use is an error, not silently ignored
+  EXPECT_EQ(run("sim --calibrate --episodes 1 --trace " + out, &err), 2);
+  EXPECT_NE(err.find("--trace excludes --calibrate"), std::string::npos) << err;
+  EXPECT_EQ(run("sim --init " + init + " --steps 5 --seed 3 --trace " + out, &err), 2);
+  EXPECT_NE(err.find("--seed excludes --init"), std::string::npos) << err;
   EXPECT_FALSE(std::ifstream(out).good());  // nothing written
 }
 
