@@ -126,7 +126,7 @@ TEST(ExperimentSummary, SummariseDirMergesResultFilesAndWritesJson) {
   EXPECT_THROW(summarise_dir(dir.string()), lgl::InputError);  // no results file
   auto write = [&](const std::string& name, const std::vector<EpisodeRow>& rows) {
     std::ofstream f(dir / name);
-    f << R"({"header":{"study":"table1"}})" << "\n";
+    f << R"({"header":{"study":"table1","row_format":2,"duration":60.0}})" << "\n";
     for (const EpisodeRow& r : rows) f << to_json(r).dump() << "\n";
   };
   write("results.jsonl", {row("lgl", 1.0, 1, 20.0, 1.0, true, 0, {1, 0, 0, 0}),
@@ -144,5 +144,22 @@ TEST(ExperimentSummary, SummariseDirMergesResultFilesAndWritesJson) {
   EXPECT_TRUE(j["groups"][1]["ave_speed"]["sd"].is_null());  // n = 1
   EXPECT_TRUE(j["groups"][1]["rightmost_lane_share"]["mean"].is_null());  // not measured
   EXPECT_FALSE(fs::exists(dir / "summary.json.tmp"));
+  // Not summarised as if measured: a foreign header, or a row no episode can have (named by file and line).
+  auto message = [&] {
+    try {
+      (void)summarise_dir(dir.string());
+    } catch (const lgl::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"foo","row_format":2,"duration":60.0}})" << "\n";
+  EXPECT_NE(message().find("dqn.jsonl: header"), std::string::npos) << message();
+  std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"table1","duration":60.0}})" << "\n";
+  EXPECT_NE(message().find("row_format"), std::string::npos) << message();
+  EpisodeRow odd = row("dqn", 1.0, 1, 28.0, 0.5, false, 0, {});
+  odd.density = -1.0;
+  write("dqn.jsonl", {odd});
+  EXPECT_NE(message().find("dqn.jsonl:2: field 'density': must be > 0"), std::string::npos) << message();
   fs::remove_all(dir);
 }

@@ -203,10 +203,13 @@ std::string read_text(const fs::path& path, const char* what) {
 
 }  // namespace
 
+// The row fields' version (see fingerprint).
+constexpr int kRowFormat = 2;
+
 nlohmann::json fingerprint(const ExperimentConfig& c) {
   // row_format 2: every row's fields from the simulator's metrics (DQN rows from lgl-dqn --row-json; before,
   // DQN rows lacked lane shares and directions): files of the older format are not resumed.
-  nlohmann::json fp{{"study", to_string(c.study)}, {"row_format", 2}, {"duration", c.duration}, {"horizon", c.horizon},
+  nlohmann::json fp{{"study", to_string(c.study)}, {"row_format", kRowFormat}, {"duration", c.duration}, {"horizon", c.horizon},
                     {"time_budget", c.time_budget}, {"w3", c.w3}, {"dqn_model", c.dqn_model}};
   if (c.study == Study::kPreferences) {
     // The preference texts themselves: an edited .pref file must not be mixed with rows of the old one.
@@ -326,6 +329,25 @@ EpisodeRow row_from_json(const nlohmann::json& j, const std::string& where) {
   get("mean_lane", r.mean_lane, &nlohmann::json::is_number, "a number");
   get("fallback_cycles", r.fallback_cycles, &nlohmann::json::is_number_integer, "an integer");
   get("wall_time", r.wall_time, &nlohmann::json::is_number, "a number");
+  // Values no episode can have (a hand-edited or foreign file): the tables would print them as measured.
+  auto bad = [&](const char* key, const char* why) { throw InputError(fmt::format("{}: field '{}': {}", where, key, why)); };
+  if (!std::isfinite(r.density) || !(r.density > 0)) bad("density", "must be > 0");
+  if (!std::isfinite(r.sim_time) || r.sim_time < 0) bad("sim_time", "must be >= 0 [s]");
+  if (r.frames < 0) bad("frames", "must be >= 0");
+  if (!std::isfinite(r.mean_speed) || std::abs(r.mean_speed) > 1000) bad("mean_speed", "must be within ±1000 [m/s]");
+  for (const auto& [key, ttc] : {std::pair{"min_ttc_front", r.min_ttc_front}, std::pair{"min_ttc_rear", r.min_ttc_rear}})
+    if (ttc && !(*ttc >= 0)) bad(key, "must be >= 0 [s] or null");
+  for (const auto& [key, n] : {std::pair{"lane_changes", r.lane_changes}, std::pair{"overtakes_left", r.overtakes_left},
+                               std::pair{"overtakes_right", r.overtakes_right},
+                               std::pair{"rss_violation_frames", r.rss_violation_frames}})
+    if (n < 0) bad(key, "must be >= 0");
+  if (r.fallback_cycles < 0) bad("fallback_cycles", "must be >= 0");
+  if (r.lane_changes_left < -1 || r.lane_changes_right < -1) bad("lane_changes_left/right", "must be >= -1");
+  for (double s : r.lane_time_share)
+    if (!(s >= 0 && s <= 1)) bad("lane_time_share", "shares must be in [0, 1]");
+  if (r.sandwiched_time && !(*r.sandwiched_time >= 0)) bad("sandwiched_time", "must be >= 0 [s] or null");
+  if (!std::isfinite(r.mean_lane) || r.mean_lane < -1) bad("mean_lane", "must be >= -1");
+  if (!std::isfinite(r.wall_time) || r.wall_time < 0) bad("wall_time", "must be >= 0 [s]");
   return r;
 }
 
@@ -798,6 +820,16 @@ std::string summarise_dir(const std::string& dir) {
   std::string first_file;
   for (const fs::path& f : files) {
     ResultsFile r = read_results(f.string());
+    // The same header check as a resumed run: a file of this lgl's experiment runner, of a known study.
+    const nlohmann::json& h = r.header;
+    if (!h.is_object() || !h.contains("study") || !h["study"].is_string() ||
+        (h["study"] != "table1" && h["study"] != "preferences"))
+      throw InputError(fmt::format("{}: header: not an `lgl experiment` header (no study table1 or preferences)", f.string()));
+    if (h.value("row_format", nlohmann::json()) != kRowFormat)
+      throw InputError(fmt::format("{}: header: row_format {} is not this lgl's ({}); re-run the experiment", f.string(),
+                                   h.value("row_format", nlohmann::json()).dump(), kRowFormat));
+    if (!h.contains("duration") || !h["duration"].is_number())
+      throw InputError(fmt::format("{}: header: duration: expected a number [s]", f.string()));
     // Files of one table must describe the same experiment (e.g. a DQN file of another episode length).
     for (const char* key : {"study", "duration"}) {
       if (!r.header.is_object() || !r.header.contains(key)) continue;
