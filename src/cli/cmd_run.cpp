@@ -161,7 +161,7 @@ void add_run_commands(CLI::App& app) {
       ->capture_default_str();
   run_cmd->add_option("--density", opt->density, "vehicles density (paper: 1.0 high, 0.5 low)")->capture_default_str();
   run_cmd->add_option("--seed", opt->seed, "episode seed")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
-  run_cmd->add_option("--out", opt->out, "directory for trace.csv (and drawings)");
+  CLI::Option* out = run_cmd->add_option("--out", opt->out, "directory for trace.csv (and drawings); not for dqn");
   run_cmd->add_option("--time-budget", opt->time_budget,
                       "LGL: wall-clock budget of one reasoning call [s]; <= 0 = none (deterministic)")
       ->capture_default_str();
@@ -173,12 +173,16 @@ void add_run_commands(CLI::App& app) {
   run_cmd->add_flag("--no-hold", opt->no_hold, "LGL: on fallback use IDM lane keeping only, not the last trajectory");
   run_cmd->add_option("--w3", opt->w3, "LGL: weight of U_cons (consistency) in the ranking")->capture_default_str();
   run_cmd->add_option("--model", opt->model, "dqn: model file from train-dqn (the run is done by lgl-dqn)");
-  run_cmd->add_option("--episodes", opt->episodes, "dqn: episodes to run (lgl-dqn)");
+  CLI::Option* episodes = run_cmd->add_option("--episodes", opt->episodes, "dqn: episodes to run (lgl-dqn)");
   // `--agent dqn` hands the whole command line to lgl-dqn (libtorch stays out of lgl); its other
   // options (--env, --config, --duration, --traffic, --quiet) are accepted only for that agent.
   run_cmd->allow_extras();
-  run_cmd->callback([opt, run_cmd] {
-    if (opt->agent == "dqn") exec_lgl_dqn();
+  run_cmd->callback([opt, run_cmd, out, episodes] {
+    if (opt->agent == "dqn") {
+      if (out->count() > 0) throw InputError("--out: not for --agent dqn (lgl-dqn writes no trace or drawings)");
+      exec_lgl_dqn();
+    }
+    if (episodes->count() > 0) throw InputError("--episodes: only for --agent dqn (other agents run one episode)");
     if (!run_cmd->remaining().empty())
       throw InputError(fmt::format("run: unknown argument '{}' (only --agent dqn forwards extra options)",
                                    run_cmd->remaining().front()));

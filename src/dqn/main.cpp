@@ -184,6 +184,7 @@ int run(const RunArgs& a) {
   if (a.episodes < 1) throw lgl::InputError("--episodes: must be >= 1");
   if (a.row_json && a.episodes != 1) throw lgl::InputError("--row-json: one episode only (--episodes 1)");
   if (a.row_json && a.agent == "random") throw lgl::InputError("--row-json: needs --agent dqn or dqn-untrained");
+  if (a.agent != "dqn" && !a.model.empty()) throw lgl::InputError("--model: only for --agent dqn (" + a.agent + " uses none)");
   const lgl::sim::SimConfig config = make_config(a.env, a.seed);
   HighwayDqnEnv env(config);
   std::shared_ptr<QLearner> q;

@@ -137,7 +137,7 @@ TEST(Cli, RunWritesATraceAndRejectsBadInput) {
   const std::string bad_density = std::string(LGL_CLI) + " run --agent idm-mobil --density -1 > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(bad_density.c_str())), 2);
   // checked before the episode: a horizon that would hang the reasoner, a budget past the clock's range
-  for (const char* opt : {"--horizon 100000", "--time-budget 1e12", "--time-budget nan", "--seed -1"}) {  // -1 wrapped to 2^64-1
+  for (const char* opt : {"--horizon 100000", "--time-budget 1e12", "--time-budget nan", "--seed -1", "--episodes 3"}) {  // -1 wrapped to 2^64-1; --episodes is for dqn
     const auto [out, status] = lgl::run_command(std::string(LGL_CLI) + " run --agent lgl " + opt + " 2>&1");
     EXPECT_EQ(status, 2) << opt << ": " << out;
   }

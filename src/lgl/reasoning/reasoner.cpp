@@ -58,7 +58,7 @@ int sign(int x) { return (x > 0) - (x < 0); }
 void check_constants(const htsl::Formula& f, const htsl::Scenario& sc, const std::string& where) {
   for (const htsl::Term& t : f.terms) {
     if (t.kind == htsl::Term::Kind::kCar && !sc.car_index(t.name))
-      throw InputError(fmt::format("{}: unknown car '{}'", where, t.name));
+      throw InputError(fmt::format("{}: unknown or unselected car '{}'", where, t.name));
     if (t.kind == htsl::Term::Kind::kAction && !htsl::parse_action(t.name))
       throw InputError(fmt::format("{}: unknown action '{}'", where, t.name));
   }
@@ -113,7 +113,7 @@ void validate(const ReasoningProblem& problem) {
   }
   for (const auto& [car, acts] : problem.predictions) {
     if (car == htsl::kEgo) throw InputError("prediction: the ego's actions are chosen, not predicted");
-    if (!sc.car_index(car)) throw InputError(fmt::format("prediction: unknown car '{}'", car));
+    if (!sc.car_index(car)) throw InputError(fmt::format("prediction: unknown or unselected car '{}'", car));
   }
 }
 
