@@ -217,7 +217,8 @@ void add_sim_commands(CLI::App& app) {
   CLI::Option* controller =
       cmd->add_option("--controller", opts->controller, "ego controller for random episodes: idle (meta IDLE) | idm");
   CLI::Option* init = cmd->add_option("--init", opts->init, "start from an exact state JSON (golden-trace format)");
-  CLI::Option* steps = cmd->add_option("--steps", opts->steps, "number of simulation frames to run (required with --init)");
+  CLI::Option* steps = cmd->add_option("--steps", opts->steps, "number of simulation frames to run (required with --init)")
+                           ->check(CLI::Range(0, std::numeric_limits<int>::max()));
   CLI::Option* action =
       cmd->add_option("--ego-action", opts->ego_action, "hold this continuous ego command ACC,STEER [m/s^2, rad]");
   CLI::Option* f32 = cmd->add_flag("--float32-action", opts->float32_action,

@@ -119,8 +119,13 @@ struct TrainArgs {
 int train(const TrainArgs& a) {
   if (a.out.empty()) throw lgl::InputError("--out: required");
   // Before hours of training: the outputs must not be directories (their folders are created on saving).
-  for (const auto& [option, path] : {std::pair{"--out", a.out}, std::pair{"--checkpoint", a.checkpoint}})
-    if (!path.empty() && fs::is_directory(path)) throw lgl::InputError(fmt::format("{}: '{}' is a directory", option, path));
+  for (const auto& [option, path] : {std::pair{"--out", a.out}, std::pair{"--checkpoint", a.checkpoint}}) {
+    if (path.empty()) continue;
+    if (fs::is_directory(path)) throw lgl::InputError(fmt::format("{}: '{}' is a directory", option, path));
+    std::error_code ec;  // its folder, now rather than when the model is saved
+    if (const fs::path folder = fs::path(path).parent_path(); !folder.empty() && !fs::create_directories(folder, ec) && ec)
+      throw lgl::InputError(fmt::format("{}: cannot create the folder of '{}': {}", option, path, ec.message()));
+  }
   HighwayDqnEnv env(make_config(a.env, a.seed));
   TrainOptions o;
   o.total_timesteps = a.steps;

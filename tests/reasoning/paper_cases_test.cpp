@@ -2,11 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "lgl/evaluation/evaluator.hpp"
 #include "lgl/htsl/evaluator.hpp"
 #include "lgl/htsl/parser.hpp"
 #include "lgl/reasoning/reasoner.hpp"
+#include "lgl/util/error.hpp"
 #include "oracle.hpp"
 #include "test_util.hpp"
 
@@ -235,4 +237,33 @@ TEST(PaperCases, StatsSplitTheSolveTime) {
   ASSERT_EQ(fb.status, ReasoningStatus::kFallback);
   EXPECT_EQ(fb.stats.last_model_ms, 0.0);
   EXPECT_GT(fb.stats.one_step_ms, 0.0);
+}
+
+TEST(ReasoningInput, ParametersAndUtilitiesOutsideTheirRangeAreInputErrors) {
+  // each of these used to give a wrong answer with exit 0 (a budget past the clock's range timed out at once,
+  // utilities wrapped around) or to hang (a huge horizon)
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = snapshot(2, {{"ego", 0}}, {});
+  auto error_of = [&](const lgl::reasoning::ReasoningParams& params) -> std::string {
+    try {
+      lgl::reasoning::Reasoner(params).solve(p);
+    } catch (const lgl::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  lgl::reasoning::ReasoningParams ok;
+  EXPECT_EQ(error_of(ok), "");
+  auto with = [&](auto edit) {
+    lgl::reasoning::ReasoningParams q;
+    edit(q);
+    return error_of(q);
+  };
+  EXPECT_NE(with([](auto& q) { q.horizon = 65; }).find("horizon: must be in 1..64"), std::string::npos);
+  EXPECT_NE(with([](auto& q) { q.time_budget = 1e12; }).find("time_budget"), std::string::npos);
+  EXPECT_NE(with([](auto& q) { q.time_budget = std::nan(""); }).find("time_budget"), std::string::npos);
+  EXPECT_NE(with([](auto& q) { q.w2 = 1e308; }).find("weights.w2"), std::string::npos);
+  EXPECT_NE(with([](auto& q) { q.w3 = -1; }).find("weights.w3"), std::string::npos);
+  for (int i = 0; i < 1001; ++i) p.preferences.push_back(lgl::htsl::parse_preferences("1000000 : true", "t").at(0));
+  EXPECT_NE(error_of(ok).find("preferences: the utilities' magnitudes add up to 1001000000"), std::string::npos);
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -92,6 +93,8 @@ TEST(SimConfigYaml, ValuesOutsideTheirRangeNameTheKey) {
   expect_error_names("idm:\n  comfort_acc_min: 3\n", "t.yaml.idm.comfort_acc_min");
   expect_error_names("idm:\n  time_wanted: -1\n", "t.yaml.idm.time_wanted");
   expect_error_names("metrics:\n  rss_brake_min: 0\n", "t.yaml.metrics.rss_brake_min");
+  expect_error_names("duration: 0.01\n", "less than one frame");  // was a 0-frame episode
+  expect_error_names("simulation_frequency: 1e-300\npolicy_frequency: 1e-300\n", "t.yaml.simulation_frequency");
   EXPECT_NO_THROW(validate(SimConfig{}));  // the defaults are in range
   SimConfig c;
   c.nde.comfort_brake = 0.0;  // a config built in code is checked by the Simulator too
@@ -189,6 +192,27 @@ TEST(SimCli, RandomEpisodeWithControllers) {
   EXPECT_EQ(text.rfind("frame,id,x,y,heading,speed,lane,crashed\n", 0), 0u);
   EXPECT_GT(std::count(text.begin(), text.end(), '\n'), 51 * 100);
   EXPECT_EQ(run("sim --seed 3 --controller idle --trace " + out), 0);
+}
+
+TEST(SimCli, TraceToStdoutRedirectedToAFileKeepsBoth) {
+  // --trace /dev/stdout while stdout is a regular file: the trace, then the metrics JSON, and /dev/stdout is
+  // still the link it was (a rename had replaced it; writing at a separate offset had overwritten the CSV)
+  const std::string file = ::testing::TempDir() + "lgl_sim_stdout.txt";
+  const std::string init = std::string(LGL_SHARED_DIR) + "/data/highway_env/seed_0.init.json";
+  const std::string cmd = std::string(LGL_CLI) + " sim --init " + init + " --steps 3 --trace /dev/stdout > " + file;
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(file);
+  std::string first, line, last;
+  std::getline(in, first);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    last = line;
+    ++rows;
+  }
+  EXPECT_EQ(first, "frame,id,x,y,heading,speed,lane,crashed");
+  EXPECT_EQ(last.rfind("{\"crashed\"", 0), 0u) << last;  // the metrics come after the trace
+  EXPECT_EQ(rows, 4 * 51 + 1);                              // frames 0..3 of 51 vehicles, then the JSON
+  EXPECT_TRUE(std::filesystem::is_symlink("/dev/stdout"));
 }
 
 TEST(SimCli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {

@@ -74,6 +74,16 @@ TEST(Files, ADeviceIsWrittenToNotReplaced) {
   EXPECT_TRUE(fs::is_character_file("/dev/null"));
 }
 
+TEST(Files, ASymlinkIsWrittenThroughAndStaysALink) {
+  // like /dev/stdout -> /proc/self/fd/1 while stdout is a regular file
+  const fs::path d = fresh_dir("link");
+  std::ofstream(d / "target.csv") << "old";
+  fs::create_symlink(d / "target.csv", d / "out.csv");
+  lgl::write_file_atomically((d / "out.csv").string(), "new\n");
+  EXPECT_TRUE(fs::is_symlink(d / "out.csv"));
+  EXPECT_EQ(slurp(d / "target.csv"), "new\n");
+}
+
 TEST(Files, AFifoReceivesTheContentAndStaysAFifo) {
   const fs::path d = fresh_dir("fifo");
   const fs::path fifo = d / "pipe";

@@ -155,8 +155,8 @@ void validate(const ExperimentConfig& c) {
       if (c.densities[j] == d) throw InputError(fmt::format("densities: {} listed twice", d));
   }
   if (c.episodes < 1) throw InputError(fmt::format("episodes: must be >= 1, got {}", c.episodes));
-  if (!std::isfinite(c.duration) || !(c.duration > 0.0) || c.duration > kMaxEpisodeDuration)
-    throw InputError(fmt::format("duration: must be in (0, {}] [s], got {}", kMaxEpisodeDuration, c.duration));
+  if (!std::isfinite(c.duration) || c.duration < 0.1 || c.duration > kMaxEpisodeDuration)
+    throw InputError(fmt::format("duration: must be in [0.1, {}] [s], got {}", kMaxEpisodeDuration, c.duration));
   if (c.jobs < 1 || c.jobs > 64) throw InputError(fmt::format("jobs: must be in 1..64, got {}", c.jobs));
   if (c.horizon < 1 || c.horizon > reasoning::kMaxHorizon)
     throw InputError(fmt::format("horizon: must be in 1..{}, got {}", reasoning::kMaxHorizon, c.horizon));
@@ -285,6 +285,9 @@ nlohmann::json to_json(const EpisodeRow& r) {
 
 EpisodeRow row_from_json(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(fmt::format("{}: expected a JSON object", where));
+  static const nlohmann::json known = to_json(EpisodeRow{});  // the fields a row has
+  for (const auto& [key, value] : j.items())
+    if (!known.contains(key)) throw InputError(fmt::format("{}: unknown field '{}'", where, key));
   auto field = [&](const char* key) -> const nlohmann::json& {
     const auto it = j.find(key);
     if (it == j.end()) throw InputError(fmt::format("{}: missing field '{}'", where, key));

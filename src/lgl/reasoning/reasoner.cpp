@@ -84,6 +84,10 @@ void validate(const ReasoningParams& params) {
 
 void validate(const ReasoningProblem& problem) {
   const htsl::Scenario& sc = problem.snapshot;
+  long long magnitude = 0;  // utility sums (in C++ and in clingo's #sum) must not overflow an int
+  for (const htsl::Preference& p : problem.preferences) magnitude += std::abs(static_cast<long long>(p.utility));
+  if (magnitude > 1'000'000'000)
+    throw InputError(fmt::format("preferences: the utilities' magnitudes add up to {}, more than 1000000000", magnitude));
   if (sc.states.size() != 1)
     throw InputError(fmt::format("snapshot: expected exactly one state, got {}", sc.states.size()));
   try {

@@ -810,13 +810,14 @@ void validate(const SimConfig& c, const std::string& where) {
   if (c.vehicles_count < 0 || c.vehicles_count > kMaxVehicles)
     bad("vehicles_count", fmt::format("must be in 0..{}, got {}", kMaxVehicles, c.vehicles_count));
   above(c.density, 0.0, "density", "must be > 0");
-  above(c.simulation_frequency, 0.0, "simulation_frequency", "must be > 0 [Hz]");
-  in(c.simulation_frequency, 0.0, 1000.0, "simulation_frequency", "must be at most 1000 [Hz]");
-  if (!std::isfinite(c.policy_frequency) || !(c.policy_frequency > 0) || c.policy_frequency > c.simulation_frequency)
-    bad("policy_frequency", fmt::format("must be in (0, simulation_frequency], got {}", c.policy_frequency));
+  in(c.simulation_frequency, 1.0, 1000.0, "simulation_frequency", "must be in [1, 1000] [Hz]");
+  if (!std::isfinite(c.policy_frequency) || c.policy_frequency < 1e-3 || c.policy_frequency > c.simulation_frequency)
+    bad("policy_frequency", fmt::format("must be in [0.001, simulation_frequency] [Hz], got {}", c.policy_frequency));
   above(c.duration, 0.0, "duration", "must be > 0 [s]");
   if (c.duration * c.simulation_frequency > kMaxFrames)
     bad("duration", fmt::format("{} s at {} Hz is more than {} frames", c.duration, c.simulation_frequency, kMaxFrames));
+  if (c.duration * c.simulation_frequency < 1.0)
+    bad("duration", fmt::format("{} s at {} Hz is less than one frame", c.duration, c.simulation_frequency));
   in(c.ego_initial_speed, 0.0, 100.0, "ego_initial_speed", "must be in [0, 100] [m/s]");
   if (c.ego_initial_lane < -1 || c.ego_initial_lane >= c.lanes)
     bad("ego_initial_lane", fmt::format("must be in 0..lanes-1 (or -1: random), got {}", c.ego_initial_lane));

@@ -1,6 +1,7 @@
 #include "lgl/util/files.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -8,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <system_error>
 
@@ -40,7 +42,12 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix) : path_(s
   check_output_path(path_);
   std::error_code ec;
   const fs::file_status st = fs::status(path_, ec);
-  write_path_ = fs::exists(st) && !fs::is_regular_file(st) ? path_ : path_ + std::string(temp_suffix);
+  // Written in place: a device or FIFO, and a symbolic link (/dev/stdout -> /proc/self/fd/1 names the
+  // caller's stdout even when that is a regular file: a rename would replace the link, and renaming onto its
+  // target would detach the file the caller holds open); /proc and /dev paths are never renamed onto.
+  const bool in_place = (fs::exists(st) && !fs::is_regular_file(st)) || fs::is_symlink(fs::symlink_status(path_, ec)) ||
+                        path_.rfind("/dev/", 0) == 0 || path_.rfind("/proc/", 0) == 0;
+  write_path_ = in_place ? path_ : path_ + std::string(temp_suffix);
 }
 
 AtomicFile::~AtomicFile() {
@@ -58,22 +65,49 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
-void write_file_atomically(const std::string& path, std::string_view content, bool durable) {
-  AtomicFile file(path);
-  const int fd = ::open(file.write_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+namespace {
+
+// The descriptor (1 or 2) if `path` is this process's standard output or error (`--trace /dev/stdout`), else -1.
+int standard_stream_of(const std::string& path) {
+  struct stat p {}, s {};
+  if (::stat(path.c_str(), &p) != 0) return -1;
+  for (const int fd : {STDOUT_FILENO, STDERR_FILENO})
+    if (::fstat(fd, &s) == 0 && s.st_dev == p.st_dev && s.st_ino == p.st_ino) return fd;
+  return -1;
+}
+
+// Writes all of `content` to `fd`; 0 or the errno of the failure.
+int write_all(int fd, std::string_view content) {
   const char* p = content.data();
   std::size_t left = content.size();
-  int err = 0;
-  while (left > 0 && err == 0) {
+  while (left > 0) {
     const ssize_t n = ::write(fd, p, left);
     if (n < 0) {
-      if (errno != EINTR) err = errno;
+      if (errno != EINTR) return errno;
       continue;
     }
     p += n;
     left -= static_cast<std::size_t>(n);
   }
+  return 0;
+}
+
+}  // namespace
+
+void write_file_atomically(const std::string& path, std::string_view content, bool durable) {
+  // Our own stdout (even when it is redirected to a regular file): through its descriptor, after what the
+  // program printed so far, so that the two do not overwrite each other at separate offsets.
+  if (const int std_fd = standard_stream_of(path); std_fd >= 0) {
+    std::cout.flush();
+    std::cerr.flush();
+    if (const int err = write_all(std_fd, content); err != 0)
+      throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+    return;
+  }
+  AtomicFile file(path);
+  const int fd = ::open(file.write_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+  int err = write_all(fd, content);
   // fsync on a device or FIFO may fail with EINVAL; only a regular file needs it
   if (err == 0 && durable && file.write_path() != path && ::fsync(fd) != 0) err = errno;
   if (::close(fd) != 0 && err == 0) err = errno;

@@ -16,8 +16,9 @@ void check_output_path(const std::string& path);
 
 /// An output file written under a temporary name beside `path` and renamed into place by commit(), so a
 /// reader sees the old file or the complete new one. A `path` that exists and is not a regular file (a
-/// device such as /dev/stdout or /dev/null, a FIFO) is written directly: renaming onto it would replace
-/// the device. Without commit(), the destructor removes the temporary file.
+/// device such as /dev/null, a FIFO), a symbolic link (/dev/stdout) and any path under /dev or /proc are
+/// written directly: renaming onto them would replace the device or the link. Without commit(), the
+/// destructor removes the temporary file.
 class AtomicFile {
  public:
   /// Throws InputError naming `path` if it is a directory or its folder does not exist.
