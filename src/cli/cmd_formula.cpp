@@ -1,5 +1,4 @@
 // lgl formula check|eval: validate/normalise HTSL goal and preference files, evaluate a formula.
-#include <fstream>
 #include <iostream>
 #include <iterator>
 #include <memory>

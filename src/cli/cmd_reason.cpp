@@ -1,9 +1,7 @@
 // lgl reason: scenario reasoning + evaluation on one JSON input (format: docs/reasoning.md).
-#include <fstream>
 #include <iostream>
 #include <iterator>
 #include <optional>
-#include <sstream>
 #include <string>
 
 #include <fmt/format.h>
@@ -42,16 +40,13 @@ void run_reason(const ReasonOptions& opt) {
   reasoning::ReasonInput in;
   try {
     in = reasoning::reason_input_from_json(doc);
+    reasoning::validate(in.params);  // the file's values, named with the file
   } catch (const InputError& e) {
     throw InputError(fmt::format("{}: {}", opt.file, e.what()));
   }
   if (opt.horizon) in.params.horizon = *opt.horizon;
   if (opt.time_budget) in.params.time_budget = *opt.time_budget;
-  try {
-    reasoning::validate(in.params);
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{}{}", opt.horizon || opt.time_budget ? "--horizon / --time-budget or " : "", e.what()));
-  }
+  validate_reasoning_options(in.params);  // the flags' values, named as the flags
   reasoning::Reasoner reasoner(in.params);
   if (opt.print_program) {
     std::cout << reasoner.program_text(in.problem);

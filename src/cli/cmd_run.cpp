@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -82,18 +81,35 @@ viz::Scene make_scene(const sim::Observation& obs, const agents::Agent& agent) {
   return scene;
 }
 
+}  // namespace
+
+void validate_reasoning_options(const reasoning::ReasoningParams& params) {
+  try {
+    reasoning::validate(params);
+  } catch (const InputError& e) {
+    std::string m = e.what();
+    for (const auto& [field, option] : {std::pair{"horizon", "--horizon"}, std::pair{"time_budget", "--time-budget"},
+                                        std::pair{"weights.w3", "--w3"}})
+      if (m.rfind(field, 0) == 0) m = option + m.substr(std::string(field).size());
+    throw InputError(m);
+  }
+}
+
+namespace {
+
 void run(const RunOptions& opt) {
-  if (opt.horizon < 1 || opt.horizon > reasoning::kMaxHorizon)
-    throw InputError(fmt::format("--horizon: must be in 1..{}, got {}", reasoning::kMaxHorizon, opt.horizon));
-  if (!std::isfinite(opt.time_budget) || opt.time_budget > reasoning::kMaxTimeBudget)
-    throw InputError(fmt::format("--time-budget: must be at most {} s (<= 0: none), got {}", reasoning::kMaxTimeBudget,
-                                 opt.time_budget));
+  {
+    reasoning::ReasoningParams rp;
+    rp.horizon = opt.horizon;
+    rp.time_budget = opt.time_budget;
+    rp.w3 = opt.w3;
+    validate_reasoning_options(rp);
+  }
   agents::AgentOptions agent_options;
   agent_options.time_budget = opt.time_budget;
   agent_options.horizon = opt.horizon;
   agent_options.commit_lane_change = !opt.no_commit;
   agent_options.hold_last_trajectory = !opt.no_hold;
-  if (!std::isfinite(opt.w3) || opt.w3 < 0.0) throw InputError(fmt::format("--w3: must be >= 0, got {}", opt.w3));
   agent_options.w3 = opt.w3;
   if (opt.lane_scope == "all") agent_options.lane_scope = guidance::LaneScope::kAllLanes;
   else if (opt.lane_scope == "nearby") agent_options.lane_scope = guidance::LaneScope::kNearbyLanes;

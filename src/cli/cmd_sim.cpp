@@ -1,14 +1,11 @@
 // lgl sim: run one highway episode (random or from an exact state), write a per-frame trace, print
 // the episode metrics; or (--calibrate) print traffic statistics beside the NDE targets.
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
 #include <limits>
 #include <string>
-#include <unistd.h>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -140,6 +137,7 @@ void run_calibration(const SimOptions& o) {
 }
 
 void run_sim(const SimOptions& o) {
+  if (!o.trace.empty()) check_output_path(o.trace);  // now, not after the whole simulation
   if (o.calibrate) {
     run_calibration(o);
     return;
@@ -161,8 +159,9 @@ void run_sim(const SimOptions& o) {
     const sim::InitialState st = sim::load_initial_state(o.init);
     const nlohmann::json j = nlohmann::json::parse(read_file(o.init));  // parsed above, so well-formed
     if (j.contains("simulation_frequency")) {
-      if (!j["simulation_frequency"].is_number() || !(j["simulation_frequency"].get<double>() > 0))
-        throw InputError(o.init + ".simulation_frequency: expected a positive number");
+      if (!j["simulation_frequency"].is_number() || !(j["simulation_frequency"].get<double>() >= 1.0) ||
+          !(j["simulation_frequency"].get<double>() <= 1000.0))
+        throw InputError(o.init + ".simulation_frequency: expected a number in [1, 1000] [Hz]");
       cfg.simulation_frequency = j["simulation_frequency"].get<double>();
     }
     if (!has_fixed && j.contains("ego_action")) {  // its form is checked by load_initial_state
@@ -173,12 +172,11 @@ void run_sim(const SimOptions& o) {
     if (o.steps < 0) throw InputError("--steps: required with --init (number of frames)");
     cfg.policy_frequency = cfg.simulation_frequency;
     if (o.steps > sim::kMaxFrames) throw InputError(fmt::format("--steps: at most {}", sim::kMaxFrames));
-    cfg.duration = sim::kMaxFrames / cfg.simulation_frequency;  // no time limit: --steps frames or the ego's crash
+    // no time limit: --steps frames or the ego's crash (one frame short of the cap, against rounding)
+    cfg.duration = (sim::kMaxFrames - 1) / cfg.simulation_frequency;
     s = std::make_unique<sim::Simulator>(cfg);
     s->reset(st);
   } else {
-    if (o.controller != "idle" && o.controller != "idm")
-      throw InputError("--controller: expected idle or idm, got \"" + o.controller + "\"");
     s = std::make_unique<sim::Simulator>(cfg);
     s->reset(o.seed_given ? o.seed : cfg.seed);
   }
@@ -215,7 +213,8 @@ void add_sim_commands(CLI::App& app) {
                           ->each([opts](const std::string&) { opts->seed_given = true; });
   CLI::Option* trace = cmd->add_option("--trace", opts->trace, "write frame,id,x,y,heading,speed,lane,crashed CSV here");
   CLI::Option* controller =
-      cmd->add_option("--controller", opts->controller, "ego controller for random episodes: idle (meta IDLE) | idm");
+      cmd->add_option("--controller", opts->controller, "ego controller: idle (meta IDLE) | idm")
+          ->check(CLI::IsMember({"idle", "idm"}));
   CLI::Option* init = cmd->add_option("--init", opts->init, "start from an exact state JSON (golden-trace format)");
   CLI::Option* steps = cmd->add_option("--steps", opts->steps, "number of simulation frames to run (required with --init)")
                            ->check(CLI::Range(0, std::numeric_limits<int>::max()));
@@ -227,7 +226,7 @@ void add_sim_commands(CLI::App& app) {
   CLI::Option* episodes = cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate");
   // Options a mode does not use are errors, not silently ignored.
   for (CLI::Option* o : {trace, controller, init, steps, action, f32}) calibrate->excludes(o);
-  for (CLI::Option* o : {seed, controller}) init->excludes(o);
+  init->excludes(seed);  // (--controller drives the ego when neither the file nor --ego-action gives a command)
   episodes->needs(calibrate);
   cmd->callback([opts]() { run_sim(*opts); });
 }

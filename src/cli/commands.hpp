@@ -3,7 +3,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include "lgl/reasoning/reasoner.hpp"
+
 namespace lgl::cli {
+
+/// reasoning::validate(params) with the fields named as the options that set them (--horizon, --time-budget,
+/// --w3); cmd_run.cpp.
+void validate_reasoning_options(const reasoning::ReasoningParams& params);
 
 void add_formula_commands(CLI::App& app);  // cmd_formula.cpp: lgl formula check|eval
 void add_reason_commands(CLI::App& app);  // cmd_reason.cpp: lgl reason

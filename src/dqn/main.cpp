@@ -27,6 +27,7 @@
 #include "lgl/experiment/experiment.hpp"
 #include "lgl/sim/config.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/files.hpp"
 
 namespace fs = std::filesystem;
 using namespace lgl::agents::dqn;
@@ -119,18 +120,22 @@ struct TrainArgs {
 int train(const TrainArgs& a) {
   if (a.out.empty()) throw lgl::InputError("--out: required");
   // Before hours of training: the outputs must not be directories (their folders are created on saving).
-  for (const auto& [option, path] : {std::pair{"--out", a.out}, std::pair{"--checkpoint", a.checkpoint}}) {
-    if (path.empty()) continue;
-    if (fs::is_directory(path)) throw lgl::InputError(fmt::format("{}: '{}' is a directory", option, path));
+  const std::string checkpoint = a.checkpoint.empty() ? a.out + ".ckpt" : a.checkpoint;
+  for (const auto& [option, path] : {std::pair{"--out", a.out}, std::pair{"--checkpoint", checkpoint}}) {
     std::error_code ec;  // its folder, now rather than when the model is saved
     if (const fs::path folder = fs::path(path).parent_path(); !folder.empty() && !fs::create_directories(folder, ec) && ec)
       throw lgl::InputError(fmt::format("{}: cannot create the folder of '{}': {}", option, path, ec.message()));
+    try {
+      lgl::check_output_path(path);
+    } catch (const lgl::InputError& e) {
+      throw lgl::InputError(fmt::format("{}: {}", option, e.what()));
+    }
   }
   HighwayDqnEnv env(make_config(a.env, a.seed));
   TrainOptions o;
   o.total_timesteps = a.steps;
   o.seed = a.seed;
-  o.checkpoint_path = a.checkpoint.empty() ? fs::path(a.out + ".ckpt") : fs::path(a.checkpoint);
+  o.checkpoint_path = checkpoint;
   o.checkpoint_every = a.checkpoint_every;
   DqnTrainer trainer(env, DqnParams{}, o);
   if (!a.resume.empty()) {

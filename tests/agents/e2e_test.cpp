@@ -137,8 +137,12 @@ TEST(Cli, RunWritesATraceAndRejectsBadInput) {
   const std::string bad_density = std::string(LGL_CLI) + " run --agent idm-mobil --density -1 > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(bad_density.c_str())), 2);
   // checked before the episode: a horizon that would hang the reasoner, a budget past the clock's range
-  for (const char* opt : {"--horizon 100000", "--time-budget 1e12", "--time-budget nan", "--seed -1", "--episodes 3"}) {  // -1 wrapped to 2^64-1; --episodes is for dqn
+  // (-1 wrapped to 2^64-1; --episodes is for dqn; --w3 2e6 made every reasoning call fail, 900 fallbacks)
+  for (const char* opt : {"--horizon 100000", "--time-budget 1e12", "--time-budget nan", "--seed -1", "--episodes 3",
+                          "--w3 2e6"}) {
     const auto [out, status] = lgl::run_command(std::string(LGL_CLI) + " run --agent lgl " + opt + " 2>&1");
     EXPECT_EQ(status, 2) << opt << ": " << out;
+    const std::string option = std::string(opt).substr(0, std::string(opt).find(' '));
+    EXPECT_NE(out.find(option), std::string::npos) << opt << ": " << out;  // the message names the option
   }
 }

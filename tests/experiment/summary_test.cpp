@@ -154,12 +154,17 @@ TEST(ExperimentSummary, SummariseDirMergesResultFilesAndWritesJson) {
     return std::string();
   };
   std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"foo","row_format":2,"duration":60.0}})" << "\n";
-  EXPECT_NE(message().find("dqn.jsonl: header"), std::string::npos) << message();
+  EXPECT_NE(message().find("dqn.jsonl:1: header"), std::string::npos) << message();
   std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"table1","duration":60.0}})" << "\n";
   EXPECT_NE(message().find("row_format"), std::string::npos) << message();
   EpisodeRow odd = row("dqn", 1.0, 1, 28.0, 0.5, false, 0, {});
   odd.density = -1.0;
   write("dqn.jsonl", {odd});
   EXPECT_NE(message().find("dqn.jsonl:2: field 'density': must be > 0"), std::string::npos) << message();
+  nlohmann::json wrapped = to_json(row("dqn", 1.0, 1, 28.0, 0.5, false, 0, {}));
+  wrapped["frames"] = 4294967297LL;  // get<int>() would read 1
+  std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"table1","row_format":2,"duration":60.0}})" << "\n"
+                                   << wrapped.dump() << "\n";
+  EXPECT_NE(message().find("field 'frames': integer out of range"), std::string::npos) << message();
   fs::remove_all(dir);
 }

@@ -215,6 +215,19 @@ TEST(SimCli, TraceToStdoutRedirectedToAFileKeepsBoth) {
   EXPECT_TRUE(std::filesystem::is_symlink("/dev/stdout"));
 }
 
+TEST(SimCli, InitWorksAtAnyFrequencyAndWithTheController) {
+  // the no-time-limit duration must stay within the frame cap at every frequency (11 Hz rounded over it),
+  // and --controller drives the ego when the file gives no ego_action
+  auto j = nlohmann::json::parse(std::ifstream(std::string(LGL_SHARED_DIR) + "/data/highway_env/seed_0.init.json"));
+  j.erase("ego_action");
+  for (int hz : {11, 13, 15, 997}) {
+    j["simulation_frequency"] = hz;
+    const std::string init = ::testing::TempDir() + "lgl_sim_hz.json";
+    std::ofstream(init) << j.dump();
+    EXPECT_EQ(run("sim --init " + init + " --steps 2 --controller idm"), 0) << hz << " Hz";
+  }
+}
+
 TEST(SimCli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
   const std::string out = ::testing::TempDir() + "lgl_sim_bad.csv";
   std::remove(out.c_str());

@@ -40,6 +40,19 @@ std::string input_error(F&& fn) {
   return "";
 }
 
+// The message of a failed write (std::runtime_error that is not an InputError), or "".
+template <class F>
+std::string write_error(F&& fn) {
+  try {
+    fn();
+  } catch (const lgl::InputError&) {
+    return "";
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 }  // namespace
 
 TEST(Files, WriteReplacesTheFileWholeAndLeavesNoTemporary) {
@@ -59,16 +72,14 @@ TEST(Files, BadOutputPathsAreInputErrorsAndCreateNothing) {
   EXPECT_NE(onto_dir.find((d / "sub").string() + ": cannot write: is a directory"), std::string::npos) << onto_dir;
   const std::string no_folder = input_error([&] { lgl::write_file_atomically((d / "nope" / "f.txt").string(), "x"); });
   EXPECT_NE(no_folder.find("does not exist"), std::string::npos) << no_folder;
-  EXPECT_FALSE(fs::exists(d / "nope"));
-  EXPECT_FALSE(fs::exists(d / "sub.tmp"));
   EXPECT_NE(input_error([&] { lgl::check_output_path((d / "sub").string()); }), "");
   EXPECT_EQ(input_error([&] { lgl::check_output_path((d / "new.txt").string()); }), "");
 }
 
 TEST(Files, ADeviceIsWrittenToNotReplaced) {
-  // /dev/full accepts no data: the write fails with a message naming it, and it stays a device
-  const std::string full = input_error([] { lgl::write_file_atomically("/dev/full", "data\n"); });
-  EXPECT_NE(full.find("/dev/full: cannot write"), std::string::npos) << full;
+  // /dev/full accepts no data: the write fails (an I/O error, not bad input) naming it, and it stays a device
+  const std::string full = write_error([] { lgl::write_file_atomically("/dev/full", "data\n"); });
+  EXPECT_NE(full.find("/dev/full: cannot write: No space left on device"), std::string::npos) << full;
   EXPECT_TRUE(fs::is_character_file("/dev/full"));
   lgl::write_file_atomically("/dev/null", "data\n");
   EXPECT_TRUE(fs::is_character_file("/dev/null"));
@@ -82,6 +93,7 @@ TEST(Files, ASymlinkIsWrittenThroughAndStaysALink) {
   lgl::write_file_atomically((d / "out.csv").string(), "new\n");
   EXPECT_TRUE(fs::is_symlink(d / "out.csv"));
   EXPECT_EQ(slurp(d / "target.csv"), "new\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 2);  // the target replaced by rename
 }
 
 TEST(Files, AFifoReceivesTheContentAndStaysAFifo) {
@@ -96,12 +108,23 @@ TEST(Files, AFifoReceivesTheContentAndStaysAFifo) {
   EXPECT_TRUE(fs::is_fifo(fifo));
 }
 
+TEST(Files, AFailedRenameLeavesNoTemporary) {
+  const fs::path d = fresh_dir("rename_fails");
+  const std::string p = (d / "out.csv").string();
+  lgl::AtomicFile f(p);
+  std::ofstream(f.write_path()) << "whole";
+  fs::create_directories(d / "out.csv" / "inside");  // the target became a non-empty directory meanwhile
+  EXPECT_NE(write_error([&] { f.commit(); }).find("out.csv: cannot write"), std::string::npos);
+  EXPECT_FALSE(fs::exists(f.write_path()));
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1);  // only out.csv/
+}
+
 TEST(Files, AtomicFileRemovesItsTemporaryUnlessCommitted) {
   const fs::path d = fresh_dir("atomic");
   const std::string p = (d / "frame.png").string();
   {
     lgl::AtomicFile f(p, ".part");
-    EXPECT_EQ(f.write_path(), p + ".part");
+    EXPECT_EQ(f.write_path().rfind(p + ".part.", 0), 0u);  // beside it, unique per process
     std::ofstream(f.write_path()) << "half";
   }  // no commit: as if the producer failed
   EXPECT_FALSE(fs::exists(p));

@@ -17,10 +17,8 @@
 #include <type_traits>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <set>
-#include <sstream>
 #include <thread>
 #include <tuple>
 #include <utility>
@@ -158,12 +156,13 @@ void validate(const ExperimentConfig& c) {
   if (!std::isfinite(c.duration) || c.duration < 0.1 || c.duration > kMaxEpisodeDuration)
     throw InputError(fmt::format("duration: must be in [0.1, {}] [s], got {}", kMaxEpisodeDuration, c.duration));
   if (c.jobs < 1 || c.jobs > 64) throw InputError(fmt::format("jobs: must be in 1..64, got {}", c.jobs));
-  if (c.horizon < 1 || c.horizon > reasoning::kMaxHorizon)
-    throw InputError(fmt::format("horizon: must be in 1..{}, got {}", reasoning::kMaxHorizon, c.horizon));
-  if (!std::isfinite(c.time_budget) || c.time_budget > reasoning::kMaxTimeBudget)
-    throw InputError(fmt::format("time_budget: must be at most {} s (<= 0: none), got {}", reasoning::kMaxTimeBudget,
-                                 c.time_budget));
-  if (!std::isfinite(c.w3) || c.w3 < 0.0) throw InputError(fmt::format("w3: must be >= 0, got {}", c.w3));
+  reasoning::ReasoningParams rp;  // horizon, time_budget and w3 as the reasoner checks them
+  rp.horizon = c.horizon;
+  rp.time_budget = c.time_budget;
+  rp.w3 = c.w3;
+  reasoning::validate(rp);
+  if (c.first_seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max() - c.episodes))
+    throw InputError(fmt::format("first_seed: first_seed + episodes must stay below 2^63, got {}", c.first_seed));
   if (c.out_dir.empty()) throw InputError("out_dir: empty");
   if (c.study == Study::kPreferences) {
     if (c.preferences.empty()) throw InputError("preferences: empty list");
@@ -296,7 +295,15 @@ EpisodeRow row_from_json(const nlohmann::json& j, const std::string& where) {
   auto get = [&](const char* key, auto& out, bool (nlohmann::json::*is)() const noexcept, const char* what) {
     const nlohmann::json& v = field(key);
     if (!(v.*is)()) throw InputError(fmt::format("{}: field '{}': expected {}", where, key, what));
-    out = v.get<std::decay_t<decltype(out)>>();
+    using T = std::decay_t<decltype(out)>;
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool> && !std::is_same_v<T, std::uint64_t>) {
+      // get<int>() would wrap 4294967297 to 1
+      const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+                                               : v.get<std::int64_t>() >= std::numeric_limits<T>::min() &&
+                                                     v.get<std::int64_t>() <= std::numeric_limits<T>::max();
+      if (!fits) throw InputError(fmt::format("{}: field '{}': integer out of range", where, key));
+    }
+    out = v.get<T>();
   };
   auto get_opt = [&](const char* key, std::optional<double>& out) {
     const nlohmann::json& v = field(key);
@@ -399,11 +406,16 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
       const fs::path path = fs::path(config.preferences_dir) / (name + ".pref");
       auto& set = (*prefs)[name] = htsl::parse_preferences(read_text(path, "preferences"), path.string());
       if (set.empty()) throw InputError(fmt::format("{}: no preference entries ('<integer> : formula')", path.string()));
+      try {
+        reasoning::validate_preferences(set);
+      } catch (const InputError& e) {
+        throw InputError(fmt::format("{}: {}", path.string(), e.what()));
+      }
       // In an episode the other cars are named per cycle by the perception: a preference can name only
       // the ego; one naming another car would fail every reasoning call (each cycle a fallback).
       for (const htsl::Preference& p : set)
         for (const std::string& car : htsl::car_constants(*p.formula))
-          if (car != "ego")
+          if (car != htsl::kEgo)
             throw InputError(fmt::format("{}: names car '{}'; in an episode a preference can name only `ego` (use a "
                                          "car variable, e.g. `exists c: ...`)", p.source, car));
     }
@@ -509,6 +521,17 @@ ResultsFile read_results(const std::string& path) {
       if (!j.is_object() || !j.contains("header"))
         throw InputError(fmt::format("{}: not an `lgl experiment` results file (no header line)", where));
       out.header = j["header"];
+      // Before the rows: a file of another row format fails on its first row otherwise, with a worse message.
+      const nlohmann::json& h = out.header;
+      const bool known_study = h.is_object() && h.contains("study") &&
+                               (h["study"] == to_string(Study::kTable1) || h["study"] == to_string(Study::kPreferences));
+      if (!known_study)
+        throw InputError(fmt::format("{}: header: not an `lgl experiment` header (no study table1 or preferences)", where));
+      if (h.value("row_format", nlohmann::json()) != kRowFormat)
+        throw InputError(fmt::format("{}: header: row_format {} is not this lgl's ({}); re-run the experiment", where,
+                                     h.value("row_format", nlohmann::json()).dump(), kRowFormat));
+      if (!h.contains("duration") || !h["duration"].is_number())
+        throw InputError(fmt::format("{}: header: duration: expected a number [s]", where));
     } else {
       out.rows.push_back(row_from_json(j, where));
     }
@@ -823,19 +846,8 @@ std::string summarise_dir(const std::string& dir) {
   std::string first_file;
   for (const fs::path& f : files) {
     ResultsFile r = read_results(f.string());
-    // The same header check as a resumed run: a file of this lgl's experiment runner, of a known study.
-    const nlohmann::json& h = r.header;
-    if (!h.is_object() || !h.contains("study") || !h["study"].is_string() ||
-        (h["study"] != "table1" && h["study"] != "preferences"))
-      throw InputError(fmt::format("{}: header: not an `lgl experiment` header (no study table1 or preferences)", f.string()));
-    if (h.value("row_format", nlohmann::json()) != kRowFormat)
-      throw InputError(fmt::format("{}: header: row_format {} is not this lgl's ({}); re-run the experiment", f.string(),
-                                   h.value("row_format", nlohmann::json()).dump(), kRowFormat));
-    if (!h.contains("duration") || !h["duration"].is_number())
-      throw InputError(fmt::format("{}: header: duration: expected a number [s]", f.string()));
     // Files of one table must describe the same experiment (e.g. a DQN file of another episode length).
-    for (const char* key : {"study", "duration"}) {
-      if (!r.header.is_object() || !r.header.contains(key)) continue;
+    for (const char* key : {"study", "duration"}) {  // both present: read_results checked the header
       if (first_header.is_null()) {
         first_header = r.header;
         first_file = f.string();

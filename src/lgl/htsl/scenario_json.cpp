@@ -1,6 +1,5 @@
 #include "lgl/htsl/scenario_json.hpp"
 
-#include <fstream>
 #include <iostream>
 #include <iterator>
 #include <set>

@@ -188,7 +188,7 @@ ReasonInput reason_input_from_json(const json& doc) {
       in.problem.preferences.push_back(std::move(prefs[0]));
     }
   }
-  if (doc.contains("horizon")) in.params.horizon = get_int(doc["horizon"], "horizon", 1, 64);
+  if (doc.contains("horizon")) in.params.horizon = get_int(doc["horizon"], "horizon", 1, kMaxHorizon);
   if (doc.contains("time_budget")) {
     in.params.time_budget = get_number(doc["time_budget"], "time_budget");
   }

@@ -82,12 +82,17 @@ void validate(const ReasoningParams& params) {
   if (params.w3 < 0.0) throw InputError(fmt::format("weights.w3: must be >= 0, got {}", params.w3));
 }
 
+void validate_preferences(const std::vector<htsl::Preference>& preferences) {
+  long long magnitude = 0;  // utility sums (in C++ and in clingo's #sum) must not overflow an int
+  for (const htsl::Preference& p : preferences) magnitude += std::abs(static_cast<long long>(p.utility));
+  if (magnitude > kMaxUtilityMagnitude)
+    throw InputError(fmt::format("preferences: the utilities' magnitudes add up to {}, more than {}", magnitude,
+                                 kMaxUtilityMagnitude));
+}
+
 void validate(const ReasoningProblem& problem) {
   const htsl::Scenario& sc = problem.snapshot;
-  long long magnitude = 0;  // utility sums (in C++ and in clingo's #sum) must not overflow an int
-  for (const htsl::Preference& p : problem.preferences) magnitude += std::abs(static_cast<long long>(p.utility));
-  if (magnitude > 1'000'000'000)
-    throw InputError(fmt::format("preferences: the utilities' magnitudes add up to {}, more than 1000000000", magnitude));
+  validate_preferences(problem.preferences);
   if (sc.states.size() != 1)
     throw InputError(fmt::format("snapshot: expected exactly one state, got {}", sc.states.size()));
   try {
@@ -591,7 +596,7 @@ struct Reasoner::Impl {
   }
 };
 
-Reasoner::Reasoner(ReasoningParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
+Reasoner::Reasoner(ReasoningParams params) : params_(params), impl_(std::make_unique<Impl>()) { validate(params_); }
 Reasoner::~Reasoner() = default;
 
 std::string Reasoner::program_text(const ReasoningProblem& problem) const {

@@ -114,6 +114,12 @@ inline constexpr double kMaxWeight = 1e6;
 /// w3 < 0 (U_cons rewards agreement with the last cycle).
 void validate(const ReasoningParams& params);
 
+/// Largest sum of |u| over a problem's preferences (sums must stay far from integer overflow).
+inline constexpr long long kMaxUtilityMagnitude = 1'000'000'000;
+
+/// Throws lgl::InputError if the preferences' |u| add up to more than kMaxUtilityMagnitude.
+void validate_preferences(const std::vector<htsl::Preference>& preferences);
+
 /// Throws lgl::InputError naming the problem if the problem is ill-formed: not one state, an invalid
 /// scenario, an S0 that breaks the sign-order rule, a goal that is not `F phi`, a formula naming an
 /// unknown car or with free variables, a prediction for the ego or an unknown car.
@@ -133,7 +139,11 @@ class Reasoner {
   Reasoner& operator=(const Reasoner&) = delete;
 
   const ReasoningParams& params() const { return params_; }
-  void set_params(const ReasoningParams& params) { params_ = params; }
+  /// Throws lgl::InputError (see validate(ReasoningParams)) and keeps the old parameters if `params` is bad.
+  void set_params(const ReasoningParams& params) {
+    validate(params);
+    params_ = params;
+  }
 
   /// Solves one problem. Throws lgl::InputError for an ill-formed problem (see validate()).
   ReasoningResult solve(const ReasoningProblem& problem);

@@ -2,7 +2,6 @@
 #include "lgl/sim/config.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <sstream>

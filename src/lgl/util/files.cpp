@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <stdexcept>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -38,31 +39,34 @@ void check_output_path(const std::string& path) {
     throw InputError(fmt::format("{}: cannot write: folder '{}' does not exist", path, folder.string()));
 }
 
-AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix) : path_(std::move(path)) {
+AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix) : path_(std::move(path)), target_(path_) {
   check_output_path(path_);
   std::error_code ec;
-  const fs::file_status st = fs::status(path_, ec);
-  // Written in place: a device or FIFO, and a symbolic link (/dev/stdout -> /proc/self/fd/1 names the
-  // caller's stdout even when that is a regular file: a rename would replace the link, and renaming onto its
-  // target would detach the file the caller holds open); /proc and /dev paths are never renamed onto.
-  const bool in_place = (fs::exists(st) && !fs::is_regular_file(st)) || fs::is_symlink(fs::symlink_status(path_, ec)) ||
-                        path_.rfind("/dev/", 0) == 0 || path_.rfind("/proc/", 0) == 0;
-  write_path_ = in_place ? path_ : path_ + std::string(temp_suffix);
+  // A symbolic link is kept: the new file replaces its target (a rename onto the link would replace the link).
+  if (fs::is_symlink(fs::symlink_status(path_, ec))) {
+    const fs::path resolved = fs::weakly_canonical(path_, ec);
+    if (!ec) target_ = resolved.string();
+  }
+  // A device or FIFO (/dev/null, /proc/self/fd/1 behind /dev/stdout) is written in place: renaming onto it
+  // would replace the device, or detach the file a caller holds open.
+  const fs::file_status st = fs::status(target_, ec);
+  const bool in_place = (fs::exists(st) && !fs::is_regular_file(st)) || target_.rfind("/proc/", 0) == 0;
+  // unique per process, so that two programs writing the same output do not share a temporary
+  write_path_ = in_place ? target_ : fmt::format("{}{}.{}", target_, temp_suffix, ::getpid());
 }
 
 AtomicFile::~AtomicFile() {
-  if (!committed_ && write_path_ != path_) std::remove(write_path_.c_str());
+  if (!committed_ && write_path_ != target_) std::remove(write_path_.c_str());
 }
 
 void AtomicFile::commit() {
   if (committed_) return;
-  if (write_path_ != path_ && std::rename(write_path_.c_str(), path_.c_str()) != 0) {
+  committed_ = true;
+  if (write_path_ != target_ && std::rename(write_path_.c_str(), target_.c_str()) != 0) {
     const int err = errno;
     std::remove(write_path_.c_str());
-    committed_ = true;
-    throw InputError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+    throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
   }
-  committed_ = true;
 }
 
 namespace {
@@ -101,17 +105,20 @@ void write_file_atomically(const std::string& path, std::string_view content, bo
     std::cout.flush();
     std::cerr.flush();
     if (const int err = write_all(std_fd, content); err != 0)
-      throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+      throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
     return;
   }
   AtomicFile file(path);
-  const int fd = ::open(file.write_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const bool temporary = file.write_path() != file.target();
+  if (temporary) std::remove(file.write_path().c_str());  // a stale one (or a planted link) is not followed
+  const int flags = O_WRONLY | O_CLOEXEC | (temporary ? O_CREAT | O_EXCL | O_NOFOLLOW : O_CREAT | O_TRUNC);
+  const int fd = ::open(file.write_path().c_str(), flags, 0644);
   if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
   int err = write_all(fd, content);
   // fsync on a device or FIFO may fail with EINVAL; only a regular file needs it
-  if (err == 0 && durable && file.write_path() != path && ::fsync(fd) != 0) err = errno;
+  if (err == 0 && durable && temporary && ::fsync(fd) != 0) err = errno;
   if (::close(fd) != 0 && err == 0) err = errno;
-  if (err != 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+  if (err != 0) throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
   file.commit();
 }
 

@@ -14,11 +14,10 @@ std::string read_file(const std::string& path);
 /// does not exist. For checking outputs before a long run; AtomicFile checks the same.
 void check_output_path(const std::string& path);
 
-/// An output file written under a temporary name beside `path` and renamed into place by commit(), so a
-/// reader sees the old file or the complete new one. A `path` that exists and is not a regular file (a
-/// device such as /dev/null, a FIFO), a symbolic link (/dev/stdout) and any path under /dev or /proc are
-/// written directly: renaming onto them would replace the device or the link. Without commit(), the
-/// destructor removes the temporary file.
+/// An output file written under a temporary name (unique per process) and renamed into place by commit(),
+/// so a reader sees the old file or the complete new one. A symbolic link stays: its target is replaced.
+/// A device or FIFO (/dev/null; /dev/stdout's /proc/self/fd/1) is written in place: renaming onto it would
+/// replace the device. Without commit(), the destructor removes the temporary file.
 class AtomicFile {
  public:
   /// Throws InputError naming `path` if it is a directory or its folder does not exist.
@@ -28,19 +27,26 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   const std::string& path() const { return path_; }
-  /// Where the producer writes: the temporary file, or `path` itself for a device or FIFO.
+  /// The file that commit() replaces: `path`, or the target of a symbolic link `path`.
+  const std::string& target() const { return target_; }
+  /// Where the producer writes: a temporary beside target(), or target() itself for a device or FIFO.
   const std::string& write_path() const { return write_path_; }
-  /// Moves the written file into place. Throws InputError naming `path` if that fails.
+  /// Moves the written file into place. Throws std::runtime_error naming `path` if that fails (an I/O
+  /// failure, not bad input).
   void commit();
 
  private:
   std::string path_;
+  std::string target_;
   std::string write_path_;
   bool committed_ = false;
 };
 
 /// Writes `content` to `path` through an AtomicFile; `durable`: fsync before the rename, so the file
-/// survives a machine crash too. Throws InputError naming `path` if anything fails (nothing is left behind).
+/// survives a machine crash too. This process's own stdout or stderr (`--trace /dev/stdout`) is written
+/// through its descriptor, after what was printed so far. Throws InputError naming `path` for a bad path
+/// (a directory, a missing folder, no permission) and std::runtime_error for a failed write (a full disk);
+/// nothing is left behind.
 void write_file_atomically(const std::string& path, std::string_view content, bool durable = false);
 
 }  // namespace lgl

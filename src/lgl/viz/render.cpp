@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -210,7 +209,7 @@ void write_png(const Image& image, const std::string& path) {
   cairo_surface_mark_dirty(surface.get());
   AtomicFile file(path, ".part");
   if (cairo_surface_write_to_png(surface.get(), file.write_path().c_str()) != CAIRO_STATUS_SUCCESS)
-    throw InputError(path + ": cannot write the PNG");
+    throw std::runtime_error(path + ": cannot write the PNG (cairo)");
   file.commit();
 }
 

@@ -18,7 +18,8 @@ namespace lgl::viz {
 [[nodiscard]] Image render(const Scene& scene, const Camera& camera = {});
 
 /// Writes `image` as PNG to `path` (an AtomicFile: a temporary file renamed into place).
-/// Throws lgl::InputError naming the path if it cannot be written (a directory, a missing folder, ...).
+/// Throws lgl::InputError naming the path if it is a directory or its folder is missing, std::runtime_error
+/// if the write fails.
 void write_png(const Image& image, const std::string& path);
 
 /// Reads a PNG file (any cairo-readable format) into an RGB image (alpha dropped).

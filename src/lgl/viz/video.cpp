@@ -80,10 +80,9 @@ VideoWriter::VideoWriter(std::string path, int width, int height, double fps, Vi
 }
 
 VideoWriter::~VideoWriter() {
-  try {
-    close();
-  } catch (...) {
-  }
+  // Not close(): a writer destroyed without it (e.g. an episode that threw) leaves no partial file.
+  if (pipe_) pclose(pipe_);
+  file_.reset();
 }
 
 void VideoWriter::add(const Image& frame) {

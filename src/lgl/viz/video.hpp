@@ -20,11 +20,12 @@ enum class VideoFormat {
 };
 
 /// Streams frames to ffmpeg, which writes `path + ".part"` (an AtomicFile); close() renames it to `path` on success.
-/// The destructor closes (and swallows errors); call close() to see them.
+/// Only close() writes the file; a writer destroyed before it removes the partial output.
 class VideoWriter {
  public:
-  /// Starts ffmpeg. Throws std::runtime_error if ffmpeg is missing ("ffmpeg not found on PATH ...")
-  /// and std::invalid_argument for a bad size or fps.
+  /// Starts ffmpeg. Throws std::runtime_error if ffmpeg is missing ("ffmpeg not found on PATH ..."),
+  /// std::invalid_argument for a bad size or fps and lgl::InputError if `path` is a directory or its
+  /// folder does not exist.
   VideoWriter(std::string path, int width, int height, double fps, VideoFormat format);
   ~VideoWriter();
   VideoWriter(const VideoWriter&) = delete;

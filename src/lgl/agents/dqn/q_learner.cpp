@@ -176,7 +176,7 @@ void atomic_save(torch::serialize::OutputArchive& ar, const std::filesystem::pat
   try {
     ar.save_to(file.write_path());
   } catch (const c10::Error& e) {
-    throw InputError(path.string() + ": cannot write: " + e.what_without_backtrace());
+    throw std::runtime_error(path.string() + ": cannot write: " + e.what_without_backtrace());
   }
   file.commit();
 }
