@@ -196,6 +196,9 @@ void add_run_commands(CLI::App& app) {
   run_cmd->callback([opt, run_cmd, out, episodes] {
     if (opt->agent == "dqn") {
       if (out->count() > 0) throw InputError("--out: not for --agent dqn (lgl-dqn writes no trace or drawings)");
+      for (const char* lgl_only : {"--horizon", "--time-budget", "--w3", "--lane-scope", "--no-commit", "--no-hold"})
+        if (run_cmd->get_option(lgl_only)->count() > 0)
+          throw InputError(fmt::format("{}: only for --agent lgl, not dqn", lgl_only));
       exec_lgl_dqn();
     }
     if (episodes->count() > 0) throw InputError("--episodes: only for --agent dqn (other agents run one episode)");

@@ -124,10 +124,10 @@ TEST(SimInitialStateJson, ParsesGoldenFormatAndRejectsBadFields) {
   const std::string ego = R"({"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 25})";
   bad(R"({"lanes": 1000000000, "vehicles": [)" + ego + "]}", "s.json.lanes");
   bad(R"({"lanes": "4", "vehicles": [)" + ego + "]}", "s.json.lanes");
-  bad(R"({"lanes": 4, "foo": 1, "vehicles": [)" + ego + "]}", "s.json: unknown key \"foo\"");
+  bad(R"({"lanes": 4, "foo": 1, "vehicles": [)" + ego + "]}", "s.json.foo: unknown key");
   bad(R"({"lanes": 4, "ego_action": "x", "vehicles": [)" + ego + "]}", "s.json.ego_action");
   bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 25, "colour": 1}]})",
-      "s.json.vehicles[0]: unknown key \"colour\"");
+      "s.json.vehicles[0].colour: unknown key");
   bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": -1e300}]})", "vehicles[0].speed");
   bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 1, "lane": -3}]})", "vehicles[0].lane");
   bad(R"({"lanes": 4, "vehicles": [)" + ego + "," + ego + "]}", "s.json.vehicles[1].id: duplicate id 0");

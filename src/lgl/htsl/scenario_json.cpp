@@ -9,6 +9,7 @@
 
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
+#include "lgl/util/json_keys.hpp"
 
 namespace lgl::htsl {
 
@@ -44,15 +45,6 @@ std::string join_path(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
-// Every key of `obj` must be one of `known`: a misspelt key would silently be ignored.
-void check_keys(const json& obj, const std::string& path, std::initializer_list<const char*> known) {
-  for (const auto& [key, value] : obj.items()) {
-    bool ok = false;
-    for (const char* k : known) ok = ok || key == k;
-    if (!ok) fail(path.empty() ? key : join_path(path, key), "unknown key");
-  }
-}
-
 std::size_t car_of(const Scenario& sc, const json& j, const std::string& path) {
   const std::string& id = get_string(j, path);
   const auto idx = sc.car_index(id);
@@ -64,7 +56,7 @@ std::size_t car_of(const Scenario& sc, const json& j, const std::string& path) {
 
 Scenario scenario_from_json(const json& j) {
   if (!j.is_object()) fail("(root)", fmt::format("expected an object, got {}", type_name(j)));
-  check_keys(j, "", {"lanes", "cars", "states", "actions"});
+  lgl::check_json_keys(j, "", {"lanes", "cars", "states", "actions"});
   Scenario sc;
   sc.num_lanes = get_int(member(j, "lanes", "(root)"), "lanes");
   if (sc.num_lanes < 1 || sc.num_lanes > kMaxLanes)
@@ -89,7 +81,7 @@ Scenario scenario_from_json(const json& j) {
     const std::string spath = fmt::format("states[{}]", t);
     const json& st = states[t];
     if (!st.is_object()) fail(spath, fmt::format("expected an object, got {}", type_name(st)));
-    check_keys(st, spath, {"lanes", "dist"});
+    lgl::check_json_keys(st, spath, {"lanes", "dist"});
     LogicalState s;
     s.lane.assign(n, -1);
     s.dist.assign(n * n, 0);

@@ -8,6 +8,7 @@
 
 #include "lgl/htsl/parser.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/json_keys.hpp"
 
 namespace lgl::reasoning {
 namespace {
@@ -15,14 +16,6 @@ namespace {
 using nlohmann::json;
 
 constexpr std::size_t kMaxCars = 33;  // what select_cars can return for 16 lanes
-
-void check_keys(const json& obj, const std::string& where, std::initializer_list<const char*> allowed) {
-  for (auto it = obj.begin(); it != obj.end(); ++it) {
-    bool ok = false;
-    for (const char* a : allowed) ok = ok || it.key() == a;
-    if (!ok) throw InputError(fmt::format("{}{}: unknown key", where.empty() ? "" : where + ".", it.key()));
-  }
-}
 
 const json& need_object(const json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(fmt::format("{}: expected an object", where));
@@ -64,7 +57,7 @@ htsl::Scenario snapshot_from_cars(const json& cars, int lanes, const htsl::RssPa
   for (std::size_t i = 0; i < cars.size(); ++i) {
     const std::string w = fmt::format("cars[{}]", i);
     const json& c = need_object(cars[i], w);
-    check_keys(c, w, {"id", "lane", "s", "v", "length"});
+    check_json_keys(c, w, {"id", "lane", "s", "v", "length"});
     htsl::Car car;
     if (!c.contains("id")) throw InputError(w + ".id: missing");
     car.id = get_string(c["id"], w + ".id");
@@ -91,7 +84,7 @@ htsl::Scenario snapshot_from_cars(const json& cars, int lanes, const htsl::RssPa
 
 htsl::Scenario snapshot_from_logical(const json& snap, int lanes) {
   need_object(snap, "snapshot");
-  check_keys(snap, "snapshot", {"lanes", "dist"});
+  check_json_keys(snap, "snapshot", {"lanes", "dist"});
   if (!snap.contains("lanes")) throw InputError("snapshot.lanes: missing");
   const json& lj = need_object(snap["lanes"], "snapshot.lanes");
   htsl::Scenario sc;
@@ -145,14 +138,14 @@ htsl::Scenario snapshot_from_logical(const json& snap, int lanes) {
 
 ReasonInput reason_input_from_json(const json& doc) {
   need_object(doc, "input");
-  check_keys(doc, "", {"lanes", "cars", "snapshot", "goal", "preferences", "horizon", "time_budget", "weights",
+  check_json_keys(doc, "", {"lanes", "cars", "snapshot", "goal", "preferences", "horizon", "time_budget", "weights",
                        "rss", "selection", "prediction"});
   ReasonInput in;
   if (!doc.contains("lanes")) throw InputError("lanes: missing");
   const int lanes = get_int(doc["lanes"], "lanes", 1, htsl::kMaxLanes);
   if (doc.contains("rss")) {
     const json& r = need_object(doc["rss"], "rss");
-    check_keys(r, "rss", {"rho", "a_accel", "a_brake_min", "a_brake_max"});
+    check_json_keys(r, "rss", {"rho", "a_accel", "a_brake_min", "a_brake_max"});
     if (r.contains("rho")) in.rss.rho = get_number(r["rho"], "rss.rho");
     if (r.contains("a_accel")) in.rss.a_accel = get_number(r["a_accel"], "rss.a_accel");
     if (r.contains("a_brake_min")) in.rss.a_brake_min = get_number(r["a_brake_min"], "rss.a_brake_min");
@@ -166,7 +159,7 @@ ReasonInput reason_input_from_json(const json& doc) {
   htsl::SelectionParams sel;
   if (doc.contains("selection")) {
     const json& r = need_object(doc["selection"], "selection");
-    check_keys(r, "selection", {"front_range", "rear_range"});
+    check_json_keys(r, "selection", {"front_range", "rear_range"});
     if (r.contains("front_range")) sel.front_range = get_number(r["front_range"], "selection.front_range");
     if (r.contains("rear_range")) sel.rear_range = get_number(r["rear_range"], "selection.rear_range");
     if (sel.front_range < 0) throw InputError("selection.front_range: expected a distance >= 0 [m]");
@@ -194,7 +187,7 @@ ReasonInput reason_input_from_json(const json& doc) {
   }
   if (doc.contains("weights")) {
     const json& w = need_object(doc["weights"], "weights");
-    check_keys(w, "weights", {"w1", "w2", "w3"});
+    check_json_keys(w, "weights", {"w1", "w2", "w3"});
     if (w.contains("w1")) in.params.w1 = get_number(w["w1"], "weights.w1");
     if (w.contains("w2")) in.params.w2 = get_number(w["w2"], "weights.w2");
     if (w.contains("w3")) in.params.w3 = get_number(w["w3"], "weights.w3");

@@ -10,6 +10,7 @@
 
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
+#include "lgl/util/json_keys.hpp"
 
 namespace lgl::sim {
 
@@ -169,15 +170,6 @@ int jint(const nlohmann::json& o, const char* key, const std::string& where, boo
     }
   }
   throw InputError(where + "." + key + ": expected an integer");
-}
-
-// Every key of `o` must be one of `known` (a misspelt key would silently keep a default).
-void check_json_keys(const nlohmann::json& o, const std::string& where, std::initializer_list<const char*> known) {
-  for (const auto& [key, value] : o.items()) {
-    bool ok = false;
-    for (const char* k : known) ok = ok || key == k;
-    if (!ok) throw InputError(where + ": unknown key \"" + key + "\"");
-  }
 }
 
 }  // namespace
