@@ -420,6 +420,9 @@ TEST(ExperimentConfigCheck, ACorruptDqnModelFailsBeforeAnyEpisode) {
   } catch (const lgl::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("m.pt' does not load"), std::string::npos) << e.what();
   }
+  // the shipped model passes the same probe (a probe lgl-dqn rejected would fail every DQN experiment)
+  c.dqn_model = std::string(LGL_DATA_DIR) + "/../models/dqn_density{density}.pt";
+  EXPECT_NO_THROW((void)make_episode_fn(c));
   fs::remove_all(dir);
 }
 
