@@ -157,16 +157,9 @@ void run_sim(const SimOptions& o) {
   }
   if (!o.init.empty()) {
     const sim::InitialState st = sim::load_initial_state(o.init);
-    const nlohmann::json j = nlohmann::json::parse(read_file(o.init));  // parsed above, so well-formed
-    if (j.contains("simulation_frequency")) {
-      if (!j["simulation_frequency"].is_number() || !(j["simulation_frequency"].get<double>() >= 1.0) ||
-          !(j["simulation_frequency"].get<double>() <= 1000.0))
-        throw InputError(o.init + ".simulation_frequency: expected a number in [1, 1000] [Hz]");
-      cfg.simulation_frequency = j["simulation_frequency"].get<double>();
-    }
-    if (!has_fixed && j.contains("ego_action")) {  // its form is checked by load_initial_state
-      const auto& a = j["ego_action"];
-      fixed = sim::EgoCommand::continuous(a["acc"].get<double>(), a["steer"].get<double>());
+    if (st.simulation_frequency) cfg.simulation_frequency = *st.simulation_frequency;
+    if (!has_fixed && st.ego_action) {
+      fixed = *st.ego_action;
       has_fixed = true;
     }
     if (o.steps < 0) throw InputError("--steps: required with --init (number of frames)");

@@ -478,20 +478,6 @@ using RowKey = std::tuple<std::string, std::string, double, std::uint64_t>;
 RowKey key_of(const EpisodeRow& r) { return {r.agent, r.preference, r.density, r.seed}; }
 RowKey key_of(const EpisodeSpec& s) { return {s.agent, s.preference, s.density, s.seed}; }
 
-void write_all(int fd, const std::string& data, const std::string& path) {
-  std::size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error(fmt::format("{}: write failed: {}", path, std::strerror(errno)));
-    }
-    done += static_cast<std::size_t>(n);
-  }
-}
-
-// The file is either old or complete, also after a machine crash (fsync before the rename).
-void write_atomically(const fs::path& path, const std::string& text) { write_file_atomically(path.string(), text, true); }
 
 }  // namespace
 
@@ -565,7 +551,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   if (ec) throw InputError(fmt::format("out_dir: cannot create '{}': {}", dir.string(), ec.message()));
   check_output_path((dir / "summary.json").string());  // written at the end: fail now, not after the episodes
   if (existing.header.is_null()) {
-    write_atomically(path, nlohmann::json{{"header", fp}}.dump() + "\n");
+    write_file_atomically(path.string(), nlohmann::json{{"header", fp}}.dump() + "\n", /*durable=*/true);
   } else if (existing.torn_tail) {
     fs::resize_file(path, existing.valid_bytes);  // drop the row a crash left half-written
   }
@@ -602,7 +588,8 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
         std::lock_guard<std::mutex> lock(mutex);
         if (write_failed) return;  // the file may end in a partial line: append nothing more
         try {
-          write_all(fd, line, path.string());  // one write() of the whole line, then fsync
+          if (const int err = write_all(fd, line); err != 0)  // one write() of the whole line, then fsync
+            throw std::runtime_error(fmt::format("{}: write failed: {}", path.string(), std::strerror(err)));
           if (::fsync(fd) != 0)
             throw std::runtime_error(fmt::format("{}: fsync failed: {}", path.string(), std::strerror(errno)));
         } catch (...) {  // recorded before the lock is released, so no other worker appends after it
@@ -860,7 +847,7 @@ std::string summarise_dir(const std::string& dir) {
   }
   if (rows.empty()) throw InputError(fmt::format("{}: the results files hold no episode yet", dir));
   const std::vector<GroupSummary> groups = summarise(rows);
-  write_atomically(fs::path(dir) / "summary.json", summary_json(groups).dump(2) + "\n");
+  write_file_atomically((fs::path(dir) / "summary.json").string(), summary_json(groups).dump(2) + "\n", /*durable=*/true);
   std::string md = table1_markdown(groups);
   const std::string pref = preferences_markdown(groups);
   if (!pref.empty()) md += "\n" + pref;

@@ -596,18 +596,18 @@ struct Reasoner::Impl {
   }
 };
 
-Reasoner::Reasoner(ReasoningParams params) : params_(params), impl_(std::make_unique<Impl>()) { validate(params_); }
+Reasoner::Reasoner(ReasoningParams params) : params_(params), impl_(std::make_unique<Impl>()) {
+  validate(params_);  // here and in set_params(), the only ways to set them
+}
 Reasoner::~Reasoner() = default;
 
 std::string Reasoner::program_text(const ReasoningProblem& problem) const {
-  validate(params_);
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   return compile_program(problem, *goal, params_.horizon).full_text();
 }
 
 void Reasoner::prepare(const ReasoningProblem& problem) {
-  validate(params_);
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   bool grounded = false;
@@ -615,7 +615,6 @@ void Reasoner::prepare(const ReasoningProblem& problem) {
 }
 
 ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
-  validate(params_);
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   const htsl::LogicalState& s0 = problem.snapshot.states.at(0);

@@ -186,7 +186,9 @@ InitialState initial_state_from_json(const nlohmann::json& j, const std::string&
   }
   InitialState s;
   s.lanes = jint(j, "lanes", where, true, 4);
-  if (s.lanes < 1 || s.lanes > kMaxLanes) throw InputError(where + ".lanes: must be in 1.." + std::to_string(kMaxLanes));
+  if (j.contains("simulation_frequency")) s.simulation_frequency = jnum(j, "simulation_frequency", where, true, 0);
+  if (j.contains("ego_action"))
+    s.ego_action = EgoCommand::continuous(j["ego_action"]["acc"].get<double>(), j["ego_action"]["steer"].get<double>());
   const auto it = j.find("vehicles");
   if (it == j.end() || !it->is_array()) throw InputError(where + ".vehicles: expected an array");
   for (std::size_t k = 0; k < it->size(); ++k) {
@@ -209,16 +211,12 @@ InitialState initial_state_from_json(const nlohmann::json& j, const std::string&
     v.heading = jnum(o, "heading", w, false, 0);
     v.speed = jnum(o, "speed", w, true, 0);
     v.lane = jint(o, "lane", w, false, -1);
-    if (v.lane >= s.lanes) throw InputError(w + ".lane: out of range");
     v.target_lane = jint(o, "target_lane", w, false, -1);
-    if (v.target_lane >= s.lanes) throw InputError(w + ".target_lane: out of range");
     v.target_speed = jnum(o, "target_speed", w, false, -1.0);
     v.delta = jnum(o, "delta", w, false, 4.0);
     v.timer = jnum(o, "timer", w, false, -1.0);
     v.length = jnum(o, "length", w, false, 5.0);
     v.width = jnum(o, "width", w, false, 2.0);
-    if (!(v.length > 0)) throw InputError(w + ".length: must be > 0");
-    if (!(v.width > 0)) throw InputError(w + ".width: must be > 0");
     s.vehicles.push_back(v);
   }
   validate(s, where);  // duplicate ids, the ego, ranges: named by file here, not later at reset

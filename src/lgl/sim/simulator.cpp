@@ -771,6 +771,10 @@ struct Simulator::Impl {
 void validate(const InitialState& s, const std::string& where) {
   if (s.lanes < 1 || s.lanes > kMaxLanes)
     throw InputError(fmt::format("{}.lanes: must be in 1..{}, got {}", where, kMaxLanes, s.lanes));
+  if (s.simulation_frequency && !(*s.simulation_frequency >= 1.0 && *s.simulation_frequency <= 1000.0))
+    throw InputError(fmt::format("{}.simulation_frequency: must be in [1, 1000] [Hz], got {}", where, *s.simulation_frequency));
+  if (s.ego_action && !(std::isfinite(s.ego_action->acceleration) && std::isfinite(s.ego_action->steering)))
+    throw InputError(where + ".ego_action: non-finite number");
   if (s.vehicles.size() > static_cast<std::size_t>(kMaxVehicles) + 1)
     throw InputError(fmt::format("{}.vehicles: at most {} vehicles besides the ego, got {}", where, kMaxVehicles,
                                  s.vehicles.size() - 1));

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -139,6 +140,8 @@ struct VehicleInit {
 struct InitialState {
   int lanes = 4;
   std::vector<VehicleInit> vehicles;
+  std::optional<double> simulation_frequency;  ///< the recording's rate [Hz], if the file gives one
+  std::optional<EgoCommand> ego_action;        ///< the recording's held continuous ego command, if given
 };
 
 /// Throws lgl::InputError "<where>.<field>: <why>" if `state` cannot start a simulation: lanes outside

@@ -80,7 +80,8 @@ int standard_stream_of(const std::string& path) {
   return -1;
 }
 
-// Writes all of `content` to `fd`; 0 or the errno of the failure.
+}  // namespace
+
 int write_all(int fd, std::string_view content) {
   const char* p = content.data();
   std::size_t left = content.size();
@@ -95,8 +96,6 @@ int write_all(int fd, std::string_view content) {
   }
   return 0;
 }
-
-}  // namespace
 
 void write_file_atomically(const std::string& path, std::string_view content, bool durable) {
   // Our own stdout (even when it is redirected to a regular file): through its descriptor, after what the

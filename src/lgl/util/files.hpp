@@ -42,6 +42,10 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+/// Writes all of `content` to the open descriptor `fd` (retrying short writes and EINTR); 0, or the errno of
+/// the failure.
+int write_all(int fd, std::string_view content);
+
 /// Writes `content` to `path` through an AtomicFile; `durable`: fsync before the rename, so the file
 /// survives a machine crash too. This process's own stdout or stderr (`--trace /dev/stdout`) is written
 /// through its descriptor, after what was printed so far. Throws InputError naming `path` for a bad path
