@@ -1,4 +1,4 @@
-// libFuzzer target: the `lgl reason` JSON input parser, then a short reasoning call (horizon <= 2, 5 ms).
+// libFuzzer target: the `lgl reason` JSON input (lgl::parse_json and the input reader), then a short reasoning call (horizon <= 2, 5 ms).
 // Only lgl::InputError (bad input) may escape the parser; anything else, or a sanitizer report, is a bug.
 #include <algorithm>
 #include <cstddef>
@@ -10,15 +10,14 @@
 #include "lgl/reasoning/reason_json.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/json.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > 8192) return 0;
   const std::string text(reinterpret_cast<const char*>(data), size);
-  nlohmann::json doc = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) return 0;
   lgl::reasoning::ReasonInput in;
   try {
-    in = lgl::reasoning::reason_input_from_json(doc);
+    in = lgl::reasoning::reason_input_from_json(lgl::parse_json(text, "input"));
   } catch (const lgl::InputError&) {
     return 0;
   }

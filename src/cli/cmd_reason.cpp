@@ -13,6 +13,7 @@
 #include "lgl/reasoning/reasoner.hpp"
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
+#include "lgl/util/json.hpp"
 
 namespace lgl::cli {
 namespace {
@@ -31,12 +32,7 @@ std::string read_all(const std::string& path) {
 
 void run_reason(const ReasonOptions& opt) {
   const std::string text = read_all(opt.file);
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // syntax, or e.g. a number too large for a double
-    throw InputError(fmt::format("{}: bad JSON: {}", opt.file, e.what()));
-  }
+  const nlohmann::json doc = parse_json(text, opt.file);
   reasoning::ReasonInput in;
   try {
     in = reasoning::reason_input_from_json(doc);

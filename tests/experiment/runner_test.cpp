@@ -203,6 +203,15 @@ TEST(ExperimentRunner, RowJsonRoundTrip) {
   EXPECT_EQ(to_json(back), to_json(r));
   EXPECT_FALSE(back.min_ttc_rear.has_value());
   EXPECT_DOUBLE_EQ(*back.min_ttc_front, *r.min_ttc_front);
+  // a row of an agent the runner does not have (a hand-edited or foreign file) is refused, not tabulated
+  nlohmann::json j = to_json(r);
+  j["agent"] = "latice";
+  try {
+    (void)row_from_json(j, "f.jsonl:2");
+    FAIL() << "expected lgl::InputError";
+  } catch (const lgl::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "f.jsonl:2: field 'agent': unknown agent 'latice' (expected lgl, lattice, idm-mobil or dqn)");
+  }
 }
 
 TEST(ExperimentRunner, ResultsFileOfAnotherConfigIsRefusedAndLeftUnchanged) {
@@ -330,6 +339,9 @@ TEST(ExperimentConfigCheck, YamlConfigIsReadAndBadFilesAreNamed) {
   const fs::path unknown = out / "unknown.yaml";
   std::ofstream(unknown) << "episodes: 3\nepsiodes: 4\n";
   EXPECT_NE(message(unknown.string()).find("epsiodes"), std::string::npos);
+  const fs::path twice = out / "twice.yaml";  // the second would silently win
+  std::ofstream(twice) << "episodes: 3\nhorizon: 8\nepisodes: 30\n";
+  EXPECT_EQ(message(twice.string()), twice.string() + ":3:1: episodes: duplicate key");
   const fs::path badval = out / "badval.yaml";
   std::ofstream(badval) << "episodes: many\n";
   const std::string m = message(badval.string());

@@ -212,7 +212,8 @@ TEST_P(ParserErrors, NamesLineColumnAndExpectation) {
 INSTANTIATE_TEST_SUITE_P(
     Malformed, ParserErrors,
     ::testing::Values(
-        BadInput{"", 1, 1, "unexpected end of input, expected a formula"},
+        BadInput{"", 1, 1, "no formula: the input is empty or holds only comments"},
+        BadInput{"# a comment\n\n  # and another\n", 1, 1, "no formula: the input is empty or holds only comments"},
         BadInput{"dist(c1, ego, )", 1, 15, "unexpected ')', expected a distance"},
         BadInput{"on(ego, 1", 1, 10, "unexpected end of input, expected ')'"},
         BadInput{"F (on(ego, 1)", 1, 14, "expected ')'"},

@@ -33,6 +33,8 @@
 #include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
+#include "lgl/util/json.hpp"
+#include "lgl/util/yaml.hpp"
 
 namespace lgl::experiment {
 namespace fs = std::filesystem;
@@ -99,12 +101,7 @@ fs::path dqn_binary_of(const ExperimentConfig& c) {
 }  // namespace
 
 ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(read_file(path));
-  } catch (const YAML::Exception& e) {
-    throw InputError(fmt::format("{}:{}:{}: bad YAML: {}", path, e.mark.line + 1, e.mark.column + 1, e.msg));
-  }
+  const YAML::Node root = parse_yaml(read_file(path), path);
   if (root.IsNull()) return c;
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping of keys", path));
   for (const auto& kv : root) {
@@ -313,6 +310,8 @@ EpisodeRow row_from_json(const nlohmann::json& j, const std::string& where) {
   };
   EpisodeRow r;
   get("agent", r.agent, &nlohmann::json::is_string, "a string");
+  if (std::find(known_agents().begin(), known_agents().end(), r.agent) == known_agents().end())
+    throw InputError(fmt::format("{}: field 'agent': unknown agent '{}' (expected lgl, lattice, idm-mobil or dqn)", where, r.agent));
   get("preference", r.preference, &nlohmann::json::is_string, "a string");
   get("density", r.density, &nlohmann::json::is_number, "a number");
   get("seed", r.seed, &nlohmann::json::is_number_unsigned, "a non-negative integer");
@@ -379,7 +378,7 @@ EpisodeRow run_dqn_episode(const fs::path& binary, const std::string& model, con
   if (status != 0) throw std::runtime_error(fmt::format("{}: failed (exit status {})", cmd, status));
   EpisodeRow row;
   try {
-    row = row_from_json(nlohmann::json::parse(out), "its output");
+    row = row_from_json(parse_json(out, "its output"), "its output");
   } catch (const std::exception& e) {  // not JSON, or a malformed row
     throw std::runtime_error(fmt::format("{}: not one result row: {}", cmd, e.what()));
   }
@@ -497,12 +496,7 @@ ResultsFile read_results(const std::string& path) {
     ++line_no;
     const std::string line = text.substr(pos, end - pos);
     const std::string where = fmt::format("{}:{}", path, line_no);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(fmt::format("{}: not a JSON line: {}", where, e.what()));
-    }
+    nlohmann::json j = parse_json(line, where);
     if (line_no == 1) {
       if (!j.is_object() || !j.contains("header"))
         throw InputError(fmt::format("{}: not an `lgl experiment` results file (no header line)", where));
@@ -647,7 +641,7 @@ Stat stat_of(const std::vector<double>& values) {
 
 namespace {
 
-// Table I's row order: known_agents() is listed in it; other names after them.
+// Table I's row order: known_agents() is listed in it (rows hold only those, row_from_json checks).
 int agent_rank(const std::string& a) {
   const std::vector<std::string>& order = known_agents();
   const auto it = std::find(order.begin(), order.end(), a);

@@ -728,6 +728,7 @@ bool is_entry_start(const std::vector<Token>& toks, std::size_t i) {
 
 FormulaPtr parse_formula(std::string_view text, std::string_view source) {
   const std::vector<Token> toks = Lexer(text, source).run();
+  if (toks.empty()) throw ParseError(std::string(source), 1, 1, "no formula: the input is empty or holds only comments");
   return Parser(toks, 0, toks.size(), source, false).run();
 }
 

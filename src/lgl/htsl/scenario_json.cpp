@@ -9,7 +9,7 @@
 
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
-#include "lgl/util/json_keys.hpp"
+#include "lgl/util/json.hpp"
 
 namespace lgl::htsl {
 
@@ -193,12 +193,7 @@ Scenario read_scenario_file(const std::string& path) {
   } else {
     text = lgl::read_file(path);
   }
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // syntax, or e.g. a number too large for a double
-    throw lgl::InputError(fmt::format("{}: bad JSON: {}", path, e.what()));
-  }
+  const json j = lgl::parse_json(text, path);
   try {
     return scenario_from_json(j);
   } catch (const lgl::InputError& e) {

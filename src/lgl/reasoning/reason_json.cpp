@@ -8,7 +8,7 @@
 
 #include "lgl/htsl/parser.hpp"
 #include "lgl/util/error.hpp"
-#include "lgl/util/json_keys.hpp"
+#include "lgl/util/json.hpp"
 
 namespace lgl::reasoning {
 namespace {

@@ -10,7 +10,8 @@
 
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
-#include "lgl/util/json_keys.hpp"
+#include "lgl/util/json.hpp"
+#include "lgl/util/yaml.hpp"
 
 namespace lgl::sim {
 
@@ -126,13 +127,7 @@ SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where)
 }
 
 SimConfig load_sim_config(const std::string& path) {
-  YAML::Node node;
-  try {
-    node = YAML::Load(read_file(path));
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ": bad YAML: " + e.what());
-  }
-  return sim_config_from_yaml(node, path);
+  return sim_config_from_yaml(parse_yaml(read_file(path), path), path);
 }
 
 namespace {
@@ -224,13 +219,7 @@ InitialState initial_state_from_json(const nlohmann::json& j, const std::string&
 }
 
 InitialState load_initial_state(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": bad JSON: " + e.what());
-  }
-  return initial_state_from_json(j, path);
+  return initial_state_from_json(parse_json(read_file(path), path), path);
 }
 
 }  // namespace lgl::sim

@@ -1,0 +1,100 @@
+#include <set>
+#include <vector>
+
+#include "lgl/util/json.hpp"
+#include "lgl/util/yaml.hpp"
+
+namespace lgl {
+namespace {
+
+// Where the parser is: one frame per open object or array, for naming a repeated key by its path.
+struct Frame {
+  bool array = false;
+  std::size_t index = 0;        // array: the element being read
+  std::string key;              // object: the member being read
+  std::set<std::string> keys;   // object: the keys seen so far
+};
+
+std::string path_of(const std::vector<Frame>& frames, const std::string& key) {
+  std::string out;
+  for (std::size_t i = 0; i + 1 < frames.size(); ++i) {
+    if (frames[i].array) {
+      out += fmt::format("[{}]", frames[i].index);
+    } else {
+      if (!out.empty()) out += '.';
+      out += frames[i].key;
+    }
+  }
+  if (!out.empty()) out += '.';
+  return out + key;
+}
+
+void check_yaml_node(const YAML::Node& node, const std::string& source, const std::string& path) {
+  if (node.IsSequence()) {
+    std::size_t i = 0;
+    for (const YAML::Node& item : node) check_yaml_node(item, source, fmt::format("{}[{}]", path, i++));
+  } else if (node.IsMap()) {
+    std::set<std::string> keys;
+    for (const auto& kv : node) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
+      const std::string here = path.empty() ? key : path + "." + key;
+      if (kv.first.IsScalar() && !keys.insert(key).second) {
+        const YAML::Mark m = kv.first.Mark();
+        throw InputError(fmt::format("{}:{}:{}: {}: duplicate key", source, m.line + 1, m.column + 1, here));
+      }
+      check_yaml_node(kv.second, source, here);
+    }
+  }
+}
+
+}  // namespace
+
+nlohmann::json parse_json(std::string_view text, const std::string& source) {
+  using Event = nlohmann::json::parse_event_t;
+  std::vector<Frame> frames;
+  const auto element_done = [&] {
+    if (!frames.empty() && frames.back().array) ++frames.back().index;
+  };
+  const nlohmann::json::parser_callback_t track = [&](int, Event event, nlohmann::json& parsed) {
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        frames.push_back(Frame{event == Event::array_start, 0, {}, {}});
+        break;
+      case Event::key: {
+        Frame& f = frames.back();
+        f.key = parsed.get<std::string>();
+        if (!f.keys.insert(f.key).second)
+          throw InputError(fmt::format("{}: {}: duplicate key", source, path_of(frames, f.key)));
+        break;
+      }
+      case Event::object_end:
+      case Event::array_end:
+        frames.pop_back();
+        element_done();
+        break;
+      case Event::value:
+        element_done();
+        break;
+    }
+    return true;
+  };
+  try {
+    return nlohmann::json::parse(text, track);
+  } catch (const nlohmann::json::exception& e) {  // syntax, or e.g. a number too large for a double
+    throw InputError(fmt::format("{}: bad JSON: {}", source, e.what()));
+  }
+}
+
+YAML::Node parse_yaml(std::string_view text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(text));
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("{}:{}:{}: bad YAML: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+  check_yaml_node(root, source, "");
+  return root;
+}
+
+}  // namespace lgl

@@ -1,0 +1,75 @@
+// lgl/util/json and yaml: a key given twice is an error naming the file, the key's path and (YAML) its line;
+// the same key in sibling or nested objects is not a repeat.
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "lgl/util/error.hpp"
+#include "lgl/util/json.hpp"
+#include "lgl/util/yaml.hpp"
+
+namespace {
+
+std::string json_error(const std::string& text) {
+  try {
+    (void)lgl::parse_json(text, "in.json");
+  } catch (const lgl::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string yaml_error(const std::string& text) {
+  try {
+    (void)lgl::parse_yaml(text, "in.yaml");
+  } catch (const lgl::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ParseJson, ARepeatedKeyIsNamedByItsPath) {
+  EXPECT_EQ(json_error(R"({"horizon": 8, "lanes": 3, "horizon": 12})"), "in.json: horizon: duplicate key");
+  EXPECT_EQ(json_error(R"({"weights": {"w1": 1, "w2": 2, "w1": 3}})"), "in.json: weights.w1: duplicate key");
+  EXPECT_EQ(json_error(R"({"cars": [{"id": "ego", "v": 1}, {"id": "a", "v": 2, "v": 3}]})"),
+            "in.json: cars[1].v: duplicate key");
+  // indices count every element kind: scalars, arrays and objects before the one with the repeat
+  EXPECT_EQ(json_error(R"({"s": {"d": [[1, 2], 7, {"x": 1}, [3, {"x": 1, "x": 2}]]}})"),
+            "in.json: s.d[3][1].x: duplicate key");
+  EXPECT_EQ(json_error(R"([{"a": 1}, {"b": {"c": 1, "c": 1}}])"), "in.json: [1].b.c: duplicate key");
+}
+
+TEST(ParseJson, EqualKeysInDifferentObjectsAreNoRepeat) {
+  const nlohmann::json j = lgl::parse_json(R"({"a": {"a": 1, "b": [{"a": 2}, {"a": 3}]}, "b": {"a": 4}})", "in.json");
+  EXPECT_EQ(j["a"]["a"], 1);
+  EXPECT_EQ(j["a"]["b"][1]["a"], 3);
+  EXPECT_EQ(j["b"]["a"], 4);
+  // after an object closes, its parent goes on with its own keys
+  EXPECT_EQ(lgl::parse_json(R"({"x": {"y": 1}, "y": 2})", "in.json")["y"], 2);
+}
+
+TEST(ParseJson, SyntaxErrorsNameTheSource) {
+  EXPECT_EQ(json_error(R"({"a": 1,})").rfind("in.json: bad JSON: ", 0), 0u);
+  EXPECT_EQ(json_error("1e999").rfind("in.json: bad JSON: ", 0), 0u);  // too large for a double
+  EXPECT_NE(json_error("").find("in.json: bad JSON"), std::string::npos);
+}
+
+TEST(ParseYaml, ARepeatedKeyIsNamedWithItsLine) {
+  EXPECT_EQ(yaml_error("duration: 40  # [s]\ndensity: 1\nduration: 50\n"), "in.yaml:3:1: duration: duplicate key");
+  EXPECT_EQ(yaml_error("sim:\n  lanes: 4\n  lanes: 3\n"), "in.yaml:3:3: sim.lanes: duplicate key");
+  EXPECT_EQ(yaml_error("runs:\n  - {a: 1}\n  - {a: 1, a: 2}\n"), "in.yaml:3:12: runs[1].a: duplicate key");
+}
+
+TEST(ParseYaml, EqualKeysInDifferentMappingsAreNoRepeat) {
+  const YAML::Node n = lgl::parse_yaml("a: {a: 1}\nb:\n  - {a: 2}\n  - {a: 3}\n", "in.yaml");
+  EXPECT_EQ(n["a"]["a"].as<int>(), 1);
+  EXPECT_EQ(n["b"][1]["a"].as<int>(), 3);
+  EXPECT_TRUE(lgl::parse_yaml("", "in.yaml").IsNull());
+}
+
+TEST(ParseYaml, SyntaxErrorsNameTheSourceAndLine) {
+  EXPECT_EQ(yaml_error("a: 1\nb: [1, 2\n").rfind("in.yaml:", 0), 0u);
+  EXPECT_NE(yaml_error("a: 1\nb: [1, 2\n").find("bad YAML"), std::string::npos);
+}
+
+}  // namespace
