@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "lgl/viz/render.hpp"
@@ -54,7 +55,7 @@ TEST(Viz, PngHasExpectedSizeAndEgoColourAtEgoPixel) {
   const fs::path file = dir / "frame.png";
   write_png(render(scene, cam), file.string());
   ASSERT_TRUE(fs::exists(file));
-  EXPECT_FALSE(fs::exists(file.string() + ".part"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
   EXPECT_EQ(head_bytes(file, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   const Image img = read_png(file.string());
   ASSERT_EQ(img.width, 1000);
@@ -122,7 +123,7 @@ TEST(Viz, GifWriterProducesAnimatedGif) {
     EXPECT_EQ(w.frames(), 10);
   }
   ASSERT_TRUE(fs::exists(file));
-  EXPECT_FALSE(fs::exists(file.string() + ".part"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
   EXPECT_EQ(head_bytes(file, 6), "GIF89a");
   EXPECT_GT(fs::file_size(file), 500u);
   fs::remove_all(dir);
@@ -157,6 +158,6 @@ TEST(Viz, VideoWriterRejectsBadInput) {
     EXPECT_THROW(w.close(), std::runtime_error);  // no frames: nothing written
   }
   EXPECT_FALSE(fs::exists(file));
-  EXPECT_FALSE(fs::exists(file.string() + ".part"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0);  // no temporary left
   fs::remove_all(dir);
 }

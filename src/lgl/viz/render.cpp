@@ -207,10 +207,16 @@ void write_png(const Image& image, const std::string& path) {
     }
   }
   cairo_surface_mark_dirty(surface.get());
-  AtomicFile file(path, ".part");
-  if (cairo_surface_write_to_png(surface.get(), file.write_path().c_str()) != CAIRO_STATUS_SUCCESS)
-    throw std::runtime_error(path + ": cannot write the PNG (cairo)");
-  file.commit();
+  // Encoded in memory, then written by the one output helper (whole or not at all; the process's own stdout
+  // through its descriptor).
+  std::string png;
+  const auto append = [](void* closure, const unsigned char* bytes, unsigned int n) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(bytes), n);
+    return CAIRO_STATUS_SUCCESS;
+  };
+  if (cairo_surface_write_to_png_stream(surface.get(), append, &png) != CAIRO_STATUS_SUCCESS)
+    throw std::runtime_error(path + ": cannot encode the PNG (cairo)");
+  write_file_atomically(path, png);
 }
 
 Image read_png(const std::string& path) {

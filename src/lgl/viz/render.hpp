@@ -17,7 +17,7 @@ namespace lgl::viz {
 /// Throws std::invalid_argument for a non-positive image size or scale.
 [[nodiscard]] Image render(const Scene& scene, const Camera& camera = {});
 
-/// Writes `image` as PNG to `path` (an AtomicFile: a temporary file renamed into place).
+/// Writes `image` as PNG to `path`, whole or not at all (lgl::write_file_atomically).
 /// Throws lgl::InputError naming the path if it is a directory or its folder is missing, std::runtime_error
 /// if the write fails.
 void write_png(const Image& image, const std::string& path);

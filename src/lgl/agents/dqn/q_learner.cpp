@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <utility>
 
 #include "lgl/agents/dqn/rng.hpp"
@@ -172,13 +173,13 @@ void atomic_save(torch::serialize::OutputArchive& ar, const std::filesystem::pat
     std::filesystem::create_directories(path.parent_path(), ec);
     if (ec) throw InputError(path.string() + ": cannot create its folder: " + ec.message());
   }
-  AtomicFile file(path.string());
+  std::ostringstream bytes;  // serialised in memory, then written whole by the one output helper
   try {
-    ar.save_to(file.write_path());
+    ar.save_to(bytes);
   } catch (const c10::Error& e) {
-    throw std::runtime_error(path.string() + ": cannot write: " + e.what_without_backtrace());
+    throw std::runtime_error(path.string() + ": cannot serialise the model: " + e.what_without_backtrace());
   }
-  file.commit();
+  write_file_atomically(path.string(), bytes.view(), /*durable=*/true);
 }
 
 }  // namespace
