@@ -6,6 +6,8 @@
 #include "lgl/agents/agent.hpp"
 #include "lgl/agents/emergency.hpp"
 #include "lgl/agents/perception.hpp"
+#include "lgl/sim/controllers.hpp"
+#include "lgl/sim/dynamics.hpp"
 
 using namespace lgl;
 
@@ -57,6 +59,33 @@ TEST(Emergency, BrakesBehindACloseSlowLeaderAndCruisesOnAnEmptyLane) {
   // Leader 15 m ahead at 15 m/s: strongly negative (lane 2's car is ignored).
   const auto close = agents::emergency_command(road_with(0.0, 25.0, {car(1, 15.0, 1, 15.0), car(2, 6.0, 2, 0.0)}));
   EXPECT_LT(close.acceleration, -5.0);
+}
+
+TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
+  // Stopped 6 m (centre to centre) behind a stopped car: IDM's s0 is 10 m, so IDM brakes on at v = 0
+  // and HighwayEnv's vehicle would back up.
+  sim::Observation stopped = road_with(0.0, 0.0, {car(1, 6.0, 1, 0.0)});
+  ASSERT_LT(sim::idm_lane_keeping_command(stopped, 30.0).acceleration, 0.0);
+  EXPECT_EQ(agents::emergency_command(stopped).acceleration, 0.0);
+  // Creeping at 0.3 m/s: it may stop within the 1/15 s period, not beyond (v = 0.3 - 4.5 / 15 = 0).
+  sim::Observation creeping = road_with(0.0, 0.3, {car(1, 6.0, 1, 0.0)});
+  EXPECT_NEAR(agents::emergency_command(creeping).acceleration, -0.3 * 15.0, 1e-12);
+  // Moving backwards (from before the guard): accelerate forwards back to 0.
+  sim::Observation backwards = road_with(0.0, -0.2, {car(1, 6.0, 1, 0.0)});
+  EXPECT_NEAR(agents::emergency_command(backwards).acceleration, 0.2 * 15.0, 1e-12);
+  // 0.4 m right of the lane centre at v = 0: HighwayEnv's law gives full lock (pi/3); the guard steers as
+  // at 5 m/s, towards the centre and below the lock.
+  sim::Observation offset = road_with(0.0, 0.0, {});
+  offset.ego.y = 4.4;
+  ASSERT_NEAR(std::abs(sim::idm_lane_keeping_command(offset, 30.0).steering), std::acos(-1.0) / 3.0, 1e-12);
+  const double steer = agents::emergency_command(offset).steering;
+  EXPECT_NEAR(steer, sim::lane_steering_control(4.4, 0.0, 5.0, 4.0, offset.ego.length), 1e-12);
+  EXPECT_LT(steer, 0.0);  // y grows to the right: back left
+  EXPECT_LT(std::abs(steer), std::acos(-1.0) / 3.0 - 0.1);
+  // At speed nothing changes: the authors' fallback.
+  const sim::Observation moving = road_with(0.0, 25.0, {car(1, 15.0, 1, 15.0)});
+  EXPECT_EQ(agents::emergency_command(moving).acceleration, sim::idm_lane_keeping_command(moving, 30.0).acceleration);
+  EXPECT_EQ(agents::emergency_command(moving).steering, sim::idm_lane_keeping_command(moving, 30.0).steering);
 }
 
 TEST(Percentile, InterpolatesBetweenOrderStatistics) {

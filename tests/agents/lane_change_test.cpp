@@ -110,3 +110,56 @@ TEST(LaneChange, LglEgoCompletesALaneChangeAroundASlowCar) {
   // And it got past the slow car (18 m/s for 20 s: the ego had to overtake to be ahead).
   EXPECT_GT(run.ego_x, run.slow_x);
 }
+
+// Two cars crashed into each other stand on the ego's lane (HighwayEnv stops crashed cars); lanes 0 and 2
+// are free. An ego that had to slow down behind them (10 m/s, 30 m behind) must leave the lane and go on.
+// Before the guidance area reached down to low speeds (GuidanceParams::low_speed_margin) every area was
+// empty there (the RSS distance to a stopped car at the paper's lowest target speed, 15 m/s, is 25.55 m)
+// and the emergency policy held the ego behind the crash to the end of the episode, creeping backwards.
+TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
+  sim::SimConfig config;
+  config.lanes = 3;
+  config.duration = 20.0;
+  config.simulation_frequency = 15.0;
+  config.policy_frequency = 15.0;
+  config.traffic = sim::TrafficModel::Idm;
+  sim::Simulator simulator(config);
+  sim::InitialState init;
+  init.lanes = 3;
+  sim::VehicleInit ego;
+  ego.id = 0;
+  ego.is_ego = true;
+  ego.x = 100.0;
+  ego.y = 4.0;
+  ego.lane = 1;
+  ego.speed = 10.0;
+  sim::VehicleInit first;  // overlapping: they crash in the first step and stay
+  first.id = 1;
+  first.x = 130.0;
+  first.y = 4.0;
+  first.lane = 1;
+  first.speed = 0.0;
+  sim::VehicleInit second = first;
+  second.id = 2;
+  second.x = 133.0;
+  init.vehicles = {ego, first, second};
+  simulator.reset(init);
+  agents::LglLatticeAgent agent;
+  agent.reset();
+  sim::Observation obs;
+  double min_speed = ego.speed, crash_x = 0.0;
+  int rss_frames = 0;
+  while (!simulator.done()) {
+    simulator.observe(obs);
+    simulator.step(agent.act(obs));
+    simulator.observe(obs);
+    min_speed = std::min(min_speed, obs.ego.speed);
+    rss_frames += simulator.frame_metrics().rss_violation ? 1 : 0;
+    for (const sim::VehicleState& v : obs.others) crash_x = std::max(crash_x, v.x);
+  }
+  ASSERT_FALSE(simulator.crashed());
+  EXPECT_EQ(rss_frames, 0);
+  EXPECT_GE(min_speed, 0.0) << "the ego reversed";
+  EXPECT_LT(crash_x, 140.0) << "the crashed cars were meant to stand";
+  EXPECT_GT(obs.ego.x, crash_x + 100.0) << "the ego stayed behind the crash";
+}

@@ -187,6 +187,25 @@ TEST(GuidanceArea, OutsideTheTimeOrSpeedRangeIsNotInTheArea) {
   EXPECT_TRUE(g.interval(2.0, 14.0).empty());
 }
 
+TEST(GuidanceArea, ASlowEgoGetsTargetSpeedsDownToItsOwnSpeedLessTheMargin) {
+  for (const auto& [v_ego, v_lo] : std::vector<std::pair<double, double>>{{25.0, 15.0}, {20.0, 15.0}, {18.0, 13.0}, {3.0, 0.0}}) {
+    const std::vector<Car> cars{{"ego", 0, 0.0, v_ego, 5.0}};
+    EXPECT_DOUBLE_EQ(area_of(cars, {}).params().v_min, v_lo) << "ego at " << v_ego << " m/s";
+  }
+  // What it is for: the ego stopped 5 m (bumper to bumper) behind a crashed car leaves for the next lane,
+  // S1 = the ego on lane 1 with D(crash, ego) = 2 (lane-independent: the RSS distance is kept).
+  const std::vector<Car> cars{{"ego", 0, 0.0, 0.0, 5.0}, {"crash", 0, 10.0, 0.0, 5.0}};
+  const GuidanceArea leave = area_of(cars, {2}, 1);
+  EXPECT_FALSE(leave.empty());
+  // tau = 1, v = 2: rss(front 0, rear 2) = 0.2 + 0.025 + 2.5^2 / 10 = 0.85, so s <= 10 - 5 - 0.85.
+  EXPECT_NEAR(leave.interval(1.0, 2.0).hi, 4.15, 1e-9);
+  EXPECT_NEAR(leave.interval(1.0, 2.0).lo, 0.0, 1e-12);
+  // With the paper's 15..30 m/s only, the RSS distance (25.55 m at 15 m/s) leaves nothing: stuck for good.
+  GuidanceParams paper = wide_reach();
+  paper.extend_to_slow_ego = false;
+  EXPECT_TRUE(area_of(cars, {2}, 1, paper).empty());
+}
+
 TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
   const std::vector<Car> cars{kEgo, {"a", 0, 50.0, 20.0, 5.0}};
   const std::vector<std::string> unknown{"ego", "zz"};
@@ -205,6 +224,14 @@ TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
   bad.t_max = 0.5;
   const auto ids = ids_of(cars);
   EXPECT_THROW(compute_area(cars, ids, s1, 0.0, htsl::RssParams{}, bad), std::invalid_argument);
+  GuidanceParams negative_margin;
+  negative_margin.low_speed_margin = -1.0;
+  try {
+    compute_area(cars, ids, s1, 0.0, htsl::RssParams{}, negative_margin);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("low_speed_margin"), std::string::npos) << e.what();
+  }
   std::vector<Car> nan_cars = cars;
   nan_cars[1].v = std::nan("");
   EXPECT_THROW(compute_area(nan_cars, ids, s1, 0.0, htsl::RssParams{}), std::invalid_argument);

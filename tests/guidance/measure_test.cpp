@@ -81,6 +81,7 @@ TEST(GuidanceMeasure, ClassTwoAheadMatchesAHandIntegral) {
   GuidanceParams p;
   p.v_min = 29.0;
   p.v_max = 30.0;
+  p.extend_to_slow_ego = false;  // the ego (25 m/s) is below 29 + 5
   p.measure_v_samples = 2;
   p.reach_speed_max = 200.0;
   const Car a{"a", 1, 100.0, 20.0, 5.0};

@@ -8,9 +8,15 @@ namespace lgl::agents {
 
 /// The authors' fallback (`plan_without_model`, prototype §1.2), as implemented by the simulator layer
 /// (sim::idm_lane_keeping_command): HighwayEnv IDM (a = 3, b = -5, s0 = 10 m centre gap, T = 1.5 s,
-/// delta = 4) behind the leader in the ego's lane, HighwayEnv lane keeping on the current lane.
+/// delta = 4) behind the leader in the ego's lane, HighwayEnv lane keeping on the current lane; with two
+/// guards for a standstill, where HighwayEnv's laws misbehave: the ego never reverses (IDM brakes on at
+/// v = 0 when a stopped car is closer than s0, and a HighwayEnv vehicle then backs up), and it steers
+/// as if moving at `steering_speed_floor` at least (the lane-keeping law divides by the speed: near
+/// v = 0 any lateral error gives full lock, with the wrong sign when reversing).
 struct EmergencyParams {
-  double target_speed = 30.0;  ///< IDM desired speed [m/s]
+  double target_speed = 30.0;          ///< IDM desired speed [m/s]
+  double period = 1.0 / 15.0;          ///< how long the command is held (the policy period) [s]
+  double steering_speed_floor = 5.0;   ///< lower bound of the speed in the steering law [m/s]
 };
 
 /// The emergency command for this observation.

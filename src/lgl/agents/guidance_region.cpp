@@ -13,6 +13,7 @@ planning::SltvBoxParams box_params(const guidance::GuidanceArea& area, const pla
   box.l_band = planning::Interval{area.l_min() + shift, area.l_max() + shift};
   box.t = p.t;
   box.v = p.v;
+  box.v.lo = std::min(p.v.lo, area.params().v_min);  // a slow ego's area starts below the grid
   box.s_count = p.s_count;
   box.min_s_length = p.min_s_length;
   const guidance::GuidanceArea* a = &area;

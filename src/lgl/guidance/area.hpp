@@ -26,6 +26,12 @@ struct GuidanceParams {
   double t_max = 4.0;              ///< latest time after the observation covered by the area [s]
   double v_min = 15.0;             ///< lowest ego target speed [m/s]
   double v_max = 30.0;             ///< highest ego target speed [m/s]
+  /// With extend_to_slow_ego, an ego slower than v_min + low_speed_margin gets target speeds from
+  /// max(0, v_ego - low_speed_margin) instead of v_min. Why: with 15..30 m/s only, an ego that slowed
+  /// down behind a stopped car (a crash) finds every area empty (the RSS distance to it at 15 m/s is
+  /// ~25 m) and can never leave; at highway speeds the range is the paper's.
+  bool extend_to_slow_ego = true;
+  double low_speed_margin = 5.0;   ///< [m/s]
   double lane_width = 4.0;         ///< lane width; lane k's centre is at l = k * lane_width [m]
   double lane_band_half_width = 0.5;  ///< half width of the L band around the target lane centre [m]
   double reach_speed_min = 0.0;    ///< the ego's s at time t is >= s_ego + reach_speed_min * t [m/s]
@@ -37,7 +43,7 @@ struct GuidanceParams {
 };
 
 /// Throws std::invalid_argument naming the field when a parameter is not finite or out of range
-/// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, lane_width > 0,
+/// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, low_speed_margin >= 0, lane_width > 0,
 /// 0 < lane_band_half_width <= lane_width / 2, reach_speed_min <= reach_speed_max, min_width >= 0,
 /// measure_v_samples >= 2).
 void validate(const GuidanceParams& params);
