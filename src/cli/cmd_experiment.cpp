@@ -100,7 +100,9 @@ void run_study(experiment::Study study, const ExperimentArgs& a) {
 }
 
 void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
-  cmd->add_option("--config", a.config_file, "experiment YAML (config/experiment_table1.yaml); flags override it");
+  cmd->add_option("--config", a.config_file,
+                  preferences ? "experiment YAML (e.g. config/experiment_preferences.yaml); flags override it"
+                              : "experiment YAML (e.g. config/experiment_table1.yaml); flags override it");
   cmd->add_option("--episodes", a.episodes, "episodes per agent, density (and preference) [paper: 64; preferences: 10]");
   cmd->add_option("--seed", a.seed, "seed of the first episode; episode i uses seed + i [default 1]")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
   if (preferences) {

@@ -21,7 +21,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
+    const int rc = app.exit(e);  // --help (rc 0) prints to standard output: check it like any output
+    if (rc == 0 && !std::cout.flush()) {
+      std::cerr << "lgl: error: cannot write to standard output\n";
+      return 1;
+    }
     return rc == 0 ? 0 : 2;
   } catch (const lgl::InputError& e) {
     std::cerr << "lgl: error: " << e.what() << "\n";

@@ -283,7 +283,11 @@ int main(int argc, char** argv) {
     }
     return rc;
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
+    const int rc = app.exit(e);  // --help (rc 0) prints to standard output: check it like any output
+    if (rc == 0 && !std::cout.flush()) {
+      std::cerr << "lgl-dqn: error: cannot write to standard output\n";
+      return 1;
+    }
     return rc == 0 ? 0 : 2;
   } catch (const lgl::InputError& e) {
     std::cerr << "lgl-dqn: error: " << e.what() << "\n";

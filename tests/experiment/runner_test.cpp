@@ -295,6 +295,11 @@ TEST(ExperimentConfigCheck, BadValuesNameTheField) {
   c = {};
   c.episodes = 0;
   EXPECT_NE(message(c).find("episodes"), std::string::npos);
+  for (double w3 : {-1.0, 2e6, std::nan("")}) {  // named by the config's key, not the reasoner's weights.w3
+    c = {};
+    c.w3 = w3;
+    EXPECT_EQ(message(c).rfind("w3: must be in [0, 1000000], got ", 0), 0u) << message(c);
+  }
   c = {};
   c.duration = -1.0;
   EXPECT_NE(message(c).find("duration"), std::string::npos);

@@ -296,8 +296,9 @@ TEST(Parser, NestingLimitIsAnErrorNotACrash) {
   std::string implies = "true";
   for (int i = 0; i < 300; ++i) implies += " -> true";
   EXPECT_THROW(parse_formula(implies), ParseError);
-  // Within the limit all is fine.
-  EXPECT_NO_THROW(parse_formula(std::string(400, '(') + "true" + std::string(400, ')')));
+  // Within the limit all is fine; the limit is exact (500 parentheses pass, 501 do not).
+  EXPECT_NO_THROW(parse_formula(std::string(500, '(') + "true" + std::string(500, ')')));
+  EXPECT_THROW(parse_formula(std::string(501, '(') + "true" + std::string(501, ')')), ParseError);
   // A maximal-depth tree whose printed form needs extra parentheses still parses back.
   std::string quants = "ego = c1";
   for (int i = 0; i < 33; ++i) quants = "!(forall x" + std::to_string(i) + ": on(x" + std::to_string(i) + ", 0) & " + quants + ")";

@@ -122,6 +122,11 @@ TEST(ReasonCli, AFailedWriteOfTheAnswerIsAnError) {
       lgl::run_command(std::string(LGL_CLI) + " reason " + scene("blocked_lane.json") + " 2>&1 >/dev/full");
   EXPECT_EQ(full.status, 1);
   EXPECT_NE(full.out.find("cannot write to standard output"), std::string::npos) << full.out;
+  // the same for --help, which CLI11 prints itself
+  const lgl::CommandResult help = lgl::run_command(std::string(LGL_CLI) + " reason --help 2>&1 >/dev/full");
+  EXPECT_EQ(help.status, 1);
+  EXPECT_NE(help.out.find("cannot write to standard output"), std::string::npos) << help.out;
+  EXPECT_EQ(lgl::run_command(std::string(LGL_CLI) + " reason --help").status, 0);
 }
 
 }  // namespace

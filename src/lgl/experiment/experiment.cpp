@@ -153,7 +153,10 @@ void validate(const ExperimentConfig& c) {
   if (!std::isfinite(c.duration) || c.duration < 0.1 || c.duration > kMaxEpisodeDuration)
     throw InputError(fmt::format("duration: must be in [0.1, {}] [s], got {}", kMaxEpisodeDuration, c.duration));
   if (c.jobs < 1 || c.jobs > 64) throw InputError(fmt::format("jobs: must be in 1..64, got {}", c.jobs));
-  reasoning::ReasoningParams rp;  // horizon, time_budget and w3 as the reasoner checks them
+  // w3 under its own key (the reasoner's check names the `lgl reason` JSON key weights.w3)
+  if (!std::isfinite(c.w3) || c.w3 < 0.0 || c.w3 > reasoning::kMaxWeight)
+    throw InputError(fmt::format("w3: must be in [0, {}], got {}", reasoning::kMaxWeight, c.w3));
+  reasoning::ReasoningParams rp;  // horizon and time_budget as the reasoner checks them
   rp.horizon = c.horizon;
   rp.time_budget = c.time_budget;
   rp.w3 = c.w3;

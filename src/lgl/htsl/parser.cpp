@@ -710,7 +710,7 @@ class Parser {
   Token end_tok_;
   std::string_view source_;
   bool in_entry_;
-  int nesting_ = 0;
+  int nesting_ = -1;  // the whole formula's level is 0: the limit counts parentheses and operators
   std::vector<VarInfo> vars_;
   std::vector<int> scope_;  // ids of the variables in scope, innermost last
   std::vector<Constraint> constraints_;
