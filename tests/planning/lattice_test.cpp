@@ -247,6 +247,31 @@ TEST(Lattice, GuidanceRegionKeepsTheEgoBehindTheLeader) {
   EXPECT_DOUBLE_EQ(out.end.l, kRoad.lane_center_l(1));
 }
 
+// A cruising ego (22 m/s, no acceleration) in a box bounded only by its reach, as LGL's area on an empty
+// road: with the velocity-keeping sample the plan accelerates at once; with end s on the grid only the
+// chosen plan accelerates late (re-planned every cycle, the ego stayed at 22 m/s: seed 405, docs/agents.md).
+TEST(Lattice, ACruisingEgoInAnOpenBoxAcceleratesAtOnce) {
+  auto accel_at_half_second = [](bool velocity_keeping) {
+    SltvBoxParams p;
+    p.l_band = {kRoad.lane_width, 2 * kRoad.lane_width};
+    p.t = {1.0, 4.0, 7};
+    p.v = {15.0, 30.0, 7};
+    p.min_s_length = 2.0;
+    p.s_interval = [](double t, double) { return Interval{0.0, 40.0 * t}; };
+    p.velocity_keeping_sample = velocity_keeping;
+    const SltvBoxRegion region(p);
+    LatticePlanner planner({}, kRoad);
+    Trajectory out;
+    EXPECT_TRUE(planner.plan({ego_at(0.0, 1, 22.0), &region, {}, nullptr, 0.0}, out).ok());
+    for (const TrajectoryPoint& q : out.points)
+      if (q.t >= 0.5 - 1e-9) return q.acceleration;
+    return 0.0;
+  };
+  const double with = accel_at_half_second(true), without = accel_at_half_second(false);
+  EXPECT_GT(with, 1.0) << "without: " << without;
+  EXPECT_LT(without, 0.5 * with) << "with: " << with;
+}
+
 TEST(Lattice, DeterministicAndConsistencyPullsTowardsPrevious) {
   std::mt19937_64 rng(3);
   const auto obs = random_traffic(rng, 10);

@@ -52,6 +52,30 @@ TEST(SltvBoxRegion, CandidatesInsideIntervalAndReach) {
   EXPECT_FALSE(region.contains(2.0, 50.0, 9.0, 20.0));   // outside the band
 }
 
+TEST(SltvBoxRegion, VelocityKeepingSampleIsTheQuarticsEndAndOnlyInsideTheInterval) {
+  SltvBoxParams p;
+  p.l_band = {4.0, 8.0};
+  p.t = {4.0, 4.0, 1};
+  p.v = {30.0, 30.0, 1};
+  p.velocity_keeping_sample = true;
+  const PlanningContext ctx = ctx_at(10.0, 20.0);  // ds/dt 20 m/s, d2s/dt2 0
+  // By hand: s(t) = 10 + 20 t + c3 t^3 + c4 t^4 with s'(4) = 30, s''(4) = 0: c4 = -5/64, c3 = 10/16, so
+  // s(4) = 10 + 80 + 40 - 20 = 110 m (velocity keeping from 20 to 30 m/s in 4 s covers 100 m).
+  auto cells = SltvBoxRegion(p).candidates(ctx);
+  ASSERT_EQ(static_cast<int>(cells.size()), p.s_count + 1);
+  EXPECT_NEAR(cells.front().s, 110.0, 1e-9);
+  EXPECT_TRUE(cells.front().has_s);
+  // Not inside the interval (the ego must stay 15 m short of it): not proposed.
+  p.s_interval = [](double, double) { return Interval{-1e9, 105.0}; };
+  cells = SltvBoxRegion(p).candidates(ctx);
+  EXPECT_EQ(static_cast<int>(cells.size()), p.s_count);
+  for (const auto& e : cells) EXPECT_LE(e.s, 105.0);
+  // Off: the grid only.
+  p.s_interval = {};
+  p.velocity_keeping_sample = false;
+  EXPECT_EQ(static_cast<int>(SltvBoxRegion(p).candidates(ctx).size()), p.s_count);
+}
+
 TEST(SltvBoxRegion, EmptyIntervalsGiveNoCandidates) {
   SltvBoxParams p;
   p.s_interval = [](double, double) { return Interval{10.0, 5.0}; };

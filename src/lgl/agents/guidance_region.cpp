@@ -16,6 +16,7 @@ planning::SltvBoxParams box_params(const guidance::GuidanceArea& area, const pla
   box.v.lo = std::min(p.v.lo, area.params().v_min);  // a slow ego's area starts below the grid
   box.s_count = p.s_count;
   box.min_s_length = p.min_s_length;
+  box.velocity_keeping_sample = p.velocity_keeping_sample;
   const guidance::GuidanceArea* a = &area;
   box.s_interval = [a](double t, double v) {
     const guidance::SInterval iv = a->interval(t, v);

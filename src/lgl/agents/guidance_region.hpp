@@ -20,6 +20,7 @@ struct GuidanceRegionParams {
   planning::Grid v{15.0, 30.0, 7}; ///< target speeds [m/s]
   int s_count = 7;                 ///< s samples per (t, v) cell
   double min_s_length = 2.0;       ///< drop cells whose clipped s-interval is shorter [m]
+  bool velocity_keeping_sample = true;  ///< also the cell's velocity-keeping end s (SltvBoxParams)
 };
 
 /// The planner's view of a guidance area: the target lane's L band (converted from the road's

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "lgl/planning/polynomial.hpp"
+
 namespace lgl::planning {
 namespace {
 
@@ -96,6 +98,10 @@ void SltvBoxRegion::sample(const PlanningContext& ctx, std::vector<EndStateSampl
       if (allowed.empty()) continue;
       const Interval clipped{std::max(allowed.lo, reach.lo), std::min(allowed.hi, reach.hi)};
       if (clipped.empty() || clipped.hi - clipped.lo < params_.min_s_length) continue;
+      if (params_.velocity_keeping_sample) {
+        const double s_keep = quartic(ctx.ego.s, ctx.ego.s_d, ctx.ego.s_dd, v, 0.0, t).value(t);
+        if (clipped.contains(s_keep)) out.push_back(EndStateSample{t, l, v, true, s_keep});
+      }
       for (int k = 0; k < params_.s_count; ++k) {
         // The last sample is hi itself so rounding never leaves the interval.
         const double s = params_.s_count == 1         ? 0.5 * (clipped.lo + clipped.hi)

@@ -94,6 +94,13 @@ struct SltvBoxParams {
                                      ///< (the authors use 2.0, DISTANCE_TOLERANCE)
   std::function<Interval(double t, double v)> s_interval;  ///< allowed end s at (t, v) [m];
                                                            ///< empty callback = unbounded
+  /// Also propose, per cell, the end s of velocity keeping (the quartic from the ego's s, ds/dt,
+  /// d2s/dt2 to speed v with zero acceleration at t; as a quintic sample with that s it is the same
+  /// polynomial) when it lies in the clipped interval. Why: with end s fixed on the grid only, a plan
+  /// that starts at the ego's acceleration (0 when cruising) reaches the end s by accelerating late,
+  /// and re-planned every cycle it never accelerates (seed 405 at density 1.0: 21.9 m/s for 30 s on an
+  /// empty road, every plan ending at 30 m/s).
+  bool velocity_keeping_sample = false;
 };
 
 /// Concrete S-L-T-V region from a lateral band, grids and an s-interval callback.
