@@ -193,7 +193,8 @@ int run(const RunArgs& a) {
     throw lgl::InputError("--agent: '" + a.agent + "' is not handled by lgl-dqn (dqn | dqn-untrained | random)");
   if (a.episodes < 1) throw lgl::InputError("--episodes: must be >= 1");
   if (a.row_json && a.episodes != 1) throw lgl::InputError("--row-json: one episode only (--episodes 1)");
-  if (a.row_json && a.agent == "random") throw lgl::InputError("--row-json: needs --agent dqn or dqn-untrained");
+  // the rows are `lgl experiment`'s, whose only DQN agent is "dqn" (it refuses rows of other agents)
+  if (a.row_json && a.agent != "dqn") throw lgl::InputError("--row-json: needs --agent dqn (rows of `lgl experiment`)");
   if (a.agent != "dqn" && !a.model.empty()) throw lgl::InputError("--model: only for --agent dqn (" + a.agent + " uses none)");
   const lgl::sim::SimConfig config = make_config(a.env, a.seed);
   HighwayDqnEnv env(config);

@@ -62,9 +62,11 @@ TEST(Cli, LglDqnRowJsonIsACompleteExperimentRow) {
   }
   EXPECT_NEAR(share, 1.0, 1e-9);
   EXPECT_NEAR(r.mean_lane, mean_lane, 1e-9);
-  // --row-json is for one episode of a Q network
+  // --row-json is for one episode of the trained Q network (the experiment refuses other agents' rows)
   const std::string two = dqn.string() + " run --agent dqn --model " + model.string() + " --episodes 2 --row-json > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(two.c_str())), 2);
   const std::string random = dqn.string() + " run --agent random --row-json > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(random.c_str())), 2);
+  const std::string untrained = dqn.string() + " run --agent dqn-untrained --row-json > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(untrained.c_str())), 2);
 }

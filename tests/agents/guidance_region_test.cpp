@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -56,6 +57,34 @@ TEST(GuidanceRegion, EverySampleLiesInTheGuidanceAreaOnTheTargetLaneCentre) {
   const auto iv = area.interval(2.0, 20.0);
   EXPECT_FALSE(region.contains(2.0, iv.hi + 1.0, road.lane_center_l(2), 20.0));
   EXPECT_FALSE(region.contains(2.0, 0.5 * (iv.lo + iv.hi), road.lane_center_l(1), 20.0));
+}
+
+TEST(GuidanceRegion, TheSpeedGridReachesDownOnlyForASlowEgo) {
+  const planning::RoadGeometry road;
+  auto speeds = [&](double ego_v, agents::GuidanceRegionParams p) {
+    const std::vector<htsl::Car> cars{{"ego", 1, 100.0, ego_v, 5.0}};
+    htsl::LogicalState s1;
+    s1.lane = {1};
+    s1.dist = {0};
+    const std::vector<std::string> ids{"ego"};
+    const auto area = guidance::compute_area(cars, ids, s1, 0.0, htsl::RssParams{});
+    planning::PlanningContext ctx = context();
+    ctx.ego.s_d = ego_v;
+    std::vector<double> v;
+    for (const auto& e : agents::GuidanceRegion(area, road, p).candidates(ctx)) v.push_back(e.v);
+    return v;
+  };
+  // 8 m/s: the area's range starts at 3 m/s, so does the grid (7 nodes, 3 .. 30 m/s).
+  const auto slow = speeds(8.0, {});
+  ASSERT_FALSE(slow.empty());
+  EXPECT_DOUBLE_EQ(*std::min_element(slow.begin(), slow.end()), 3.0);
+  // 25 m/s: the paper's range; a grid of its own (one speed, 20 m/s) is left as it is.
+  agents::GuidanceRegionParams one;
+  one.v = {20.0, 20.0, 1};
+  for (double v : speeds(25.0, one)) EXPECT_DOUBLE_EQ(v, 20.0);
+  const auto fast = speeds(25.0, {});
+  ASSERT_FALSE(fast.empty());
+  EXPECT_DOUBLE_EQ(*std::min_element(fast.begin(), fast.end()), 15.0);
 }
 
 TEST(GuidanceRegion, AnEmptyAreaProposesNothing) {

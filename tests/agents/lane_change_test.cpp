@@ -144,7 +144,9 @@ TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
   second.x = 133.0;
   init.vehicles = {ego, first, second};
   simulator.reset(init);
-  agents::LglLatticeAgent agent;
+  agents::LglAgentParams p;
+  p.reasoning.time_budget = 0.0;  // deterministic, as the other agent tests
+  agents::LglLatticeAgent agent(p);
   agent.reset();
   sim::Observation obs;
   double min_speed = ego.speed, crash_x = 0.0;
@@ -162,4 +164,51 @@ TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
   EXPECT_GE(min_speed, 0.0) << "the ego reversed";
   EXPECT_LT(crash_x, 140.0) << "the crashed cars were meant to stand";
   EXPECT_GT(obs.ego.x, crash_x + 100.0) << "the ego stayed behind the crash";
+}
+
+// Stopped 1 m (bumper to bumper) behind a (nearly) stopped car: the R0 shield brakes at 5 m/s^2 (its margin
+// is below 1 m), which at a standstill would back the ego up; the command never asks for that.
+TEST(LaneChange, AStoppedEgoCloseBehindAStoppedCarDoesNotReverse) {
+  sim::SimConfig config;
+  config.lanes = 3;
+  config.duration = 5.0;
+  config.simulation_frequency = 15.0;
+  config.policy_frequency = 15.0;
+  config.traffic = sim::TrafficModel::Idm;
+  sim::Simulator simulator(config);
+  sim::InitialState init;
+  init.lanes = 3;
+  sim::VehicleInit ego;
+  ego.id = 0;
+  ego.is_ego = true;
+  ego.x = 100.0;
+  ego.y = 4.0;
+  ego.lane = 1;
+  ego.speed = 0.0;
+  sim::VehicleInit stopped;  // IDM with target speed 0 (HighwayEnv's not_zero: it creeps at 0.01 m/s)
+  stopped.id = 1;
+  stopped.x = 106.0;
+  stopped.y = 4.0;
+  stopped.lane = 1;
+  stopped.speed = 0.0;
+  stopped.target_speed = 0.0;
+  init.vehicles = {ego, stopped};
+  simulator.reset(init);
+  agents::LglAgentParams p;
+  p.reasoning.time_budget = 0.0;
+  agents::LglLatticeAgent agent(p);
+  agent.reset();
+  sim::Observation obs;
+  double min_speed = 0.0;
+  while (!simulator.done()) {
+    simulator.observe(obs);
+    const sim::EgoCommand command = agent.act(obs);
+    EXPECT_GE(obs.ego.speed + command.acceleration / config.policy_frequency, -1e-9) << "t = " << obs.time;
+    simulator.step(command);
+    simulator.observe(obs);
+    min_speed = std::min(min_speed, obs.ego.speed);
+  }
+  EXPECT_GE(min_speed, -1e-9);
+  EXPECT_FALSE(simulator.crashed());
+  EXPECT_GT(agent.counters().shield_cycles, 0) << "the shield was meant to brake";
 }

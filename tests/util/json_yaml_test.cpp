@@ -2,6 +2,7 @@
 // the same key in sibling or nested objects is not a repeat.
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "lgl/util/error.hpp"
@@ -65,6 +66,21 @@ TEST(ParseYaml, EqualKeysInDifferentMappingsAreNoRepeat) {
   EXPECT_EQ(n["a"]["a"].as<int>(), 1);
   EXPECT_EQ(n["b"][1]["a"].as<int>(), 3);
   EXPECT_TRUE(lgl::parse_yaml("", "in.yaml").IsNull());
+}
+
+TEST(ParseYaml, AliasesAreCheckedOnceWhereTheyAreDefined) {
+  // A self-referencing alias made the check recurse until the stack overflowed.
+  EXPECT_TRUE(lgl::parse_yaml("lanes: &x [*x]\n", "in.yaml")["lanes"].IsSequence());
+  // Nested aliases: 10^8 references in a few hundred bytes, each level walked once.
+  std::string laughs = "l0: &a0 {k: 1}\n";
+  for (int level = 1; level <= 8; ++level) {
+    laughs += fmt::format("l{}: &a{} [", level, level);
+    for (int r = 0; r < 10; ++r) laughs += fmt::format("{}*a{}", r ? ", " : "", level - 1);
+    laughs += "]\n";
+  }
+  EXPECT_TRUE(lgl::parse_yaml(laughs, "in.yaml")["l8"].IsSequence());
+  // A repeat inside an aliased mapping is named where the mapping is written.
+  EXPECT_EQ(yaml_error("base: &b {x: 1, x: 2}\nother: *b\n"), "in.yaml:1:17: base.x: duplicate key");
 }
 
 TEST(ParseYaml, SyntaxErrorsNameTheSourceAndLine) {

@@ -13,7 +13,8 @@ planning::SltvBoxParams box_params(const guidance::GuidanceArea& area, const pla
   box.l_band = planning::Interval{area.l_min() + shift, area.l_max() + shift};
   box.t = p.t;
   box.v = p.v;
-  box.v.lo = std::min(p.v.lo, area.params().v_min);  // a slow ego's area starts below the grid
+  if (area.speed_range_extended() && p.v.lo <= p.v.hi)  // a slow ego's area starts below the grid
+    box.v.lo = std::min(p.v.lo, area.params().v_min);
   box.s_count = p.s_count;
   box.min_s_length = p.min_s_length;
   box.velocity_keeping_sample = p.velocity_keeping_sample;

@@ -19,7 +19,7 @@ planning::ControlCommand pursue_with_preview(const planning::BicycleState& car,
   return planning::pure_pursuit(ahead, trajectory, t_now + preview, params);
 }
 
-LatticeAgent::LatticeAgent(LatticeAgentParams params) : params_(std::move(params)) {}
+LatticeAgent::LatticeAgent(LatticeAgentParams params) : params_(std::move(params)) { validate(params_.emergency); }
 
 void LatticeAgent::reset() {
   has_trajectory_ = false;
@@ -62,6 +62,7 @@ sim::EgoCommand LatticeAgent::act(const sim::Observation& obs) {
     step_.target_lane = obs.ego.lane;
     command = emergency_command(obs, params_.emergency);
   }
+  command.acceleration = without_reversing(command.acceleration, obs.ego.speed, params_.emergency.period);
   counters_.cycle_ms.push_back(ms_since(start));
   return command;
 }

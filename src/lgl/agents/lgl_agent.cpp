@@ -44,6 +44,7 @@ LglLatticeAgent::LglLatticeAgent(LglAgentParams params)
     : params_(std::move(params)), reasoner_(std::make_unique<reasoning::Reasoner>(params_.reasoning)) {
   guidance::validate(params_.guidance);
   htsl::validate(params_.rss);
+  validate(params_.emergency);
 }
 
 LglLatticeAgent::~LglLatticeAgent() = default;
@@ -298,6 +299,8 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
       ++counters_.shield_cycles;
     }
   }
+  // Whatever drove (tracking, the shield's braking, the emergency policy): a stopped ego stays stopped.
+  command.acceleration = without_reversing(command.acceleration, obs.ego.speed, params_.emergency.period);
   counters_.cycle_ms.push_back(ms_since(cycle_start));
   return command;
 }

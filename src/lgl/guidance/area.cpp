@@ -49,8 +49,13 @@ double SBound::at(double tau, double v, const htsl::RssParams& rss_params) const
 }
 
 GuidanceArea::GuidanceArea(int target_lane, double origin_time, std::vector<SBound> bounds,
-                           const htsl::RssParams& rss, const GuidanceParams& params)
-    : lane_(target_lane), origin_time_(origin_time), bounds_(std::move(bounds)), rss_(rss), params_(params) {
+                           const htsl::RssParams& rss, const GuidanceParams& params, bool speed_range_extended)
+    : lane_(target_lane),
+      origin_time_(origin_time),
+      bounds_(std::move(bounds)),
+      rss_(rss),
+      params_(params),
+      speed_range_extended_(speed_range_extended) {
   validate(params_);
   htsl::validate(rss_);
   if (target_lane < 0) throw std::invalid_argument(fmt::format("guidance: target lane {} is negative", target_lane));
@@ -184,7 +189,7 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
   }
   GuidanceParams area_params = params;  // the speed range reaches down to a slow ego (see low_speed_margin)
   if (params.extend_to_slow_ego) area_params.v_min = std::min(params.v_min, std::max(0.0, ego.v - params.low_speed_margin));
-  return GuidanceArea(s1.lane[0], origin_time, std::move(bounds), rss, area_params);
+  return GuidanceArea(s1.lane[0], origin_time, std::move(bounds), rss, area_params, area_params.v_min < params.v_min);
 }
 
 }  // namespace lgl::guidance

@@ -83,8 +83,9 @@ struct SBound {
 /// so that areas computed in different cycles can be intersected.
 class GuidanceArea {
  public:
+  /// `speed_range_extended`: params.v_min was lowered for a slow ego (compute_area, extend_to_slow_ego).
   GuidanceArea(int target_lane, double origin_time, std::vector<SBound> bounds, const htsl::RssParams& rss,
-               const GuidanceParams& params);
+               const GuidanceParams& params, bool speed_range_extended = false);
 
   int lane() const { return lane_; }
   double l_min() const { return l_min_; }  ///< [m]
@@ -94,6 +95,8 @@ class GuidanceArea {
   const GuidanceParams& params() const { return params_; }
   const htsl::RssParams& rss_params() const { return rss_; }
   const std::vector<SBound>& bounds() const { return bounds_; }
+  /// True if params().v_min is below the configured one because the ego was slow (extend_to_slow_ego).
+  bool speed_range_extended() const { return speed_range_extended_; }
 
   /// The exact s-interval at time tau [s] after the observation for target speed v [m/s]
   /// (max of the lower bounds, min of the upper bounds). Empty outside the (t, v) range.
@@ -121,13 +124,16 @@ class GuidanceArea {
   htsl::RssParams rss_;
   GuidanceParams params_;
   bool empty_ = true;
+  bool speed_range_extended_ = false;
 };
 
 /// The guidance area of a candidate next snapshot `s1` over the cars `car_ids` (car_ids[0] == "ego",
 /// the order of s1's rows), with the continuous state of those cars taken from `cars` (looked up by
 /// id; extra cars are ignored) at absolute time `origin_time` [s]. With the default
 /// LaneScope::kAllLanes every car of S1 constrains the ego's s, whatever its lane (the class
-/// semantics is lane-independent); kNearbyLanes keeps only cars near the ego's current or target lane. Throws std::invalid_argument
+/// semantics is lane-independent); kNearbyLanes keeps only cars near the ego's current or target lane.
+/// The speed range is [v_min, v_max], from lower down for a slow ego (extend_to_slow_ego; the area's
+/// params() and speed_range_extended() say which). Throws std::invalid_argument
 /// when a car id is unknown, car_ids[0] is not the ego, s1's size does not match car_ids, the target
 /// lane is negative, a car state is not finite or a parameter is invalid.
 GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::string> car_ids,

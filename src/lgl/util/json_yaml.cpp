@@ -29,11 +29,18 @@ std::string path_of(const std::vector<Frame>& frames, const std::string& key) {
   return out + key;
 }
 
-void check_yaml_node(const YAML::Node& node, const std::string& source, const std::string& path) {
+// `seen`: the collections already checked. An alias is the node it names, so without it a self-referencing
+// alias (`a: &x [*x]`) would recurse forever and nested aliases would be walked once per reference.
+void check_yaml_node(const YAML::Node& node, const std::string& source, const std::string& path,
+                     std::vector<YAML::Node>& seen) {
+  if (!node.IsSequence() && !node.IsMap()) return;
+  for (const YAML::Node& s : seen)
+    if (s.is(node)) return;
+  seen.push_back(node);
   if (node.IsSequence()) {
     std::size_t i = 0;
-    for (const YAML::Node& item : node) check_yaml_node(item, source, fmt::format("{}[{}]", path, i++));
-  } else if (node.IsMap()) {
+    for (const YAML::Node& item : node) check_yaml_node(item, source, fmt::format("{}[{}]", path, i++), seen);
+  } else {
     std::set<std::string> keys;
     for (const auto& kv : node) {
       const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
@@ -42,7 +49,7 @@ void check_yaml_node(const YAML::Node& node, const std::string& source, const st
         const YAML::Mark m = kv.first.Mark();
         throw InputError(fmt::format("{}:{}:{}: {}: duplicate key", source, m.line + 1, m.column + 1, here));
       }
-      check_yaml_node(kv.second, source, here);
+      check_yaml_node(kv.second, source, here, seen);
     }
   }
 }
@@ -93,7 +100,8 @@ YAML::Node parse_yaml(std::string_view text, const std::string& source) {
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}:{}:{}: bad YAML: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
-  check_yaml_node(root, source, "");
+  std::vector<YAML::Node> seen;
+  check_yaml_node(root, source, "", seen);
   return root;
 }
 
