@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "lgl/agents/agent.hpp"
 #include "lgl/agents/emergency.hpp"
+#include "lgl/agents/lattice_agent.hpp"
 #include "lgl/agents/perception.hpp"
 #include "lgl/sim/controllers.hpp"
 #include "lgl/sim/dynamics.hpp"
@@ -86,6 +89,30 @@ TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
   const sim::Observation moving = road_with(0.0, 25.0, {car(1, 15.0, 1, 15.0)});
   EXPECT_EQ(agents::emergency_command(moving).acceleration, sim::idm_lane_keeping_command(moving, 30.0).acceleration);
   EXPECT_EQ(agents::emergency_command(moving).steering, sim::idm_lane_keeping_command(moving, 30.0).steering);
+}
+
+TEST(Emergency, BadParametersAreRejectedByName) {
+  auto message = [](agents::EmergencyParams p) -> std::string {
+    try {
+      agents::validate(p);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(message({}), "");
+  agents::EmergencyParams p;
+  p.period = 0.0;
+  EXPECT_NE(message(p).find("emergency.period"), std::string::npos);
+  p = {};
+  p.steering_speed_floor = -1.0;
+  EXPECT_NE(message(p).find("emergency.steering_speed_floor"), std::string::npos);
+  p = {};
+  p.target_speed = std::nan("");
+  EXPECT_NE(message(p).find("emergency.target_speed"), std::string::npos);
+  agents::LatticeAgentParams lattice;
+  lattice.emergency.period = -1.0;
+  EXPECT_THROW(agents::LatticeAgent{lattice}, std::invalid_argument);
 }
 
 TEST(Percentile, InterpolatesBetweenOrderStatistics) {

@@ -74,14 +74,24 @@ TEST(GuidanceRegion, TheSpeedGridReachesDownOnlyForASlowEgo) {
     for (const auto& e : agents::GuidanceRegion(area, road, p).candidates(ctx)) v.push_back(e.v);
     return v;
   };
-  // 8 m/s: the area's range starts at 3 m/s, so does the grid (7 nodes, 3 .. 30 m/s).
+  auto has = [](const std::vector<double>& v, double x) {
+    return std::any_of(v.begin(), v.end(), [x](double y) { return std::abs(y - x) < 1e-9; });
+  };
+  // 8 m/s: the area's range starts at 3 m/s; the grid (15 .. 30 m/s, 2.5 m/s apart) grows downwards with its
+  // spacing (2.5 is below the area, so 5 m/s is the lowest sampled speed) and keeps its own nodes.
   const auto slow = speeds(8.0, {});
   ASSERT_FALSE(slow.empty());
-  EXPECT_DOUBLE_EQ(*std::min_element(slow.begin(), slow.end()), 3.0);
-  // 25 m/s: the paper's range; a grid of its own (one speed, 20 m/s) is left as it is.
+  EXPECT_DOUBLE_EQ(*std::min_element(slow.begin(), slow.end()), 5.0);
+  for (double v : {5.0, 7.5, 12.5, 15.0, 17.5, 20.0, 22.5, 30.0}) EXPECT_TRUE(has(slow, v)) << v;
+  // A grid of one speed (20 m/s): left as it is at 25 m/s; for the slow ego the area's lowest speed is added.
   agents::GuidanceRegionParams one;
   one.v = {20.0, 20.0, 1};
-  for (double v : speeds(25.0, one)) EXPECT_DOUBLE_EQ(v, 20.0);
+  const auto one_fast = speeds(25.0, one);
+  ASSERT_FALSE(one_fast.empty());
+  for (double v : one_fast) EXPECT_DOUBLE_EQ(v, 20.0);
+  const auto one_slow = speeds(8.0, one);
+  EXPECT_TRUE(has(one_slow, 3.0));
+  EXPECT_TRUE(has(one_slow, 20.0));
   const auto fast = speeds(25.0, {});
   ASSERT_FALSE(fast.empty());
   EXPECT_DOUBLE_EQ(*std::min_element(fast.begin(), fast.end()), 15.0);

@@ -31,6 +31,7 @@ TEST(LatticeAllocation, WarmPlanCallsDoNotAllocate) {
   SltvBoxParams gp;
   gp.l_band = {4.0, 8.0};
   gp.s_interval = [](double t, double) { return Interval{0.0, 40.0 + 20.0 * t}; };
+  gp.velocity_keeping_sample = true;  // as LGL's GuidanceRegion
   const SltvBoxRegion guided(gp);
   std::vector<Obstacle> obs;
   std::mt19937_64 rng(1);

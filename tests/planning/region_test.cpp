@@ -65,7 +65,13 @@ TEST(SltvBoxRegion, VelocityKeepingSampleIsTheQuarticsEndAndOnlyInsideTheInterva
   ASSERT_EQ(static_cast<int>(cells.size()), p.s_count + 1);
   EXPECT_NEAR(cells.front().s, 110.0, 1e-9);
   EXPECT_TRUE(cells.front().has_s);
-  // Not inside the interval (the ego must stay 15 m short of it): not proposed.
+  // Accelerating at 2 m/s^2 at plan time: s = 10 + 20 t + t^2 + c3 t^3 + c4 t^4 with s'(4) = 30, s''(4) = 0:
+  // 6 c3 T + 12 c4 T^2 = -2 and 3 c3 T^2 + 4 c4 T^3 = 30 - 20 - 8, so c4 = -3/64, c3 = 7/24 and
+  // s(4) = 10 + 80 + 16 + 56/3 - 12 = 112.667 m (ignoring s_dd would give 110).
+  PlanningContext accelerating = ctx;
+  accelerating.ego.s_dd = 2.0;
+  EXPECT_NEAR(SltvBoxRegion(p).candidates(accelerating).front().s, 10.0 + 80.0 + 16.0 + 56.0 / 3.0 - 12.0, 1e-9);
+  // Not inside the interval (the ego must stay 5 m short of it): not proposed.
   p.s_interval = [](double, double) { return Interval{-1e9, 105.0}; };
   cells = SltvBoxRegion(p).candidates(ctx);
   EXPECT_EQ(static_cast<int>(cells.size()), p.s_count);

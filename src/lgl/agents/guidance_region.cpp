@@ -1,6 +1,7 @@
 #include "lgl/agents/guidance_region.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace lgl::agents {
 
@@ -13,8 +14,18 @@ planning::SltvBoxParams box_params(const guidance::GuidanceArea& area, const pla
   box.l_band = planning::Interval{area.l_min() + shift, area.l_max() + shift};
   box.t = p.t;
   box.v = p.v;
-  if (area.speed_range_extended() && p.v.lo <= p.v.hi)  // a slow ego's area starts below the grid
-    box.v.lo = std::min(p.v.lo, area.params().v_min);
+  // A slow ego's area starts below the grid: extend the grid downwards with its own spacing, so that the
+  // configured speeds stay nodes (a one-speed grid gets the area's lowest speed as a second node).
+  const double v_lo = area.params().v_min;
+  if (area.speed_range_extended() && p.v.lo <= p.v.hi && v_lo < p.v.lo) {
+    if (p.v.count <= 1 || !(p.v.hi > p.v.lo)) {
+      box.v = {v_lo, p.v.lo, 2};
+    } else {
+      const double step = (p.v.hi - p.v.lo) / (p.v.count - 1);
+      const int below = static_cast<int>(std::ceil((p.v.lo - v_lo) / step - 1e-9));
+      box.v = {p.v.lo - below * step, p.v.hi, p.v.count + below};  // a node under v_lo finds no interval
+    }
+  }
   box.s_count = p.s_count;
   box.min_s_length = p.min_s_length;
   box.velocity_keeping_sample = p.velocity_keeping_sample;

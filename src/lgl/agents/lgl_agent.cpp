@@ -293,9 +293,11 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
   }
   if (params_.shield) {
     const double dt = 1.0 / 15.0;  // one policy period of the paper's setting
+    // brake at a_brake_min, but a stopped ego only holds (counted only if it changes the command)
+    const double brake = without_reversing(-params_.rss.a_brake_min, obs.ego.speed, params_.emergency.period);
     if (rss_front_margin_after(obs, command.acceleration, dt, params_.rss) < params_.shield_margin &&
-        command.acceleration > -params_.rss.a_brake_min) {
-      command.acceleration = -params_.rss.a_brake_min;
+        command.acceleration > brake) {
+      command.acceleration = brake;
       ++counters_.shield_cycles;
     }
   }

@@ -132,8 +132,8 @@ class GuidanceArea {
 /// id; extra cars are ignored) at absolute time `origin_time` [s]. With the default
 /// LaneScope::kAllLanes every car of S1 constrains the ego's s, whatever its lane (the class
 /// semantics is lane-independent); kNearbyLanes keeps only cars near the ego's current or target lane.
-/// The speed range is [v_min, v_max], from lower down for a slow ego (extend_to_slow_ego; the area's
-/// params() and speed_range_extended() say which). Throws std::invalid_argument
+/// The speed range is [v_min, v_max], with a lower start for a slow ego (extend_to_slow_ego); the area's
+/// params() holds the range used and speed_range_extended() says whether it was lowered. Throws std::invalid_argument
 /// when a car id is unknown, car_ids[0] is not the ego, s1's size does not match car_ids, the target
 /// lane is negative, a car state is not finite or a parameter is invalid.
 GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::string> car_ids,

@@ -29,14 +29,13 @@ std::string path_of(const std::vector<Frame>& frames, const std::string& key) {
   return out + key;
 }
 
-// `seen`: the collections already checked. An alias is the node it names, so without it a self-referencing
-// alias (`a: &x [*x]`) would recurse forever and nested aliases would be walked once per reference.
+// `seen`: where the collections already checked start in the text (two collections never start at the same
+// place, and an alias is the node it names, with its mark). Without it a self-referencing alias (`a: &x [*x]`)
+// would recurse forever and nested aliases would be walked once per reference.
 void check_yaml_node(const YAML::Node& node, const std::string& source, const std::string& path,
-                     std::vector<YAML::Node>& seen) {
+                     std::set<int>& seen) {
   if (!node.IsSequence() && !node.IsMap()) return;
-  for (const YAML::Node& s : seen)
-    if (s.is(node)) return;
-  seen.push_back(node);
+  if (!seen.insert(node.Mark().pos).second) return;
   if (node.IsSequence()) {
     std::size_t i = 0;
     for (const YAML::Node& item : node) check_yaml_node(item, source, fmt::format("{}[{}]", path, i++), seen);
@@ -100,7 +99,7 @@ YAML::Node parse_yaml(std::string_view text, const std::string& source) {
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}:{}:{}: bad YAML: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
-  std::vector<YAML::Node> seen;
+  std::set<int> seen;
   check_yaml_node(root, source, "", seen);
   return root;
 }
