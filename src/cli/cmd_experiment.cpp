@@ -3,7 +3,6 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -104,7 +103,7 @@ void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
                   preferences ? "experiment YAML (e.g. config/experiment_preferences.yaml); flags override it"
                               : "experiment YAML (e.g. config/experiment_table1.yaml); flags override it");
   cmd->add_option("--episodes", a.episodes, "episodes per agent, density (and preference) [paper: 64; preferences: 10]");
-  cmd->add_option("--seed", a.seed, "seed of the first episode; episode i uses seed + i [default 1]")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+  cmd->add_option("--seed", a.seed, "seed of the first episode; episode i uses seed + i [default 1]")->check(non_negative_int64());
   if (preferences) {
     cmd->add_option("--preferences", a.preferences, "comma list: none,pf1,...,pf5 (files <preferences_dir>/NAME.pref)");
   } else {

@@ -2,7 +2,6 @@
 #include <iostream>
 #include <iterator>
 #include <memory>
-#include <limits>
 #include <string>
 
 #include <fmt/format.h>
@@ -82,7 +81,7 @@ void add_formula_commands(CLI::App& app) {
   CLI::App* eval = formula->add_subcommand("eval", "Evaluate a formula on a logical scenario (JSON); prints true/false");
   eval->add_option("--scenario", eval_opts->scenario, "Scenario JSON file (format: docs/htsl.md), '-' for stdin")
       ->required();
-  eval->add_option("--step", eval_opts->step, "Step at which to evaluate (default 0)")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+  eval->add_option("--step", eval_opts->step, "Step at which to evaluate (default 0)")->check(non_negative_int64());
   eval->add_option("formula", eval_opts->formula, "The HTSL formula")->required();
   eval->callback([eval_opts] { run_eval(*eval_opts); });
 }

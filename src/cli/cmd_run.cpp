@@ -5,7 +5,6 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -80,22 +79,6 @@ viz::Scene make_scene(const sim::Observation& obs, const agents::Agent& agent) {
                            obs.ego.lane, step.fallback ? fmt::format("  FALLBACK ({})", agents::to_string(step.reason)) : "");
   return scene;
 }
-
-}  // namespace
-
-void validate_reasoning_options(const reasoning::ReasoningParams& params) {
-  try {
-    reasoning::validate(params);
-  } catch (const InputError& e) {
-    std::string m = e.what();
-    for (const auto& [field, option] : {std::pair{"horizon", "--horizon"}, std::pair{"time_budget", "--time-budget"},
-                                        std::pair{"weights.w3", "--w3"}})
-      if (m.rfind(field, 0) == 0) m = option + m.substr(std::string(field).size());
-    throw InputError(m);
-  }
-}
-
-namespace {
 
 void run(const RunOptions& opt) {
   {
@@ -176,7 +159,7 @@ void add_run_commands(CLI::App& app) {
       ->check(CLI::IsMember({"lgl", "lattice", "idm-mobil", "dqn"}))
       ->capture_default_str();
   run_cmd->add_option("--density", opt->density, "vehicles density (paper: 1.0 high, 0.5 low)")->capture_default_str();
-  run_cmd->add_option("--seed", opt->seed, "episode seed")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
+  run_cmd->add_option("--seed", opt->seed, "episode seed")->check(non_negative_int64())->capture_default_str();
   CLI::Option* out = run_cmd->add_option("--out", opt->out, "directory for trace.csv (and drawings); not for dqn");
   run_cmd->add_option("--time-budget", opt->time_budget,
                       "LGL: wall-clock budget of one reasoning call [s]; <= 0 = none (deterministic)")
@@ -211,7 +194,7 @@ void add_run_commands(CLI::App& app) {
 
   auto demo = std::make_shared<RunOptions>();
   CLI::App* demo_cmd = app.add_subcommand("demo", "one 60 s LGL+Lattice episode at density 1.0; writes out/demo/");
-  demo_cmd->add_option("--seed", demo->seed, "episode seed")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
+  demo_cmd->add_option("--seed", demo->seed, "episode seed")->check(non_negative_int64())->capture_default_str();
   demo_cmd->add_option("--out", demo->out, "output directory")->capture_default_str();
   demo_cmd->add_option("--horizon", demo->horizon, "reasoning horizon H [steps]")->capture_default_str();
   demo->out = "out/demo";

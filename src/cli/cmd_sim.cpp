@@ -3,8 +3,8 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <limits>
+#include <sstream>
 #include <string>
 
 #include <fmt/format.h>
@@ -202,7 +202,7 @@ void add_sim_commands(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("sim", "Run a highway episode and write a per-frame trace");
   cmd->add_option("--config", opts->config, "SimConfig YAML file (config/sim.yaml)");
   CLI::Option* seed = cmd->add_option("--seed", opts->seed, "episode seed (default: the config's)")
-                          ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))
+                          ->check(non_negative_int64())
                           ->each([opts](const std::string&) { opts->seed_given = true; });
   CLI::Option* trace = cmd->add_option("--trace", opts->trace, "write frame,id,x,y,heading,speed,lane,crashed CSV here");
   CLI::Option* controller =

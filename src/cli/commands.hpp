@@ -1,15 +1,23 @@
 // Sub-command registration for the `lgl` program: one function per command family, one file each.
 #pragma once
 
+#include <cstdint>
+#include <limits>
+
 #include <CLI/CLI.hpp>
 
 #include "lgl/reasoning/reasoner.hpp"
 
 namespace lgl::cli {
 
-/// reasoning::validate(params) with the fields named as the options that set them (--horizon, --time-budget,
-/// --w3); cmd_run.cpp.
-void validate_reasoning_options(const reasoning::ReasoningParams& params);
+/// reasoning::validate(params) with the fields named as the options that set them (the weights w1, w2 come
+/// only from `lgl reason`'s file, which is checked under its own keys first).
+inline void validate_reasoning_options(const reasoning::ReasoningParams& params) {
+  reasoning::validate(params, {"--horizon", "--time-budget", "weights.w1", "weights.w2", "--w3"});
+}
+
+/// Seeds and step numbers: 0 .. 2^63-1 (a negative one would wrap when stored unsigned).
+inline CLI::Range non_negative_int64() { return CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()); }
 
 void add_formula_commands(CLI::App& app);  // cmd_formula.cpp: lgl formula check|eval
 void add_reason_commands(CLI::App& app);  // cmd_reason.cpp: lgl reason

@@ -21,12 +21,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);  // --help (rc 0) prints to standard output: check it like any output
-    if (rc == 0 && !std::cout.flush()) {
-      std::cerr << "lgl: error: cannot write to standard output\n";
-      return 1;
-    }
-    return rc == 0 ? 0 : 2;
+    if (app.exit(e) != 0) return 2;  // --help printed to standard output: checked below like any output
   } catch (const lgl::InputError& e) {
     std::cerr << "lgl: error: " << e.what() << "\n";
     return 2;

@@ -275,21 +275,12 @@ int main(int argc, char** argv) {
   rn->add_flag("--quiet", ra.quiet, "Summary line only");
   rn->add_flag("--row-json", ra.row_json, "Print the episode as one `lgl experiment` result row (JSON line) only");
   add_env_options(rn, ra.env, "paper");
+  int rc = 0;
   try {
     app.parse(argc, argv);
-    const int rc = app.got_subcommand(tr) ? train(ta) : run(ra);
-    if (!std::cout.flush()) {  // a full disk or a closed pipe must not pass for success
-      std::cerr << "lgl-dqn: error: cannot write to standard output\n";
-      return 1;
-    }
-    return rc;
+    rc = app.got_subcommand(tr) ? train(ta) : run(ra);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);  // --help (rc 0) prints to standard output: check it like any output
-    if (rc == 0 && !std::cout.flush()) {
-      std::cerr << "lgl-dqn: error: cannot write to standard output\n";
-      return 1;
-    }
-    return rc == 0 ? 0 : 2;
+    if (app.exit(e) != 0) return 2;  // --help printed to standard output: checked below like any output
   } catch (const lgl::InputError& e) {
     std::cerr << "lgl-dqn: error: " << e.what() << "\n";
     return 2;
@@ -300,4 +291,9 @@ int main(int argc, char** argv) {
     std::cerr << "lgl-dqn: internal error: " << e.what() << "\n";
     return 1;
   }
+  if (!std::cout.flush()) {  // a full disk or a closed pipe must not pass for success
+    std::cerr << "lgl-dqn: error: cannot write to standard output\n";
+    return 1;
+  }
+  return rc;
 }

@@ -10,6 +10,42 @@ using namespace lgl;
 
 namespace {
 
+// A simulator on three lanes (IDM traffic, 15 Hz) started from `vehicles`, for `seconds`.
+sim::Simulator three_lanes(double seconds, std::vector<sim::VehicleInit> vehicles) {
+  sim::SimConfig config;
+  config.lanes = 3;
+  config.duration = seconds;
+  config.simulation_frequency = 15.0;
+  config.policy_frequency = 15.0;
+  config.traffic = sim::TrafficModel::Idm;
+  sim::Simulator simulator(config);
+  sim::InitialState init;
+  init.lanes = 3;
+  init.vehicles = std::move(vehicles);
+  simulator.reset(init);
+  return simulator;
+}
+
+// A vehicle at x [m] on the centre of `lane`, at `speed` [m/s], keeping that speed (IDM) unless it is the ego.
+sim::VehicleInit vehicle(int id, double x, int lane, double speed, bool is_ego = false) {
+  sim::VehicleInit v;
+  v.id = id;
+  v.is_ego = is_ego;
+  v.x = x;
+  v.y = 4.0 * lane;
+  v.lane = lane;
+  v.speed = speed;
+  if (!is_ego) v.target_speed = speed;
+  return v;
+}
+
+// LGL+Lattice as in `lgl run`, without a time budget (deterministic).
+agents::LglLatticeAgent deterministic_lgl() {
+  agents::LglAgentParams p;
+  p.reasoning.time_budget = 0.0;
+  return agents::LglLatticeAgent(p);
+}
+
 struct DriveRun {
   std::vector<double> y;      // ego y after each step [m]
   std::vector<int> lane;      // ego lane after each step
@@ -22,37 +58,10 @@ struct DriveRun {
 // Three lanes; the ego (lane 1, 28 m/s) closes on a car keeping 18 m/s in its lane 80 m ahead;
 // lanes 0 and 2 are free. The only way to keep a high speed is to change lanes.
 DriveRun drive_behind_slow_car(bool commit, double seconds) {
-  sim::SimConfig config;
-  config.lanes = 3;
-  config.duration = seconds;
-  config.simulation_frequency = 15.0;
-  config.policy_frequency = 15.0;
-  config.traffic = sim::TrafficModel::Idm;
-  sim::Simulator simulator(config);
-  sim::InitialState init;
-  init.lanes = 3;
-  sim::VehicleInit ego;
-  ego.id = 0;
-  ego.is_ego = true;
-  ego.x = 100.0;
-  ego.y = 4.0;
-  ego.lane = 1;
-  ego.speed = 28.0;
-  sim::VehicleInit slow;
-  slow.id = 1;
-  slow.x = 180.0;
-  slow.y = 4.0;
-  slow.lane = 1;
-  slow.speed = 18.0;
-  slow.target_speed = 18.0;
   // Traffic on the free lanes that the ego passes or that passes it: the logical snapshot changes
   // (distance classes, cars entering the selection) while the lane change is under way.
-  sim::VehicleInit left = slow;
-  left.id = 2; left.x = 60.0; left.y = 0.0; left.lane = 0; left.speed = 31.0; left.target_speed = 31.0;
-  sim::VehicleInit right = slow;
-  right.id = 3; right.x = 140.0; right.y = 8.0; right.lane = 2; right.speed = 24.0; right.target_speed = 24.0;
-  init.vehicles = {ego, slow, left, right};
-  simulator.reset(init);
+  sim::Simulator simulator = three_lanes(seconds, {vehicle(0, 100.0, 1, 28.0, /*is_ego=*/true), vehicle(1, 180.0, 1, 18.0),
+                                                   vehicle(2, 60.0, 0, 31.0), vehicle(3, 140.0, 2, 24.0)});
 
   agents::LglAgentParams p;
   p.reasoning.horizon = 8;
@@ -117,39 +126,13 @@ TEST(LaneChange, LglEgoCompletesALaneChangeAroundASlowCar) {
 // empty there (the RSS distance to a stopped car at the paper's lowest target speed, 15 m/s, is 25.55 m)
 // and the emergency policy held the ego behind the crash to the end of the episode, creeping backwards.
 TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
-  sim::SimConfig config;
-  config.lanes = 3;
-  config.duration = 20.0;
-  config.simulation_frequency = 15.0;
-  config.policy_frequency = 15.0;
-  config.traffic = sim::TrafficModel::Idm;
-  sim::Simulator simulator(config);
-  sim::InitialState init;
-  init.lanes = 3;
-  sim::VehicleInit ego;
-  ego.id = 0;
-  ego.is_ego = true;
-  ego.x = 100.0;
-  ego.y = 4.0;
-  ego.lane = 1;
-  ego.speed = 10.0;
-  sim::VehicleInit first;  // overlapping: they crash in the first step and stay
-  first.id = 1;
-  first.x = 130.0;
-  first.y = 4.0;
-  first.lane = 1;
-  first.speed = 0.0;
-  sim::VehicleInit second = first;
-  second.id = 2;
-  second.x = 133.0;
-  init.vehicles = {ego, first, second};
-  simulator.reset(init);
-  agents::LglAgentParams p;
-  p.reasoning.time_budget = 0.0;  // deterministic, as the other agent tests
-  agents::LglLatticeAgent agent(p);
+  // the two cars overlap: they crash in the first step and stay
+  sim::Simulator simulator =
+      three_lanes(20.0, {vehicle(0, 100.0, 1, 10.0, /*is_ego=*/true), vehicle(1, 130.0, 1, 0.0), vehicle(2, 133.0, 1, 0.0)});
+  agents::LglLatticeAgent agent = deterministic_lgl();
   agent.reset();
   sim::Observation obs;
-  double min_speed = ego.speed, crash_x = 0.0;
+  double min_speed = 10.0, crash_x = 0.0;
   int rss_frames = 0;
   while (!simulator.done()) {
     simulator.observe(obs);
@@ -169,41 +152,16 @@ TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
 // Stopped 1 m (bumper to bumper) behind a (nearly) stopped car: the R0 shield brakes at 5 m/s^2 (its margin
 // is below 1 m), which at a standstill would back the ego up; the command never asks for that.
 TEST(LaneChange, AStoppedEgoCloseBehindAStoppedCarDoesNotReverse) {
-  sim::SimConfig config;
-  config.lanes = 3;
-  config.duration = 5.0;
-  config.simulation_frequency = 15.0;
-  config.policy_frequency = 15.0;
-  config.traffic = sim::TrafficModel::Idm;
-  sim::Simulator simulator(config);
-  sim::InitialState init;
-  init.lanes = 3;
-  sim::VehicleInit ego;
-  ego.id = 0;
-  ego.is_ego = true;
-  ego.x = 100.0;
-  ego.y = 4.0;
-  ego.lane = 1;
-  ego.speed = 0.0;
-  sim::VehicleInit stopped;  // IDM with target speed 0 (HighwayEnv's not_zero: it creeps at 0.01 m/s)
-  stopped.id = 1;
-  stopped.x = 106.0;
-  stopped.y = 4.0;
-  stopped.lane = 1;
-  stopped.speed = 0.0;
-  stopped.target_speed = 0.0;
-  init.vehicles = {ego, stopped};
-  simulator.reset(init);
-  agents::LglAgentParams p;
-  p.reasoning.time_budget = 0.0;
-  agents::LglLatticeAgent agent(p);
+  // IDM with target speed 0 (HighwayEnv's not_zero: it creeps at 0.01 m/s)
+  sim::Simulator simulator = three_lanes(5.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 106.0, 1, 0.0)});
+  agents::LglLatticeAgent agent = deterministic_lgl();
   agent.reset();
   sim::Observation obs;
   double min_speed = 0.0;
   while (!simulator.done()) {
     simulator.observe(obs);
     const sim::EgoCommand command = agent.act(obs);
-    EXPECT_GE(obs.ego.speed + command.acceleration / config.policy_frequency, -1e-9) << "t = " << obs.time;
+    EXPECT_GE(obs.ego.speed + command.acceleration / simulator.config().policy_frequency, -1e-9) << "t = " << obs.time;
     simulator.step(command);
     simulator.observe(obs);
     min_speed = std::min(min_speed, obs.ego.speed);

@@ -298,7 +298,7 @@ TEST(ExperimentConfigCheck, BadValuesNameTheField) {
   for (double w3 : {-1.0, 2e6, std::nan("")}) {  // named by the config's key, not the reasoner's weights.w3
     c = {};
     c.w3 = w3;
-    EXPECT_EQ(message(c).rfind("w3: must be in [0, 1000000], got ", 0), 0u) << message(c);
+    EXPECT_EQ(message(c).rfind("w3: must be ", 0), 0u) << message(c);
   }
   c = {};
   c.duration = -1.0;

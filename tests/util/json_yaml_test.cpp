@@ -11,23 +11,19 @@
 
 namespace {
 
-std::string json_error(const std::string& text) {
+// The InputError message of parse(text, source), "" if it parses.
+template <class Parse>
+std::string error_of(Parse parse, const std::string& text, const char* source) {
   try {
-    (void)lgl::parse_json(text, "in.json");
+    (void)parse(text, source);
   } catch (const lgl::InputError& e) {
     return e.what();
   }
   return "";
 }
 
-std::string yaml_error(const std::string& text) {
-  try {
-    (void)lgl::parse_yaml(text, "in.yaml");
-  } catch (const lgl::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string json_error(const std::string& text) { return error_of(lgl::parse_json, text, "in.json"); }
+std::string yaml_error(const std::string& text) { return error_of(lgl::parse_yaml, text, "in.yaml"); }
 
 TEST(ParseJson, ARepeatedKeyIsNamedByItsPath) {
   EXPECT_EQ(json_error(R"({"horizon": 8, "lanes": 3, "horizon": 12})"), "in.json: horizon: duplicate key");

@@ -1,19 +1,17 @@
 #include "lgl/agents/emergency.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <stdexcept>
 
 #include "lgl/sim/controllers.hpp"
 #include "lgl/sim/dynamics.hpp"
+#include "lgl/util/param_check.hpp"
 
 namespace lgl::agents {
 
 void validate(const EmergencyParams& p) {
-  if (!std::isfinite(p.target_speed)) throw std::invalid_argument("emergency.target_speed: must be finite");
-  if (!(p.period > 0.0) || !std::isfinite(p.period)) throw std::invalid_argument("emergency.period: must be > 0 [s]");
-  if (!(p.steering_speed_floor > 0.0) || !std::isfinite(p.steering_speed_floor))
-    throw std::invalid_argument("emergency.steering_speed_floor: must be > 0 [m/s]");
+  require_finite(p.target_speed, "emergency.target_speed");
+  require_positive(p.period, "emergency.period");
+  require_positive(p.steering_speed_floor, "emergency.steering_speed_floor");
 }
 
 double without_reversing(double acceleration, double speed, double period) {

@@ -61,6 +61,12 @@ const std::vector<std::string>& known_agents() {
   return k;
 }
 
+// Throws InputError "<where>: unknown agent '<name>' (expected ...)" unless the runner has that agent.
+void check_known_agent(const std::string& name, const std::string& where) {
+  if (std::find(known_agents().begin(), known_agents().end(), name) == known_agents().end())
+    throw InputError(fmt::format("{}: unknown agent '{}' (expected lgl, lattice, idm-mobil or dqn)", where, name));
+}
+
 template <class T>
 T yaml_as(const YAML::Node& n, const std::string& where, const char* what) {
   if (!n.IsScalar()) throw InputError(fmt::format("{}: expected {}", where, what));
@@ -137,8 +143,7 @@ void validate(const ExperimentConfig& c) {
   if (c.agents.empty()) throw InputError("agents: empty list");
   std::set<std::string> seen;
   for (const std::string& a : c.agents) {
-    if (std::find(known_agents().begin(), known_agents().end(), a) == known_agents().end())
-      throw InputError(fmt::format("agents: unknown agent '{}' (expected lgl, lattice, idm-mobil or dqn)", a));
+    check_known_agent(a, "agents");
     if (!seen.insert(a).second) throw InputError(fmt::format("agents: '{}' listed twice", a));
   }
   if (c.densities.empty()) throw InputError("densities: empty list");
@@ -153,14 +158,11 @@ void validate(const ExperimentConfig& c) {
   if (!std::isfinite(c.duration) || c.duration < 0.1 || c.duration > kMaxEpisodeDuration)
     throw InputError(fmt::format("duration: must be in [0.1, {}] [s], got {}", kMaxEpisodeDuration, c.duration));
   if (c.jobs < 1 || c.jobs > 64) throw InputError(fmt::format("jobs: must be in 1..64, got {}", c.jobs));
-  // w3 under its own key (the reasoner's check names the `lgl reason` JSON key weights.w3)
-  if (!std::isfinite(c.w3) || c.w3 < 0.0 || c.w3 > reasoning::kMaxWeight)
-    throw InputError(fmt::format("w3: must be in [0, {}], got {}", reasoning::kMaxWeight, c.w3));
-  reasoning::ReasoningParams rp;  // horizon and time_budget as the reasoner checks them
+  reasoning::ReasoningParams rp;  // horizon, time_budget and w3 as the reasoner checks them, under this file's keys
   rp.horizon = c.horizon;
   rp.time_budget = c.time_budget;
   rp.w3 = c.w3;
-  reasoning::validate(rp);
+  reasoning::validate(rp, {"horizon", "time_budget", "w1", "w2", "w3"});
   if (c.first_seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max() - c.episodes))
     throw InputError(fmt::format("first_seed: first_seed + episodes must stay below 2^63, got {}", c.first_seed));
   if (c.out_dir.empty()) throw InputError("out_dir: empty");
@@ -313,8 +315,7 @@ EpisodeRow row_from_json(const nlohmann::json& j, const std::string& where) {
   };
   EpisodeRow r;
   get("agent", r.agent, &nlohmann::json::is_string, "a string");
-  if (std::find(known_agents().begin(), known_agents().end(), r.agent) == known_agents().end())
-    throw InputError(fmt::format("{}: field 'agent': unknown agent '{}' (expected lgl, lattice, idm-mobil or dqn)", where, r.agent));
+  check_known_agent(r.agent, where + ": field 'agent'");
   get("preference", r.preference, &nlohmann::json::is_string, "a string");
   get("density", r.density, &nlohmann::json::is_number, "a number");
   get("seed", r.seed, &nlohmann::json::is_number_unsigned, "a non-negative integer");
@@ -479,7 +480,6 @@ namespace {
 using RowKey = std::tuple<std::string, std::string, double, std::uint64_t>;
 RowKey key_of(const EpisodeRow& r) { return {r.agent, r.preference, r.density, r.seed}; }
 RowKey key_of(const EpisodeSpec& s) { return {s.agent, s.preference, s.density, s.seed}; }
-
 
 }  // namespace
 

@@ -18,7 +18,7 @@ void validate(const GuidanceParams& p) {
   for (auto [value, name] : {std::pair{p.t_min, "t_min"}, {p.t_max, "t_max"}, {p.v_min, "v_min"}, {p.v_max, "v_max"},
                              {p.lane_width, "lane_width"}, {p.lane_band_half_width, "lane_band_half_width"},
                              {p.reach_speed_min, "reach_speed_min"}, {p.reach_speed_max, "reach_speed_max"},
-                             {p.min_width, "min_width"}, {p.low_speed_margin, "low_speed_margin"}})
+                             {p.min_width, "min_width"}})
     require_finite(value, std::string("guidance.") + name);
   if (p.t_min < 0.0 || !(p.t_min < p.t_max))
     throw std::invalid_argument(fmt::format("guidance: need 0 <= t_min < t_max, got t_min = {}, t_max = {}", p.t_min, p.t_max));
@@ -31,8 +31,7 @@ void validate(const GuidanceParams& p) {
   if (p.reach_speed_min > p.reach_speed_max)
     throw std::invalid_argument(fmt::format("guidance: reach_speed_min {} > reach_speed_max {}", p.reach_speed_min,
                                             p.reach_speed_max));
-  if (p.low_speed_margin < 0.0)
-    throw std::invalid_argument(fmt::format("guidance.low_speed_margin must be >= 0, got {}", p.low_speed_margin));
+  require_non_negative(p.low_speed_margin, "guidance.low_speed_margin");
   if (p.min_width < 0.0) throw std::invalid_argument(fmt::format("guidance.min_width must be >= 0, got {}", p.min_width));
   if (p.measure_v_samples < 2)
     throw std::invalid_argument(fmt::format("guidance.measure_v_samples must be >= 2, got {}", p.measure_v_samples));

@@ -70,10 +70,10 @@ bool is_state_formula(const Formula& f);
 /// The car constants the formula names (each once, in order of first appearance), e.g. {"ego", "c2"}.
 std::vector<std::string> car_constants(const Formula& f);
 
-/// A user preference `u : phi`.
 /// Largest |u| of a preference `u : phi`, so that utility sums stay far from integer overflow.
 inline constexpr int kMaxPreferenceUtility = 1000000;
 
+/// A user preference `u : phi`.
 struct Preference {
   int utility = 0;  ///< u, within ±kMaxPreferenceUtility
   FormulaPtr formula;

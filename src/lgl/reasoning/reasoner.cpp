@@ -70,16 +70,16 @@ void check_constants(const htsl::Formula& f, const htsl::Scenario& sc, const std
 
 }  // namespace
 
-void validate(const ReasoningParams& params) {
+void validate(const ReasoningParams& params, const ReasoningParamNames& names) {
   if (params.horizon < 1 || params.horizon > kMaxHorizon)
-    throw InputError(fmt::format("horizon: must be in 1..{}, got {}", kMaxHorizon, params.horizon));
+    throw InputError(fmt::format("{}: must be in 1..{}, got {}", names.horizon, kMaxHorizon, params.horizon));
   if (!std::isfinite(params.time_budget) || params.time_budget > kMaxTimeBudget)
-    throw InputError(fmt::format("time_budget: must be at most {} s (<= 0: none), got {}", kMaxTimeBudget,
+    throw InputError(fmt::format("{}: must be at most {} s (<= 0: none), got {}", names.time_budget, kMaxTimeBudget,
                                  params.time_budget));
-  for (const auto& [name, w] : {std::pair{"w1", params.w1}, std::pair{"w2", params.w2}, std::pair{"w3", params.w3}})
+  for (const auto& [name, w] : {std::pair{names.w1, params.w1}, std::pair{names.w2, params.w2}, std::pair{names.w3, params.w3}})
     if (!std::isfinite(w) || std::abs(w) > kMaxWeight)
-      throw InputError(fmt::format("weights.{}: must be finite and at most {} in size, got {}", name, kMaxWeight, w));
-  if (params.w3 < 0.0) throw InputError(fmt::format("weights.w3: must be >= 0, got {}", params.w3));
+      throw InputError(fmt::format("{}: must be finite and at most {} in size, got {}", name, kMaxWeight, w));
+  if (params.w3 < 0.0) throw InputError(fmt::format("{}: must be >= 0, got {}", names.w3, params.w3));
 }
 
 void validate_preferences(const std::vector<htsl::Preference>& preferences) {

@@ -109,10 +109,20 @@ inline constexpr double kMaxTimeBudget = 3600.0;
 /// Largest |w1|, |w2|, |w3|, so that utilities stay finite.
 inline constexpr double kMaxWeight = 1e6;
 
-/// Throws lgl::InputError naming the field if a parameter is outside its range: horizon 1..kMaxHorizon,
-/// time_budget not finite or above kMaxTimeBudget, a weight not finite or above kMaxWeight in size,
-/// w3 < 0 (U_cons rewards agreement with the last cycle).
-void validate(const ReasoningParams& params);
+/// What validate(ReasoningParams) calls each field in its messages: the keys of `lgl reason`'s JSON by
+/// default; the command line names them as its options, an experiment config as its keys.
+struct ReasoningParamNames {
+  const char* horizon = "horizon";
+  const char* time_budget = "time_budget";
+  const char* w1 = "weights.w1";
+  const char* w2 = "weights.w2";
+  const char* w3 = "weights.w3";
+};
+
+/// Throws lgl::InputError naming the field (as `names` says) if a parameter is outside its range: horizon
+/// 1..kMaxHorizon, time_budget not finite or above kMaxTimeBudget, a weight not finite or above kMaxWeight in
+/// size, w3 < 0 (U_cons rewards agreement with the last cycle).
+void validate(const ReasoningParams& params, const ReasoningParamNames& names = {});
 
 /// Largest sum of |u| over a problem's preferences (sums must stay far from integer overflow).
 inline constexpr long long kMaxUtilityMagnitude = 1'000'000'000;

@@ -173,17 +173,16 @@ InitialState initial_state_from_json(const nlohmann::json& j, const std::string&
   if (!j.is_object()) throw InputError(where + ": expected a JSON object");
   // simulation_frequency and ego_action are read by `lgl sim --init`
   check_json_keys(j, where, {"lanes", "vehicles", "simulation_frequency", "ego_action"});
-  if (j.contains("ego_action")) {
-    const nlohmann::json& a = j["ego_action"];
-    if (!a.is_object() || !a.contains("acc") || !a.contains("steer") || !a["acc"].is_number() || !a["steer"].is_number())
-      throw InputError(where + ".ego_action: expected {\"acc\": number, \"steer\": number}");
-    check_json_keys(a, where + ".ego_action", {"acc", "steer"});
-  }
   InitialState s;
   s.lanes = jint(j, "lanes", where, true, 4);
   if (j.contains("simulation_frequency")) s.simulation_frequency = jnum(j, "simulation_frequency", where, true, 0);
-  if (j.contains("ego_action"))
-    s.ego_action = EgoCommand::continuous(j["ego_action"]["acc"].get<double>(), j["ego_action"]["steer"].get<double>());
+  if (j.contains("ego_action")) {
+    const std::string w = where + ".ego_action";
+    const nlohmann::json& a = j["ego_action"];
+    if (!a.is_object()) throw InputError(w + ": expected {\"acc\": number, \"steer\": number}");
+    check_json_keys(a, w, {"acc", "steer"});
+    s.ego_action = EgoCommand::continuous(jnum(a, "acc", w, true, 0), jnum(a, "steer", w, true, 0));
+  }
   const auto it = j.find("vehicles");
   if (it == j.end() || !it->is_array()) throw InputError(where + ".vehicles: expected an array");
   for (std::size_t k = 0; k < it->size(); ++k) {

@@ -714,7 +714,6 @@ struct Simulator::Impl {
     configure();
     rng.seed(cfg.seed);
     v.clear();
-    int egos = 0;
     for (std::size_t k = 0; k < s.vehicles.size(); ++k) {
       const VehicleInit& w = s.vehicles[k];
       Veh u = make_vehicle(w.id, w.is_ego ? Kind::Ego : Kind::Idm, w.x, w.y, w.speed);
@@ -728,7 +727,6 @@ struct Simulator::Impl {
       u.delta = w.delta;
       u.timer = w.timer >= 0 ? w.timer : py_mod((u.x + u.y) * kPi, cfg.idm.lane_change_delay);
       if (w.is_ego) {
-        ++egos;
         ego = static_cast<int>(v.size());
         init_ego(u);
       }
@@ -827,7 +825,7 @@ void validate(const SimConfig& c, const std::string& where) {
     bad("ego_initial_lane", fmt::format("must be in 0..lanes-1 (or -1: random), got {}", c.ego_initial_lane));
   above(c.ego_spacing, 0.0, "ego_spacing", "must be > 0");
   above(c.max_acceleration, 0.0, "max_acceleration", "must be > 0 [m/s^2]");
-  if (!std::isfinite(c.max_steering) || !(c.max_steering > 0) || c.max_steering > M_PI / 2)
+  if (!std::isfinite(c.max_steering) || !(c.max_steering > 0) || c.max_steering > kPi / 2)
     bad("max_steering", fmt::format("must be in (0, pi/2] [rad], got {}", c.max_steering));
   if (c.target_speeds.empty()) bad("target_speeds", "must not be empty");
   for (std::size_t i = 0; i < c.target_speeds.size(); ++i)
@@ -875,7 +873,6 @@ void validate(const SimConfig& c, const std::string& where) {
   in(m.sandwich_headway, 0.0, kInf, "metrics.sandwich_headway", "must be >= 0 [s]");
   in(m.sandwich_min_gap, 0.0, kInf, "metrics.sandwich_min_gap", "must be >= 0 [m]");
 }
-
 
 Simulator::Simulator(SimConfig config) : impl_(std::make_unique<Impl>(std::move(config))) { reset(); }
 Simulator::~Simulator() = default;

@@ -8,7 +8,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
 
 namespace lgl::viz {
