@@ -73,6 +73,9 @@ TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
   // Creeping at 0.3 m/s: it may stop within the 1/15 s period, not beyond (v = 0.3 - 4.5 / 15 = 0).
   sim::Observation creeping = road_with(0.0, 0.3, {car(1, 6.0, 1, 0.0)});
   EXPECT_NEAR(agents::emergency_command(creeping).acceleration, -0.3 * 15.0, 1e-12);
+  // The period is the observation's: a command held for 0.2 s (policy at 5 Hz) may brake only to -1.5.
+  creeping.command_period = 0.2;
+  EXPECT_NEAR(agents::emergency_command(creeping).acceleration, -0.3 / 0.2, 1e-12);
   // Moving backwards (from before the guard): accelerate forwards back to 0.
   sim::Observation backwards = road_with(0.0, -0.2, {car(1, 6.0, 1, 0.0)});
   EXPECT_NEAR(agents::emergency_command(backwards).acceleration, 0.2 * 15.0, 1e-12);
@@ -102,16 +105,13 @@ TEST(Emergency, BadParametersAreRejectedByName) {
   };
   EXPECT_EQ(message({}), "");
   agents::EmergencyParams p;
-  p.period = 0.0;
-  EXPECT_NE(message(p).find("emergency.period"), std::string::npos);
-  p = {};
   p.steering_speed_floor = -1.0;
   EXPECT_NE(message(p).find("emergency.steering_speed_floor"), std::string::npos);
   p = {};
   p.target_speed = std::nan("");
   EXPECT_NE(message(p).find("emergency.target_speed"), std::string::npos);
   agents::LatticeAgentParams lattice;
-  lattice.emergency.period = -1.0;
+  lattice.emergency.steering_speed_floor = 0.0;
   EXPECT_THROW(agents::LatticeAgent{lattice}, std::invalid_argument);
 }
 

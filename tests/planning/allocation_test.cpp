@@ -1,4 +1,4 @@
-// Checks that a warmed-up LatticePlanner::plan call does not allocate (global operator new counted).
+// Checks that warmed-up LatticePlanner::plan and trajectory_collides calls do not allocate (global operator new counted).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -49,6 +49,7 @@ TEST(LatticeAllocation, WarmPlanCallsDoNotAllocate) {
   for (int k = 0; k < 20; ++k) {
     (void)planner.plan({ego, &def, obs, &prev, 0.1}, out);
     (void)planner.plan({ego, &guided, obs, &prev, 0.1}, out);
+    (void)planner.trajectory_collides(prev, obs);  // as LGL checks a kept trajectory
   }
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);

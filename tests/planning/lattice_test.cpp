@@ -95,7 +95,7 @@ TEST(Lattice, EndStatesInsideRegionAndNoCollisionsOverRandomScenes) {
       if (e.has_s) {
         EXPECT_NEAR(out.points[kT].s, e.s, 1e-6);
       }
-      EXPECT_FALSE(trajectory_collides(out, obs, planner.params())) << "scene " << scene;
+      EXPECT_FALSE(planner.trajectory_collides(out, obs)) << "scene " << scene;
       EXPECT_FALSE(oracle_collides(out, obs)) << "scene " << scene;
     }
   }
@@ -233,6 +233,27 @@ TEST(Lattice, AllInfeasibleAndAllCollidingAreDistinguished) {
   EXPECT_EQ(r.status, PlanStatus::kAllColliding);
   EXPECT_EQ(r.stats.colliding, r.stats.candidates - r.stats.infeasible);
   EXPECT_GT(r.stats.colliding, 0);
+}
+
+TEST(Lattice, TrajectoryCollidesPredictsObstaclesAlongTheTrajectory) {
+  LatticePlanner planner({}, kRoad);
+  const SltvBoxRegion lane1 = guidance_like_region(1, 1000.0, 30.0);
+  Trajectory kept;
+  ASSERT_TRUE(planner.plan({ego_at(0.0, 1, 25.0), &lane1, {}, nullptr, 0.0}, kept).ok());
+  const TrajectoryPoint& last = kept.points.back();
+  ASSERT_GT(last.t, 1.0);
+  // A car at 15 m/s that reaches the trajectory's end point at its end time (constant speed).
+  const Obstacle meeting{last.x - 15.0 * last.t, last.y, 0.0, 15.0, 5.0, 2.0};
+  ASSERT_GT(meeting.x, 10.0);
+  EXPECT_TRUE(planner.trajectory_collides(kept, std::vector<Obstacle>{meeting}));
+  // A car on the path that drives away faster than the ego: where it is now the ego passes later, but by
+  // then it is gone, so the check must predict it (a check at its current position would collide).
+  const Obstacle leaving{20.0, last.y, 0.0, 45.0, 5.0, 2.0};
+  EXPECT_FALSE(planner.trajectory_collides(kept, std::vector<Obstacle>{leaving}));
+  Obstacle beside = meeting;  // one lane over (4 m): clear of the ego box (2 m wide plus the margins)
+  beside.y += 4.0;
+  EXPECT_FALSE(planner.trajectory_collides(kept, std::vector<Obstacle>{beside}));
+  EXPECT_FALSE(planner.trajectory_collides(kept, {}));
 }
 
 TEST(Lattice, GuidanceRegionKeepsTheEgoBehindTheLeader) {

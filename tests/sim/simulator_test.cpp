@@ -117,6 +117,7 @@ TEST(SimEpisode, DurationAndPolicyFrequency) {
   cfg.policy_frequency = 1;
   Simulator sim(cfg);
   EXPECT_EQ(sim.frames_per_step(), 15);
+  EXPECT_NEAR(sim.observe().command_period, 1.0, 1e-12);  // a command is held for 15 frames of 1/15 s
   int steps = 0;
   while (!sim.done()) {
     sim.step(EgoCommand::meta_action(MetaAction::Idle));

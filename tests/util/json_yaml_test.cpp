@@ -1,5 +1,5 @@
-// lgl/util/json and yaml: a key given twice is an error naming the file, the key's path and (YAML) its line;
-// the same key in sibling or nested objects is not a repeat.
+// lgl/util/json and yaml: a key given twice (and, in YAML, a key that is no name) is an error naming the file,
+// the key's path and (YAML) its line; the same key in sibling or nested objects is not a repeat.
 #include <string>
 
 #include <fmt/format.h>
@@ -77,6 +77,15 @@ TEST(ParseYaml, AliasesAreCheckedOnceWhereTheyAreDefined) {
   EXPECT_TRUE(lgl::parse_yaml(laughs, "in.yaml")["l8"].IsSequence());
   // A repeat inside an aliased mapping is named where the mapping is written.
   EXPECT_EQ(yaml_error("base: &b {x: 1, x: 2}\nother: *b\n"), "in.yaml:1:17: base.x: duplicate key");
+}
+
+TEST(ParseYaml, AKeyThatIsNoNameIsNamedWithItsLine) {
+  EXPECT_EQ(yaml_error("episodes: 2\n? [a, b]\n: 1\n"), "in.yaml:2:3: a key must be a name, got a sequence");
+  EXPECT_EQ(yaml_error("idm:\n  ~: 1\n"), "in.yaml:2:3: idm: a key must be a name, got null");
+  EXPECT_EQ(yaml_error("runs:\n  - {{a: 1}: 2}\n"), "in.yaml:2:6: runs[0]: a key must be a name, got a mapping");
+  EXPECT_EQ(yaml_error(": 1\n").rfind("in.yaml:1:", 0), 0u);  // an empty key is null
+  // Quoted, numeric and boolean-looking keys are names (scalars).
+  EXPECT_EQ(lgl::parse_yaml("\"~\": 1\n2: 3\ntrue: 4\n", "in.yaml").size(), 3u);
 }
 
 TEST(ParseYaml, SyntaxErrorsNameTheSourceAndLine) {

@@ -10,7 +10,6 @@ namespace lgl::agents {
 
 void validate(const EmergencyParams& p) {
   require_finite(p.target_speed, "emergency.target_speed");
-  require_positive(p.period, "emergency.period");
   require_positive(p.steering_speed_floor, "emergency.steering_speed_floor");
 }
 
@@ -21,7 +20,7 @@ double without_reversing(double acceleration, double speed, double period) {
 sim::EgoCommand emergency_command(const sim::Observation& obs, const EmergencyParams& p) {
   sim::EgoCommand command = sim::idm_lane_keeping_command(obs, p.target_speed);
   const sim::VehicleState& e = obs.ego;
-  command.acceleration = without_reversing(command.acceleration, e.speed, p.period);
+  command.acceleration = without_reversing(command.acceleration, e.speed, obs.command_period);
   if (e.speed < p.steering_speed_floor)
     command.steering = sim::lane_steering_control(e.y, e.heading, p.steering_speed_floor, obs.road.lane_center_y(e.lane), e.length);
   return command;

@@ -15,19 +15,17 @@ namespace lgl::agents {
 /// v = 0 any lateral error gives full lock, with the wrong sign when reversing).
 struct EmergencyParams {
   double target_speed = 30.0;          ///< IDM desired speed [m/s]
-  double period = 1.0 / 15.0;          ///< how long the command is held (the policy period) [s], > 0
   double steering_speed_floor = 5.0;   ///< lower bound of the speed in the steering law [m/s]
 };
 
-/// Throws std::invalid_argument naming the field unless target_speed, period and steering_speed_floor are
-/// finite, period > 0 and steering_speed_floor > 0.
+/// Throws std::invalid_argument naming the field unless target_speed is finite and steering_speed_floor > 0.
 void validate(const EmergencyParams& params);
 
 /// `acceleration`, raised so that an ego at `speed` [m/s] stops within `period` [s] at most (and comes
 /// back to 0 if moving backwards): the ego never reverses on a highway [m/s^2].
 [[nodiscard]] double without_reversing(double acceleration, double speed, double period);
 
-/// The emergency command for this observation.
+/// The emergency command for this observation (held for its command_period).
 sim::EgoCommand emergency_command(const sim::Observation& observation, const EmergencyParams& params = {});
 
 }  // namespace lgl::agents

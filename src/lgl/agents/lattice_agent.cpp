@@ -62,7 +62,7 @@ sim::EgoCommand LatticeAgent::act(const sim::Observation& obs) {
     step_.target_lane = obs.ego.lane;
     command = emergency_command(obs, params_.emergency);
   }
-  command.acceleration = without_reversing(command.acceleration, obs.ego.speed, params_.emergency.period);
+  command.acceleration = without_reversing(command.acceleration, obs.ego.speed, obs.command_period);
   counters_.cycle_ms.push_back(ms_since(start));
   return command;
 }

@@ -119,7 +119,7 @@ bool LglLatticeAgent::can_hold(const sim::Observation& obs) {
   remaining_.points.front().x = obs.ego.x;
   remaining_.points.front().y = obs.ego.y;
   remaining_.points.front().speed = obs.ego.speed;
-  if (planning::trajectory_collides(remaining_, obstacles_, params_.lattice)) return false;
+  if (planner_->trajectory_collides(remaining_, obstacles_)) return false;
   return keeps_rss_front(remaining_, obstacles_, obs.road, params_.rss, params_.lattice.ego_length,
                          params_.lattice.ego_width, params_.rss_check_extra_gap, /*exempt_cut_ins=*/false);
 }
@@ -292,17 +292,16 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
     command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   }
   if (params_.shield) {
-    const double dt = 1.0 / 15.0;  // one policy period of the paper's setting
     // brake at a_brake_min, but a stopped ego only holds (counted only if it changes the command)
-    const double brake = without_reversing(-params_.rss.a_brake_min, obs.ego.speed, params_.emergency.period);
-    if (rss_front_margin_after(obs, command.acceleration, dt, params_.rss) < params_.shield_margin &&
+    const double brake = without_reversing(-params_.rss.a_brake_min, obs.ego.speed, obs.command_period);
+    if (rss_front_margin_after(obs, command.acceleration, obs.command_period, params_.rss) < params_.shield_margin &&
         command.acceleration > brake) {
       command.acceleration = brake;
       ++counters_.shield_cycles;
     }
   }
   // Whatever drove (tracking, the shield's braking, the emergency policy): a stopped ego stays stopped.
-  command.acceleration = without_reversing(command.acceleration, obs.ego.speed, params_.emergency.period);
+  command.acceleration = without_reversing(command.acceleration, obs.ego.speed, obs.command_period);
   counters_.cycle_ms.push_back(ms_since(cycle_start));
   return command;
 }

@@ -111,7 +111,6 @@ ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
   if (root.IsNull()) return c;
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping of keys", path));
   for (const auto& kv : root) {
-    if (!kv.first.IsScalar()) throw InputError(fmt::format("{}: keys must be names", path));
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     const std::string where = fmt::format("{}: {}", path, key);

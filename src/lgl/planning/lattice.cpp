@@ -35,7 +35,7 @@ bool point_collides(const TrajectoryPoint& q, double cos_q, double sin_q, double
   return boxes_overlap(ego, cos_q, sin_q, ob, o.c, o.s);
 }
 
-// The one collision test of the planner and of trajectory_collides: some point of pts[0..n) collides.
+// The one collision test of plan() and of trajectory_collides(): some point of pts[0..n) collides.
 bool any_point_collides(const TrajectoryPoint* pts, std::size_t n, std::span<const PredictedObstacle> obstacles,
                         const LatticeParams& p) {
   if (obstacles.empty()) return false;
@@ -263,10 +263,10 @@ PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
   return result;
 }
 
-bool trajectory_collides(const Trajectory& trajectory, std::span<const Obstacle> obstacles,
-                         const LatticeParams& params) {
-  const std::vector<PredictedObstacle> predicted(obstacles.begin(), obstacles.end());  // once, not per point
-  return any_point_collides(trajectory.points.data(), trajectory.points.size(), predicted, params);
+bool LatticePlanner::trajectory_collides(const Trajectory& trajectory, std::span<const Obstacle> obstacles) {
+  obstacles_.clear();  // prepared once, not per point
+  for (const Obstacle& o : obstacles) obstacles_.emplace_back(o);
+  return any_point_collides(trajectory.points.data(), trajectory.points.size(), obstacles_, params_);
 }
 
 }  // namespace lgl::planning

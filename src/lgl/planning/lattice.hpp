@@ -117,6 +117,11 @@ class LatticePlanner {
   /// non-finite ego state.
   PlanResult plan(const PlanRequest& request, Trajectory& out);
 
+  /// True if the ego box (inflated by the margins) at any point of `trajectory` overlaps an obstacle
+  /// predicted at constant speed to the point's time: the planner's own check, e.g. for a trajectory
+  /// kept from an earlier cycle. Reuses the planner's buffers (no allocation once warmed up).
+  [[nodiscard]] bool trajectory_collides(const Trajectory& trajectory, std::span<const Obstacle> obstacles);
+
   [[nodiscard]] const LatticeParams& params() const { return params_; }
   [[nodiscard]] const RoadGeometry& road() const { return road_; }
   [[nodiscard]] const ReferenceLine& reference() const { return *reference_; }
@@ -155,11 +160,5 @@ class LatticePlanner {
   std::vector<PredictedObstacle> obstacles_;
   std::vector<PreviousSample> previous_;  // empty when the consistency cost is off this call
 };
-
-/// True if the ego box (inflated by the margins in `params`) at any point of `trajectory` overlaps an
-/// obstacle predicted at constant speed to the point's time. Same check as the planner's.
-[[nodiscard]] bool trajectory_collides(const Trajectory& trajectory,
-                                       std::span<const Obstacle> obstacles,
-                                       const LatticeParams& params);
 
 }  // namespace lgl::planning

@@ -47,6 +47,7 @@ struct Observation {
   double ego_target_speed = 0.0;     ///< speed the meta-action controller tracks [m/s] (= ego.speed initially)
   double ego_acceleration = 0.0;     ///< last applied ego acceleration command [m/s^2]
   double ego_steering = 0.0;         ///< last applied ego front-wheel steering angle [rad]
+  double command_period = 1.0 / 15.0;  ///< how long the next ego command is held: one policy step [s], > 0
   std::vector<VehicleState> others;  ///< every other vehicle, in simulator order (increasing spawn index)
 };
 

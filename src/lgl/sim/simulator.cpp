@@ -757,6 +757,7 @@ struct Simulator::Impl {
     o.ego_target_speed = e.meta ? e.target_speed : e.speed;
     o.ego_acceleration = e.acceleration;
     o.ego_steering = e.steering;
+    o.command_period = frames_per_step * dt;
     o.others.resize(v.size() - 1);
     std::size_t k = 0;
     for (std::size_t j = 0; j < v.size(); ++j) {

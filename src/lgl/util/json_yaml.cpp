@@ -42,12 +42,15 @@ void check_yaml_node(const YAML::Node& node, const std::string& source, const st
   } else {
     std::set<std::string> keys;
     for (const auto& kv : node) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
+      const YAML::Mark m = kv.first.Mark();
+      if (!kv.first.IsScalar())  // `? [a, b] : 1`, `~: 1`, `: 1`: no reader has such keys
+        throw InputError(fmt::format("{}:{}:{}: {}a key must be a name, got {}", source, m.line + 1, m.column + 1,
+                                     path.empty() ? "" : path + ": ",
+                                     kv.first.IsNull() ? "null" : kv.first.IsMap() ? "a mapping" : "a sequence"));
+      const std::string& key = kv.first.Scalar();
       const std::string here = path.empty() ? key : path + "." + key;
-      if (kv.first.IsScalar() && !keys.insert(key).second) {
-        const YAML::Mark m = kv.first.Mark();
+      if (!keys.insert(key).second)
         throw InputError(fmt::format("{}:{}:{}: {}: duplicate key", source, m.line + 1, m.column + 1, here));
-      }
       check_yaml_node(kv.second, source, here, seen);
     }
   }
