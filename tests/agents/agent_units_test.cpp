@@ -88,6 +88,20 @@ TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
   EXPECT_NEAR(steer, sim::lane_steering_control(4.4, 0.0, 5.0, 4.0, offset.ego.length), 1e-12);
   EXPECT_LT(steer, 0.0);  // y grows to the right: back left
   EXPECT_LT(std::abs(steer), std::acos(-1.0) / 3.0 - 0.1);
+  // Behind a stopped leader it stops farther back: IDM's s0 is stopped_leader_gap (30 m) instead of 10 m,
+  // blended linearly up to a leader at standoff_blend_speed (5 m/s: half way at 2.5 m/s).
+  const sim::Observation behind_stopped = road_with(0.0, 10.0, {car(1, 60.0, 1, 0.0)});
+  sim::IdmParams far;
+  far.distance_wanted = 30.0;
+  EXPECT_EQ(agents::emergency_command(behind_stopped).acceleration,
+            sim::idm_lane_keeping_command(behind_stopped, 30.0, far).acceleration);
+  EXPECT_LT(agents::emergency_command(behind_stopped).acceleration,
+            sim::idm_lane_keeping_command(behind_stopped, 30.0).acceleration);
+  const sim::Observation behind_creeping = road_with(0.0, 10.0, {car(1, 60.0, 1, 2.5)});
+  sim::IdmParams half;
+  half.distance_wanted = 20.0;
+  EXPECT_NEAR(agents::emergency_command(behind_creeping).acceleration,
+              sim::idm_lane_keeping_command(behind_creeping, 30.0, half).acceleration, 1e-12);
   // At speed nothing changes: the authors' fallback.
   const sim::Observation moving = road_with(0.0, 25.0, {car(1, 15.0, 1, 15.0)});
   EXPECT_EQ(agents::emergency_command(moving).acceleration, sim::idm_lane_keeping_command(moving, 30.0).acceleration);
@@ -107,6 +121,12 @@ TEST(Emergency, BadParametersAreRejectedByName) {
   agents::EmergencyParams p;
   p.steering_speed_floor = -1.0;
   EXPECT_NE(message(p).find("emergency.steering_speed_floor"), std::string::npos);
+  p = {};
+  p.stopped_leader_gap = -1.0;
+  EXPECT_NE(message(p).find("emergency.stopped_leader_gap"), std::string::npos);
+  p = {};
+  p.standoff_blend_speed = 0.0;
+  EXPECT_NE(message(p).find("emergency.standoff_blend_speed"), std::string::npos);
   p = {};
   p.target_speed = std::nan("");
   EXPECT_NE(message(p).find("emergency.target_speed"), std::string::npos);

@@ -10,17 +10,17 @@ using namespace lgl;
 
 namespace {
 
-// A simulator on three lanes (IDM traffic, 15 Hz) started from `vehicles`, for `seconds`.
-sim::Simulator three_lanes(double seconds, std::vector<sim::VehicleInit> vehicles) {
+// A simulator on `lanes` lanes (IDM traffic, 15 Hz) started from `vehicles`, for `seconds`.
+sim::Simulator highway(double seconds, std::vector<sim::VehicleInit> vehicles, int lanes = 3) {
   sim::SimConfig config;
-  config.lanes = 3;
+  config.lanes = lanes;
   config.duration = seconds;
   config.simulation_frequency = 15.0;
   config.policy_frequency = 15.0;
   config.traffic = sim::TrafficModel::Idm;
   sim::Simulator simulator(config);
   sim::InitialState init;
-  init.lanes = 3;
+  init.lanes = lanes;
   init.vehicles = std::move(vehicles);
   simulator.reset(init);
   return simulator;
@@ -60,7 +60,7 @@ struct DriveRun {
 DriveRun drive_behind_slow_car(bool commit, double seconds) {
   // Traffic on the free lanes that the ego passes or that passes it: the logical snapshot changes
   // (distance classes, cars entering the selection) while the lane change is under way.
-  sim::Simulator simulator = three_lanes(seconds, {vehicle(0, 100.0, 1, 28.0, /*is_ego=*/true), vehicle(1, 180.0, 1, 18.0),
+  sim::Simulator simulator = highway(seconds, {vehicle(0, 100.0, 1, 28.0, /*is_ego=*/true), vehicle(1, 180.0, 1, 18.0),
                                                    vehicle(2, 60.0, 0, 31.0), vehicle(3, 140.0, 2, 24.0)});
 
   agents::LglAgentParams p;
@@ -128,7 +128,7 @@ TEST(LaneChange, LglEgoCompletesALaneChangeAroundASlowCar) {
 TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
   // the two cars overlap: they crash in the first step and stay
   sim::Simulator simulator =
-      three_lanes(20.0, {vehicle(0, 100.0, 1, 10.0, /*is_ego=*/true), vehicle(1, 130.0, 1, 0.0), vehicle(2, 133.0, 1, 0.0)});
+      highway(20.0, {vehicle(0, 100.0, 1, 10.0, /*is_ego=*/true), vehicle(1, 130.0, 1, 0.0), vehicle(2, 133.0, 1, 0.0)});
   agents::LglLatticeAgent agent = deterministic_lgl();
   agent.reset();
   sim::Observation obs;
@@ -149,11 +149,65 @@ TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
   EXPECT_GT(obs.ego.x, crash_x + 100.0) << "the ego stayed behind the crash";
 }
 
+// On one lane, closing at 15 m/s on a stopped car 80 m ahead: the ego stops with room to pull out around it
+// later (GuidanceParams::stopped_car_standoff, EmergencyParams::stopped_leader_gap); with both off it stops
+// within the few metres IDM and the RSS distance keep, from where no lane change is possible.
+double standstill_gap_behind_stopped_car(double standoff, double emergency_gap) {
+  // IDM with target speed 0 (HighwayEnv's not_zero: it creeps at 0.01 m/s)
+  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 0, 15.0, /*is_ego=*/true), vehicle(1, 180.0, 0, 0.0)}, 1);
+  agents::LglAgentParams p;
+  p.reasoning.time_budget = 0.0;
+  p.guidance.stopped_car_standoff = standoff;
+  p.emergency.stopped_leader_gap = emergency_gap;
+  agents::LglLatticeAgent agent(p);
+  agent.reset();
+  sim::Observation obs;
+  int rss_frames = 0;
+  while (!simulator.done()) {
+    simulator.observe(obs);
+    simulator.step(agent.act(obs));
+    rss_frames += simulator.frame_metrics().rss_violation ? 1 : 0;
+  }
+  EXPECT_FALSE(simulator.crashed());
+  EXPECT_EQ(rss_frames, 0);
+  simulator.observe(obs);
+  EXPECT_LT(obs.ego.speed, 0.1);
+  return obs.others.at(0).x - obs.ego.x - 0.5 * (obs.others.at(0).length + obs.ego.length);
+}
+
+TEST(LaneChange, AnEgoStopsWithRoomToPullOutBehindAStoppedCar) {
+  const agents::LglAgentParams defaults;
+  const double gap = standstill_gap_behind_stopped_car(defaults.guidance.stopped_car_standoff,
+                                                       defaults.emergency.stopped_leader_gap);
+  EXPECT_GE(gap, 15.0);  // a lane change from a standstill needs ~13 m (docs/agents.md "Stopped traffic")
+  EXPECT_LE(gap, defaults.guidance.stopped_car_standoff + 5.0);
+  EXPECT_LT(standstill_gap_behind_stopped_car(0.0, 10.0), 10.0);
+}
+
+// Stopped where the test above stops (24 m bumper to bumper behind a stopped car), with the next lanes
+// free: the ego pulls out and passes.
+TEST(LaneChange, AnEgoStoppedAtTheStandoffPullsOutAroundAStoppedCar) {
+  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 129.0, 1, 0.0)});
+  agents::LglLatticeAgent agent = deterministic_lgl();
+  agent.reset();
+  sim::Observation obs;
+  int rss_frames = 0;
+  while (!simulator.done()) {
+    simulator.observe(obs);
+    simulator.step(agent.act(obs));
+    rss_frames += simulator.frame_metrics().rss_violation ? 1 : 0;
+  }
+  ASSERT_FALSE(simulator.crashed());
+  EXPECT_EQ(rss_frames, 0);
+  simulator.observe(obs);
+  EXPECT_GT(obs.ego.x, obs.others.at(0).x + 50.0) << "the ego stayed behind the stopped car";
+}
+
 // Stopped 1 m (bumper to bumper) behind a (nearly) stopped car: the R0 shield brakes at 5 m/s^2 (its margin
 // is below 1 m), which at a standstill would back the ego up; the command never asks for that.
 TEST(LaneChange, AStoppedEgoCloseBehindAStoppedCarDoesNotReverse) {
   // IDM with target speed 0 (HighwayEnv's not_zero: it creeps at 0.01 m/s)
-  sim::Simulator simulator = three_lanes(5.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 106.0, 1, 0.0)});
+  sim::Simulator simulator = highway(5.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 106.0, 1, 0.0)});
   agents::LglLatticeAgent agent = deterministic_lgl();
   agent.reset();
   sim::Observation obs;

@@ -206,6 +206,25 @@ TEST(GuidanceArea, ASlowEgoGetsTargetSpeedsDownToItsOwnSpeedLessTheMargin) {
   EXPECT_TRUE(area_of(cars, {2}, 1, paper).empty());
 }
 
+TEST(GuidanceArea, AStoppedCarAheadOnTheTargetLaneIsKeptAtTheStandoff) {
+  // A slow ego (3 m/s: speeds from 0) and a stopped car 60 m ahead on its lane, class 2.
+  const std::vector<Car> cars{{"ego", 0, 0.0, 3.0, 5.0}, {"crash", 0, 60.0, 0.0, 5.0}};
+  const GuidanceArea g = area_of(cars, {2});
+  // v = 5: rss(front 0, rear 5) = 0.5 + 0.025 + 5.5^2 / 10 = 3.55 < the 25 m standoff: s <= 60 - 5 - 25.
+  EXPECT_NEAR(g.interval(2.0, 5.0).hi, 30.0, 1e-9);
+  // v = 20: rss(0, 20) = 2 + 0.025 + 20.5^2 / 10 = 44.05 > 25: the RSS distance, as for any car.
+  EXPECT_NEAR(g.interval(2.0, 20.0).hi, 60.0 - 5.0 - 44.05, 1e-9);
+  // Off: the RSS distance only.
+  GuidanceParams off = wide_reach();
+  off.stopped_car_standoff = 0.0;
+  EXPECT_NEAR(area_of(cars, {2}, 0, off).interval(2.0, 5.0).hi, 60.0 - 5.0 - 3.55, 1e-9);
+  // Not for a stopped car on another lane than the target lane (S1: the ego on lane 1).
+  EXPECT_NEAR(area_of(cars, {2}, 1).interval(2.0, 5.0).hi, 60.0 - 5.0 - 3.55, 1e-9);
+  // Not for a car at 1 m/s or more: at 2 m/s, s(2) = 64 and rss(front 2, rear 5) = 3.55 - 0.4 = 3.15.
+  const std::vector<Car> slow{{"ego", 0, 0.0, 3.0, 5.0}, {"slow", 0, 60.0, 2.0, 5.0}};
+  EXPECT_NEAR(area_of(slow, {2}).interval(2.0, 5.0).hi, 64.0 - 5.0 - 3.15, 1e-9);
+}
+
 TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
   const std::vector<Car> cars{kEgo, {"a", 0, 50.0, 20.0, 5.0}};
   const std::vector<std::string> unknown{"ego", "zz"};
@@ -231,6 +250,16 @@ TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("low_speed_margin"), std::string::npos) << e.what();
+  }
+  for (const char* field : {"stopped_car_standoff", "stopped_car_speed"}) {
+    GuidanceParams negative;
+    (std::string(field) == "stopped_car_standoff" ? negative.stopped_car_standoff : negative.stopped_car_speed) = -1.0;
+    try {
+      compute_area(cars, ids, s1, 0.0, htsl::RssParams{}, negative);
+      ADD_FAILURE() << "expected an error for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
   }
   std::vector<Car> nan_cars = cars;
   nan_cars[1].v = std::nan("");

@@ -11,6 +11,8 @@ namespace lgl::agents {
 void validate(const EmergencyParams& p) {
   require_finite(p.target_speed, "emergency.target_speed");
   require_positive(p.steering_speed_floor, "emergency.steering_speed_floor");
+  require_non_negative(p.stopped_leader_gap, "emergency.stopped_leader_gap");
+  require_positive(p.standoff_blend_speed, "emergency.standoff_blend_speed");
 }
 
 double without_reversing(double acceleration, double speed, double period) {
@@ -18,7 +20,12 @@ double without_reversing(double acceleration, double speed, double period) {
 }
 
 sim::EgoCommand emergency_command(const sim::Observation& obs, const EmergencyParams& p) {
-  sim::EgoCommand command = sim::idm_lane_keeping_command(obs, p.target_speed);
+  sim::IdmParams idm;
+  if (const sim::VehicleState* leader = sim::lane_leader(obs)) {
+    const double w = std::clamp(leader->speed / p.standoff_blend_speed, 0.0, 1.0);  // 0: stopped
+    idm.distance_wanted = w * idm.distance_wanted + (1.0 - w) * p.stopped_leader_gap;
+  }
+  sim::EgoCommand command = sim::idm_lane_keeping_command(obs, p.target_speed, idm);
   const sim::VehicleState& e = obs.ego;
   command.acceleration = without_reversing(command.acceleration, e.speed, obs.command_period);
   if (e.speed < p.steering_speed_floor)

@@ -12,13 +12,20 @@ namespace lgl::agents {
 /// guards for a standstill, where HighwayEnv's laws misbehave: the ego never reverses (IDM brakes on at
 /// v = 0 when a stopped car is closer than s0, and a HighwayEnv vehicle then backs up), and it steers
 /// as if moving at `steering_speed_floor` at least (the lane-keeping law divides by the speed: near
-/// v = 0 any lateral error gives full lock, with the wrong sign when reversing).
+/// v = 0 any lateral error gives full lock, with the wrong sign when reversing). Behind a stopped leader
+/// it also stops farther back: IDM's s0 grows from HighwayEnv's 10 m (leader at standoff_blend_speed
+/// or faster) linearly to stopped_leader_gap (leader stopped), so that the lattice can pull out around
+/// the leader afterwards (as GuidanceParams::stopped_car_standoff; docs/agents.md "Standoff behind stopped
+/// cars").
 struct EmergencyParams {
   double target_speed = 30.0;          ///< IDM desired speed [m/s]
   double steering_speed_floor = 5.0;   ///< lower bound of the speed in the steering law [m/s]
+  double stopped_leader_gap = 30.0;    ///< IDM s0 behind a stopped leader, centre to centre [m], >= 0
+  double standoff_blend_speed = 5.0;   ///< leader speed from which s0 is HighwayEnv's [m/s], > 0
 };
 
-/// Throws std::invalid_argument naming the field unless target_speed is finite and steering_speed_floor > 0.
+/// Throws std::invalid_argument naming the field unless target_speed is finite, stopped_leader_gap >= 0,
+/// steering_speed_floor > 0 and standoff_blend_speed > 0.
 void validate(const EmergencyParams& params);
 
 /// `acceleration`, raised so that an ego at `speed` [m/s] stops within `period` [s] at most (and comes

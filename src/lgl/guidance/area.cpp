@@ -32,6 +32,8 @@ void validate(const GuidanceParams& p) {
     throw std::invalid_argument(fmt::format("guidance: reach_speed_min {} > reach_speed_max {}", p.reach_speed_min,
                                             p.reach_speed_max));
   require_non_negative(p.low_speed_margin, "guidance.low_speed_margin");
+  require_non_negative(p.stopped_car_standoff, "guidance.stopped_car_standoff");
+  require_non_negative(p.stopped_car_speed, "guidance.stopped_car_speed");
   if (p.min_width < 0.0) throw std::invalid_argument(fmt::format("guidance.min_width must be >= 0, got {}", p.min_width));
   if (p.measure_v_samples < 2)
     throw std::invalid_argument(fmt::format("guidance.measure_v_samples must be >= 2, got {}", p.measure_v_samples));
@@ -41,8 +43,8 @@ double SBound::at(double tau, double v, const htsl::RssParams& rss_params) const
   double term = 0.0;
   switch (rss) {
     case RssTerm::kNone: break;
-    case RssTerm::kEgoBehind: term = htsl::rss_distance(car_speed, v, rss_params); break;
-    case RssTerm::kEgoAhead: term = htsl::rss_distance(v, car_speed, rss_params); break;
+    case RssTerm::kEgoBehind: term = std::max(min_gap, htsl::rss_distance(car_speed, v, rss_params)); break;
+    case RssTerm::kEgoAhead: term = std::max(min_gap, htsl::rss_distance(v, car_speed, rss_params)); break;
   }
   return s_at_origin + speed * tau + rss_sign * term;
 }
@@ -169,7 +171,10 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
     };
     // D(c, ego) = d with loc = s_c(t) - s_ego(t) (spec Def. 2), solved for s_ego; boundaries closed.
     switch (d) {
-      case 2: add(Side::kUpper, -len12, Term::kEgoBehind, -1.0); break;
+      case 2:
+        add(Side::kUpper, -len12, Term::kEgoBehind, -1.0);
+        if (c.lane == target_lane && c.v < params.stopped_car_speed) bounds.back().min_gap = params.stopped_car_standoff;
+        break;
       case 1:
         add(Side::kUpper, -len12, Term::kNone, 0.0);
         add(Side::kLower, -len12, Term::kEgoBehind, -1.0);

@@ -32,6 +32,13 @@ struct GuidanceParams {
   /// ~25 m) and can never leave; at highway speeds the range is the paper's.
   bool extend_to_slow_ego = true;
   double low_speed_margin = 5.0;   ///< [m/s]
+  /// The ego stays at least stopped_car_standoff (bumper to bumper) behind a car ahead on its target
+  /// lane that is slower than stopped_car_speed (a crash, the end of a queue), in class 2, instead of
+  /// only its RSS distance (~0.1 m at a standstill). Why: a lane change from a standstill needs 13-16 m of
+  /// room (the curvature limit and R0 on the way); an ego that stopped closer could never leave
+  /// (docs/agents.md "Standoff behind stopped cars"). From ~15 m/s the RSS distance is larger anyway. 0: off.
+  double stopped_car_standoff = 25.0;  ///< [m]
+  double stopped_car_speed = 1.0;      ///< [m/s]
   double lane_width = 4.0;         ///< lane width; lane k's centre is at l = k * lane_width [m]
   double lane_band_half_width = 0.5;  ///< half width of the L band around the target lane centre [m]
   double reach_speed_min = 0.0;    ///< the ego's s at time t is >= s_ego + reach_speed_min * t [m/s]
@@ -43,7 +50,8 @@ struct GuidanceParams {
 };
 
 /// Throws std::invalid_argument naming the field when a parameter is not finite or out of range
-/// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, low_speed_margin >= 0, lane_width > 0,
+/// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, low_speed_margin, stopped_car_standoff and
+/// stopped_car_speed >= 0, lane_width > 0,
 /// 0 < lane_band_half_width <= lane_width / 2, reach_speed_min <= reach_speed_max, min_width >= 0,
 /// measure_v_samples >= 2).
 void validate(const GuidanceParams& params);
@@ -58,8 +66,8 @@ struct SInterval {
 
 /// One bound on the ego's s as a function of time tau after the observation and target speed v:
 ///   s_bound(tau, v) = s_at_origin + speed * tau + rss_sign * rss_term(v)
-/// where rss_term is rss(front = car at car_speed, rear = ego at v) (kEgoBehind),
-/// rss(front = ego at v, rear = car at car_speed) (kEgoAhead) or 0 (kNone).
+/// where rss_term is max(min_gap, rss(front = car at car_speed, rear = ego at v)) (kEgoBehind),
+/// max(min_gap, rss(front = ego at v, rear = car at car_speed)) (kEgoAhead) or 0 (kNone).
 struct SBound {
   enum class Side : std::uint8_t { kUpper, kLower };
   enum class RssTerm : std::uint8_t { kNone, kEgoBehind, kEgoAhead };
@@ -71,6 +79,7 @@ struct SBound {
   double car_speed = 0.0;    ///< the constraining car's speed used in the RSS term [m/s]
   std::string car;           ///< id of the constraining car, "ego" for the reach bounds
   int cls = 0;               ///< D(car, ego) in S1 (0 for the reach bounds)
+  double min_gap = 0.0;      ///< the RSS term is at least this [m] (GuidanceParams::stopped_car_standoff)
 
   /// The bound at time tau [s] for ego target speed v [m/s], in [m].
   double at(double tau, double v, const htsl::RssParams& rss_params) const;

@@ -7,7 +7,7 @@
 
 namespace lgl::sim {
 
-EgoCommand idm_lane_keeping_command(const Observation& obs, double target_speed) {
+const VehicleState* lane_leader(const Observation& obs) {
   const VehicleState& e = obs.ego;
   const double lane_y = obs.road.lane_center_y(e.lane);
   const VehicleState* front = nullptr;
@@ -15,7 +15,13 @@ EgoCommand idm_lane_keeping_command(const Observation& obs, double target_speed)
     if (std::abs(u.y - lane_y) > obs.road.lane_width / 2.0 + 1.0) continue;
     if (u.x >= e.x && (front == nullptr || u.x <= front->x)) front = &u;
   }
-  const IdmParams p;
+  return front;
+}
+
+EgoCommand idm_lane_keeping_command(const Observation& obs, double target_speed, const IdmParams& p) {
+  const VehicleState& e = obs.ego;
+  const double lane_y = obs.road.lane_center_y(e.lane);
+  const VehicleState* front = lane_leader(obs);
   double acc = 0.0;
   if (front != nullptr) {
     const double c = std::cos(e.heading), s = std::sin(e.heading);
