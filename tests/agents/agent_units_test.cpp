@@ -88,20 +88,19 @@ TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
   EXPECT_NEAR(steer, sim::lane_steering_control(4.4, 0.0, 5.0, 4.0, offset.ego.length), 1e-12);
   EXPECT_LT(steer, 0.0);  // y grows to the right: back left
   EXPECT_LT(std::abs(steer), std::acos(-1.0) / 3.0 - 0.1);
-  // Behind a stopped leader it stops farther back: IDM's s0 is stopped_leader_gap (30 m) instead of 10 m,
-  // blended linearly up to a leader at standoff_blend_speed (5 m/s: half way at 2.5 m/s).
+  // Behind a stopped leader it stops farther back: IDM's s0 is stopped_leader_gap + the half lengths
+  // (25 + 5 = 30 m centre to centre) instead of 10 m for a leader at stopped_speed (1 m/s) or slower,
+  // blended linearly up to one at standoff_blend_speed (5 m/s: 3 m/s is half way, 20 m). IDM by hand: a = 3, b = -5, T = 1.5 s,
+  // delta = 4, v0 = 30 m/s; the ego at 10 m/s, the leader 60 m ahead (centre to centre).
+  const auto idm = [](double s0, double v, double dv, double d) {
+    const double desired = s0 + v * 1.5 + v * dv / (2.0 * std::sqrt(15.0));
+    return 3.0 * (1.0 - std::pow(v / 30.0, 4) - std::pow(desired / d, 2));
+  };
   const sim::Observation behind_stopped = road_with(0.0, 10.0, {car(1, 60.0, 1, 0.0)});
-  sim::IdmParams far;
-  far.distance_wanted = 30.0;
-  EXPECT_EQ(agents::emergency_command(behind_stopped).acceleration,
-            sim::idm_lane_keeping_command(behind_stopped, 30.0, far).acceleration);
-  EXPECT_LT(agents::emergency_command(behind_stopped).acceleration,
-            sim::idm_lane_keeping_command(behind_stopped, 30.0).acceleration);
-  const sim::Observation behind_creeping = road_with(0.0, 10.0, {car(1, 60.0, 1, 2.5)});
-  sim::IdmParams half;
-  half.distance_wanted = 20.0;
-  EXPECT_NEAR(agents::emergency_command(behind_creeping).acceleration,
-              sim::idm_lane_keeping_command(behind_creeping, 30.0, half).acceleration, 1e-12);
+  EXPECT_NEAR(agents::emergency_command(behind_stopped).acceleration, idm(30.0, 10.0, 10.0, 60.0), 1e-9);  // 0.168
+  EXPECT_NEAR(sim::idm_lane_keeping_command(behind_stopped, 30.0).acceleration, idm(10.0, 10.0, 10.0, 60.0), 1e-9);
+  const sim::Observation behind_creeping = road_with(0.0, 10.0, {car(1, 60.0, 1, 3.0)});
+  EXPECT_NEAR(agents::emergency_command(behind_creeping).acceleration, idm(20.0, 10.0, 7.0, 60.0), 1e-9);
   // At speed nothing changes: the authors' fallback.
   const sim::Observation moving = road_with(0.0, 25.0, {car(1, 15.0, 1, 15.0)});
   EXPECT_EQ(agents::emergency_command(moving).acceleration, sim::idm_lane_keeping_command(moving, 30.0).acceleration);
@@ -125,7 +124,10 @@ TEST(Emergency, BadParametersAreRejectedByName) {
   p.stopped_leader_gap = -1.0;
   EXPECT_NE(message(p).find("emergency.stopped_leader_gap"), std::string::npos);
   p = {};
-  p.standoff_blend_speed = 0.0;
+  p.stopped_speed = -1.0;
+  EXPECT_NE(message(p).find("emergency.stopped_speed"), std::string::npos);
+  p = {};
+  p.standoff_blend_speed = 1.0;  // not above stopped_speed
   EXPECT_NE(message(p).find("emergency.standoff_blend_speed"), std::string::npos);
   p = {};
   p.target_speed = std::nan("");

@@ -149,12 +149,14 @@ TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
   EXPECT_GT(obs.ego.x, crash_x + 100.0) << "the ego stayed behind the crash";
 }
 
-// On one lane, closing at 15 m/s on a stopped car 80 m ahead: the ego stops with room to pull out around it
-// later (GuidanceParams::stopped_car_standoff, EmergencyParams::stopped_leader_gap); with both off it stops
-// within the few metres IDM and the RSS distance keep, from where no lane change is possible.
-double standstill_gap_behind_stopped_car(double standoff, double emergency_gap) {
-  // IDM with target speed 0 (HighwayEnv's not_zero: it creeps at 0.01 m/s)
-  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 0, 15.0, /*is_ego=*/true), vehicle(1, 180.0, 0, 0.0)}, 1);
+// On one lane, at 15 m/s behind a car `ahead` [m] away (centre to centre) that moves at `leader_speed` and
+// brakes to a stop (IDM with target speed 0: HighwayEnv's not_zero, it then jitters by +-0.2 m/s): the standstill
+// gap, bumper to bumper [m], with the given GuidanceParams::stopped_car_standoff and
+// EmergencyParams::stopped_leader_gap.
+double standstill_gap(double ahead, double leader_speed, double standoff, double emergency_gap) {
+  sim::VehicleInit leader = vehicle(1, 100.0 + ahead, 0, leader_speed);
+  leader.target_speed = 0.0;
+  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 0, 15.0, /*is_ego=*/true), leader}, 1);
   agents::LglAgentParams p;
   p.reasoning.time_budget = 0.0;
   p.guidance.stopped_car_standoff = standoff;
@@ -175,13 +177,21 @@ double standstill_gap_behind_stopped_car(double standoff, double emergency_gap) 
   return obs.others.at(0).x - obs.ego.x - 0.5 * (obs.others.at(0).length + obs.ego.length);
 }
 
+// The ego stops with room to pull out around a stopped car later (a lane change from a standstill needs
+// 13-16 m, docs/agents.md "Standoff behind stopped cars"); with the standoffs off (HighwayEnv's s0 = 5 m
+// bumper to bumper, the RSS distance alone) it stops within a few metres, from where it cannot leave.
 TEST(LaneChange, AnEgoStopsWithRoomToPullOutBehindAStoppedCar) {
   const agents::LglAgentParams defaults;
-  const double gap = standstill_gap_behind_stopped_car(defaults.guidance.stopped_car_standoff,
-                                                       defaults.emergency.stopped_leader_gap);
-  EXPECT_GE(gap, 15.0);  // a lane change from a standstill needs ~13 m (docs/agents.md "Stopped traffic")
-  EXPECT_LE(gap, defaults.guidance.stopped_car_standoff + 5.0);
-  EXPECT_LT(standstill_gap_behind_stopped_car(0.0, 10.0), 10.0);
+  const double standoff = defaults.guidance.stopped_car_standoff, emergency = defaults.emergency.stopped_leader_gap;
+  // closing on a car that stands 80 m ahead
+  const double gap = standstill_gap(80.0, 0.0, standoff, emergency);
+  EXPECT_GE(gap, 20.0);
+  EXPECT_LE(gap, standoff + 5.0);
+  EXPECT_LT(standstill_gap(80.0, 0.0, 0.0, 5.0), 10.0);
+  // following a car at the same speed 40 m ahead that brakes to a stop (6 m/s^2): the standoff only grows
+  // below 5 m/s, so less room is kept (15.3 m, printed once), but more than the 13 m a pull-out needs
+  EXPECT_GE(standstill_gap(40.0, 15.0, standoff, emergency), 13.0);
+  EXPECT_LT(standstill_gap(40.0, 15.0, 0.0, 5.0), 10.0);
 }
 
 // Stopped where the test above stops (24 m bumper to bumper behind a stopped car), with the next lanes
@@ -206,7 +216,7 @@ TEST(LaneChange, AnEgoStoppedAtTheStandoffPullsOutAroundAStoppedCar) {
 // Stopped 1 m (bumper to bumper) behind a (nearly) stopped car: the R0 shield brakes at 5 m/s^2 (its margin
 // is below 1 m), which at a standstill would back the ego up; the command never asks for that.
 TEST(LaneChange, AStoppedEgoCloseBehindAStoppedCarDoesNotReverse) {
-  // IDM with target speed 0 (HighwayEnv's not_zero: it creeps at 0.01 m/s)
+  // IDM with target speed 0 (HighwayEnv's not_zero: it jitters by +-0.2 m/s)
   sim::Simulator simulator = highway(5.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 106.0, 1, 0.0)});
   agents::LglLatticeAgent agent = deterministic_lgl();
   agent.reset();

@@ -220,9 +220,19 @@ TEST(GuidanceArea, AStoppedCarAheadOnTheTargetLaneIsKeptAtTheStandoff) {
   EXPECT_NEAR(area_of(cars, {2}, 0, off).interval(2.0, 5.0).hi, 60.0 - 5.0 - 3.55, 1e-9);
   // Not for a stopped car on another lane than the target lane (S1: the ego on lane 1).
   EXPECT_NEAR(area_of(cars, {2}, 1).interval(2.0, 5.0).hi, 60.0 - 5.0 - 3.55, 1e-9);
-  // Not for a car at 1 m/s or more: at 2 m/s, s(2) = 64 and rss(front 2, rear 5) = 3.55 - 0.4 = 3.15.
+  // A car braking to a stop: at 2 m/s the standoff is 25 * (5 - 2) / (5 - 1) = 18.75 m; s(2) = 64 and
+  // rss(front 2, rear 5) = 3.55 - 0.4 = 3.15 < 18.75. At 1 m/s or slower (a stopped IDM car jitters) all of it.
   const std::vector<Car> slow{{"ego", 0, 0.0, 3.0, 5.0}, {"slow", 0, 60.0, 2.0, 5.0}};
-  EXPECT_NEAR(area_of(slow, {2}).interval(2.0, 5.0).hi, 64.0 - 5.0 - 3.15, 1e-9);
+  EXPECT_NEAR(area_of(slow, {2}).interval(2.0, 5.0).hi, 64.0 - 5.0 - 18.75, 1e-9);
+  const std::vector<Car> jitter{{"ego", 0, 0.0, 3.0, 5.0}, {"crash", 0, 60.0, 0.2, 5.0}};
+  EXPECT_NEAR(area_of(jitter, {2}).interval(2.0, 5.0).hi, 60.4 - 5.0 - 25.0, 1e-9);
+  // From 5 m/s none: s(2) = 70, rss(front 5, rear 5) = 3.55 - 2.5 = 1.05.
+  const std::vector<Car> moving{{"ego", 0, 0.0, 3.0, 5.0}, {"moving", 0, 60.0, 5.0, 5.0}};
+  EXPECT_NEAR(area_of(moving, {2}).interval(2.0, 5.0).hi, 70.0 - 5.0 - 1.05, 1e-9);
+  // An ego already inside the standoff has no area on that lane (it cannot reverse): it stops and holds.
+  const std::vector<Car> close{{"ego", 0, 0.0, 0.0, 5.0}, {"crash", 0, 20.0, 0.0, 5.0}};
+  EXPECT_TRUE(area_of(close, {2}).empty());
+  EXPECT_FALSE(area_of(close, {2}, 0, off).empty());
 }
 
 TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
@@ -251,9 +261,12 @@ TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("low_speed_margin"), std::string::npos) << e.what();
   }
-  for (const char* field : {"stopped_car_standoff", "stopped_car_speed"}) {
+  for (const char* field : {"stopped_car_standoff", "stopped_car_speed", "standoff_blend_speed"}) {
     GuidanceParams negative;
-    (std::string(field) == "stopped_car_standoff" ? negative.stopped_car_standoff : negative.stopped_car_speed) = -1.0;
+    const std::string f = field;
+    (f == "stopped_car_standoff" ? negative.stopped_car_standoff
+     : f == "stopped_car_speed"  ? negative.stopped_car_speed
+                                 : negative.standoff_blend_speed) = -1.0;
     try {
       compute_area(cars, ids, s1, 0.0, htsl::RssParams{}, negative);
       ADD_FAILURE() << "expected an error for " << field;

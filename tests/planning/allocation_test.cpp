@@ -24,7 +24,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace lgl::planning;
 
-TEST(LatticeAllocation, WarmPlanCallsDoNotAllocate) {
+TEST(LatticeAllocation, WarmCallsDoNotAllocate) {
   const RoadGeometry road{4, 4.0};
   LatticePlanner planner({}, road);
   const DefaultRegion def(DefaultRegionParams{road});

@@ -68,6 +68,7 @@ TEST(SimConfigYaml, BadInputNamesTheKey) {
   expect_error_names("duration: fast\n", "t.yaml.duration");
   expect_error_names("traffic: sumo\n", "traffic");
   expect_error_names("nde:\n  v0_mean: 30\n  bogus: 1\n", "bogus");
+  expect_error_names("? [a, b]\n: 1\n", "t.yaml: a key must be a name");  // not through parse_yaml: no bad conversion
   expect_error_names("nde:\n  v0_sd: [1]\n", "nde.v0_sd");
   expect_error_names("metrics: 3\n", "metrics");
   expect_error_names("idm:\n  time_wanted: slow\n", "idm.time_wanted");

@@ -118,6 +118,11 @@ TEST(SimEpisode, DurationAndPolicyFrequency) {
   Simulator sim(cfg);
   EXPECT_EQ(sim.frames_per_step(), 15);
   EXPECT_NEAR(sim.observe().command_period, 1.0, 1e-12);  // a command is held for 15 frames of 1/15 s
+  SimConfig uneven = cfg;
+  uneven.policy_frequency = 4.0;  // 15 / 4 frames: a command is held for 3 frames (0.2 s), not 0.25 s
+  Simulator four_hz(uneven);
+  EXPECT_EQ(four_hz.frames_per_step(), 3);
+  EXPECT_NEAR(four_hz.observe().command_period, 0.2, 1e-12);
   int steps = 0;
   while (!sim.done()) {
     sim.step(EgoCommand::meta_action(MetaAction::Idle));

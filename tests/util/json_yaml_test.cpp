@@ -83,7 +83,7 @@ TEST(ParseYaml, AKeyThatIsNoNameIsNamedWithItsLine) {
   EXPECT_EQ(yaml_error("episodes: 2\n? [a, b]\n: 1\n"), "in.yaml:2:3: a key must be a name, got a sequence");
   EXPECT_EQ(yaml_error("idm:\n  ~: 1\n"), "in.yaml:2:3: idm: a key must be a name, got null");
   EXPECT_EQ(yaml_error("runs:\n  - {{a: 1}: 2}\n"), "in.yaml:2:6: runs[0]: a key must be a name, got a mapping");
-  EXPECT_EQ(yaml_error(": 1\n").rfind("in.yaml:1:", 0), 0u);  // an empty key is null
+  EXPECT_EQ(yaml_error(": 1\n"), "in.yaml:1:1: a key must be a name, got null");  // an empty key is null
   // Quoted, numeric and boolean-looking keys are names (scalars).
   EXPECT_EQ(lgl::parse_yaml("\"~\": 1\n2: 3\ntrue: 4\n", "in.yaml").size(), 3u);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "lgl/guidance/area.hpp"
 #include "lgl/sim/controllers.hpp"
 #include "lgl/sim/dynamics.hpp"
 #include "lgl/util/param_check.hpp"
@@ -12,18 +13,22 @@ void validate(const EmergencyParams& p) {
   require_finite(p.target_speed, "emergency.target_speed");
   require_positive(p.steering_speed_floor, "emergency.steering_speed_floor");
   require_non_negative(p.stopped_leader_gap, "emergency.stopped_leader_gap");
-  require_positive(p.standoff_blend_speed, "emergency.standoff_blend_speed");
+  require_non_negative(p.stopped_speed, "emergency.stopped_speed");
+  if (!std::isfinite(p.standoff_blend_speed) || !(p.standoff_blend_speed > p.stopped_speed))
+    throw std::invalid_argument("emergency.standoff_blend_speed: must be finite and > stopped_speed");
 }
 
 double without_reversing(double acceleration, double speed, double period) {
+  require_positive(period, "command period");  // 0 or NaN would turn the guard off silently
   return std::max(acceleration, -speed / period);
 }
 
 sim::EgoCommand emergency_command(const sim::Observation& obs, const EmergencyParams& p) {
   sim::IdmParams idm;
   if (const sim::VehicleState* leader = sim::lane_leader(obs)) {
-    const double w = std::clamp(leader->speed / p.standoff_blend_speed, 0.0, 1.0);  // 0: stopped
-    idm.distance_wanted = w * idm.distance_wanted + (1.0 - w) * p.stopped_leader_gap;
+    const double w = guidance::stopped_share(leader->speed, p.stopped_speed, p.standoff_blend_speed);  // 1: stopped
+    const double stopped_s0 = p.stopped_leader_gap + 0.5 * (leader->length + obs.ego.length);  // centre to centre
+    idm.distance_wanted = (1.0 - w) * idm.distance_wanted + w * stopped_s0;
   }
   sim::EgoCommand command = sim::idm_lane_keeping_command(obs, p.target_speed, idm);
   const sim::VehicleState& e = obs.ego;

@@ -13,23 +13,25 @@ namespace lgl::agents {
 /// v = 0 when a stopped car is closer than s0, and a HighwayEnv vehicle then backs up), and it steers
 /// as if moving at `steering_speed_floor` at least (the lane-keeping law divides by the speed: near
 /// v = 0 any lateral error gives full lock, with the wrong sign when reversing). Behind a stopped leader
-/// it also stops farther back: IDM's s0 grows from HighwayEnv's 10 m (leader at standoff_blend_speed
-/// or faster) linearly to stopped_leader_gap (leader stopped), so that the lattice can pull out around
-/// the leader afterwards (as GuidanceParams::stopped_car_standoff; docs/agents.md "Standoff behind stopped
+/// it also stops farther back: IDM's s0 grows from HighwayEnv's 10 m centre to centre (leader at
+/// standoff_blend_speed or faster) linearly to stopped_leader_gap plus the two half lengths (leader at
+/// stopped_speed or slower; 30 m for 5 m cars), so that the lattice can pull out around the leader afterwards (as GuidanceParams::stopped_car_standoff; docs/agents.md "Standoff behind stopped
 /// cars").
 struct EmergencyParams {
   double target_speed = 30.0;          ///< IDM desired speed [m/s]
   double steering_speed_floor = 5.0;   ///< lower bound of the speed in the steering law [m/s]
-  double stopped_leader_gap = 30.0;    ///< IDM s0 behind a stopped leader, centre to centre [m], >= 0
-  double standoff_blend_speed = 5.0;   ///< leader speed from which s0 is HighwayEnv's [m/s], > 0
+  double stopped_leader_gap = 25.0;    ///< bumper-to-bumper IDM s0 behind a stopped leader [m], >= 0
+  double stopped_speed = 1.0;          ///< a leader at this speed or slower counts as stopped [m/s], >= 0
+  double standoff_blend_speed = 5.0;   ///< leader speed from which s0 is HighwayEnv's [m/s], > stopped_speed
 };
 
 /// Throws std::invalid_argument naming the field unless target_speed is finite, stopped_leader_gap >= 0,
-/// steering_speed_floor > 0 and standoff_blend_speed > 0.
+/// steering_speed_floor > 0, stopped_speed >= 0 and standoff_blend_speed > stopped_speed.
 void validate(const EmergencyParams& params);
 
 /// `acceleration`, raised so that an ego at `speed` [m/s] stops within `period` [s] at most (and comes
-/// back to 0 if moving backwards): the ego never reverses on a highway [m/s^2].
+/// back to 0 if moving backwards): the ego never reverses on a highway [m/s^2]. Throws
+/// std::invalid_argument unless period is finite and > 0 (e.g. a hand-made Observation's command_period).
 [[nodiscard]] double without_reversing(double acceleration, double speed, double period);
 
 /// The emergency command for this observation (held for its command_period).

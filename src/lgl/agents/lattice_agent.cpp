@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "lgl/agents/perception.hpp"
+#include "lgl/util/param_check.hpp"
 
 namespace lgl::agents {
 
@@ -19,7 +20,10 @@ planning::ControlCommand pursue_with_preview(const planning::BicycleState& car,
   return planning::pure_pursuit(ahead, trajectory, t_now + preview, params);
 }
 
-LatticeAgent::LatticeAgent(LatticeAgentParams params) : params_(std::move(params)) { validate(params_.emergency); }
+LatticeAgent::LatticeAgent(LatticeAgentParams params) : params_(std::move(params)) {
+  validate(params_.emergency);
+  require_share(params_.control_preview_share, "control_preview_share");
+}
 
 void LatticeAgent::reset() {
   has_trajectory_ = false;
@@ -54,7 +58,7 @@ sim::EgoCommand LatticeAgent::act(const sim::Observation& obs) {
     has_trajectory_ = true;
     step_.trajectory = &trajectory_;
     step_.target_lane = planner_->road().lane_of_l(trajectory_.end.l);
-    const planning::ControlCommand c = pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview, params_.pursuit);
+    const planning::ControlCommand c = pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview_share * obs.command_period, params_.pursuit);
     command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   } else {
     has_trajectory_ = false;

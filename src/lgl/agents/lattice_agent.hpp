@@ -21,11 +21,11 @@ struct LatticeAgentParams {
   EmergencyParams emergency;             ///< used when the lattice finds nothing (counted as no_trajectory)
   double obstacle_front_range = 200.0;   ///< [m]
   double obstacle_rear_range = 100.0;    ///< [m]
-  /// Pure pursuit follows the trajectory at (observation time + this) [s]: the command is held for
-  /// one policy period (1/15 s), so the reference at its middle is used. Tracking at the plan's first
-  /// point would return its initial acceleration, which is the last command (the plan starts from it):
-  /// a fixed point that holds the acceleration constant.
-  double control_preview = 1.0 / 30.0;
+  /// Pure pursuit follows the trajectory at observation time + this share of the observation's
+  /// command_period (1/30 s at 15 Hz): the command is held for that period, so the reference at its
+  /// middle is used. Tracking at the plan's first point would return its initial acceleration, which is
+  /// the last command (the plan starts from it): a fixed point that holds the acceleration constant.
+  double control_preview_share = 0.5;  ///< [-], in [0, 1]
 };
 
 /// Pure pursuit of `trajectory` at time t_now + preview, from the car's position predicted to that time

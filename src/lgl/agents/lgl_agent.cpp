@@ -10,6 +10,7 @@
 
 #include "lgl/agents/lattice_agent.hpp"
 #include "lgl/agents/perception.hpp"
+#include "lgl/util/param_check.hpp"
 #include "lgl/agents/rss_check.hpp"
 #include "lgl/evaluation/evaluator.hpp"
 #include "lgl/guidance/measure.hpp"
@@ -45,6 +46,7 @@ LglLatticeAgent::LglLatticeAgent(LglAgentParams params)
   guidance::validate(params_.guidance);
   htsl::validate(params_.rss);
   validate(params_.emergency);
+  require_share(params_.control_preview_share, "control_preview_share");
 }
 
 LglLatticeAgent::~LglLatticeAgent() = default;
@@ -288,7 +290,7 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
   }
   if (track_trajectory) {
     const planning::ControlCommand c =
-        pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview, params_.pursuit);
+        pursue_with_preview(ego_bicycle(obs), trajectory_, obs.time, params_.control_preview_share * obs.command_period, params_.pursuit);
     command = sim::EgoCommand::continuous(c.acceleration, c.steering);
   }
   if (params_.shield) {

@@ -40,11 +40,11 @@ struct LglAgentParams {
   EmergencyParams emergency;            ///< fallback controller
   double obstacle_front_range = 200.0;  ///< cars further ahead are not given to the planner [m]
   double obstacle_rear_range = 100.0;   ///< cars further behind are not given to the planner [m]
-  /// Pure pursuit follows the trajectory at (observation time + this) [s]: the command is held for
-  /// one policy period (1/15 s), so the reference at its middle is used. Tracking at the plan's first
-  /// point would return its initial acceleration, which is the last command (the plan starts from it):
-  /// a fixed point that holds the acceleration constant.
-  double control_preview = 1.0 / 30.0;
+  /// Pure pursuit follows the trajectory at observation time + this share of the observation's
+  /// command_period (1/30 s at 15 Hz): the command is held for that period, so the reference at its
+  /// middle is used. Tracking at the plan's first point would return its initial acceleration, which is
+  /// the last command (the plan starts from it): a fixed point that holds the acceleration constant.
+  double control_preview_share = 0.5;  ///< [-], in [0, 1]
   /// Reject a planned trajectory that breaks R0 between now and its end (keeps_rss_front); the area
   /// itself bounds only the end state.
   bool check_rss_on_the_way = true;

@@ -34,9 +34,18 @@ void validate(const GuidanceParams& p) {
   require_non_negative(p.low_speed_margin, "guidance.low_speed_margin");
   require_non_negative(p.stopped_car_standoff, "guidance.stopped_car_standoff");
   require_non_negative(p.stopped_car_speed, "guidance.stopped_car_speed");
+  if (!std::isfinite(p.standoff_blend_speed) || !(p.standoff_blend_speed > p.stopped_car_speed))
+    throw std::invalid_argument(fmt::format("guidance.standoff_blend_speed: must be finite and > stopped_car_speed, got {}",
+                                            p.standoff_blend_speed));
   if (p.min_width < 0.0) throw std::invalid_argument(fmt::format("guidance.min_width must be >= 0, got {}", p.min_width));
   if (p.measure_v_samples < 2)
     throw std::invalid_argument(fmt::format("guidance.measure_v_samples must be >= 2, got {}", p.measure_v_samples));
+}
+
+double stopped_share(double speed, double stopped_speed, double blend_speed) {
+  if (speed <= stopped_speed) return 1.0;
+  if (speed >= blend_speed) return 0.0;
+  return (blend_speed - speed) / (blend_speed - stopped_speed);
 }
 
 double SBound::at(double tau, double v, const htsl::RssParams& rss_params) const {
@@ -173,7 +182,9 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
     switch (d) {
       case 2:
         add(Side::kUpper, -len12, Term::kEgoBehind, -1.0);
-        if (c.lane == target_lane && c.v < params.stopped_car_speed) bounds.back().min_gap = params.stopped_car_standoff;
+        if (s1.lane[i] == target_lane)  // the car's lane in S1 (a predicted cut may move it)
+          bounds.back().min_gap = params.stopped_car_standoff * stopped_share(c.v, params.stopped_car_speed,
+                                                                               params.standoff_blend_speed);
         break;
       case 1:
         add(Side::kUpper, -len12, Term::kNone, 0.0);

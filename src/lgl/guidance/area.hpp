@@ -32,13 +32,17 @@ struct GuidanceParams {
   /// ~25 m) and can never leave; at highway speeds the range is the paper's.
   bool extend_to_slow_ego = true;
   double low_speed_margin = 5.0;   ///< [m/s]
-  /// The ego stays at least stopped_car_standoff (bumper to bumper) behind a car ahead on its target
-  /// lane that is slower than stopped_car_speed (a crash, the end of a queue), in class 2, instead of
-  /// only its RSS distance (~0.1 m at a standstill). Why: a lane change from a standstill needs 13-16 m of
-  /// room (the curvature limit and R0 on the way); an ego that stopped closer could never leave
-  /// (docs/agents.md "Standoff behind stopped cars"). From ~15 m/s the RSS distance is larger anyway. 0: off.
+  /// Behind a stopped car ahead on its target lane in class 2 (a crash, the end of a queue), the ego
+  /// stays at least stopped_car_standoff (bumper to bumper) back, instead of only its RSS distance
+  /// (0.05 m at a standstill). A car at stopped_car_speed or slower counts as stopped (a stopped IDM
+  /// car jitters by +-0.2 m/s); above it the standoff falls linearly to 0 at standoff_blend_speed, so
+  /// that it grows while a leader brakes to a stop (stopped_share). Why: a lane change from a
+  /// standstill needs 13-16 m of room (the curvature limit and R0 on the way); an ego that stopped
+  /// closer could never leave (docs/agents.md "Standoff behind stopped cars"). From ~15 m/s the RSS
+  /// distance is the larger one anyway. 0: off.
   double stopped_car_standoff = 25.0;  ///< [m]
-  double stopped_car_speed = 1.0;      ///< [m/s]
+  double stopped_car_speed = 1.0;      ///< [m/s], >= 0
+  double standoff_blend_speed = 5.0;   ///< [m/s], > stopped_car_speed
   double lane_width = 4.0;         ///< lane width; lane k's centre is at l = k * lane_width [m]
   double lane_band_half_width = 0.5;  ///< half width of the L band around the target lane centre [m]
   double reach_speed_min = 0.0;    ///< the ego's s at time t is >= s_ego + reach_speed_min * t [m/s]
@@ -51,10 +55,14 @@ struct GuidanceParams {
 
 /// Throws std::invalid_argument naming the field when a parameter is not finite or out of range
 /// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, low_speed_margin, stopped_car_standoff and
-/// stopped_car_speed >= 0, lane_width > 0,
+/// stopped_car_speed >= 0, standoff_blend_speed > stopped_car_speed, lane_width > 0,
 /// 0 < lane_band_half_width <= lane_width / 2, reach_speed_min <= reach_speed_max, min_width >= 0,
 /// measure_v_samples >= 2).
 void validate(const GuidanceParams& params);
+
+/// How "stopped" a car at `speed` [m/s] is: 1 up to stopped_speed, 0 from blend_speed, linear between
+/// (the share of a standoff behind it, GuidanceParams and agents::EmergencyParams).
+double stopped_share(double speed, double stopped_speed, double blend_speed);
 
 /// A closed interval of the ego's longitudinal position [m]; empty when lo > hi.
 struct SInterval {

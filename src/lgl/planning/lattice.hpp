@@ -104,7 +104,7 @@ struct PredictedObstacle {
 };
 
 /// Lattice planner with buffers reused between calls: no allocation once warmed up (checked by
-/// LatticeAllocation.WarmPlanCallsDoNotAllocate), except if a region proposes more candidates than
+/// LatticeAllocation.WarmCallsDoNotAllocate), except if a region proposes more candidates than
 /// ever before. Not thread-safe; one instance per thread.
 class LatticePlanner {
  public:

@@ -50,7 +50,9 @@ Setter integer(int& i) {
 void apply(const YAML::Node& node, const std::string& where, const std::map<std::string, Setter>& keys) {
   if (!node.IsMap()) throw InputError(where + ": expected a mapping");
   for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
+    // parse_yaml already refuses such keys; this covers a node built another way (sim_config_from_yaml)
+    if (!kv.first.IsScalar()) throw InputError(where + ": a key must be a name");
+    const std::string key = kv.first.Scalar();
     const auto it = keys.find(key);
     if (it == keys.end()) throw InputError(where + ": unknown key \"" + key + "\"");
     it->second(kv.second, where + "." + key);

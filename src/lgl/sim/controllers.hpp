@@ -7,8 +7,8 @@
 
 namespace lgl::sim {
 
-/// The nearest car ahead of the ego (x >= the ego's) whose centre is within 1 m of the ego's lane band,
-/// nullptr if none: the leader the IDM below follows.
+/// The car ahead of the ego (x >= the ego's) with the smallest x among those whose centre is within
+/// lane_width / 2 + 1 m of the ego's lane centre, nullptr if none: the leader the IDM below follows.
 const VehicleState* lane_leader(const Observation& obs);
 
 /// The authors' `plan_without_model` fallback: HighwayEnv IDM (`idm`, default a = 3, b = -5, s0 = 10 m

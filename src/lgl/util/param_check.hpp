@@ -20,6 +20,12 @@ inline void require_positive(double value, std::string_view field) {
     throw std::invalid_argument(fmt::format("{}: must be finite and > 0, got {}", field, value));
 }
 
+/// In [0, 1].
+inline void require_share(double value, std::string_view field) {
+  if (!(value >= 0.0 && value <= 1.0))
+    throw std::invalid_argument(fmt::format("{}: must be in [0, 1], got {}", field, value));
+}
+
 /// Finite and >= 0.
 inline void require_non_negative(double value, std::string_view field) {
   if (!std::isfinite(value) || !(value >= 0.0))
