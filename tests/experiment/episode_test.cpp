@@ -70,9 +70,10 @@ TEST(ExperimentEpisodes, PreferenceEpisodesDriveTheAgent) {
   ExperimentConfig c = default_config(Study::kPreferences);
   c.preferences = {"none", "pf3"};
   const EpisodeFn fn = make_episode_fn(c);
-  // Seed 3, 60 s: with Pf3 (prefer the rightmost lane, lane 3) the ego keeps to the right.
-  const EpisodeRow base = fn({"lgl", "none", 1.0, 3, 60.0});
-  const EpisodeRow pf3 = fn({"lgl", "pf3", 1.0, 3, 60.0});
+  // Seed 8, 60 s: with Pf3 (prefer the rightmost lane, lane 3) the ego keeps to the right (mean lane 0.76
+  // without, 2.38 with, in the preference study of docs/experiment.md).
+  const EpisodeRow base = fn({"lgl", "none", 1.0, 8, 60.0});
+  const EpisodeRow pf3 = fn({"lgl", "pf3", 1.0, 8, 60.0});
   EXPECT_EQ(pf3.preference, "pf3");
   EXPECT_GT(pf3.mean_lane, base.mean_lane + 0.5);
   // Preferences are for the LGL agent only.

@@ -132,15 +132,28 @@ TEST(GuidanceArea, FeasibleTimesMatchAScanOfTheIntervals) {
   EXPECT_FALSE(g.empty());
 }
 
-TEST(GuidanceArea, ContainsAgreesWithTheDistanceClassesOfThePredictedCars) {
-  // Oracle: a point (tau, s, v) is in the area iff, with every car moved at constant speed to tau
-  // and the ego placed at (s, v), htsl::distance_class gives back S1's class for every car.
+// Oracle: a point (tau, s, v) is in the area iff, with every car moved at constant speed to tau and the
+// ego placed at (s, v), htsl::distance_class gives back S1's class for every car; with a class window w
+// (GuidanceParams::min_class_window) class -1 (1) also takes the points of class -2 (2) whose bumper gap to
+// the car is at most w.
+bool in_class_window(const Car& car, const Car& ego, int d, double w, const htsl::RssParams& rss) {
+  const int actual = htsl::distance_class(car, ego, rss);
+  if (actual == d) return true;
+  const double len12 = 0.5 * (car.length + ego.length);
+  if (d == -1 && actual == -2) return ego.s - car.s - len12 <= w;
+  if (d == 1 && actual == 2) return car.s - ego.s - len12 <= w;
+  return false;
+}
+
+void expect_contains_matches_classes(double window) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> pos(-40.0, 120.0), speed(15.0, 32.0), len(4.0, 6.0);
   std::uniform_int_distribution<int> cls(-2, 2), lane(0, 3);
   std::uniform_real_distribution<double> tau_d(1.0, 4.0), v_d(15.0, 30.0), s_d(-50.0, 250.0);
   const htsl::RssParams rss;
-  int inside = 0, outside = 0;
+  GuidanceParams p = wide_reach();
+  p.min_class_window = window;
+  int inside = 0, outside = 0, widened = 0;
   for (int trial = 0; trial < 200; ++trial) {
     std::vector<Car> cars{{"ego", lane(rng), 0.0, speed(rng), 5.0}};
     std::vector<int> d;
@@ -149,32 +162,62 @@ TEST(GuidanceArea, ContainsAgreesWithTheDistanceClassesOfThePredictedCars) {
       cars.push_back({std::string("c") + std::to_string(i), lane(rng), pos(rng), speed(rng), len(rng)});
       d.push_back(cls(rng));
     }
-    const GuidanceArea g = area_of(cars, d, cars[0].lane);
+    const GuidanceArea g = area_of(cars, d, cars[0].lane, p);
     for (int k = 0; k < 300; ++k) {
       const double tau = tau_d(rng), v = v_d(rng), s = s_d(rng);
       bool expected = s >= cars[0].s && s <= cars[0].s + 200.0 * tau;  // reach (wide_reach)
-      bool near_boundary = false;
+      bool near_boundary = false, exact = true;
       for (int i = 0; i < others; ++i) {
         const Car& c = cars[i + 1];
         const Car moved{c.id, c.lane, c.s + c.v * tau, c.v, c.length};
         const Car ego_at{"ego", cars[0].lane, s, v, cars[0].length};
-        if (htsl::distance_class(moved, ego_at, rss) != d[i]) expected = false;
-        // Skip points within 1e-6 m of a class boundary (the area is the closure).
+        const bool in = in_class_window(moved, ego_at, d[i], window, rss);
+        if (!in) expected = false;
+        if (in && htsl::distance_class(moved, ego_at, rss) != d[i]) exact = false;
+        // Skip points within 1e-6 m of a boundary (the area is the closure).
         for (double eps : {-1e-6, 1e-6}) {
           const Car shifted{"ego", cars[0].lane, s + eps, v, cars[0].length};
-          if (htsl::distance_class(moved, shifted, rss) != htsl::distance_class(moved, ego_at, rss))
-            near_boundary = true;
+          if (in_class_window(moved, shifted, d[i], window, rss) != in) near_boundary = true;
         }
       }
       if (near_boundary) continue;
       const double l = g.l_center();
       EXPECT_EQ(g.contains(tau, s, l, v), expected) << "trial " << trial << " tau " << tau << " s " << s << " v " << v;
       (expected ? inside : outside)++;
+      if (expected && !exact) ++widened;
       EXPECT_FALSE(g.contains(tau, s, l + 1.0, v));  // outside the L band
     }
   }
   EXPECT_GT(inside, 500);
   EXPECT_GT(outside, 500);
+  if (window > 0.0) EXPECT_GT(widened, 50);  // the window is exercised
+  else EXPECT_EQ(widened, 0);
+}
+
+TEST(GuidanceArea, ContainsAgreesWithTheDistanceClassesOfThePredictedCars) {
+  expect_contains_matches_classes(0.0);  // Def. 2 exactly
+  expect_contains_matches_classes(GuidanceParams{}.min_class_window);
+}
+
+TEST(GuidanceArea, ClassOneWindowsHaveAMinimumLength) {
+  // The ego (25 m/s target speeds) just ahead of a car at 20 m/s, class -1: rss(front = ego at 25,
+  // rear = 20) = 2 + 0.025 + 20.5^2 / 10 - 62.5 < 0, so Def. 2's window is empty; with the 10 m window the
+  // ego may be 0..10 m (bumper to bumper) ahead of it. At tau = 2: s_c = 60 + 40 = 100, len12 = 5.
+  const std::vector<Car> behind{kEgo, {"b", 0, 60.0, 20.0, 5.0}};
+  EXPECT_NEAR(area_of(behind, {-1}).interval(2.0, 25.0).lo, 105.0, 1e-9);
+  EXPECT_NEAR(area_of(behind, {-1}).interval(2.0, 25.0).hi, 115.0, 1e-9);
+  GuidanceParams def2 = wide_reach();
+  def2.min_class_window = 0.0;
+  EXPECT_NEAR(area_of(behind, {-1}, 0, def2).interval(2.0, 25.0).length(), 0.0, 1e-9);
+  // Class 1 behind a faster car (30 m/s, 50 m ahead): rss(front 30, rear 25) = 2.5 + 0.025 + 65.025 - 90 < 0.
+  // At tau = 2: s_c = 110: s in [110 - 5 - 10, 110 - 5].
+  const std::vector<Car> ahead{kEgo, {"a", 0, 50.0, 30.0, 5.0}};
+  EXPECT_NEAR(area_of(ahead, {1}).interval(2.0, 25.0).lo, 95.0, 1e-9);
+  EXPECT_NEAR(area_of(ahead, {1}).interval(2.0, 25.0).hi, 105.0, 1e-9);
+  // Where the RSS distance is longer, it is the window: rss(front 20, rear 30) = 3 + 0.025 + 93.025 - 40
+  // = 56.05 behind a car at 20 m/s, 50 m ahead: at tau = 2, s in [90 - 5 - 56.05, 90 - 5].
+  const std::vector<Car> slower{kEgo, {"s", 0, 50.0, 20.0, 5.0}};
+  EXPECT_NEAR(area_of(slower, {1}).interval(2.0, 30.0).lo, 90.0 - 5.0 - 56.05, 1e-9);
 }
 
 TEST(GuidanceArea, OutsideTheTimeOrSpeedRangeIsNotInTheArea) {

@@ -34,6 +34,7 @@ void validate(const GuidanceParams& p) {
   require_non_negative(p.low_speed_margin, "guidance.low_speed_margin");
   require_non_negative(p.stopped_car_standoff, "guidance.stopped_car_standoff");
   require_non_negative(p.stopped_car_speed, "guidance.stopped_car_speed");
+  require_non_negative(p.min_class_window, "guidance.min_class_window");
   if (!std::isfinite(p.standoff_blend_speed) || !(p.standoff_blend_speed > p.stopped_car_speed))
     throw std::invalid_argument(fmt::format("guidance.standoff_blend_speed: must be finite and > stopped_car_speed, got {}",
                                             p.standoff_blend_speed));
@@ -189,6 +190,7 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
       case 1:
         add(Side::kUpper, -len12, Term::kNone, 0.0);
         add(Side::kLower, -len12, Term::kEgoBehind, -1.0);
+        bounds.back().min_gap = params.min_class_window;  // a window even where the RSS distance is 0
         break;
       case 0:
         add(Side::kLower, -len12, Term::kNone, 0.0);
@@ -197,6 +199,7 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
       case -1:
         add(Side::kLower, len12, Term::kNone, 0.0);
         add(Side::kUpper, len12, Term::kEgoAhead, 1.0);
+        bounds.back().min_gap = params.min_class_window;  // as for class 1
         break;
       case -2: add(Side::kLower, len12, Term::kEgoAhead, 1.0); break;
       default: break;  // unreachable: d was checked above

@@ -43,6 +43,13 @@ struct GuidanceParams {
   double stopped_car_standoff = 25.0;  ///< [m]
   double stopped_car_speed = 1.0;      ///< [m/s], >= 0
   double standoff_blend_speed = 5.0;   ///< [m/s], > stopped_car_speed
+  /// The s-window of class -1 (ahead of a car, within its RSS distance) and of class 1 (behind one) is at
+  /// least this long [m] (bumper gaps 0..min_class_window). Why: Def. 2's window is the RSS distance,
+  /// which is 0 when the ego is about 1 m/s faster than the car behind it (class -1) or slower than the
+  /// car ahead (class 1); a scenario's step through such a class then had no area, so an ego passing a
+  /// slower car crawled or escorted it on fallbacks (docs/guidance.md). With a window the step may end in
+  /// the next class (-2 or 2), which only widens the gap. 0: Def. 2 exactly.
+  double min_class_window = 10.0;
   double lane_width = 4.0;         ///< lane width; lane k's centre is at l = k * lane_width [m]
   double lane_band_half_width = 0.5;  ///< half width of the L band around the target lane centre [m]
   double reach_speed_min = 0.0;    ///< the ego's s at time t is >= s_ego + reach_speed_min * t [m/s]
@@ -55,7 +62,7 @@ struct GuidanceParams {
 
 /// Throws std::invalid_argument naming the field when a parameter is not finite or out of range
 /// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, low_speed_margin, stopped_car_standoff and
-/// stopped_car_speed >= 0, standoff_blend_speed > stopped_car_speed, lane_width > 0,
+/// stopped_car_speed, min_class_window >= 0, standoff_blend_speed > stopped_car_speed, lane_width > 0,
 /// 0 < lane_band_half_width <= lane_width / 2, reach_speed_min <= reach_speed_max, min_width >= 0,
 /// measure_v_samples >= 2).
 void validate(const GuidanceParams& params);
@@ -87,7 +94,7 @@ struct SBound {
   double car_speed = 0.0;    ///< the constraining car's speed used in the RSS term [m/s]
   std::string car;           ///< id of the constraining car, "ego" for the reach bounds
   int cls = 0;               ///< D(car, ego) in S1 (0 for the reach bounds)
-  double min_gap = 0.0;      ///< the RSS term is at least this [m] (GuidanceParams::stopped_car_standoff)
+  double min_gap = 0.0;      ///< the RSS term is at least this [m] (stopped_car_standoff, min_class_window)
 
   /// The bound at time tau [s] for ego target speed v [m/s], in [m].
   double at(double tau, double v, const htsl::RssParams& rss_params) const;
