@@ -179,7 +179,8 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
     auto add = [&](Side side, double offset, Term term, double sign) {
       bounds.push_back({side, c.s + offset, c.v, term, sign, c.v, c.id, d});
     };
-    // D(c, ego) = d with loc = s_c(t) - s_ego(t) (spec Def. 2), solved for s_ego; boundaries closed.
+    // D(c, ego) = d with loc = s_c(t) - s_ego(t) (spec Def. 2), solved for s_ego; boundaries closed; the
+    // windows of classes ±1 at least min_class_window, class 2 behind a stopped car at the standoff.
     switch (d) {
       case 2:
         add(Side::kUpper, -len12, Term::kEgoBehind, -1.0);

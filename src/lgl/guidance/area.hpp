@@ -102,7 +102,8 @@ struct SBound {
 
 /// The guidance area of one candidate S1: the L band of the ego's target lane and, for every
 /// (tau, v) in [t_min, t_max] x [v_min, v_max], the closed s-interval allowed by every constraining
-/// car's class in S1 (cars predicted at constant speed) and by the ego's reach.
+/// car's class in S1 (cars predicted at constant speed; classes ±1 widened to min_class_window, class 2
+/// behind a stopped car kept at the standoff, GuidanceParams) and by the ego's reach.
 /// Times tau are relative to the observation; origin_time() places the area on the absolute clock
 /// so that areas computed in different cycles can be intersected.
 class GuidanceArea {
