@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "lgl/agents/episode.hpp"
 #include "lgl/agents/lgl_agent.hpp"
 #include "lgl/sim/simulator.hpp"
 
@@ -211,6 +212,29 @@ TEST(LaneChange, AnEgoStoppedAtTheStandoffPullsOutAroundAStoppedCar) {
   EXPECT_EQ(rss_frames, 0);
   simulator.observe(obs);
   EXPECT_GT(obs.ego.x, obs.others.at(0).x + 50.0) << "the ego stayed behind the stopped car";
+}
+
+// Seed 907 of a soak (NDE traffic, density 1.0): a pile-up blocks lane 1. Ahead of a car within its RSS
+// distance (class -1) is an empty window in Def. 2 when the ego is faster (rss(front = ego, rear = car) = 0),
+// so the scenario's step past each queued car had no guidance area: the ego crawled beside the queue at
+// 3 m/s on free lanes and moved on fallbacks only (GuidanceParams::min_class_window; docs/guidance.md).
+TEST(LaneChange, AnEgoPassesAStoppedQueueOnPlansNotFallbacks) {
+  auto run = [](double min_class_window) {
+    agents::LglAgentParams p;
+    p.reasoning.time_budget = 0.0;
+    p.guidance.min_class_window = min_class_window;
+    agents::LglLatticeAgent agent(p);
+    sim::Simulator simulator(agents::paper_sim_config(1.0, 907));
+    const agents::EpisodeResult r = agents::run_episode(simulator, agent, 907, {});
+    EXPECT_FALSE(r.metrics.crashed);
+    EXPECT_EQ(r.metrics.rss_violation_frames, 0);
+    return std::pair{r.metrics.mean_speed, agent.counters().fallback_cycles};
+  };
+  const auto [speed, fallbacks] = run(agents::LglAgentParams{}.guidance.min_class_window);
+  const auto [speed_def2, fallbacks_def2] = run(0.0);
+  EXPECT_GT(speed, 27.0);        // 29.12 m/s, printed once
+  EXPECT_LT(speed_def2, 20.0);   // 15.89 m/s
+  EXPECT_LT(3 * fallbacks, fallbacks_def2) << fallbacks << " vs " << fallbacks_def2;
 }
 
 // Stopped 1 m (bumper to bumper) behind a (nearly) stopped car: the R0 shield brakes at 5 m/s^2 (its margin
