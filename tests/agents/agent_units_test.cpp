@@ -89,7 +89,7 @@ TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
   EXPECT_LT(steer, 0.0);  // y grows to the right: back left
   EXPECT_LT(std::abs(steer), std::acos(-1.0) / 3.0 - 0.1);
   // Behind a stopped leader it stops farther back: IDM's s0 is stopped_leader_gap + the half lengths
-  // (25 + 5 = 30 m centre to centre) instead of 10 m for a leader at stopped_speed (1 m/s) or slower,
+  // (25 + 5 = 30 m centre to centre) instead of 10 m for a leader at stopped_leader_speed (1 m/s) or slower,
   // blended linearly up to one at standoff_blend_speed (5 m/s: 3 m/s is half way, 20 m). IDM by hand: a = 3, b = -5, T = 1.5 s,
   // delta = 4, v0 = 30 m/s; the ego at 10 m/s, the leader 60 m ahead (centre to centre).
   const auto idm = [](double s0, double v, double dv, double d) {
@@ -124,10 +124,10 @@ TEST(Emergency, BadParametersAreRejectedByName) {
   p.stopped_leader_gap = -1.0;
   EXPECT_NE(message(p).find("emergency.stopped_leader_gap"), std::string::npos);
   p = {};
-  p.stopped_speed = -1.0;
-  EXPECT_NE(message(p).find("emergency.stopped_speed"), std::string::npos);
+  p.stopped_leader_speed = -1.0;
+  EXPECT_NE(message(p).find("emergency.stopped_leader_speed"), std::string::npos);
   p = {};
-  p.standoff_blend_speed = 1.0;  // not above stopped_speed
+  p.standoff_blend_speed = 1.0;  // not above stopped_leader_speed
   EXPECT_NE(message(p).find("emergency.standoff_blend_speed"), std::string::npos);
   p = {};
   p.target_speed = std::nan("");

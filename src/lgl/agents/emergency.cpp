@@ -13,9 +13,9 @@ void validate(const EmergencyParams& p) {
   require_finite(p.target_speed, "emergency.target_speed");
   require_positive(p.steering_speed_floor, "emergency.steering_speed_floor");
   require_non_negative(p.stopped_leader_gap, "emergency.stopped_leader_gap");
-  require_non_negative(p.stopped_speed, "emergency.stopped_speed");
-  if (!std::isfinite(p.standoff_blend_speed) || !(p.standoff_blend_speed > p.stopped_speed))
-    throw std::invalid_argument("emergency.standoff_blend_speed: must be finite and > stopped_speed");
+  require_non_negative(p.stopped_leader_speed, "emergency.stopped_leader_speed");
+  if (!std::isfinite(p.standoff_blend_speed) || !(p.standoff_blend_speed > p.stopped_leader_speed))
+    throw std::invalid_argument("emergency.standoff_blend_speed: must be finite and > stopped_leader_speed");
 }
 
 double without_reversing(double acceleration, double speed, double period) {
@@ -26,7 +26,7 @@ double without_reversing(double acceleration, double speed, double period) {
 sim::EgoCommand emergency_command(const sim::Observation& obs, const EmergencyParams& p) {
   sim::IdmParams idm;
   if (const sim::VehicleState* leader = sim::lane_leader(obs)) {
-    const double w = guidance::stopped_share(leader->speed, p.stopped_speed, p.standoff_blend_speed);  // 1: stopped
+    const double w = guidance::stopped_share(leader->speed, p.stopped_leader_speed, p.standoff_blend_speed);  // 1: stopped
     const double stopped_s0 = p.stopped_leader_gap + 0.5 * (leader->length + obs.ego.length);  // centre to centre
     idm.distance_wanted = (1.0 - w) * idm.distance_wanted + w * stopped_s0;
   }
