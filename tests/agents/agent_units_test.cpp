@@ -88,9 +88,9 @@ TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
   EXPECT_NEAR(steer, sim::lane_steering_control(4.4, 0.0, 5.0, 4.0, offset.ego.length), 1e-12);
   EXPECT_LT(steer, 0.0);  // y grows to the right: back left
   EXPECT_LT(std::abs(steer), std::acos(-1.0) / 3.0 - 0.1);
-  // Behind a stopped leader it stops farther back: IDM's s0 is stopped_leader_gap + the half lengths
-  // (25 + 5 = 30 m centre to centre) instead of 10 m for a leader at stopped_leader_speed (1 m/s) or slower,
-  // blended linearly up to one at standoff_blend_speed (5 m/s: 3 m/s is half way, 20 m). IDM by hand: a = 3, b = -5, T = 1.5 s,
+  // Behind a stopped leader it stops farther back: IDM's s0 is standoff.gap + the half lengths
+  // (25 + 5 = 30 m centre to centre) instead of 10 m for a leader at standoff.stopped_speed (1 m/s) or
+  // slower, blended linearly up to one at standoff.blend_speed (5 m/s: 3 m/s is half way, 20 m). IDM by hand: a = 3, b = -5, T = 1.5 s,
   // delta = 4, v0 = 30 m/s; the ego at 10 m/s, the leader 60 m ahead (centre to centre).
   const auto idm = [](double s0, double v, double dv, double d) {
     const double desired = s0 + v * 1.5 + v * dv / (2.0 * std::sqrt(15.0));
@@ -121,14 +121,14 @@ TEST(Emergency, BadParametersAreRejectedByName) {
   p.steering_speed_floor = -1.0;
   EXPECT_NE(message(p).find("emergency.steering_speed_floor"), std::string::npos);
   p = {};
-  p.stopped_leader_gap = -1.0;
-  EXPECT_NE(message(p).find("emergency.stopped_leader_gap"), std::string::npos);
+  p.standoff.gap = -1.0;
+  EXPECT_NE(message(p).find("emergency.standoff.gap"), std::string::npos);
   p = {};
-  p.stopped_leader_speed = -1.0;
-  EXPECT_NE(message(p).find("emergency.stopped_leader_speed"), std::string::npos);
+  p.standoff.stopped_speed = -1.0;
+  EXPECT_NE(message(p).find("emergency.standoff.stopped_speed"), std::string::npos);
   p = {};
-  p.standoff_blend_speed = 1.0;  // not above stopped_leader_speed
-  EXPECT_NE(message(p).find("emergency.standoff_blend_speed"), std::string::npos);
+  p.standoff.blend_speed = 1.0;  // not above stopped_speed
+  EXPECT_NE(message(p).find("emergency.standoff.blend_speed"), std::string::npos);
   p = {};
   p.target_speed = std::nan("");
   EXPECT_NE(message(p).find("emergency.target_speed"), std::string::npos);

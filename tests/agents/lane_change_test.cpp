@@ -150,20 +150,8 @@ TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
   EXPECT_GT(obs.ego.x, crash_x + 100.0) << "the ego stayed behind the crash";
 }
 
-// On one lane, at 15 m/s behind a car `ahead` [m] away (centre to centre) that moves at `leader_speed` and
-// brakes to a stop (IDM with target speed 0: HighwayEnv's not_zero, it then jitters by +-0.2 m/s): the standstill
-// gap, bumper to bumper [m], with the given GuidanceParams::stopped_car_standoff and
-// EmergencyParams::stopped_leader_gap.
-double standstill_gap(double ahead, double leader_speed, double standoff, double emergency_gap) {
-  sim::VehicleInit leader = vehicle(1, 100.0 + ahead, 0, leader_speed);
-  leader.target_speed = 0.0;
-  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 0, 15.0, /*is_ego=*/true), leader}, 1);
-  agents::LglAgentParams p;
-  p.reasoning.time_budget = 0.0;
-  p.guidance.stopped_car_standoff = standoff;
-  p.emergency.stopped_leader_gap = emergency_gap;
-  agents::LglLatticeAgent agent(p);
-  agent.reset();
+// Drives `agent` to the end of the episode; returns the frames that broke R0.
+int drive_to_end(sim::Simulator& simulator, agents::Agent& agent) {
   sim::Observation obs;
   int rss_frames = 0;
   while (!simulator.done()) {
@@ -171,6 +159,25 @@ double standstill_gap(double ahead, double leader_speed, double standoff, double
     simulator.step(agent.act(obs));
     rss_frames += simulator.frame_metrics().rss_violation ? 1 : 0;
   }
+  return rss_frames;
+}
+
+// On one lane, at 15 m/s behind a car `ahead` [m] away (centre to centre) that moves at `leader_speed` and
+// brakes to a stop (IDM with target speed 0: HighwayEnv's not_zero, it then jitters by +-0.2 m/s): the standstill
+// gap, bumper to bumper [m], with the given standoff gaps of GuidanceParams and
+// EmergencyParams.
+double standstill_gap(double ahead, double leader_speed, double standoff, double emergency_gap) {
+  sim::VehicleInit leader = vehicle(1, 100.0 + ahead, 0, leader_speed);
+  leader.target_speed = 0.0;
+  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 0, 15.0, /*is_ego=*/true), leader}, 1);
+  agents::LglAgentParams p;
+  p.reasoning.time_budget = 0.0;
+  p.guidance.standoff.gap = standoff;
+  p.emergency.standoff.gap = emergency_gap;
+  agents::LglLatticeAgent agent(p);
+  agent.reset();
+  const int rss_frames = drive_to_end(simulator, agent);
+  sim::Observation obs;
   EXPECT_FALSE(simulator.crashed());
   EXPECT_EQ(rss_frames, 0);
   simulator.observe(obs);
@@ -183,7 +190,7 @@ double standstill_gap(double ahead, double leader_speed, double standoff, double
 // bumper to bumper, the RSS distance alone) it stops within a few metres, from where it cannot leave.
 TEST(LaneChange, AnEgoStopsWithRoomToPullOutBehindAStoppedCar) {
   const agents::LglAgentParams defaults;
-  const double standoff = defaults.guidance.stopped_car_standoff, emergency = defaults.emergency.stopped_leader_gap;
+  const double standoff = defaults.guidance.standoff.gap, emergency = defaults.emergency.standoff.gap;
   // closing on a car that stands 80 m ahead
   const double gap = standstill_gap(80.0, 0.0, standoff, emergency);
   EXPECT_GE(gap, 20.0);
@@ -201,13 +208,8 @@ TEST(LaneChange, AnEgoStoppedAtTheStandoffPullsOutAroundAStoppedCar) {
   sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 129.0, 1, 0.0)});
   agents::LglLatticeAgent agent = deterministic_lgl();
   agent.reset();
+  const int rss_frames = drive_to_end(simulator, agent);
   sim::Observation obs;
-  int rss_frames = 0;
-  while (!simulator.done()) {
-    simulator.observe(obs);
-    simulator.step(agent.act(obs));
-    rss_frames += simulator.frame_metrics().rss_violation ? 1 : 0;
-  }
   ASSERT_FALSE(simulator.crashed());
   EXPECT_EQ(rss_frames, 0);
   simulator.observe(obs);

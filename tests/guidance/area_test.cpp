@@ -259,7 +259,7 @@ TEST(GuidanceArea, AStoppedCarAheadOnTheTargetLaneIsKeptAtTheStandoff) {
   EXPECT_NEAR(g.interval(2.0, 20.0).hi, 60.0 - 5.0 - 44.05, 1e-9);
   // Off: the RSS distance only.
   GuidanceParams off = wide_reach();
-  off.stopped_car_standoff = 0.0;
+  off.standoff.gap = 0.0;
   EXPECT_NEAR(area_of(cars, {2}, 0, off).interval(2.0, 5.0).hi, 60.0 - 5.0 - 3.55, 1e-9);
   // Not for a stopped car on another lane than the target lane (S1: the ego on lane 1).
   EXPECT_NEAR(area_of(cars, {2}, 1).interval(2.0, 5.0).hi, 60.0 - 5.0 - 3.55, 1e-9);
@@ -304,12 +304,12 @@ TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("low_speed_margin"), std::string::npos) << e.what();
   }
-  for (const char* field : {"stopped_car_standoff", "stopped_car_speed", "standoff_blend_speed"}) {
+  for (const char* field : {"standoff.gap", "standoff.stopped_speed", "standoff.blend_speed"}) {
     GuidanceParams negative;
     const std::string f = field;
-    (f == "stopped_car_standoff" ? negative.stopped_car_standoff
-     : f == "stopped_car_speed"  ? negative.stopped_car_speed
-                                 : negative.standoff_blend_speed) = -1.0;
+    (f == "standoff.gap"             ? negative.standoff.gap
+     : f == "standoff.stopped_speed" ? negative.standoff.stopped_speed
+                                     : negative.standoff.blend_speed) = -1.0;
     try {
       compute_area(cars, ids, s1, 0.0, htsl::RssParams{}, negative);
       ADD_FAILURE() << "expected an error for " << field;

@@ -2,9 +2,7 @@
 
 #include <algorithm>
 
-#include "lgl/guidance/area.hpp"
 #include "lgl/sim/controllers.hpp"
-#include "lgl/sim/dynamics.hpp"
 #include "lgl/util/param_check.hpp"
 
 namespace lgl::agents {
@@ -12,10 +10,7 @@ namespace lgl::agents {
 void validate(const EmergencyParams& p) {
   require_finite(p.target_speed, "emergency.target_speed");
   require_positive(p.steering_speed_floor, "emergency.steering_speed_floor");
-  require_non_negative(p.stopped_leader_gap, "emergency.stopped_leader_gap");
-  require_non_negative(p.stopped_leader_speed, "emergency.stopped_leader_speed");
-  if (!std::isfinite(p.standoff_blend_speed) || !(p.standoff_blend_speed > p.stopped_leader_speed))
-    throw std::invalid_argument("emergency.standoff_blend_speed: must be finite and > stopped_leader_speed");
+  guidance::validate(p.standoff, "emergency.standoff");
 }
 
 double without_reversing(double acceleration, double speed, double period) {
@@ -26,8 +21,8 @@ double without_reversing(double acceleration, double speed, double period) {
 sim::EgoCommand emergency_command(const sim::Observation& obs, const EmergencyParams& p) {
   sim::IdmParams idm;
   if (const sim::VehicleState* leader = sim::lane_leader(obs)) {
-    const double w = guidance::stopped_share(leader->speed, p.stopped_leader_speed, p.standoff_blend_speed);  // 1: stopped
-    const double stopped_s0 = p.stopped_leader_gap + 0.5 * (leader->length + obs.ego.length);  // centre to centre
+    const double w = p.standoff.share(leader->speed);  // 1: stopped
+    const double stopped_s0 = p.standoff.gap + 0.5 * (leader->length + obs.ego.length);  // centre to centre
     idm.distance_wanted = (1.0 - w) * idm.distance_wanted + w * stopped_s0;
   }
   sim::EgoCommand command = sim::idm_lane_keeping_command(obs, p.target_speed, idm);

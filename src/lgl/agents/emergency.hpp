@@ -1,6 +1,7 @@
 // The emergency policy every agent falls back to: IDM following of the current lane's leader, no lane change.
 #pragma once
 
+#include "lgl/guidance/area.hpp"
 #include "lgl/sim/observation.hpp"
 #include "lgl/sim/simulator.hpp"
 
@@ -14,20 +15,18 @@ namespace lgl::agents {
 /// as if moving at `steering_speed_floor` at least (the lane-keeping law divides by the speed: near
 /// v = 0 any lateral error gives full lock, with the wrong sign when reversing). Behind a stopped leader
 /// it also stops farther back: IDM's s0 grows from HighwayEnv's 10 m centre to centre (leader at
-/// standoff_blend_speed or faster) linearly to stopped_leader_gap plus the two half lengths (leader at
-/// stopped_leader_speed or slower; 30 m for 5 m cars), so that the lattice can pull out around the
-/// leader afterwards (as GuidanceParams::stopped_car_standoff; docs/agents.md "Standoff behind stopped
-/// cars").
+/// standoff.blend_speed or faster) linearly to standoff.gap plus the two half lengths (leader at
+/// standoff.stopped_speed or slower; 30 m for 5 m cars), so that the lattice can pull out around the
+/// leader afterwards (as the guidance area's GuidanceParams::standoff; docs/agents.md "Standoff behind
+/// stopped cars").
 struct EmergencyParams {
   double target_speed = 30.0;          ///< IDM desired speed [m/s]
   double steering_speed_floor = 5.0;   ///< lower bound of the speed in the steering law [m/s]
-  double stopped_leader_gap = 25.0;    ///< bumper-to-bumper IDM s0 behind a stopped leader [m], >= 0
-  double stopped_leader_speed = 1.0;   ///< a leader at this speed or slower counts as stopped [m/s], >= 0
-  double standoff_blend_speed = 5.0;   ///< leader speed from which s0 is HighwayEnv's [m/s], > stopped_leader_speed
+  guidance::Standoff standoff;         ///< IDM's s0 behind a stopped leader (gap bumper to bumper)
 };
 
-/// Throws std::invalid_argument naming the field unless target_speed is finite, stopped_leader_gap >= 0,
-/// steering_speed_floor > 0, stopped_leader_speed >= 0 and standoff_blend_speed > stopped_leader_speed.
+/// Throws std::invalid_argument naming the field unless target_speed is finite, steering_speed_floor > 0
+/// and the standoff is valid (guidance::validate(Standoff)).
 void validate(const EmergencyParams& params);
 
 /// `acceleration`, raised so that an ego at `speed` [m/s] stops within `period` [s] at most (and comes

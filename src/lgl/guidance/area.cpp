@@ -32,18 +32,21 @@ void validate(const GuidanceParams& p) {
     throw std::invalid_argument(fmt::format("guidance: reach_speed_min {} > reach_speed_max {}", p.reach_speed_min,
                                             p.reach_speed_max));
   require_non_negative(p.low_speed_margin, "guidance.low_speed_margin");
-  require_non_negative(p.stopped_car_standoff, "guidance.stopped_car_standoff");
-  require_non_negative(p.stopped_car_speed, "guidance.stopped_car_speed");
+  validate(p.standoff, "guidance.standoff");
   require_non_negative(p.min_class_window, "guidance.min_class_window");
-  if (!std::isfinite(p.standoff_blend_speed) || !(p.standoff_blend_speed > p.stopped_car_speed))
-    throw std::invalid_argument(fmt::format("guidance.standoff_blend_speed: must be finite and > stopped_car_speed, got {}",
-                                            p.standoff_blend_speed));
   if (p.min_width < 0.0) throw std::invalid_argument(fmt::format("guidance.min_width must be >= 0, got {}", p.min_width));
   if (p.measure_v_samples < 2)
     throw std::invalid_argument(fmt::format("guidance.measure_v_samples must be >= 2, got {}", p.measure_v_samples));
 }
 
-double stopped_share(double speed, double stopped_speed, double blend_speed) {
+void validate(const Standoff& s, std::string_view where) {
+  require_non_negative(s.gap, fmt::format("{}.gap", where));
+  require_non_negative(s.stopped_speed, fmt::format("{}.stopped_speed", where));
+  if (!std::isfinite(s.blend_speed) || !(s.blend_speed > s.stopped_speed))
+    throw std::invalid_argument(fmt::format("{}.blend_speed: must be finite and > stopped_speed, got {}", where, s.blend_speed));
+}
+
+double Standoff::share(double speed) const {
   if (speed <= stopped_speed) return 1.0;
   if (speed >= blend_speed) return 0.0;
   return (blend_speed - speed) / (blend_speed - stopped_speed);
@@ -185,8 +188,7 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
       case 2:
         add(Side::kUpper, -len12, Term::kEgoBehind, -1.0);
         if (s1.lane[i] == target_lane)  // the car's lane in S1 (a predicted cut may move it)
-          bounds.back().min_gap = params.stopped_car_standoff * stopped_share(c.v, params.stopped_car_speed,
-                                                                               params.standoff_blend_speed);
+          bounds.back().min_gap = params.standoff.gap * params.standoff.share(c.v);
         break;
       case 1:
         add(Side::kUpper, -len12, Term::kNone, 0.0);

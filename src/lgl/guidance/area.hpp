@@ -5,6 +5,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lgl/htsl/model.hpp"
@@ -21,6 +22,21 @@ enum class LaneScope : std::uint8_t {
 /// Extent and resolution of the guidance area. Defaults: the time and speed ranges of the authors'
 /// lattice samples (t in {1..4} s, v in {15..30} m/s), their 4 m lanes and +-0.5 m lateral band; the
 /// ego's reach speeds are documented choices (0 = no reversing, 40 m/s = the prototype's SPEED_MAX).
+/// Room kept behind a stopped car, shared by the guidance area and the emergency policy: `gap` behind a
+/// car at stopped_speed or slower (a stopped IDM car jitters by +-0.2 m/s), falling linearly to 0 at
+/// blend_speed, so that it grows while a leader brakes to a stop.
+struct Standoff {
+  double gap = 25.0;           ///< bumper to bumper [m], >= 0
+  double stopped_speed = 1.0;  ///< [m/s], >= 0
+  double blend_speed = 5.0;    ///< [m/s], > stopped_speed
+  /// How "stopped" a car at `speed` [m/s] is: 1 up to stopped_speed, 0 from blend_speed, linear between.
+  [[nodiscard]] double share(double speed) const;
+};
+
+/// Throws std::invalid_argument naming `<where>.gap` etc. unless gap and stopped_speed are finite and >= 0
+/// and blend_speed is finite and > stopped_speed.
+void validate(const Standoff& standoff, std::string_view where);
+
 struct GuidanceParams {
   double t_min = 1.0;              ///< earliest time after the observation covered by the area [s]
   double t_max = 4.0;              ///< latest time after the observation covered by the area [s]
@@ -32,17 +48,12 @@ struct GuidanceParams {
   /// ~25 m) and can never leave; at highway speeds the range is the paper's.
   bool extend_to_slow_ego = true;
   double low_speed_margin = 5.0;   ///< [m/s]
-  /// Behind a stopped car ahead on its target lane in class 2 (a crash, the end of a queue), the ego
-  /// stays at least stopped_car_standoff (bumper to bumper) back, instead of only its RSS distance
-  /// (0.05 m at a standstill). A car at stopped_car_speed or slower counts as stopped (a stopped IDM
-  /// car jitters by +-0.2 m/s); above it the standoff falls linearly to 0 at standoff_blend_speed, so
-  /// that it grows while a leader brakes to a stop (stopped_share). Why: a lane change from a
-  /// standstill needs 13-16 m of room (the curvature limit and R0 on the way); an ego that stopped
-  /// closer could never leave (docs/agents.md "Standoff behind stopped cars"). From ~15 m/s the RSS
-  /// distance is the larger one anyway. 0: off.
-  double stopped_car_standoff = 25.0;  ///< [m]
-  double stopped_car_speed = 1.0;      ///< [m/s], >= 0
-  double standoff_blend_speed = 5.0;   ///< [m/s], > stopped_car_speed
+  /// Room kept behind a stopped car ahead on the target lane in class 2 (a crash, the end of a queue),
+  /// instead of only its RSS distance (0.05 m at a standstill). Why: a lane change from a standstill
+  /// needs 13-16 m of room (the curvature limit and R0 on the way); an ego that stopped closer could
+  /// never leave (docs/agents.md "Standoff behind stopped cars"). From ~15 m/s the RSS distance is the
+  /// larger one anyway. gap 0: off.
+  Standoff standoff;
   /// The s-window of class -1 (ahead of a car, within its RSS distance) and of class 1 (behind one) is at
   /// least this long [m] (bumper gaps 0..min_class_window). Why: Def. 2's window is the RSS distance,
   /// which is 0 when the ego is about 1 m/s faster than the car behind it (class -1) or slower than the
@@ -61,15 +72,11 @@ struct GuidanceParams {
 };
 
 /// Throws std::invalid_argument naming the field when a parameter is not finite or out of range
-/// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, low_speed_margin, stopped_car_standoff and
-/// stopped_car_speed, min_class_window >= 0, standoff_blend_speed > stopped_car_speed, lane_width > 0,
+/// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, low_speed_margin and min_class_window >= 0, the
+/// standoff (validate(Standoff)), lane_width > 0,
 /// 0 < lane_band_half_width <= lane_width / 2, reach_speed_min <= reach_speed_max, min_width >= 0,
 /// measure_v_samples >= 2).
 void validate(const GuidanceParams& params);
-
-/// How "stopped" a car at `speed` [m/s] is: 1 up to stopped_speed, 0 from blend_speed, linear between
-/// (the share of a standoff behind it, GuidanceParams and agents::EmergencyParams).
-double stopped_share(double speed, double stopped_speed, double blend_speed);
 
 /// A closed interval of the ego's longitudinal position [m]; empty when lo > hi.
 struct SInterval {
@@ -94,7 +101,7 @@ struct SBound {
   double car_speed = 0.0;    ///< the constraining car's speed used in the RSS term [m/s]
   std::string car;           ///< id of the constraining car, "ego" for the reach bounds
   int cls = 0;               ///< D(car, ego) in S1 (0 for the reach bounds)
-  double min_gap = 0.0;      ///< the RSS term is at least this [m] (stopped_car_standoff, min_class_window)
+  double min_gap = 0.0;      ///< the RSS term is at least this [m] (the standoff, min_class_window)
 
   /// The bound at time tau [s] for ego target speed v [m/s], in [m].
   double at(double tau, double v, const htsl::RssParams& rss_params) const;
