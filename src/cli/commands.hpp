@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "decimal_option.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 
 namespace lgl::cli {
@@ -16,8 +17,14 @@ inline void validate_reasoning_options(const reasoning::ReasoningParams& params)
   reasoning::validate(params, {"--horizon", "--time-budget", "weights.w1", "weights.w2", "--w3"});
 }
 
+/// An output path given as '' wrote nothing and exited 0 (an empty --out means "no output" inside).
+inline CLI::Validator non_empty_path() {
+  return CLI::Validator([](std::string& text) -> std::string { return text.empty() ? "empty path" : ""; }, "PATH");
+}
+
 /// Seeds and step numbers: 0 .. 2^63-1 (a negative one would wrap when stored unsigned).
 inline CLI::Range non_negative_int64() { return CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()); }
+
 
 void add_formula_commands(CLI::App& app);  // cmd_formula.cpp: lgl formula check|eval
 void add_reason_commands(CLI::App& app);  // cmd_reason.cpp: lgl reason

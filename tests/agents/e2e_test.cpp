@@ -139,10 +139,20 @@ TEST(Cli, RunWritesATraceAndRejectsBadInput) {
   // checked before the episode: a horizon that would hang the reasoner, a budget past the clock's range
   // (-1 wrapped to 2^64-1; --episodes is for dqn; --w3 2e6 made every reasoning call fail, 900 fallbacks)
   for (const char* opt : {"--horizon 100000", "--time-budget 1e12", "--time-budget nan", "--seed -1", "--episodes 3",
-                          "--w3 2e6"}) {
+                          "--w3 2e6", "--out ''"}) {
     const auto [out, status] = lgl::run_command(std::string(LGL_CLI) + " run --agent lgl " + opt + " 2>&1");
     EXPECT_EQ(status, 2) << opt << ": " << out;
     const std::string option = std::string(opt).substr(0, std::string(opt).find(' '));
     EXPECT_NE(out.find(option), std::string::npos) << opt << ": " << out;  // the message names the option
   }
+  // Integers are decimal: CLI11 alone ran seed 8 for "010", 16 for "0x10" and 2^64-1 for 2^64.
+  for (const char* opt : {"--seed 0x10", "--seed 18446744073709551616", "--seed 9223372036854775808", "--seed 1e3",
+                          "--horizon 0x8"}) {
+    const auto [out, status] = lgl::run_command(std::string(LGL_CLI) + " run --agent idm-mobil " + opt + " 2>&1");
+    EXPECT_EQ(status, 2) << opt << ": " << out;
+    EXPECT_NE(out.find(std::string(opt).substr(0, std::string(opt).find(' '))), std::string::npos) << opt << ": " << out;
+  }
+  const auto [padded, padded_status] = lgl::run_command(std::string(LGL_CLI) + " run --agent idm-mobil --seed 010 2>&1");
+  EXPECT_EQ(padded_status, 0) << padded;
+  EXPECT_NE(padded.find("seed 10 "), std::string::npos) << padded;  // decimal ten, not octal eight
 }

@@ -292,9 +292,11 @@ TEST(ExperimentConfigCheck, BadValuesNameTheField) {
     c.densities = {1.0, d};
     EXPECT_NE(message(c).find("densities[1]"), std::string::npos) << d;
   }
-  c = {};
-  c.episodes = 0;
-  EXPECT_NE(message(c).find("episodes"), std::string::npos);
+  for (int episodes : {0, 1000001, std::numeric_limits<int>::max()}) {  // the largest ended in std::bad_alloc
+    c = {};
+    c.episodes = episodes;
+    EXPECT_NE(message(c).find("episodes: must be in 1..1000000"), std::string::npos) << episodes;
+  }
   for (double w3 : {-1.0, 2e6, std::nan("")}) {  // named by the config's key, not the reasoner's weights.w3
     c = {};
     c.w3 = w3;
@@ -477,11 +479,18 @@ TEST(ExperimentRunner, SecondWriterOfOneResultsFileIsRefused) {
   EXPECT_EQ(run_experiment(c,
                            [&](const EpisodeSpec& s) {
                              if (s.agent == "lgl" && s.seed == 101) {
+                               // as if the running experiment were in the middle of writing a row: the refused
+                               // run must leave that torn tail alone (it used to cut it before checking the lock)
+                               const fs::path file = out / "results.jsonl";
+                               const std::uintmax_t size = fs::file_size(file);
+                               std::ofstream(file, std::ios::app) << R"({"agent":"lg)";
                                try {
                                  run_experiment(c, fake_row);
                                } catch (const lgl::InputError& e) {
                                  inner_refused = std::string(e.what()).find("another lgl experiment") != std::string::npos;
                                }
+                               EXPECT_EQ(fs::file_size(file), size + 12);
+                               fs::resize_file(file, size);
                              }
                              return fake_row(s);
                            })
@@ -502,6 +511,51 @@ TEST(ExperimentSummaryDir, FilesOfDifferentEpisodeLengthsAreNotMerged) {
   run_experiment(d, fake_row);
   fs::copy_file(out / "other" / "results.jsonl", out / "dqn.jsonl");
   EXPECT_THROW(summarise_dir(out.string()), lgl::InputError);
+  fs::remove_all(out);
+}
+
+// The message of summarise_dir(dir), "" if it succeeds.
+std::string summary_error(const fs::path& dir) {
+  try {
+    summarise_dir(dir.string());
+  } catch (const lgl::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ExperimentSummaryDir, FilesOfAnotherHorizonOrWithOtherRowsOfOneEpisodeAreNotMerged) {
+  const fs::path out = fresh_dir("mixed_h");
+  ExperimentConfig c = small_config(out, 2);
+  c.out_dir = (out / "a").string();
+  run_experiment(c, fake_row);
+  ExperimentConfig d = c;
+  d.horizon = 2;
+  d.out_dir = (out / "b").string();
+  run_experiment(d, fake_row);
+  fs::create_directories(out / "mix");
+  fs::copy_file(out / "a" / "results.jsonl", out / "mix" / "a.jsonl");
+  fs::copy_file(out / "b" / "results.jsonl", out / "mix" / "b.jsonl");
+  // found whatever the file names: the summary used to take the rows of the file that sorted first
+  EXPECT_NE(summary_error(out / "mix").find("horizon = 2"), std::string::npos) << summary_error(out / "mix");
+
+  // the same config, the same episodes with other figures (e.g. another build): refused, naming the episode
+  ExperimentConfig e = c;
+  e.out_dir = (out / "c").string();
+  run_experiment(e, [](const EpisodeSpec& s) {
+    EpisodeRow r = fake_row(s);
+    if (s.seed == 101) r.mean_speed += 1.0;
+    return r;
+  });
+  fs::create_directories(out / "dup");
+  fs::copy_file(out / "a" / "results.jsonl", out / "dup" / "a.jsonl");
+  fs::copy_file(out / "c" / "results.jsonl", out / "dup" / "c.jsonl");
+  const std::string m = summary_error(out / "dup");
+  EXPECT_NE(m.find("seed 101 differs"), std::string::npos) << m;
+  // identical repeats (a copy of a file) are fine
+  fs::remove(out / "dup" / "c.jsonl");
+  fs::copy_file(out / "a" / "results.jsonl", out / "dup" / "copy.jsonl");
+  EXPECT_EQ(summary_error(out / "dup"), "");
   fs::remove_all(out);
 }
 

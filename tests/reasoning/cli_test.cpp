@@ -99,6 +99,12 @@ TEST(ReasonCli, BadInputNamesTheField) {
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "weights": {"w3": -5}})", "weights.w3: must be >= 0"},
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "preferences": ["2147483647 : true"]})",
        "utility 2147483647 outside -1000000..1000000"},
+      // absurd states: at 1e17 m/s eq. 7's v * rho term rounded away and a car 10 m ahead counted as beyond RSS
+      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 1e17}, {"id": "a", "lane": 0, "s": 10, "v": 1e17}]})",
+       "cars[0].v: expected a speed <= 100 [m/s]"},
+      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 1e308, "v": 20}]})", "cars[0].s: expected a position within"},
+      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 20, "length": 1e300}]})", "cars[0].length"},
+      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 20}], "rss": {"rho": 1e300}})", "rss.rho: must be in [0, 10]"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string path = write_temp("bad_" + std::to_string(i) + ".json", cases[i].text);

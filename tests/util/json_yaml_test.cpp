@@ -1,5 +1,6 @@
 // lgl/util/json and yaml: a key given twice (and, in YAML, a key that is no name) is an error naming the file,
 // the key's path and (YAML) its line; the same key in sibling or nested objects is not a repeat.
+#include <cstdint>
 #include <string>
 
 #include <fmt/format.h>
@@ -24,6 +25,17 @@ std::string error_of(Parse parse, const std::string& text, const char* source) {
 
 std::string json_error(const std::string& text) { return error_of(lgl::parse_json, text, "in.json"); }
 std::string yaml_error(const std::string& text) { return error_of(lgl::parse_yaml, text, "in.yaml"); }
+
+// The InputError message of f(), "" if it returns.
+template <class F>
+std::string message_of(F f) {
+  try {
+    f();
+  } catch (const lgl::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 TEST(ParseJson, ARepeatedKeyIsNamedByItsPath) {
   EXPECT_EQ(json_error(R"({"horizon": 8, "lanes": 3, "horizon": 12})"), "in.json: horizon: duplicate key");
@@ -94,3 +106,18 @@ TEST(ParseYaml, SyntaxErrorsNameTheSourceAndLine) {
 }
 
 }  // namespace
+
+TEST(YamlScalar, IntegersAreDecimalAndMustFit) {
+  const YAML::Node doc = lgl::parse_yaml("a: 010\nb: 0x10\nc: 1e3\nd: -3\ne: 4294967296\nf: +7\ng: [1]\nh: 2.5\n", "t.yaml");
+  EXPECT_EQ(lgl::yaml_scalar<int>(doc["a"], "a", "an integer"), 10);  // yaml-cpp alone: 8
+  EXPECT_EQ(lgl::yaml_scalar<int>(doc["d"], "d", "an integer"), -3);
+  EXPECT_EQ(lgl::yaml_scalar<int>(doc["f"], "f", "an integer"), 7);
+  EXPECT_EQ(lgl::yaml_scalar<std::int64_t>(doc["e"], "e", "an integer"), 4294967296LL);
+  EXPECT_EQ(message_of([&] { (void)lgl::yaml_scalar<int>(doc["b"], "b", "an integer"); }), "b: expected an integer, got '0x10'");
+  EXPECT_EQ(message_of([&] { (void)lgl::yaml_scalar<int>(doc["c"], "c", "an integer"); }), "c: expected an integer, got '1e3'");
+  EXPECT_EQ(message_of([&] { (void)lgl::yaml_scalar<int>(doc["e"], "e", "an integer"); }), "e: expected an integer, got '4294967296'");
+  EXPECT_EQ(message_of([&] { (void)lgl::yaml_scalar<std::uint64_t>(doc["d"], "d", "a count"); }), "d: expected a count, got '-3'");
+  EXPECT_EQ(message_of([&] { (void)lgl::yaml_scalar<int>(doc["g"], "g", "an integer"); }), "g: expected an integer");
+  EXPECT_DOUBLE_EQ(lgl::yaml_scalar<double>(doc["h"], "h", "a number"), 2.5);
+  EXPECT_DOUBLE_EQ(lgl::yaml_scalar<double>(doc["a"], "a", "a number"), 10.0);
+}

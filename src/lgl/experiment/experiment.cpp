@@ -17,6 +17,7 @@
 #include <type_traits>
 #include <exception>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -68,20 +69,10 @@ void check_known_agent(const std::string& name, const std::string& where) {
 }
 
 template <class T>
-T yaml_as(const YAML::Node& n, const std::string& where, const char* what) {
-  if (!n.IsScalar()) throw InputError(fmt::format("{}: expected {}", where, what));
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    throw InputError(fmt::format("{}: expected {}, got '{}'", where, what, n.Scalar()));
-  }
-}
-
-template <class T>
 std::vector<T> yaml_list(const YAML::Node& n, const std::string& where, const char* what) {
   if (!n.IsSequence()) throw InputError(fmt::format("{}: expected a list of {}", where, what));
   std::vector<T> out;
-  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(yaml_as<T>(n[i], fmt::format("{}[{}]", where, i), what));
+  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(yaml_scalar<T>(n[i], fmt::format("{}[{}]", where, i), what));
   return out;
 }
 
@@ -116,18 +107,18 @@ ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
     const std::string where = fmt::format("{}: {}", path, key);
     if (key == "agents") c.agents = yaml_list<std::string>(v, where, "agent names");
     else if (key == "densities") c.densities = yaml_list<double>(v, where, "numbers");
-    else if (key == "episodes") c.episodes = yaml_as<int>(v, where, "an integer");
-    else if (key == "first_seed") c.first_seed = yaml_as<std::uint64_t>(v, where, "a non-negative integer");
-    else if (key == "duration") c.duration = yaml_as<double>(v, where, "a number [s]");
-    else if (key == "out_dir") c.out_dir = yaml_as<std::string>(v, where, "a path");
-    else if (key == "jobs") c.jobs = yaml_as<int>(v, where, "an integer");
-    else if (key == "horizon") c.horizon = yaml_as<int>(v, where, "an integer");
-    else if (key == "time_budget") c.time_budget = yaml_as<double>(v, where, "a number [s]");
-    else if (key == "w3") c.w3 = yaml_as<double>(v, where, "a number");
+    else if (key == "episodes") c.episodes = yaml_scalar<int>(v, where, "an integer");
+    else if (key == "first_seed") c.first_seed = yaml_scalar<std::uint64_t>(v, where, "a non-negative integer");
+    else if (key == "duration") c.duration = yaml_scalar<double>(v, where, "a number [s]");
+    else if (key == "out_dir") c.out_dir = yaml_scalar<std::string>(v, where, "a path");
+    else if (key == "jobs") c.jobs = yaml_scalar<int>(v, where, "an integer");
+    else if (key == "horizon") c.horizon = yaml_scalar<int>(v, where, "an integer");
+    else if (key == "time_budget") c.time_budget = yaml_scalar<double>(v, where, "a number [s]");
+    else if (key == "w3") c.w3 = yaml_scalar<double>(v, where, "a number");
     else if (key == "preferences") c.preferences = yaml_list<std::string>(v, where, "preference names");
-    else if (key == "preferences_dir") c.preferences_dir = yaml_as<std::string>(v, where, "a path");
-    else if (key == "dqn_binary") c.dqn_binary = yaml_as<std::string>(v, where, "a path");
-    else if (key == "dqn_model") c.dqn_model = yaml_as<std::string>(v, where, "a path");
+    else if (key == "preferences_dir") c.preferences_dir = yaml_scalar<std::string>(v, where, "a path");
+    else if (key == "dqn_binary") c.dqn_binary = yaml_scalar<std::string>(v, where, "a path");
+    else if (key == "dqn_model") c.dqn_model = yaml_scalar<std::string>(v, where, "a path");
     else throw InputError(fmt::format("{}: unknown key '{}'", path, key));
   }
   try {  // a value out of range is named with its file (flags are checked again after they override it)
@@ -153,7 +144,11 @@ void validate(const ExperimentConfig& c) {
     for (std::size_t j = 0; j < i; ++j)
       if (c.densities[j] == d) throw InputError(fmt::format("densities: {} listed twice", d));
   }
-  if (c.episodes < 1) throw InputError(fmt::format("episodes: must be >= 1, got {}", c.episodes));
+  // The episodes are planned in memory up front (one spec each) and the largest study is 64 per group: a
+  // million per group is far beyond any use and keeps the plan small; 2^31-1 ended in std::bad_alloc.
+  constexpr int kMaxEpisodes = 1000000;
+  if (c.episodes < 1 || c.episodes > kMaxEpisodes)
+    throw InputError(fmt::format("episodes: must be in 1..{}, got {}", kMaxEpisodes, c.episodes));
   if (!std::isfinite(c.duration) || c.duration < 0.1 || c.duration > kMaxEpisodeDuration)
     throw InputError(fmt::format("duration: must be in [0.1, {}] [s], got {}", kMaxEpisodeDuration, c.duration));
   if (c.jobs < 1 || c.jobs > 64) throw InputError(fmt::format("jobs: must be in 1..64, got {}", c.jobs));
@@ -525,11 +520,40 @@ ResultsFile read_results(const std::string& path) {
   return out;
 }
 
+namespace {
+
+// An exclusive flock on the results directory for one run, taken before its results file is read, so that a
+// refused second run changes nothing (it used to cut a torn tail and write a header before checking).
+// Released when the descriptor is closed.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const fs::path& dir) : fd_(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
+    if (fd_ < 0) throw InputError(fmt::format("out_dir: cannot open '{}': {}", dir.string(), std::strerror(errno)));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw InputError(fmt::format("{}: another lgl experiment is writing it; use another --out",
+                                   (dir / "results.jsonl").string()));
+    }
+  }
+  ~DirectoryLock() { ::close(fd_); }
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_;
+};
+
+}  // namespace
+
 RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episode, const ProgressFn& progress) {
   validate(config);
   const fs::path dir(config.out_dir);
   const fs::path path = dir / "results.jsonl";
   const nlohmann::json fp = fingerprint(config);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(fmt::format("out_dir: cannot create '{}': {}", dir.string(), ec.message()));
+  const DirectoryLock lock(dir);
   ResultsFile existing = read_results(path.string());
   if (!existing.header.is_null()) {
     if (!existing.header.is_object())
@@ -542,9 +566,6 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
                                      value.dump()));
     }
   }
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(fmt::format("out_dir: cannot create '{}': {}", dir.string(), ec.message()));
   check_output_path((dir / "summary.json").string());  // written at the end: fail now, not after the episodes
   if (existing.header.is_null()) {
     write_file_atomically(path.string(), nlohmann::json{{"header", fp}}.dump() + "\n", /*durable=*/true);
@@ -562,12 +583,8 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   }
   if (todo.empty()) return report;
 
-  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (fd < 0) throw InputError(fmt::format("{}: cannot append: {}", path.string(), std::strerror(errno)));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {  // released when fd is closed
-    ::close(fd);
-    throw InputError(fmt::format("{}: another lgl experiment is writing it; use another --out", path.string()));
-  }
   std::mutex mutex;
   std::exception_ptr failure;
   bool write_failed = false;  // guarded by mutex
@@ -827,17 +844,29 @@ std::string summarise_dir(const std::string& dir) {
   std::vector<EpisodeRow> rows;
   nlohmann::json first_header;
   std::string first_file;
+  // A repeated episode must be the same in every file (else which file is read first would decide the table).
+  std::map<RowKey, std::pair<nlohmann::json, std::string>> seen;
   for (const fs::path& f : files) {
     ResultsFile r = read_results(f.string());
-    // Files of one table must describe the same experiment (e.g. a DQN file of another episode length).
-    for (const char* key : {"study", "duration"}) {  // both present: read_results checked the header
-      if (first_header.is_null()) {
-        first_header = r.header;
-        first_file = f.string();
-      } else if (first_header.contains(key) && first_header[key] != r.header[key]) {
-        throw InputError(fmt::format("{}: {} = {}, but {} has {}", f.string(), key, r.header[key].dump(), first_file,
-                                     first_header[key].dump()));
-      }
+    if (first_header.is_null()) {
+      first_header = r.header;
+      first_file = f.string();
+    }
+    // Files of one table must describe the same experiment (e.g. a DQN file of another episode length): every
+    // header key that changes the rows, but the DQN model (a DQN file is made apart from the others).
+    for (const char* key : {"study", "row_format", "duration", "horizon", "time_budget", "w3", "preferences"}) {
+      const bool here = r.header.contains(key), there = first_header.contains(key);
+      if (here != there || (here && first_header[key] != r.header[key]))
+        throw InputError(fmt::format("{}: {} = {}, but {} has {}", f.string(), key, here ? r.header[key].dump() : "missing",
+                                     first_file, there ? first_header[key].dump() : "missing"));
+    }
+    for (const EpisodeRow& row : r.rows) {
+      nlohmann::json j = to_json(row);
+      j.erase("wall_time");
+      const auto [it, fresh] = seen.emplace(key_of(row), std::make_pair(j, f.string()));
+      if (!fresh && it->second.first != j)
+        throw InputError(fmt::format("{}: episode {} {} density {} seed {} differs from the one in {}", f.string(), row.agent,
+                                     row.preference, row.density, row.seed, it->second.second));
     }
     rows.insert(rows.end(), r.rows.begin(), r.rows.end());
   }

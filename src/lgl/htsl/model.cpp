@@ -12,10 +12,14 @@
 namespace lgl::htsl {
 
 void validate(const RssParams& p) {
-  require_non_negative(p.rho, "rss.rho");
-  require_non_negative(p.a_accel, "rss.a_accel");
+  // Upper bounds far beyond any car (the defaults are 0.1 s and 5 m/s^2) keep eq. 7 away from values where
+  // one term rounds the others away.
+  require_in_range(p.rho, 0.0, 10.0, "rss.rho");
+  require_in_range(p.a_accel, 0.0, 100.0, "rss.a_accel");
   require_positive(p.a_brake_min, "rss.a_brake_min");
   require_positive(p.a_brake_max, "rss.a_brake_max");
+  require_in_range(p.a_brake_min, 0.0, 100.0, "rss.a_brake_min");
+  require_in_range(p.a_brake_max, 0.0, 100.0, "rss.a_brake_max");
 }
 
 double rss_distance(double v_front, double v_rear, const RssParams& p) {

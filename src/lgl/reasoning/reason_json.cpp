@@ -22,6 +22,10 @@ const json& need_object(const json& j, const std::string& where) {
   return j;
 }
 
+constexpr double kMaxAbsS = 1e6;     // [m]
+constexpr double kMaxSpeed = 100.0;  // [m/s]
+constexpr double kMaxLength = 100.0; // [m]
+
 double get_number(const json& j, const std::string& where) {
   if (!j.is_number()) throw InputError(fmt::format("{}: expected a number", where));
   const double v = j.get<double>();
@@ -65,13 +69,18 @@ htsl::Scenario snapshot_from_cars(const json& cars, int lanes, const htsl::RssPa
     if (!c.contains("lane")) throw InputError(w + ".lane: missing");
     car.lane = get_int(c["lane"], w + ".lane", 0, lanes - 1);
     if (!c.contains("s")) throw InputError(w + ".s: missing");
+    // Plausible ranges (the simulator's speed bound is 100 m/s too): beyond them eq. 7's terms round each
+    // other away (at 1e17 m/s a car 10 m ahead counted as beyond the RSS distance).
     car.s = get_number(c["s"], w + ".s");
+    if (std::abs(car.s) > kMaxAbsS) throw InputError(fmt::format("{}.s: expected a position within +-{} m", w, kMaxAbsS));
     if (!c.contains("v")) throw InputError(w + ".v: missing");
     car.v = get_number(c["v"], w + ".v");
     if (car.v < 0) throw InputError(w + ".v: expected a speed >= 0 [m/s]");  // RSS distances assume driving forward
+    if (car.v > kMaxSpeed) throw InputError(fmt::format("{}.v: expected a speed <= {} [m/s]", w, kMaxSpeed));
     if (c.contains("length")) {
       car.length = get_number(c["length"], w + ".length");
-      if (car.length <= 0) throw InputError(w + ".length: expected a positive number");
+      if (car.length <= 0 || car.length > kMaxLength)
+        throw InputError(fmt::format("{}.length: expected a length in (0, {}] [m]", w, kMaxLength));
     }
     list.push_back(car);
   }

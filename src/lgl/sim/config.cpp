@@ -27,24 +27,14 @@ namespace {
 
 using Setter = std::function<void(const YAML::Node&, const std::string&)>;
 
-template <class T>
-T scalar_as(const YAML::Node& n, const std::string& where, const char* what) {
-  if (!n.IsScalar()) throw InputError(where + ": expected " + what);
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    throw InputError(where + ": expected " + what + ", got \"" + n.Scalar() + "\"");
-  }
-}
-
 Setter num(double& d) {
   return [&d](const YAML::Node& n, const std::string& w) {
-    d = scalar_as<double>(n, w, "a number");
+    d = yaml_scalar<double>(n, w, "a number");
     if (!std::isfinite(d)) throw InputError(w + ": expected a finite number");
   };
 }
 Setter integer(int& i) {
-  return [&i](const YAML::Node& n, const std::string& w) { i = scalar_as<int>(n, w, "an integer"); };
+  return [&i](const YAML::Node& n, const std::string& w) { i = yaml_scalar<int>(n, w, "an integer"); };
 }
 
 void apply(const YAML::Node& node, const std::string& where, const std::map<std::string, Setter>& keys) {
@@ -100,15 +90,15 @@ SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where)
       {"policy_frequency", num(c.policy_frequency)},
       {"traffic",
        [&c](const YAML::Node& n, const std::string& w) {
-         c.traffic = traffic_model_from_string(scalar_as<std::string>(n, w, "a string"), w);
+         c.traffic = traffic_model_from_string(yaml_scalar<std::string>(n, w, "a string"), w);
        }},
-      {"seed", [&c](const YAML::Node& n, const std::string& w) { c.seed = scalar_as<std::uint64_t>(n, w, "a non-negative integer"); }},
+      {"seed", [&c](const YAML::Node& n, const std::string& w) { c.seed = yaml_scalar<std::uint64_t>(n, w, "a non-negative integer"); }},
       {"ego_initial_speed", num(c.ego_initial_speed)},
       {"ego_initial_lane", integer(c.ego_initial_lane)},
       {"ego_spacing", num(c.ego_spacing)},
       {"max_acceleration", num(c.max_acceleration)},
       {"max_steering", num(c.max_steering)},
-      {"float32_action", [&c](const YAML::Node& n, const std::string& w) { c.float32_action = scalar_as<bool>(n, w, "true or false"); }},
+      {"float32_action", [&c](const YAML::Node& n, const std::string& w) { c.float32_action = yaml_scalar<bool>(n, w, "true or false"); }},
       {"target_speeds",
        [&c](const YAML::Node& n, const std::string& w) {
          if (!n.IsSequence() || n.size() == 0) throw InputError(w + ": expected a non-empty list of numbers");

@@ -107,4 +107,18 @@ YAML::Node parse_yaml(std::string_view text, const std::string& source) {
   return root;
 }
 
+bool is_decimal_integer(std::string_view text, bool allow_minus) {
+  std::size_t i = 0;
+  if (i < text.size() && (text[i] == '+' || (allow_minus && text[i] == '-'))) ++i;
+  if (i == text.size()) return false;
+  for (; i < text.size(); ++i)
+    if (text[i] < '0' || text[i] > '9') return false;
+  return true;
+}
+
+void throw_yaml_scalar_error(const YAML::Node& node, const std::string& where, const char* what) {
+  if (!node.IsScalar()) throw InputError(fmt::format("{}: expected {}", where, what));
+  throw InputError(fmt::format("{}: expected {}, got '{}'", where, what, node.Scalar()));
+}
+
 }  // namespace lgl

@@ -32,4 +32,10 @@ inline void require_non_negative(double value, std::string_view field) {
     throw std::invalid_argument(fmt::format("{}: must be finite and >= 0, got {}", field, value));
 }
 
+/// In [lo, hi] (so finite).
+inline void require_in_range(double value, double lo, double hi, std::string_view field) {
+  if (!(value >= lo && value <= hi))
+    throw std::invalid_argument(fmt::format("{}: must be in [{}, {}], got {}", field, lo, hi, value));
+}
+
 }  // namespace lgl
