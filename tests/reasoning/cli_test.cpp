@@ -105,6 +105,9 @@ TEST(ReasonCli, BadInputNamesTheField) {
       {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 1e308, "v": 20}]})", "cars[0].s: expected a position within"},
       {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 20, "length": 1e300}]})", "cars[0].length"},
       {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 20}], "rss": {"rho": 1e300}})", "rss.rho: must be in [0, 10]"},
+      // a predicted cut off the road: a silent "unsat" before
+      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 1, "s": 0, "v": 20}, {"id": "a", "lane": 1, "s": 20, "v": 20}],
+          "prediction": {"a": ["keep", "cut_left", "cut_left"]}})", "prediction.a[2]: cut_left leaves the road (lanes 0..1)"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string path = write_temp("bad_" + std::to_string(i) + ".json", cases[i].text);

@@ -210,10 +210,17 @@ ReasonInput reason_input_from_json(const json& doc) {
       if (it.key() == htsl::kEgo) throw InputError(w + ": the ego's actions are chosen, not predicted");
       if (!it.value().is_array()) throw InputError(w + ": expected an array of actions");
       std::vector<htsl::Action> acts;
+      const htsl::Scenario& sc = in.problem.snapshot;
+      int lane = sc.states.at(0).lane[*sc.car_index(it.key())];
       for (std::size_t k = 0; k < it.value().size(); ++k) {
         const std::string wk = fmt::format("{}[{}]", w, k);
         const auto a = htsl::parse_action(get_string(it.value()[k], wk));
         if (!a) throw InputError(wk + ": expected one of keep, inc_dist, dec_dist, cut_left, cut_right");
+        // A predicted cut off the road is bad data here; the reasoner itself treats it as the spec says (no
+        // scenario takes that step), which answered a typo with a silent "unsat".
+        lane += *a == htsl::Action::kCutLeft ? -1 : *a == htsl::Action::kCutRight ? 1 : 0;
+        if (lane < 0 || lane >= sc.num_lanes)
+          throw InputError(fmt::format("{}: {} leaves the road (lanes 0..{})", wk, htsl::to_string(*a), sc.num_lanes - 1));
         acts.push_back(*a);
       }
       in.problem.predictions[it.key()] = std::move(acts);
