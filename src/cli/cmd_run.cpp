@@ -109,7 +109,9 @@ void run(const RunOptions& opt) {
   sim::Simulator simulator(config);
   // Drawings: a GIF at 5 fps (every 3rd step of 15 Hz) and PNG frames every 10 s.
   std::unique_ptr<viz::VideoWriter> gif;
-  std::vector<std::string> pngs;
+  // PNG frames are kept until the episode ends and written with the trace: an interrupted run used to leave
+  // its first frames among those of an earlier run in the same folder.
+  std::vector<std::pair<std::string, viz::Image>> pngs;
   const viz::Camera camera;
   if (!opt.out.empty()) {
     if (viz::ffmpeg_available())
@@ -126,11 +128,7 @@ void run(const RunOptions& opt) {
     if (!(gif && i % 3 == 0) && !png) return;
     const viz::Image image = viz::render(make_scene(obs, a), camera);
     if (gif && i % 3 == 0) gif->add(image);
-    if (png) {
-      const std::string path = (fs::path(opt.out) / fmt::format("frame_{:04d}.png", i)).string();
-      viz::write_png(image, path);
-      pngs.push_back(path);
-    }
+    if (png) pngs.emplace_back((fs::path(opt.out) / fmt::format("frame_{:04d}.png", i)).string(), image);
   };
   const agents::EpisodeResult result =
       agents::run_episode(simulator, *agent, opt.seed, opt.out.empty() ? agents::StepHook{} : hook);
@@ -139,7 +137,10 @@ void run(const RunOptions& opt) {
     gif->close();
     std::cout << "gif: " << (fs::path(opt.out) / "demo.gif").string() << " (" << gif->frames() << " frames)\n";
   }
-  for (const std::string& p : pngs) std::cout << "png: " << p << "\n";
+  for (const auto& [path, image] : pngs) {
+    viz::write_png(image, path);
+    std::cout << "png: " << path << "\n";
+  }
   if (!opt.out.empty()) {
     // Written whole or not at all, so that an interrupted run leaves no half-written trace.
     const fs::path path = fs::path(opt.out) / "trace.csv";

@@ -2,6 +2,8 @@
 #include "lgl/util/files.hpp"
 
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -144,4 +146,32 @@ TEST(Files, ReadFileNamesTheFileItCannotRead) {
   EXPECT_NE(dir.find(d.string() + ": cannot read: is a directory"), std::string::npos) << dir;
   const std::string missing = input_error([&] { (void)lgl::read_file((d / "none.json").string()); });
   EXPECT_NE(missing.find("none.json: cannot read"), std::string::npos) << missing;
+}
+
+// A process killed before its destructor ran (SIGKILL, SIGINT) leaves "<file>.part.<pid>"; the next writer of
+// that file removes it if the pid is gone, and keeps one of a live process (it may still be writing).
+TEST(Files, AtomicFileRemovesTemporariesOfDeadProcessesOnly) {
+  const fs::path d = fresh_dir("stale");
+  const std::string p = (d / "demo.gif").string();
+  // a pid that is not running: a child that has exited and been reaped
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  const std::string dead = p + ".part." + std::to_string(child);
+  const std::string live = p + ".part." + std::to_string(::getppid());  // our parent runs
+  const std::string other = (d / "other.gif.part.1").string();           // another file's temporary
+  const std::string not_a_pid = p + ".part.x1";
+  for (const std::string& f : {dead, live, other, not_a_pid}) std::ofstream(f) << "half";
+  {
+    lgl::AtomicFile f(p, ".part");
+    std::ofstream(f.write_path()) << "whole";
+    f.commit();
+  }
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(other));
+  EXPECT_TRUE(fs::exists(not_a_pid));
+  EXPECT_EQ(slurp(p), "whole");
 }

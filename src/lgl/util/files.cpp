@@ -1,6 +1,7 @@
 #include "lgl/util/files.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <string>
 #include <stdexcept>
 #include <system_error>
 
@@ -39,6 +41,27 @@ void check_output_path(const std::string& path) {
     throw InputError(fmt::format("{}: cannot write: folder '{}' does not exist", path, folder.string()));
 }
 
+namespace {
+
+// Removes the temporaries "<target><suffix>.<pid>" of earlier processes that are gone (killed before their
+// destructor ran, e.g. by SIGKILL or SIGINT). A live pid's file is kept: another program may be writing it.
+void remove_stale_temporaries(const std::string& target, std::string_view suffix) {
+  const fs::path t(target);
+  const std::string prefix = t.filename().string() + std::string(suffix) + ".";
+  std::error_code ec;
+  const fs::path folder = t.has_parent_path() ? t.parent_path() : fs::path(".");
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
+  }
+}
+
+}  // namespace
+
 AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix) : path_(std::move(path)), target_(path_) {
   check_output_path(path_);
   std::error_code ec;
@@ -53,6 +76,7 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix) : path_(s
   const bool in_place = (fs::exists(st) && !fs::is_regular_file(st)) || target_.rfind("/proc/", 0) == 0;
   // unique per process, so that two programs writing the same output do not share a temporary
   write_path_ = in_place ? target_ : fmt::format("{}{}.{}", target_, temp_suffix, ::getpid());
+  if (!in_place) remove_stale_temporaries(target_, temp_suffix);
 }
 
 AtomicFile::~AtomicFile() {
