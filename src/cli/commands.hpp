@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 
 #include <CLI/CLI.hpp>
 
@@ -21,6 +22,14 @@ inline void validate_reasoning_options(const reasoning::ReasoningParams& params)
 inline CLI::Validator non_empty_path() {
   return CLI::Validator([](std::string& text) -> std::string { return text.empty() ? "empty path" : ""; }, "PATH");
 }
+
+/// Thrown by a command after it wrote a complete answer that must not pass for a full one: `lgl reason` when
+/// the time budget ran out (status "timeout", the best found so far). main() prints the message to standard
+/// error and exits with kIncompleteStatus, so a script sees it as it would see an error.
+inline constexpr int kIncompleteStatus = 3;
+struct IncompleteResult : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 /// Seeds and step numbers: 0 .. 2^63-1 (a negative one would wrap when stored unsigned).
 inline CLI::Range non_negative_int64() { return CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()); }

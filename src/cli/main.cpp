@@ -1,4 +1,5 @@
-// The `lgl` command-line program. Exit codes: 0 success, 1 internal failure, 2 bad input.
+// The `lgl` command-line program. Exit codes: 0 success, 1 internal failure, 2 bad input, 3 an answer was
+// written but is incomplete (lgl reason: the time budget ran out).
 #include <exception>
 #include <iostream>
 
@@ -34,6 +35,13 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "lgl: error: " << e.what() << "\n";
     return 2;
+  } catch (const lgl::cli::IncompleteResult& e) {
+    if (!std::cout.flush()) {
+      std::cerr << "lgl: error: cannot write to standard output\n";
+      return 1;
+    }
+    std::cerr << "lgl: " << e.what() << "\n";
+    return lgl::cli::kIncompleteStatus;
   } catch (const std::exception& e) {
     std::cerr << "lgl: internal error: " << e.what() << "\n";
     return 1;

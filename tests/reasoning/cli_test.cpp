@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -138,4 +139,22 @@ TEST(ReasonCli, AFailedWriteOfTheAnswerIsAnError) {
   EXPECT_EQ(lgl::run_command(std::string(LGL_CLI) + " reason --help").status, 0);
 }
 
+}  // namespace
+
+namespace {
+// A budget that runs out: the answer is still written whole (status "timeout", best so far), but the exit
+// status is 3 and standard error says so, so that a script does not take it for the full answer.
+TEST(ReasonCli, ATimeOutWritesTheAnswerAndExitsWithThree) {
+  const std::string err = ::testing::TempDir() + "reason_timeout_err.txt";
+  const lgl::CommandResult r =
+      lgl::run_command(std::string(LGL_CLI) + " reason " + scene("blocked_lane.json") + " --time-budget 1e-9 2>" + err);
+  EXPECT_EQ(r.status, 3) << r.out;
+  const auto j = nlohmann::json::parse(r.out);  // stdout holds only the complete JSON answer
+  EXPECT_EQ(j["status"], "timeout");
+  std::ifstream in(err);
+  const std::string message((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(message.find("time budget of 1e-09 s ran out"), std::string::npos) << message;
+  EXPECT_NE(message.find("blocked_lane.json"), std::string::npos) << message;
+  EXPECT_EQ(run("reason " + scene("blocked_lane.json") + " --time-budget 0 > /dev/null").code, 0);
+}
 }  // namespace
