@@ -2,6 +2,7 @@
 // written but is incomplete (lgl reason: the time budget ran out).
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -22,6 +23,17 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // An unknown command word is left over, and CLI11 says only "A subcommand is required": name it.
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || (argc > 1 && sub->get_name() == argv[1]);
+    }
+    if (argc > 1 && argv[1][0] != '-' && !known) {
+      std::cerr << "lgl: error: unknown command '" << argv[1] << "' (commands: " << names << "; lgl --help)\n";
+      return 2;
+    }
     if (app.exit(e) != 0) return 2;  // --help printed to standard output: checked below like any output
   } catch (const lgl::InputError& e) {
     std::cerr << "lgl: error: " << e.what() << "\n";

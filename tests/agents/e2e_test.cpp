@@ -152,6 +152,11 @@ TEST(Cli, RunWritesATraceAndRejectsBadInput) {
     EXPECT_EQ(status, 2) << opt << ": " << out;
     EXPECT_NE(out.find(std::string(opt).substr(0, std::string(opt).find(' '))), std::string::npos) << opt << ": " << out;
   }
+  // an unknown command is named, with the commands there are (CLI11 said only "A subcommand is required")
+  const auto [unknown, unknown_status] = lgl::run_command(std::string(LGL_CLI) + " bogus 2>&1");
+  EXPECT_EQ(unknown_status, 2);
+  EXPECT_NE(unknown.find("unknown command 'bogus'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("reason"), std::string::npos) << unknown;
   const auto [padded, padded_status] = lgl::run_command(std::string(LGL_CLI) + " run --agent idm-mobil --seed 010 2>&1");
   EXPECT_EQ(padded_status, 0) << padded;
   EXPECT_NE(padded.find("seed 10 "), std::string::npos) << padded;  // decimal ten, not octal eight

@@ -472,6 +472,30 @@ TEST(ExperimentRunner, AnEditedPreferenceFileIsAnotherConfig) {
   fs::remove_all(prefs);
 }
 
+// The DQN model is part of the header, but a run without the dqn agent on a file without DQN rows does not
+// depend on it: resuming with another --dqn-model is not refused (it was). With DQN rows it still is.
+TEST(ExperimentRunner, TheDqnModelMattersOnlyWhereDqnRowsAre) {
+  const fs::path out = fresh_dir("dqn_model");
+  ExperimentConfig c = small_config(out, 2);  // lgl, idm-mobil
+  EXPECT_EQ(run_experiment(c, fake_row).ran, 4);
+  ExperimentConfig d = c;
+  d.dqn_model = "other.pt";
+  d.episodes = 3;
+  const RunReport r = run_experiment(d, fake_row);
+  EXPECT_EQ(r.ran, 2);
+  EXPECT_EQ(r.skipped, 4);
+  ExperimentConfig e = d;
+  e.agents = {"lgl", "dqn"};
+  e.dqn_model = "third.pt";
+  try {
+    run_experiment(e, fake_row);
+    ADD_FAILURE() << "a dqn run on a file of another model was not refused";
+  } catch (const lgl::InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("written by another config (dqn_model"), std::string::npos) << err.what();
+  }
+  fs::remove_all(out);
+}
+
 TEST(ExperimentRunner, SecondWriterOfOneResultsFileIsRefused) {
   const fs::path out = fresh_dir("lock");
   ExperimentConfig c = small_config(out, 3);

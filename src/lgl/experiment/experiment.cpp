@@ -558,12 +558,29 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   if (!existing.header.is_null()) {
     if (!existing.header.is_object())
       throw InputError(fmt::format("{}: malformed header", path.string()));
+    // The DQN model only matters where DQN rows are, in the file or to come.
+    const auto has_dqn = [](const auto& list) { return std::any_of(list.begin(), list.end(), [](const auto& x) { return x == "dqn"; }); };
+    std::vector<std::string> file_agents;
+    for (const EpisodeRow& r : existing.rows) file_agents.push_back(r.agent);
+    const bool dqn_matters = has_dqn(config.agents) || has_dqn(file_agents);
     for (const auto& [key, value] : fp.items()) {
+      if (key == "dqn_model" && !dqn_matters) continue;
       const auto it = existing.header.find(key);
-      if (it == existing.header.end() || *it != value)
+      if (it == existing.header.end() || *it != value) {
+        // preference texts are long: name the sets that differ instead of printing them
+        std::string there = it == existing.header.end() ? "missing" : it->dump(), now = value.dump();
+        if (key == "preferences" && it != existing.header.end() && it->is_object() && value.is_object()) {
+          std::string names;
+          for (const auto& [name, text] : value.items())
+            if (!it->contains(name) || (*it)[name] != text) names += (names.empty() ? "" : ", ") + name;
+          for (const auto& [name, text] : it->items())
+            if (!value.contains(name)) names += (names.empty() ? "" : ", ") + name;
+          there = "other texts";
+          now = "these for " + names;
+        }
         throw InputError(fmt::format("{}: written by another config ({} = {} there, {} now); use another --out",
-                                     path.string(), key, it == existing.header.end() ? "missing" : it->dump(),
-                                     value.dump()));
+                                     path.string(), key, there, now));
+      }
     }
   }
   check_output_path((dir / "summary.json").string());  // written at the end: fail now, not after the episodes
