@@ -493,7 +493,23 @@ TEST(ExperimentRunner, TheDqnModelMattersOnlyWhereDqnRowsAre) {
   } catch (const lgl::InputError& err) {
     EXPECT_NE(std::string(err.what()).find("written by another config (dqn_model"), std::string::npos) << err.what();
   }
+  // a file with DQN rows: another model is refused even for a run without the dqn agent
+  const fs::path out2 = fresh_dir("dqn_model_rows");
+  ExperimentConfig f = small_config(out2, 1);
+  f.agents = {"dqn"};
+  f.dqn_model = "first.pt";
+  EXPECT_EQ(run_experiment(f, fake_row).ran, 1);
+  ExperimentConfig g = f;
+  g.agents = {"lgl"};
+  g.dqn_model = "second.pt";
+  try {
+    run_experiment(g, fake_row);
+    ADD_FAILURE() << "a file with DQN rows was resumed under another model";
+  } catch (const lgl::InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("written by another config (dqn_model"), std::string::npos) << err.what();
+  }
   fs::remove_all(out);
+  fs::remove_all(out2);
 }
 
 TEST(ExperimentRunner, SecondWriterOfOneResultsFileIsRefused) {
@@ -576,9 +592,16 @@ TEST(ExperimentSummaryDir, FilesOfAnotherHorizonOrWithOtherRowsOfOneEpisodeAreNo
   fs::copy_file(out / "c" / "results.jsonl", out / "dup" / "c.jsonl");
   const std::string m = summary_error(out / "dup");
   EXPECT_NE(m.find("seed 101 differs"), std::string::npos) << m;
-  // identical repeats (a copy of a file) are fine
+  // the same episodes run again (other wall times only) are fine
   fs::remove(out / "dup" / "c.jsonl");
-  fs::copy_file(out / "a" / "results.jsonl", out / "dup" / "copy.jsonl");
+  ExperimentConfig again = c;
+  again.out_dir = (out / "again").string();
+  run_experiment(again, [](const EpisodeSpec& s) {
+    EpisodeRow r = fake_row(s);
+    r.wall_time = 7.5;
+    return r;
+  });
+  fs::copy_file(out / "again" / "results.jsonl", out / "dup" / "again.jsonl");
   EXPECT_EQ(summary_error(out / "dup"), "");
   fs::remove_all(out);
 }

@@ -135,7 +135,7 @@ TEST(SimInitialStateJson, ParsesGoldenFormatAndRejectsBadFields) {
   bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "idm", "x": 0, "y": 0, "speed": 25}]})", "s.json.vehicles: need exactly one");
   // absurd but finite states (a position of 1e300 m made every distance 0)
   bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 1e300, "y": 0, "speed": 25}]})", "vehicles[0].x: must be within");
-  bad(R"({"lanes": 3, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 400, "speed": 25}]})", "vehicles[0].y: must be within");
+  bad(R"({"lanes": 3, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 1e300, "speed": 25}]})", "vehicles[0].y: must be within");
   bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 25, "width": 1e300}]})", "vehicles[0]: length/width");
   bad(R"({"lanes": 4, "vehicles": [{"id": 0, "kind": "ego", "x": 0, "y": 0, "speed": 25, "delta": -4}]})", "vehicles[0].delta");
 }

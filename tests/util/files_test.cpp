@@ -1,6 +1,8 @@
 // lgl/util/files: whole reads, and outputs that are complete or absent, also for devices and FIFOs.
 #include "lgl/util/files.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -161,9 +163,11 @@ TEST(Files, AtomicFileRemovesTemporariesOfDeadProcessesOnly) {
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   const std::string dead = p + ".part." + std::to_string(child);
   const std::string live = p + ".part." + std::to_string(::getppid());  // our parent runs
-  const std::string other = (d / "other.gif.part.1").string();           // another file's temporary
+  const std::string other = (d / "other.gif.part.").string() + std::to_string(child);  // another file's, dead pid
   const std::string not_a_pid = p + ".part.x1";
+  const std::string folder = p + ".part." + std::to_string(child) + "0";  // a folder named like one
   for (const std::string& f : {dead, live, other, not_a_pid}) std::ofstream(f) << "half";
+  fs::create_directories(folder);
   {
     lgl::AtomicFile f(p, ".part");
     std::ofstream(f.write_path()) << "whole";
@@ -173,5 +177,29 @@ TEST(Files, AtomicFileRemovesTemporariesOfDeadProcessesOnly) {
   EXPECT_TRUE(fs::exists(live));
   EXPECT_TRUE(fs::exists(other));
   EXPECT_TRUE(fs::exists(not_a_pid));
+  EXPECT_TRUE(fs::exists(folder));
   EXPECT_EQ(slurp(p), "whole");
+}
+
+// A writer holds an flock on its temporary, so a temporary of a pid that does not run here (another host or
+// PID namespace on a shared folder) is kept while its writer lives, and removed once it is gone.
+TEST(Files, AtomicFileKeepsTheTemporaryOfALiveWriterElsewhere) {
+  const fs::path d = fresh_dir("stale_locked");
+  const std::string p = (d / "trace.csv").string();
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  const std::string elsewhere = p + ".tmp." + std::to_string(child);  // its pid is not ours to see
+  std::ofstream(elsewhere) << "half";
+  const int fd = ::open(elsewhere.c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);  // as the writer elsewhere does (another open file description)
+  lgl::write_file_atomically(p, "one");
+  EXPECT_TRUE(fs::exists(elsewhere)) << "a locked temporary was removed";
+  ::close(fd);  // the writer is gone
+  lgl::write_file_atomically(p, "two");
+  EXPECT_FALSE(fs::exists(elsewhere));
+  EXPECT_EQ(slurp(p), "two");
 }

@@ -522,25 +522,30 @@ ResultsFile read_results(const std::string& path) {
 
 namespace {
 
-// An exclusive flock on the results directory for one run, taken before its results file is read, so that a
-// refused second run changes nothing (it used to cut a torn tail and write a header before checking).
-// Released when the descriptor is closed.
-class DirectoryLock {
+// An exclusive flock for one run, taken before its results file is read, so that a refused second run changes
+// nothing (it used to cut a torn tail and write a header before checking). It is held on a lock file beside
+// the results, `results.jsonl.lock`, never renamed or removed: a lock on the directory itself would not reach
+// an NFS server, and one on results.jsonl would be lost when a new header is renamed into place.
+class ResultsLock {
  public:
-  explicit DirectoryLock(const fs::path& dir) : fd_(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
-    if (fd_ < 0) throw InputError(fmt::format("out_dir: cannot open '{}': {}", dir.string(), std::strerror(errno)));
+  explicit ResultsLock(const fs::path& results) {
+    const fs::path path = results.string() + ".lock";
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError(fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
       ::close(fd_);
-      throw InputError(fmt::format("{}: another lgl experiment is writing it; use another --out",
-                                   (dir / "results.jsonl").string()));
+      if (err == EWOULDBLOCK)
+        throw InputError(fmt::format("{}: another lgl experiment is writing it; use another --out", results.string()));
+      throw InputError(fmt::format("{}: cannot lock: {}", path.string(), std::strerror(err)));
     }
   }
-  ~DirectoryLock() { ::close(fd_); }
-  DirectoryLock(const DirectoryLock&) = delete;
-  DirectoryLock& operator=(const DirectoryLock&) = delete;
+  ~ResultsLock() { ::close(fd_); }
+  ResultsLock(const ResultsLock&) = delete;
+  ResultsLock& operator=(const ResultsLock&) = delete;
 
  private:
-  int fd_;
+  int fd_ = -1;
 };
 
 }  // namespace
@@ -553,7 +558,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw InputError(fmt::format("out_dir: cannot create '{}': {}", dir.string(), ec.message()));
-  const DirectoryLock lock(dir);
+  const ResultsLock lock(path);
   ResultsFile existing = read_results(path.string());
   if (!existing.header.is_null()) {
     if (!existing.header.is_object())

@@ -787,10 +787,10 @@ void validate(const InitialState& s, const std::string& where) {
     if (w.target_speed > 100.0) throw InputError(fmt::format("{}.target_speed: must be at most 100 [m/s], got {}", at, w.target_speed));
     if (!(w.length > 0) || !(w.width > 0) || w.length > 100.0 || w.width > 100.0)
       throw InputError(at + ": length/width must be in (0, 100] [m]");
-    // plausible ranges: a position of 1e300 m lost the car's length to rounding (distance 0), and the
-    // widest road (16 lanes of 4 m) spans 64 m
+    // plausible ranges: a position of 1e300 m lost the car's length to rounding (distance 0); the lane width
+    // is the config's, not known here, so y is only kept far from such values
     if (std::abs(w.x) > 1e6) throw InputError(fmt::format("{}.x: must be within ±1e6 [m], got {}", at, w.x));
-    if (std::abs(w.y) > 100.0) throw InputError(fmt::format("{}.y: must be within ±100 [m], got {}", at, w.y));
+    if (std::abs(w.y) > 1e4) throw InputError(fmt::format("{}.y: must be within ±1e4 [m], got {}", at, w.y));
     if (!(w.delta > 0.0) || w.delta > 100.0) throw InputError(fmt::format("{}.delta: must be in (0, 100], got {}", at, w.delta));
     if (w.lane < -1 || w.lane >= s.lanes) throw InputError(fmt::format("{}.lane: out of range, got {}", at, w.lane));
     if (w.target_lane < -1 || w.target_lane >= s.lanes)

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -43,8 +44,10 @@ void check_output_path(const std::string& path) {
 
 namespace {
 
-// Removes the temporaries "<target><suffix>.<pid>" of earlier processes that are gone (killed before their
-// destructor ran, e.g. by SIGKILL or SIGINT). A live pid's file is kept: another program may be writing it.
+// Removes the temporaries "<target><suffix>.<pid>" that no writer holds any more: left by a process killed
+// before its destructor ran (SIGKILL, SIGINT). A writer holds an flock on its temporary (AtomicFile), so a
+// temporary whose lock can be taken is orphaned, whichever host or PID namespace wrote it; and the pid must
+// not run here (a temporary of an older lgl that took no lock). Only regular files, never links or folders.
 void remove_stale_temporaries(const std::string& target, std::string_view suffix) {
   const fs::path t(target);
   const std::string prefix = t.filename().string() + std::string(suffix) + ".";
@@ -55,8 +58,17 @@ void remove_stale_temporaries(const std::string& target, std::string_view suffix
     if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
     const std::string digits = name.substr(prefix.size());
     if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::error_code type_ec;
+    if (!fs::is_regular_file(fs::symlink_status(it->path(), type_ec))) continue;
     const pid_t pid = static_cast<pid_t>(std::stol(digits));
-    if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    const int fd = ::open(it->path().c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      std::error_code rm_ec;
+      fs::remove(it->path(), rm_ec);
+    }
+    ::close(fd);
   }
 }
 
@@ -76,11 +88,18 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix) : path_(s
   const bool in_place = (fs::exists(st) && !fs::is_regular_file(st)) || target_.rfind("/proc/", 0) == 0;
   // unique per process, so that two programs writing the same output do not share a temporary
   write_path_ = in_place ? target_ : fmt::format("{}{}.{}", target_, temp_suffix, ::getpid());
-  if (!in_place) remove_stale_temporaries(target_, temp_suffix);
+  if (!in_place) {
+    remove_stale_temporaries(target_, temp_suffix);
+    // Held while this object lives, so that no other writer takes the temporary for an orphan; the producer
+    // (this process or a child such as ffmpeg) writes through its own descriptor.
+    lock_fd_ = ::open(write_path_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+    if (lock_fd_ >= 0) ::flock(lock_fd_, LOCK_EX | LOCK_NB);
+  }
 }
 
 AtomicFile::~AtomicFile() {
   if (!committed_ && write_path_ != target_) std::remove(write_path_.c_str());
+  if (lock_fd_ >= 0) ::close(lock_fd_);
 }
 
 void AtomicFile::commit() {

@@ -40,6 +40,7 @@ class AtomicFile {
   std::string target_;
   std::string write_path_;
   bool committed_ = false;
+  int lock_fd_ = -1;  ///< an flock on the temporary while this object lives (see remove_stale_temporaries)
 };
 
 /// Writes all of `content` to the open descriptor `fd` (retrying short writes and EINTR); 0, or the errno of
