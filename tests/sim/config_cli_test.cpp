@@ -141,7 +141,10 @@ TEST(SimInitialStateJson, ParsesGoldenFormatAndRejectsBadFields) {
 }
 
 int run(const std::string& args, std::string* err = nullptr) {
-  const std::string log = ::testing::TempDir() + "lgl_sim_err.txt";
+  // one log per test: ctest runs the tests of this binary in parallel processes, and a shared log file let
+  // one test read another's stderr
+  const std::string log = ::testing::TempDir() + "lgl_sim_err_" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
   const int rc = std::system((std::string(LGL_CLI) + " " + args + " 2>" + log + " >/dev/null").c_str());
   if (err) {
     std::ifstream in(log);
