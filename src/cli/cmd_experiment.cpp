@@ -114,7 +114,8 @@ void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
   }
   cmd->add_option("--densities", a.densities,
                   preferences ? "comma list of densities [1.0]" : "comma list of densities [1.0,0.5]");
-  cmd->add_option("--out", a.out, preferences ? "output directory [out/preferences]" : "output directory [out/table1]");
+  cmd->add_option("--out", a.out, preferences ? "output directory [out/preferences]" : "output directory [out/table1]")
+      ->check(non_empty_path());
   cmd->add_option("--jobs", a.jobs, "episodes run in parallel [1]")->transform(decimal_integer());
   cmd->add_option("--duration", a.duration, "episode length [s] [60]");
   cmd->add_option("--horizon", a.horizon, fmt::format("LGL reasoning horizon H [steps] [{}]", agents::kLglHorizon))

@@ -205,7 +205,8 @@ void add_sim_commands(CLI::App& app) {
                           ->transform(decimal_integer())
                           ->check(non_negative_int64())
                           ->each([opts](const std::string&) { opts->seed_given = true; });
-  CLI::Option* trace = cmd->add_option("--trace", opts->trace, "write frame,id,x,y,heading,speed,lane,crashed CSV here");
+  CLI::Option* trace = cmd->add_option("--trace", opts->trace, "write frame,id,x,y,heading,speed,lane,crashed CSV here")
+                           ->check(non_empty_path());
   CLI::Option* controller =
       cmd->add_option("--controller", opts->controller, "ego controller: idle (meta IDLE) | idm")
           ->check(CLI::IsMember({"idle", "idm"}));

@@ -23,16 +23,26 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // An unknown command word is left over, and CLI11 says only "A subcommand is required": name it.
-    std::string names;
-    bool known = false;
-    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
-      names += (names.empty() ? "" : ", ") + sub->get_name();
-      known = known || (argc > 1 && sub->get_name() == argv[1]);
-    }
-    if (argc > 1 && argv[1][0] != '-' && !known) {
-      std::cerr << "lgl: error: unknown command '" << argv[1] << "' (commands: " << names << "; lgl --help)\n";
-      return 2;
+    // An unknown command word is left over, and CLI11 says only "A subcommand is required": name it, at the
+    // top level (`lgl bogus`) and one level down (`lgl experiment bogus`).
+    const CLI::App* parent = &app;
+    std::string path = "lgl";
+    for (int k = 1; k < argc && k <= 2 && argv[k][0] != '-'; ++k) {
+      const auto subs = parent->get_subcommands([](const CLI::App*) { return true; });
+      if (subs.empty()) break;
+      std::string names;
+      const CLI::App* match = nullptr;
+      for (const CLI::App* sub : subs) {
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+        if (sub->get_name() == argv[k]) match = sub;
+      }
+      if (!match) {
+        std::cerr << "lgl: error: unknown command '" << path << " " << argv[k] << "' (commands: " << names << "; "
+                  << path << " --help)\n";
+        return 2;
+      }
+      parent = match;
+      path += std::string(" ") + argv[k];
     }
     if (app.exit(e) != 0) return 2;  // --help printed to standard output: checked below like any output
   } catch (const lgl::InputError& e) {

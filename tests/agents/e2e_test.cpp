@@ -155,8 +155,15 @@ TEST(Cli, RunWritesATraceAndRejectsBadInput) {
   // an unknown command is named, with the commands there are (CLI11 said only "A subcommand is required")
   const auto [unknown, unknown_status] = lgl::run_command(std::string(LGL_CLI) + " bogus 2>&1");
   EXPECT_EQ(unknown_status, 2);
-  EXPECT_NE(unknown.find("unknown command 'bogus'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("unknown command 'lgl bogus'"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("reason"), std::string::npos) << unknown;
+  const auto [unknown2, unknown2_status] = lgl::run_command(std::string(LGL_CLI) + " experiment bogus 2>&1");
+  EXPECT_EQ(unknown2_status, 2);
+  EXPECT_NE(unknown2.find("unknown command 'lgl experiment bogus' (commands: table1, preferences, summary"),
+            std::string::npos) << unknown2;
+  const auto [no_trace, no_trace_status] = lgl::run_command(std::string(LGL_CLI) + " sim --seed 1 --trace '' 2>&1");
+  EXPECT_EQ(no_trace_status, 2);
+  EXPECT_NE(no_trace.find("--trace: empty path"), std::string::npos) << no_trace;
   const auto [padded, padded_status] = lgl::run_command(std::string(LGL_CLI) + " run --agent idm-mobil --seed 010 2>&1");
   EXPECT_EQ(padded_status, 0) << padded;
   EXPECT_NE(padded.find("seed 10 "), std::string::npos) << padded;  // decimal ten, not octal eight
