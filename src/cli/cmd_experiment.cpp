@@ -51,6 +51,7 @@ std::vector<double> parse_densities(const std::string& text) {
     std::size_t used = 0;
     double d = NAN;
     try {
+      if (!is_decimal_number(item)) throw std::invalid_argument("not decimal");
       d = std::stod(item, &used);
     } catch (const std::exception&) {
       used = 0;
@@ -117,7 +118,7 @@ void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
   cmd->add_option("--out", a.out, preferences ? "output directory [out/preferences]" : "output directory [out/table1]")
       ->check(non_empty_path());
   cmd->add_option("--jobs", a.jobs, "episodes run in parallel [1]")->transform(decimal_integer());
-  cmd->add_option("--duration", a.duration, "episode length [s] [60]");
+  cmd->add_option("--duration", a.duration, "episode length [s] [60]")->transform(decimal_number());
   cmd->add_option("--horizon", a.horizon, fmt::format("LGL reasoning horizon H [steps] [{}]", agents::kLglHorizon))
       ->transform(decimal_integer());
   if (!preferences) {

@@ -67,7 +67,8 @@ void add_reason_commands(CLI::App& app) {
   sub->add_flag("--print-program", opt->print_program, "print the ASP program instead of solving");
   sub->add_option("--horizon", opt->horizon, "longest scenario H [steps] (default 12 or the input's horizon)")
       ->transform(decimal_integer());
-  sub->add_option("--time-budget", opt->time_budget, "time budget of the call [s] (default 0.020; <= 0: none)");
+  sub->add_option("--time-budget", opt->time_budget, "time budget of the call [s] (default 0.020; <= 0: none)")
+      ->transform(decimal_number());
   sub->callback([opt] { run_reason(*opt); });
 }
 

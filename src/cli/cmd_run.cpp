@@ -159,12 +159,15 @@ void add_run_commands(CLI::App& app) {
   run_cmd->add_option("--agent", opt->agent, "lgl | lattice | idm-mobil | dqn (runs lgl-dqn)")
       ->check(CLI::IsMember({"lgl", "lattice", "idm-mobil", "dqn"}))
       ->capture_default_str();
-  run_cmd->add_option("--density", opt->density, "vehicles density (paper: 1.0 high, 0.5 low)")->capture_default_str();
+  run_cmd->add_option("--density", opt->density, "vehicles density (paper: 1.0 high, 0.5 low)")
+      ->transform(decimal_number())
+      ->capture_default_str();
   run_cmd->add_option("--seed", opt->seed, "episode seed")->transform(decimal_integer())->check(non_negative_int64())->capture_default_str();
   CLI::Option* out = run_cmd->add_option("--out", opt->out, "directory for trace.csv (and drawings); not for dqn")
                          ->check(non_empty_path());
   run_cmd->add_option("--time-budget", opt->time_budget,
                       "LGL: wall-clock budget of one reasoning call [s]; <= 0 = none (deterministic)")
+      ->transform(decimal_number())
       ->capture_default_str();
   run_cmd->add_option("--horizon", opt->horizon, "LGL: reasoning horizon H [steps]")
       ->transform(decimal_integer())
@@ -174,7 +177,9 @@ void add_run_commands(CLI::App& app) {
       ->capture_default_str();
   run_cmd->add_flag("--no-commit", opt->no_commit, "LGL: do not commit to a started lane change (re-reason on any snapshot change)");
   run_cmd->add_flag("--no-hold", opt->no_hold, "LGL: on fallback use IDM lane keeping only, not the last trajectory");
-  run_cmd->add_option("--w3", opt->w3, "LGL: weight of U_cons (consistency) in the ranking")->capture_default_str();
+  run_cmd->add_option("--w3", opt->w3, "LGL: weight of U_cons (consistency) in the ranking")
+      ->transform(decimal_number())
+      ->capture_default_str();
   run_cmd->add_option("--model", opt->model, "dqn: model file from train-dqn (the run is done by lgl-dqn)");
   CLI::Option* episodes = run_cmd->add_option("--episodes", opt->episodes, "dqn: episodes to run (lgl-dqn)")->transform(decimal_integer());
   // `--agent dqn` hands the whole command line to lgl-dqn (libtorch stays out of lgl); its other

@@ -30,4 +30,12 @@ inline CLI::Validator decimal_integer() {
       "DECIMAL");
 }
 
+/// Floating-point options are decimal too: CLI11 converts with strtod, so "0x10" was 16 s and "0x1p-1" a
+/// density of 0.5. "inf" and "nan" are refused here as well (no option takes them).
+inline CLI::Validator decimal_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string { return is_decimal_number(text) ? "" : "not a decimal number: " + text; },
+      "DECIMAL");
+}
+
 }  // namespace lgl::cli

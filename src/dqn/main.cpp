@@ -49,8 +49,8 @@ void add_env_options(CLI::App* cmd, EnvOptions& o, const std::string& default_en
                   "highway-v0 (40 s, IDM, 1 Hz) | paper (the paper's experiment: 60 s, NDE traffic; DQN decides at 1 Hz)")
       ->capture_default_str();
   cmd->add_option("--config", o.config, "Simulator config YAML (replaces the --env base config)");
-  cmd->add_option("--density", o.density, "Traffic density (HighwayEnv vehicles_density)")->capture_default_str();
-  cmd->add_option("--duration", o.duration, "Episode length [s] (default: the env's)");
+  cmd->add_option("--density", o.density, "Traffic density (HighwayEnv vehicles_density)")->transform(lgl::cli::decimal_number())->capture_default_str();
+  cmd->add_option("--duration", o.duration, "Episode length [s] (default: the env's)")->transform(lgl::cli::decimal_number());
   cmd->add_option("--traffic", o.traffic, "Traffic model idm | nde (default: the env's)");
 }
 

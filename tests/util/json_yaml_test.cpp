@@ -121,3 +121,9 @@ TEST(YamlScalar, IntegersAreDecimalAndMustFit) {
   EXPECT_DOUBLE_EQ(lgl::yaml_scalar<double>(doc["h"], "h", "a number"), 2.5);
   EXPECT_DOUBLE_EQ(lgl::yaml_scalar<double>(doc["a"], "a", "a number"), 10.0);
 }
+
+TEST(DecimalNumber, OnlyPlainDecimalNumbers) {
+  for (const char* ok : {"1", "-2.5", "+.5", "5.", "1e3", "2.5E-3", "0"}) EXPECT_TRUE(lgl::is_decimal_number(ok)) << ok;
+  for (const char* bad : {"", "-", ".", "e3", "1e", "1e+", "0x10", "0x1p-1", "inf", "nan", "1.2.3", " 1", "1 ", "1e3.5"})
+    EXPECT_FALSE(lgl::is_decimal_number(bad)) << bad;
+}

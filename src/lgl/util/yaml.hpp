@@ -19,6 +19,10 @@ YAML::Node parse_yaml(std::string_view text, const std::string& source);
 /// True if `text` is a decimal integer: an optional sign ('-' only if `allow_minus`) and digits.
 [[nodiscard]] bool is_decimal_integer(std::string_view text, bool allow_minus);
 
+/// True if `text` is a decimal number: an optional sign, digits with at most one '.', at least one digit, and
+/// an optional exponent ('e' or 'E', an optional sign, digits). Not hex floats, "inf" or "nan".
+[[nodiscard]] bool is_decimal_number(std::string_view text);
+
 /// A scalar of type T; throws InputError "<where>: expected <what>, got '<text>'" otherwise. Integers must be
 /// decimal and fit T: yaml-cpp alone reads "010" as 8 and "0x10" as 16.
 template <class T>
