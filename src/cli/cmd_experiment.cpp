@@ -103,10 +103,8 @@ void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
   cmd->add_option("--config", a.config_file,
                   preferences ? "experiment YAML (e.g. config/experiment_preferences.yaml); flags override it"
                               : "experiment YAML (e.g. config/experiment_table1.yaml); flags override it");
-  cmd->add_option("--episodes", a.episodes, "episodes per agent, density (and preference) [paper: 64; preferences: 10]")
-      ->transform(decimal_integer());
+  cmd->add_option("--episodes", a.episodes, "episodes per agent, density (and preference) [paper: 64; preferences: 10]");
   cmd->add_option("--seed", a.seed, "seed of the first episode; episode i uses seed + i [default 1]")
-      ->transform(decimal_integer())
       ->check(non_negative_int64());
   if (preferences) {
     cmd->add_option("--preferences", a.preferences, "comma list: none,pf1,...,pf5 (files <preferences_dir>/NAME.pref)");
@@ -117,10 +115,9 @@ void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
                   preferences ? "comma list of densities [1.0]" : "comma list of densities [1.0,0.5]");
   cmd->add_option("--out", a.out, preferences ? "output directory [out/preferences]" : "output directory [out/table1]")
       ->check(non_empty_path());
-  cmd->add_option("--jobs", a.jobs, "episodes run in parallel [1]")->transform(decimal_integer());
-  cmd->add_option("--duration", a.duration, "episode length [s] [60]")->transform(decimal_number());
-  cmd->add_option("--horizon", a.horizon, fmt::format("LGL reasoning horizon H [steps] [{}]", agents::kLglHorizon))
-      ->transform(decimal_integer());
+  cmd->add_option("--jobs", a.jobs, "episodes run in parallel [1]");
+  cmd->add_option("--duration", a.duration, "episode length [s] [60]");
+  cmd->add_option("--horizon", a.horizon, fmt::format("LGL reasoning horizon H [steps] [{}]", agents::kLglHorizon));
   if (!preferences) {
     cmd->add_option("--dqn-model", a.dqn_model, "dqn: model file, {density} -> 1.0 / 0.5 [models/dqn_density{density}.pt]");
     cmd->add_option("--dqn-binary", a.dqn_binary, "dqn: the lgl-dqn program [next to lgl]");

@@ -82,7 +82,6 @@ void add_formula_commands(CLI::App& app) {
   eval->add_option("--scenario", eval_opts->scenario, "Scenario JSON file (format: docs/htsl.md), '-' for stdin")
       ->required();
   eval->add_option("--step", eval_opts->step, "Step at which to evaluate (default 0)")
-      ->transform(decimal_integer())
       ->check(non_negative_int64());
   eval->add_option("formula", eval_opts->formula, "The HTSL formula")->required();
   eval->callback([eval_opts] { run_eval(*eval_opts); });

@@ -65,10 +65,8 @@ void add_reason_commands(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("reason", "Scenario reasoning: distinct goal-reaching next snapshots (JSON in, JSON out)");
   sub->add_option("file", opt->file, "input JSON file, '-' for stdin")->capture_default_str();
   sub->add_flag("--print-program", opt->print_program, "print the ASP program instead of solving");
-  sub->add_option("--horizon", opt->horizon, "longest scenario H [steps] (default 12 or the input's horizon)")
-      ->transform(decimal_integer());
-  sub->add_option("--time-budget", opt->time_budget, "time budget of the call [s] (default 0.020; <= 0: none)")
-      ->transform(decimal_number());
+  sub->add_option("--horizon", opt->horizon, "longest scenario H [steps] (default 12 or the input's horizon)");
+  sub->add_option("--time-budget", opt->time_budget, "time budget of the call [s] (default 0.020; <= 0: none)");
   sub->callback([opt] { run_reason(*opt); });
 }
 

@@ -160,17 +160,14 @@ void add_run_commands(CLI::App& app) {
       ->check(CLI::IsMember({"lgl", "lattice", "idm-mobil", "dqn"}))
       ->capture_default_str();
   run_cmd->add_option("--density", opt->density, "vehicles density (paper: 1.0 high, 0.5 low)")
-      ->transform(decimal_number())
       ->capture_default_str();
-  run_cmd->add_option("--seed", opt->seed, "episode seed")->transform(decimal_integer())->check(non_negative_int64())->capture_default_str();
+  run_cmd->add_option("--seed", opt->seed, "episode seed")->check(non_negative_int64())->capture_default_str();
   CLI::Option* out = run_cmd->add_option("--out", opt->out, "directory for trace.csv (and drawings); not for dqn")
                          ->check(non_empty_path());
   run_cmd->add_option("--time-budget", opt->time_budget,
                       "LGL: wall-clock budget of one reasoning call [s]; <= 0 = none (deterministic)")
-      ->transform(decimal_number())
       ->capture_default_str();
   run_cmd->add_option("--horizon", opt->horizon, "LGL: reasoning horizon H [steps]")
-      ->transform(decimal_integer())
       ->capture_default_str();
   run_cmd->add_option("--lane-scope", opt->lane_scope,
                       "LGL: cars bounding the guidance area: all (spec) | nearby (current/target lane +-1)")
@@ -178,10 +175,9 @@ void add_run_commands(CLI::App& app) {
   run_cmd->add_flag("--no-commit", opt->no_commit, "LGL: do not commit to a started lane change (re-reason on any snapshot change)");
   run_cmd->add_flag("--no-hold", opt->no_hold, "LGL: on fallback use IDM lane keeping only, not the last trajectory");
   run_cmd->add_option("--w3", opt->w3, "LGL: weight of U_cons (consistency) in the ranking")
-      ->transform(decimal_number())
       ->capture_default_str();
   run_cmd->add_option("--model", opt->model, "dqn: model file from train-dqn (the run is done by lgl-dqn)");
-  CLI::Option* episodes = run_cmd->add_option("--episodes", opt->episodes, "dqn: episodes to run (lgl-dqn)")->transform(decimal_integer());
+  CLI::Option* episodes = run_cmd->add_option("--episodes", opt->episodes, "dqn: episodes to run (lgl-dqn)");
   // `--agent dqn` hands the whole command line to lgl-dqn (libtorch stays out of lgl); its other
   // options (--env, --config, --duration, --traffic, --quiet) are accepted only for that agent.
   run_cmd->allow_extras();
@@ -203,11 +199,10 @@ void add_run_commands(CLI::App& app) {
 
   auto demo = std::make_shared<RunOptions>();
   CLI::App* demo_cmd = app.add_subcommand("demo", "one 60 s LGL+Lattice episode at density 1.0; writes out/demo/");
-  demo_cmd->add_option("--seed", demo->seed, "episode seed")->transform(decimal_integer())->check(non_negative_int64())->capture_default_str();
+  demo_cmd->add_option("--seed", demo->seed, "episode seed")->check(non_negative_int64())->capture_default_str();
   demo->out = "out/demo";  // before the option, so that --help shows it
   demo_cmd->add_option("--out", demo->out, "output directory")->check(non_empty_path())->capture_default_str();
   demo_cmd->add_option("--horizon", demo->horizon, "reasoning horizon H [steps]")
-      ->transform(decimal_integer())
       ->capture_default_str();
   demo_cmd->callback([demo] { run(*demo); });
 }

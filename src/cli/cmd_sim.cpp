@@ -202,7 +202,6 @@ void add_sim_commands(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("sim", "Run a highway episode and write a per-frame trace");
   cmd->add_option("--config", opts->config, "SimConfig YAML file (config/sim.yaml)");
   CLI::Option* seed = cmd->add_option("--seed", opts->seed, "episode seed (default: the config's)")
-                          ->transform(decimal_integer())
                           ->check(non_negative_int64())
                           ->each([opts](const std::string&) { opts->seed_given = true; });
   CLI::Option* trace = cmd->add_option("--trace", opts->trace, "write frame,id,x,y,heading,speed,lane,crashed CSV here")
@@ -212,14 +211,13 @@ void add_sim_commands(CLI::App& app) {
           ->check(CLI::IsMember({"idle", "idm"}));
   CLI::Option* init = cmd->add_option("--init", opts->init, "start from an exact state JSON (golden-trace format)");
   CLI::Option* steps = cmd->add_option("--steps", opts->steps, "number of simulation frames to run (required with --init)")
-                           ->transform(decimal_integer())
                            ->check(CLI::Range(0, std::numeric_limits<int>::max()));
   CLI::Option* action =
       cmd->add_option("--ego-action", opts->ego_action, "hold this continuous ego command ACC,STEER [m/s^2, rad]");
   CLI::Option* f32 = cmd->add_flag("--float32-action", opts->float32_action,
                                    "quantise the ego command like HighwayEnv's float32 ContinuousAction (+-5 m/s^2, +-pi/4)");
   CLI::Option* calibrate = cmd->add_flag("--calibrate", opts->calibrate, "print traffic statistics beside the NDE targets");
-  CLI::Option* episodes = cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate")->transform(decimal_integer());
+  CLI::Option* episodes = cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate");
   // Options a mode does not use are errors, not silently ignored.
   for (CLI::Option* o : {trace, controller, init, steps, action, f32}) calibrate->excludes(o);
   init->excludes(seed);  // (--controller drives the ego when neither the file nor --ego-action gives a command)

@@ -34,7 +34,6 @@ struct IncompleteResult : std::runtime_error {
 /// Seeds and step numbers: 0 .. 2^63-1 (a negative one would wrap when stored unsigned).
 inline CLI::Range non_negative_int64() { return CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()); }
 
-
 void add_formula_commands(CLI::App& app);  // cmd_formula.cpp: lgl formula check|eval
 void add_reason_commands(CLI::App& app);  // cmd_reason.cpp: lgl reason
 void add_dqn_commands(CLI::App& app);  // cmd_dqn.cpp: lgl train-dqn (execs lgl-dqn)

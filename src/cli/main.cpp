@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   lgl::cli::add_dqn_commands(app);
   lgl::cli::add_run_commands(app);
   lgl::cli::add_experiment_commands(app);
+  lgl::cli::make_numbers_decimal(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

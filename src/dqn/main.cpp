@@ -49,8 +49,8 @@ void add_env_options(CLI::App* cmd, EnvOptions& o, const std::string& default_en
                   "highway-v0 (40 s, IDM, 1 Hz) | paper (the paper's experiment: 60 s, NDE traffic; DQN decides at 1 Hz)")
       ->capture_default_str();
   cmd->add_option("--config", o.config, "Simulator config YAML (replaces the --env base config)");
-  cmd->add_option("--density", o.density, "Traffic density (HighwayEnv vehicles_density)")->transform(lgl::cli::decimal_number())->capture_default_str();
-  cmd->add_option("--duration", o.duration, "Episode length [s] (default: the env's)")->transform(lgl::cli::decimal_number());
+  cmd->add_option("--density", o.density, "Traffic density (HighwayEnv vehicles_density)")->capture_default_str();
+  cmd->add_option("--duration", o.duration, "Episode length [s] (default: the env's)");
   cmd->add_option("--traffic", o.traffic, "Traffic model idm | nde (default: the env's)");
 }
 
@@ -259,11 +259,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   TrainArgs ta;
   auto* tr = app.add_subcommand("train-dqn", "Train a DQN agent; progress on stderr; checkpoints every K steps");
-  tr->add_option("--steps", ta.steps, "Total env steps (decisions)")->transform(lgl::cli::decimal_integer())->capture_default_str();
-  tr->add_option("--seed", ta.seed, "Seed of weights, exploration, replay sampling and episodes")->transform(lgl::cli::decimal_integer())->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
+  tr->add_option("--steps", ta.steps, "Total env steps (decisions)")->capture_default_str();
+  tr->add_option("--seed", ta.seed, "Seed of weights, exploration, replay sampling and episodes")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
   tr->add_option("--out", ta.out, "Model file to write (network only)")->required();
   tr->add_option("--checkpoint", ta.checkpoint, "Checkpoint file (default: <out>.ckpt)");
-  tr->add_option("--checkpoint-every", ta.checkpoint_every, "Env steps between checkpoints")->transform(lgl::cli::decimal_integer())->capture_default_str();
+  tr->add_option("--checkpoint-every", ta.checkpoint_every, "Env steps between checkpoints")->capture_default_str();
   tr->add_option("--resume", ta.resume, "Resume from this checkpoint");
   tr->add_flag("--quiet", ta.quiet, "No progress bar");
   add_env_options(tr, ta.env, "highway-v0");
@@ -271,13 +271,14 @@ int main(int argc, char** argv) {
   auto* rn = app.add_subcommand("run", "Evaluate the greedy DQN policy (or a baseline) and print metrics");
   rn->add_option("--agent", ra.agent, "dqn | dqn-untrained | random")->capture_default_str();
   rn->add_option("--model", ra.model, "Model file from train-dqn");
-  rn->add_option("--seed", ra.seed, "Seed of the first episode (episode i uses seed + i)")->transform(lgl::cli::decimal_integer())->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
-  rn->add_option("--episodes", ra.episodes, "Episodes to run")->transform(lgl::cli::decimal_integer())->capture_default_str();
+  rn->add_option("--seed", ra.seed, "Seed of the first episode (episode i uses seed + i)")->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
+  rn->add_option("--episodes", ra.episodes, "Episodes to run")->capture_default_str();
   rn->add_flag("--quiet", ra.quiet, "Summary line only");
   rn->add_flag("--row-json", ra.row_json, "Print the episode as one `lgl experiment` result row (JSON line) only");
   add_env_options(rn, ra.env, "paper");
   int rc = 0;
   try {
+    lgl::cli::make_numbers_decimal(app);
     app.parse(argc, argv);
     rc = app.got_subcommand(tr) ? train(ta) : run(ra);
   } catch (const CLI::ParseError& e) {

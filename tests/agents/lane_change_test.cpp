@@ -150,8 +150,10 @@ TEST(LaneChange, LglEgoLeavesALaneBlockedByACrash) {
   EXPECT_GT(obs.ego.x, crash_x + 100.0) << "the ego stayed behind the crash";
 }
 
-// Drives `agent` to the end of the episode; returns the frames that broke R0.
-int drive_to_end(sim::Simulator& simulator, agents::Agent& agent) {
+// Resets `agent` and drives it to the end of the episode, expecting no crash and no R0 frame; returns the
+// last observation.
+sim::Observation drive_cleanly_to_end(sim::Simulator& simulator, agents::Agent& agent) {
+  agent.reset();
   sim::Observation obs;
   int rss_frames = 0;
   while (!simulator.done()) {
@@ -159,7 +161,10 @@ int drive_to_end(sim::Simulator& simulator, agents::Agent& agent) {
     simulator.step(agent.act(obs));
     rss_frames += simulator.frame_metrics().rss_violation ? 1 : 0;
   }
-  return rss_frames;
+  EXPECT_FALSE(simulator.crashed());
+  EXPECT_EQ(rss_frames, 0);
+  simulator.observe(obs);
+  return obs;
 }
 
 // On one lane, at 15 m/s behind a car `ahead` [m] away (centre to centre) that moves at `leader_speed` and
@@ -175,12 +180,7 @@ double standstill_gap(double ahead, double leader_speed, double standoff, double
   p.guidance.standoff.gap = standoff;
   p.emergency.standoff.gap = emergency_gap;
   agents::LglLatticeAgent agent(p);
-  agent.reset();
-  const int rss_frames = drive_to_end(simulator, agent);
-  sim::Observation obs;
-  EXPECT_FALSE(simulator.crashed());
-  EXPECT_EQ(rss_frames, 0);
-  simulator.observe(obs);
+  const sim::Observation obs = drive_cleanly_to_end(simulator, agent);
   EXPECT_LT(obs.ego.speed, 0.1);
   return obs.others.at(0).x - obs.ego.x - 0.5 * (obs.others.at(0).length + obs.ego.length);
 }
@@ -207,12 +207,7 @@ TEST(LaneChange, AnEgoStopsWithRoomToPullOutBehindAStoppedCar) {
 TEST(LaneChange, AnEgoStoppedAtTheStandoffPullsOutAroundAStoppedCar) {
   sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 129.0, 1, 0.0)});
   agents::LglLatticeAgent agent = deterministic_lgl();
-  agent.reset();
-  const int rss_frames = drive_to_end(simulator, agent);
-  sim::Observation obs;
-  ASSERT_FALSE(simulator.crashed());
-  EXPECT_EQ(rss_frames, 0);
-  simulator.observe(obs);
+  const sim::Observation obs = drive_cleanly_to_end(simulator, agent);
   EXPECT_GT(obs.ego.x, obs.others.at(0).x + 50.0) << "the ego stayed behind the stopped car";
 }
 

@@ -472,6 +472,16 @@ TEST(ExperimentRunner, AnEditedPreferenceFileIsAnotherConfig) {
   fs::remove_all(prefs);
 }
 
+// The InputError message of run_experiment(c, fake_row), "" if it runs.
+std::string run_error(const ExperimentConfig& c) {
+  try {
+    run_experiment(c, fake_row);
+  } catch (const lgl::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // The DQN model is part of the header, but a run without the dqn agent on a file without DQN rows does not
 // depend on it: resuming with another --dqn-model is not refused (it was). With DQN rows it still is.
 TEST(ExperimentRunner, TheDqnModelMattersOnlyWhereDqnRowsAre) {
@@ -487,12 +497,8 @@ TEST(ExperimentRunner, TheDqnModelMattersOnlyWhereDqnRowsAre) {
   ExperimentConfig e = d;
   e.agents = {"lgl", "dqn"};
   e.dqn_model = "third.pt";
-  try {
-    run_experiment(e, fake_row);
-    ADD_FAILURE() << "a dqn run on a file of another model was not refused";
-  } catch (const lgl::InputError& err) {
-    EXPECT_NE(std::string(err.what()).find("written by another config (dqn_model"), std::string::npos) << err.what();
-  }
+  const std::string refused = "written by another config (dqn_model";
+  EXPECT_NE(run_error(e).find(refused), std::string::npos) << run_error(e);  // a dqn run on another model's file
   // a file with DQN rows: another model is refused even for a run without the dqn agent
   const fs::path out2 = fresh_dir("dqn_model_rows");
   ExperimentConfig f = small_config(out2, 1);
@@ -502,12 +508,7 @@ TEST(ExperimentRunner, TheDqnModelMattersOnlyWhereDqnRowsAre) {
   ExperimentConfig g = f;
   g.agents = {"lgl"};
   g.dqn_model = "second.pt";
-  try {
-    run_experiment(g, fake_row);
-    ADD_FAILURE() << "a file with DQN rows was resumed under another model";
-  } catch (const lgl::InputError& err) {
-    EXPECT_NE(std::string(err.what()).find("written by another config (dqn_model"), std::string::npos) << err.what();
-  }
+  EXPECT_NE(run_error(g).find(refused), std::string::npos) << run_error(g);
   fs::remove_all(out);
   fs::remove_all(out2);
 }

@@ -57,6 +57,14 @@ std::string write_error(F&& fn) {
   return "";
 }
 
+// A pid that is not running: that of a child that has exited and been reaped (-1 if fork or wait failed).
+pid_t exited_pid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  return child > 0 && ::waitpid(child, &status, 0) == child ? child : -1;
+}
+
 }  // namespace
 
 TEST(Files, WriteReplacesTheFileWholeAndLeavesNoTemporary) {
@@ -155,12 +163,8 @@ TEST(Files, ReadFileNamesTheFileItCannotRead) {
 TEST(Files, AtomicFileRemovesTemporariesOfDeadProcessesOnly) {
   const fs::path d = fresh_dir("stale");
   const std::string p = (d / "demo.gif").string();
-  // a pid that is not running: a child that has exited and been reaped
-  const pid_t child = ::fork();
-  if (child == 0) ::_exit(0);
+  const pid_t child = exited_pid();
   ASSERT_GT(child, 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(child, &status, 0), child);
   const std::string dead = p + ".part." + std::to_string(child);
   const std::string live = p + ".part." + std::to_string(::getppid());  // our parent runs
   const std::string other = (d / "other.gif.part.").string() + std::to_string(child);  // another file's, dead pid
@@ -186,11 +190,8 @@ TEST(Files, AtomicFileRemovesTemporariesOfDeadProcessesOnly) {
 TEST(Files, AtomicFileKeepsTheTemporaryOfALiveWriterElsewhere) {
   const fs::path d = fresh_dir("stale_locked");
   const std::string p = (d / "trace.csv").string();
-  const pid_t child = ::fork();
-  if (child == 0) ::_exit(0);
+  const pid_t child = exited_pid();
   ASSERT_GT(child, 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(child, &status, 0), child);
   const std::string elsewhere = p + ".tmp." + std::to_string(child);  // its pid is not ours to see
   std::ofstream(elsewhere) << "half";
   const int fd = ::open(elsewhere.c_str(), O_RDONLY);

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 #include <tuple>
@@ -522,6 +523,31 @@ ResultsFile read_results(const std::string& path) {
 
 namespace {
 
+// The first key, over both headers, whose value differs (a missing key counts), leaving out the DQN model
+// unless `with_dqn_model`: rows under two such headers do not belong to one experiment.
+std::optional<std::string> differing_key(const nlohmann::json& a, const nlohmann::json& b, bool with_dqn_model) {
+  for (const nlohmann::json* h : {&a, &b})
+    for (const auto& [key, value] : h->items()) {
+      if (key == "dqn_model" && !with_dqn_model) continue;
+      if (!a.contains(key) || !b.contains(key) || a.at(key) != b.at(key)) return key;
+    }
+  return std::nullopt;
+}
+
+// `key`'s value in `header` for a message: its JSON or "missing"; for the preference texts, which are long, the
+// names of the sets whose text differs from `other`'s.
+std::string header_value(const nlohmann::json& header, const nlohmann::json& other, const std::string& key) {
+  if (!header.contains(key)) return "missing";
+  const nlohmann::json& value = header.at(key);
+  if (key != "preferences" || !value.is_object()) return value.dump();
+  const nlohmann::json none = nlohmann::json::object();
+  const nlohmann::json& theirs = other.contains(key) && other.at(key).is_object() ? other.at(key) : none;
+  std::string names;
+  for (const auto& [name, text] : value.items())
+    if (!theirs.contains(name) || theirs.at(name) != text) names += (names.empty() ? "" : ", ") + name;
+  return "other texts for " + (names.empty() ? std::string("none") : names);
+}
+
 // An exclusive flock for one run, taken before its results file is read, so that a refused second run changes
 // nothing (it used to cut a torn tail and write a header before checking). It is held on a lock file beside
 // the results, `results.jsonl.lock`, never renamed or removed: a lock on the directory itself would not reach
@@ -564,29 +590,14 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
     if (!existing.header.is_object())
       throw InputError(fmt::format("{}: malformed header", path.string()));
     // The DQN model only matters where DQN rows are, in the file or to come.
-    const auto has_dqn = [](const auto& list) { return std::any_of(list.begin(), list.end(), [](const auto& x) { return x == "dqn"; }); };
-    std::vector<std::string> file_agents;
-    for (const EpisodeRow& r : existing.rows) file_agents.push_back(r.agent);
-    const bool dqn_matters = has_dqn(config.agents) || has_dqn(file_agents);
-    for (const auto& [key, value] : fp.items()) {
-      if (key == "dqn_model" && !dqn_matters) continue;
-      const auto it = existing.header.find(key);
-      if (it == existing.header.end() || *it != value) {
-        // preference texts are long: name the sets that differ instead of printing them
-        std::string there = it == existing.header.end() ? "missing" : it->dump(), now = value.dump();
-        if (key == "preferences" && it != existing.header.end() && it->is_object() && value.is_object()) {
-          std::string names;
-          for (const auto& [name, text] : value.items())
-            if (!it->contains(name) || (*it)[name] != text) names += (names.empty() ? "" : ", ") + name;
-          for (const auto& [name, text] : it->items())
-            if (!value.contains(name)) names += (names.empty() ? "" : ", ") + name;
-          there = "other texts";
-          now = "these for " + names;
-        }
-        throw InputError(fmt::format("{}: written by another config ({} = {} there, {} now); use another --out",
-                                     path.string(), key, there, now));
-      }
-    }
+    const auto is_dqn = [](const std::string& agent) { return agent == "dqn"; };
+    const bool dqn_matters = std::any_of(config.agents.begin(), config.agents.end(), is_dqn) ||
+                             std::any_of(existing.rows.begin(), existing.rows.end(),
+                                         [&](const EpisodeRow& r) { return is_dqn(r.agent); });
+    if (const auto key = differing_key(existing.header, fp, dqn_matters))
+      throw InputError(fmt::format("{}: written by another config ({} = {} there, {} now); use another --out",
+                                   path.string(), *key, header_value(existing.header, fp, *key),
+                                   header_value(fp, existing.header, *key)));
   }
   check_output_path((dir / "summary.json").string());  // written at the end: fail now, not after the episodes
   if (existing.header.is_null()) {
@@ -876,12 +887,9 @@ std::string summarise_dir(const std::string& dir) {
     }
     // Files of one table must describe the same experiment (e.g. a DQN file of another episode length): every
     // header key that changes the rows, but the DQN model (a DQN file is made apart from the others).
-    for (const char* key : {"study", "row_format", "duration", "horizon", "time_budget", "w3", "preferences"}) {
-      const bool here = r.header.contains(key), there = first_header.contains(key);
-      if (here != there || (here && first_header[key] != r.header[key]))
-        throw InputError(fmt::format("{}: {} = {}, but {} has {}", f.string(), key, here ? r.header[key].dump() : "missing",
-                                     first_file, there ? first_header[key].dump() : "missing"));
-    }
+    if (const auto key = differing_key(r.header, first_header, /*with_dqn_model=*/false))
+      throw InputError(fmt::format("{}: {} = {}, but {} has {}", f.string(), *key, header_value(r.header, first_header, *key),
+                                   first_file, header_value(first_header, r.header, *key)));
     for (const EpisodeRow& row : r.rows) {
       nlohmann::json j = to_json(row);
       j.erase("wall_time");
