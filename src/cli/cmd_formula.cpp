@@ -1,6 +1,5 @@
 // lgl formula check|eval: validate/normalise HTSL goal and preference files, evaluate a formula.
 #include <iostream>
-#include <iterator>
 #include <memory>
 #include <string>
 
@@ -17,11 +16,6 @@
 namespace lgl::cli {
 
 namespace {
-
-std::string read_text(const std::string& path) {
-  if (path == "-") return std::string(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-  return lgl::read_file(path);
-}
 
 // A parse error is reported compiler-style ("file:line:col: message") and exits with code 2.
 [[noreturn]] void report(const lgl::htsl::ParseError& e) {
@@ -40,8 +34,8 @@ struct EvalOptions {
 };
 
 void run_check(const CheckOptions& o) {
-  const std::string text = read_text(o.file);
-  const std::string source = o.file == "-" ? "<stdin>" : o.file;
+  const std::string text = lgl::read_input(o.file);
+  const std::string source = lgl::input_name(o.file);
   try {
     if (lgl::htsl::looks_like_preferences(text)) {
       for (const lgl::htsl::Preference& p : lgl::htsl::parse_preferences(text, source))
@@ -62,7 +56,13 @@ void run_eval(const EvalOptions& o) {
     report(e);
   }
   const lgl::htsl::Scenario sc = lgl::htsl::read_scenario_file(o.scenario);
-  std::cout << (lgl::htsl::holds(*f, sc, o.step) ? "true" : "false") << "\n";
+  bool value = false;
+  try {
+    value = lgl::htsl::holds(*f, sc, o.step);
+  } catch (const lgl::InputError& e) {  // a car or step the scenario lacks: name both inputs
+    throw lgl::InputError(fmt::format("<formula> on {}: {}", lgl::input_name(o.scenario), e.what()));
+  }
+  std::cout << (value ? "true" : "false") << "\n";
 }
 
 }  // namespace

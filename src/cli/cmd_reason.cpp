@@ -1,6 +1,5 @@
 // lgl reason: scenario reasoning + evaluation on one JSON input (format: docs/reasoning.md).
 #include <iostream>
-#include <iterator>
 #include <optional>
 #include <string>
 
@@ -25,20 +24,15 @@ struct ReasonOptions {
   std::optional<double> time_budget;
 };
 
-std::string read_all(const std::string& path) {
-  if (path == "-") return std::string(std::istreambuf_iterator<char>(std::cin), {});
-  return read_file(path);
-}
-
 void run_reason(const ReasonOptions& opt) {
-  const std::string text = read_all(opt.file);
-  const nlohmann::json doc = parse_json(text, opt.file);
+  const std::string source = input_name(opt.file);
+  const nlohmann::json doc = parse_json(read_input(opt.file), source);
   reasoning::ReasonInput in;
   try {
     in = reasoning::reason_input_from_json(doc);
     reasoning::validate(in.params);  // the file's values, named with the file
   } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: {}", opt.file, e.what()));
+    throw InputError(fmt::format("{}: {}", source, e.what()));
   }
   if (opt.horizon) in.params.horizon = *opt.horizon;
   if (opt.time_budget) in.params.time_budget = *opt.time_budget;
@@ -55,7 +49,7 @@ void run_reason(const ReasonOptions& opt) {
     throw IncompleteResult(fmt::format("{}: the time budget of {} s ran out: status \"timeout\", the {} candidate(s) found "
                                        "so far (lengths and utilities not proven best); a larger --time-budget or 0 "
                                        "(none) gives the full answer",
-                                       opt.file, in.params.time_budget, res.candidates.size()));
+                                       source, in.params.time_budget, res.candidates.size()));
 }
 
 }  // namespace

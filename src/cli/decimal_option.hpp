@@ -15,11 +15,13 @@ namespace lgl::cli {
 /// saturates a value that does not fit (2^64 became 2^64-1), so this transform accepts only an optional sign
 /// and digits, writes the value back without leading zeros ("010" is 10) and refuses one beyond 64 bits.
 /// (An option's own range check may run first, on CLI11's reading; whatever it lets through is read again
-/// here, so the value stored is always the decimal one.)
-inline CLI::Validator decimal_integer() {
+/// here, so the value stored is always the decimal one.) An unsigned option takes no '-', not even "-0", as
+/// in the YAML configs (yaml_scalar).
+inline CLI::Validator decimal_integer(bool allow_minus) {
   return CLI::Validator(
-      [](std::string& text) -> std::string {
-        if (!is_decimal_integer(text, /*allow_minus=*/true)) return "not a decimal integer: " + text;
+      [allow_minus](std::string& text) -> std::string {
+        if (!is_decimal_integer(text, allow_minus))
+          return (allow_minus ? "not a decimal integer: " : "not a non-negative decimal integer: ") + text;
         const std::optional<std::int64_t> value = parse_decimal_integer<std::int64_t>(text);
         if (!value) return "out of the 64-bit range: " + text;
         text = std::to_string(*value);
@@ -42,7 +44,7 @@ inline void make_numbers_decimal(CLI::App& app) {
   for (CLI::Option* option : app.get_options()) {
     const std::string full = option->get_type_name();
     const std::string type = full.substr(0, full.find(':'));
-    if (type == "INT" || type == "UINT") option->transform(decimal_integer());
+    if (type == "INT" || type == "UINT") option->transform(decimal_integer(/*allow_minus=*/type == "INT"));
     else if (type == "FLOAT") option->transform(decimal_number());
   }
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) make_numbers_decimal(*sub);

@@ -146,7 +146,8 @@ TEST(Cli, RunWritesATraceAndRejectsBadInput) {
     EXPECT_NE(out.find(option), std::string::npos) << opt << ": " << out;  // the message names the option
   }
   // Integers are decimal: CLI11 alone ran seed 8 for "010", 16 for "0x10" and 2^64-1 for 2^64.
-  for (const char* opt : {"--seed 0x10", "--seed 18446744073709551616", "--seed 9223372036854775808", "--seed 1e3",
+  // An unsigned option takes no '-', not even "-0" (as in the YAML configs).
+  for (const char* opt : {"--seed -0", "--seed 0x10", "--seed 18446744073709551616", "--seed 9223372036854775808", "--seed 1e3",
                           "--horizon 0x8", "--density 0x1p-1", "--density 0x1", "--w3 0x0"}) {  // strtod's hex floats
     const auto [out, status] = lgl::run_command(std::string(LGL_CLI) + " run --agent idm-mobil " + opt + " 2>&1");
     EXPECT_EQ(status, 2) << opt << ": " << out;

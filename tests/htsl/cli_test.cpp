@@ -144,11 +144,12 @@ TEST_F(FormulaCli, EvalBadInputExits2) {
   CliResult r = run(base + "'on(ego, '");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("<formula>:1:8:"), std::string::npos) << r.err;
-  r = run(base + "'on(c9, 1)'");
+  r = run(base + "'on(c9, 1)'");  // both inputs are named
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("'c9'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("<formula> on " + sc.string() + ": formula names car 'c9'"), std::string::npos) << r.err;
   r = run(base + "--step 9 'true'");
   EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(sc.string() + ": step 9 is beyond the scenario's last step 3"), std::string::npos) << r.err;
   const fs::path broken = write("broken.json", "{\"lanes\": 3, \"cars\": [\"ego\"], \"states\": [{\"lanes\": {\"ego\": 5}, \"dist\": []}]}");
   r = run("formula eval --scenario '" + broken.string() + "' true");
   EXPECT_EQ(r.code, 2);

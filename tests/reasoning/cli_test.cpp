@@ -109,6 +109,9 @@ TEST(ReasonCli, BadInputNamesTheField) {
       // a predicted cut off the road: a silent "unsat" before
       {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 1, "s": 0, "v": 20}, {"id": "a", "lane": 1, "s": 20, "v": 20}],
           "prediction": {"a": ["keep", "cut_left", "cut_left"]}})", "prediction.a[2]: cut_left leaves the road (lanes 0..1)"},
+      // an integer past 64 bits is read as a double: the message names the range, not "expected an integer"
+      {R"({"lanes": 99999999999999999999999, "snapshot": {"lanes": {"ego": 0}, "dist": []}})",
+       "lanes: expected an integer in 1..16, got 9.999999999999999e+22"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string path = write_temp("bad_" + std::to_string(i) + ".json", cases[i].text);
@@ -124,6 +127,15 @@ TEST(ReasonCli, BadInputNamesTheField) {
   const CliRun dir = run("reason " + ::testing::TempDir());  // a directory is not an input file
   EXPECT_EQ(dir.code, 2);
   EXPECT_NE(dir.out.find("is a directory"), std::string::npos) << dir.out;
+  // standard input is named "<stdin>" (as by `lgl formula check`); a directory there is a read error, not an
+  // empty input
+  const std::string torn = write_temp("torn.json", R"({"lanes": 3, "cars": [)");
+  const CliRun from_stdin = run("reason - < " + torn);
+  EXPECT_EQ(from_stdin.code, 2);
+  EXPECT_NE(from_stdin.out.find("lgl: error: <stdin>: bad JSON"), std::string::npos) << from_stdin.out;
+  const CliRun stdin_dir = run("reason - < /");
+  EXPECT_EQ(stdin_dir.code, 2);
+  EXPECT_NE(stdin_dir.out.find("<stdin>: cannot read: Is a directory"), std::string::npos) << stdin_dir.out;
 }
 
 TEST(ReasonCli, AFailedWriteOfTheAnswerIsAnError) {

@@ -250,6 +250,9 @@ TEST(SimCli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
   std::ofstream(yaml) << "lanes: 4\nvehicle_count: 3\n";
   EXPECT_EQ(run("sim --config " + yaml + " --trace " + out, &err), 2);
   EXPECT_NE(err.find("vehicle_count"), std::string::npos) << err;
+  std::ofstream(yaml) << "idm:\n  delta: 4\n";  // the file, then the key (it was glued: "x.yaml.idm")
+  EXPECT_EQ(run("sim --config " + yaml + " --trace " + out, &err), 2);
+  EXPECT_NE(err.find("lgl_sim_bad.yaml: idm: unknown key \"delta\""), std::string::npos) << err;
   std::ofstream(yaml) << "lanes: 4\nlanes: 3\n";
   EXPECT_EQ(run("sim --config " + yaml + " --trace " + out, &err), 2);
   EXPECT_NE(err.find("lgl_sim_bad.yaml:2:1: lanes: duplicate key"), std::string::npos) << err;
@@ -260,6 +263,10 @@ TEST(SimCli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
   std::ofstream(js) << R"({"lanes": 4, "vehicles": [{"id": "0", "kind": "ego", "x": 1, "x": 2, "y": 0, "speed": 1}]})";
   EXPECT_EQ(run("sim --init " + js + " --steps 3 --trace " + out, &err), 2);
   EXPECT_NE(err.find("lgl_sim_bad.json: vehicles[0].x: duplicate key"), std::string::npos) << err;
+  std::ofstream(js) << R"({"lanes": 4, "vehicles": [{"id": "0", "kind": "ego", "x": 1, "y": 0, "speed": 1},
+                                                    {"id": "0", "kind": "idm", "x": 20, "y": 0, "speed": 1}]})";
+  EXPECT_EQ(run("sim --init " + js + " --steps 3 --trace " + out, &err), 2);
+  EXPECT_NE(err.find("lgl_sim_bad.json: vehicles[1].id: duplicate id 0"), std::string::npos) << err;
   // an option the mode does not use is an error, not silently ignored
   EXPECT_EQ(run("sim --calibrate --episodes 1 --trace " + out, &err), 2);
   EXPECT_NE(err.find("--trace excludes --calibrate"), std::string::npos) << err;

@@ -103,6 +103,10 @@ TEST(ParseYaml, AKeyThatIsNoNameIsNamedWithItsLine) {
 TEST(ParseYaml, SyntaxErrorsNameTheSourceAndLine) {
   EXPECT_EQ(yaml_error("a: 1\nb: [1, 2\n").rfind("in.yaml:", 0), 0u);
   EXPECT_NE(yaml_error("a: 1\nb: [1, 2\n").find("bad YAML"), std::string::npos);
+  // yaml-cpp's own message for its recursion limit is "bad file"
+  const std::string deep = yaml_error("a: " + std::string(600, '[') + std::string(600, ']') + "\n");
+  EXPECT_NE(deep.find("in.yaml:1:"), std::string::npos) << deep;
+  EXPECT_NE(deep.find("bad YAML: nested too deeply"), std::string::npos) << deep;
 }
 
 }  // namespace

@@ -187,17 +187,12 @@ json scenario_to_json(const Scenario& sc) {
 }
 
 Scenario read_scenario_file(const std::string& path) {
-  std::string text;
-  if (path == "-") {
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-  } else {
-    text = lgl::read_file(path);
-  }
-  const json j = lgl::parse_json(text, path);
+  const std::string source = lgl::input_name(path);
+  const json j = lgl::parse_json(lgl::read_input(path), source);
   try {
     return scenario_from_json(j);
   } catch (const lgl::InputError& e) {
-    throw lgl::InputError(fmt::format("{}: {}", path, e.what()));
+    throw lgl::InputError(fmt::format("{}: {}", source, e.what()));
   }
 }
 

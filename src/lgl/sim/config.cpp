@@ -2,6 +2,7 @@
 #include "lgl/sim/config.hpp"
 
 #include <cmath>
+#include <string_view>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -118,8 +119,26 @@ SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where)
   return c;
 }
 
+namespace {
+
+// The readers name a key "<where>.<key>" (where = "state", "sim config", ...); with a file for `where`,
+// "<file>: <key>" reads better than a file name glued to the key.
+template <class Read>
+auto read_named_by_file(const std::string& path, Read read) {
+  try {
+    return read();
+  } catch (const InputError& e) {
+    const std::string_view message = e.what();
+    if (message.starts_with(path + ".")) throw InputError(path + ": " + std::string(message.substr(path.size() + 1)));
+    throw;
+  }
+}
+
+}  // namespace
+
 SimConfig load_sim_config(const std::string& path) {
-  return sim_config_from_yaml(parse_yaml(read_file(path), path), path);
+  const YAML::Node node = parse_yaml(read_file(path), path);
+  return read_named_by_file(path, [&] { return sim_config_from_yaml(node, path); });
 }
 
 namespace {
@@ -210,7 +229,8 @@ InitialState initial_state_from_json(const nlohmann::json& j, const std::string&
 }
 
 InitialState load_initial_state(const std::string& path) {
-  return initial_state_from_json(parse_json(read_file(path), path), path);
+  const nlohmann::json doc = parse_json(read_file(path), path);
+  return read_named_by_file(path, [&] { return initial_state_from_json(doc, path); });
 }
 
 }  // namespace lgl::sim

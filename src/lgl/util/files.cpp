@@ -34,6 +34,25 @@ std::string read_file(const std::string& path) {
   return text;
 }
 
+std::string input_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
+
+std::string read_input(const std::string& path) {
+  if (path != "-") return read_file(path);
+  // read(2) rather than std::cin: an istreambuf_iterator ends silently on a read error (EISDIR) and
+  // the input would look empty.
+  std::string text;
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(STDIN_FILENO, buffer, sizeof buffer);
+    if (n == 0) return text;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw InputError(fmt::format("<stdin>: cannot read: {}", std::strerror(errno)));
+    }
+    text.append(buffer, static_cast<std::size_t>(n));
+  }
+}
+
 void check_output_path(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: cannot write: is a directory", path));

@@ -10,6 +10,13 @@ namespace lgl {
 /// exist, is a directory or cannot be read.
 std::string read_file(const std::string& path);
 
+/// How messages name an input path: "<stdin>" for "-", else the path itself.
+[[nodiscard]] std::string input_name(const std::string& path);
+
+/// Like read_file, but "-" reads standard input to its end ("<stdin>: cannot read: <reason>" if that fails,
+/// e.g. when standard input is a directory).
+std::string read_input(const std::string& path);
+
 /// Throws InputError naming `path` if it cannot become an output file: it is a directory, or its folder
 /// does not exist. For checking outputs before a long run; AtomicFile checks the same.
 void check_output_path(const std::string& path);

@@ -1,6 +1,8 @@
 #include <set>
 #include <vector>
 
+#include <yaml-cpp/depthguard.h>
+
 #include "lgl/util/json.hpp"
 #include "lgl/util/yaml.hpp"
 
@@ -99,6 +101,9 @@ YAML::Node parse_yaml(std::string_view text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
+  } catch (const YAML::DeepRecursion& e) {  // its message is yaml-cpp's "bad file"
+    throw InputError(fmt::format("{}:{}:{}: bad YAML: nested too deeply (yaml-cpp's recursion limit)", source,
+                                 e.mark.line + 1, e.mark.column + 1));
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}:{}:{}: bad YAML: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
