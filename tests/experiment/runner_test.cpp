@@ -472,6 +472,66 @@ TEST(ExperimentRunner, AnEditedPreferenceFileIsAnotherConfig) {
   fs::remove_all(prefs);
 }
 
+std::string summary_error(const fs::path& dir);  // below
+
+// A preference study grows by a new preference set as a table1 run grows by a new agent: the header gains the
+// set's text, the rows stay, and a subset of the sets resumes too. Only a set whose text changed is refused,
+// and the message names that set alone.
+TEST(ExperimentRunner, ANewPreferenceSetExtendsTheFile) {
+  const fs::path out = fresh_dir("prefadd");
+  const fs::path prefs = fresh_dir("prefadd_files");
+  fs::create_directories(prefs);
+  std::ofstream(prefs / "left.pref") << "1 : F on(ego, leftmost)\n";
+  std::ofstream(prefs / "right.pref") << "1 : F on(ego, rightmost)\n";
+  ExperimentConfig c = small_config(out, 2);
+  c.study = Study::kPreferences;
+  c.agents = {"lgl"};
+  c.preferences = {"none", "left"};
+  c.preferences_dir = prefs.string();
+  EXPECT_EQ(run_experiment(c, fake_row).ran, 4);
+  const std::string first_rows = slurp(out / "results.jsonl").substr(slurp(out / "results.jsonl").find('\n') + 1);
+
+  c.preferences = {"none", "left", "right"};
+  const RunReport grown = run_experiment(c, fake_row);
+  EXPECT_EQ(grown.ran, 2);
+  EXPECT_EQ(grown.skipped, 4);
+  const ResultsFile file = read_results((out / "results.jsonl").string());
+  EXPECT_EQ(file.header["preferences"]["left"], "1 : F on(ego, leftmost)\n");
+  EXPECT_EQ(file.header["preferences"]["right"], "1 : F on(ego, rightmost)\n");
+  EXPECT_EQ(file.rows.size(), 6u);
+  const std::string text = slurp(out / "results.jsonl");
+  EXPECT_EQ(text.substr(text.find('\n') + 1, first_rows.size()), first_rows);  // the old rows, byte for byte
+
+  c.preferences = {"right"};  // a subset: nothing to run, nothing changed
+  EXPECT_EQ(run_experiment(c, fake_row).skipped, 2);
+  EXPECT_EQ(slurp(out / "results.jsonl"), text);
+
+  std::ofstream(prefs / "right.pref") << "-1 : F on(ego, rightmost)\n";
+  c.preferences = {"none", "left", "right"};
+  try {
+    run_experiment(c, fake_row);
+    ADD_FAILURE() << "resumed a file written with another text of 'right'";
+  } catch (const lgl::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("preferences.right = \"1 : F on(ego, rightmost)\\n\" there"), std::string::npos) << m;
+    EXPECT_EQ(m.find("leftmost"), std::string::npos) << m;  // the unchanged set is not printed
+  }
+  EXPECT_EQ(slurp(out / "results.jsonl"), text);
+
+  // and two files of one study with different sets make one summary
+  fs::create_directories(out / "mix");
+  fs::copy_file(out / "results.jsonl", out / "mix" / "a.jsonl");
+  std::ofstream(prefs / "right.pref") << "1 : F on(ego, rightmost)\n";
+  ExperimentConfig other = c;
+  other.out_dir = (out / "other").string();
+  other.preferences = {"right"};
+  run_experiment(other, fake_row);
+  fs::copy_file(out / "other" / "results.jsonl", out / "mix" / "b.jsonl");
+  EXPECT_EQ(summary_error(out / "mix"), "");
+  fs::remove_all(out);
+  fs::remove_all(prefs);
+}
+
 // The InputError message of run_experiment(c, fake_row), "" if it runs.
 std::string run_error(const ExperimentConfig& c) {
   try {

@@ -523,29 +523,42 @@ ResultsFile read_results(const std::string& path) {
 
 namespace {
 
-// The first key, over both headers, whose value differs (a missing key counts), leaving out the DQN model
-// unless `with_dqn_model`: rows under two such headers do not belong to one experiment.
-std::optional<std::string> differing_key(const nlohmann::json& a, const nlohmann::json& b, bool with_dqn_model) {
+// Where two headers disagree: a key and its value in each (JSON), or nullopt if rows under the two belong to
+// one experiment. Every key must be equal but the DQN model (unless `with_dqn_model`) and the preference texts:
+// of those, a set that both name must have the same text ("preferences.<set>"), while a set only one names is
+// new to the other and extends the experiment.
+struct HeaderConflict {
+  std::string key, value_a, value_b;
+};
+std::optional<HeaderConflict> header_conflict(const nlohmann::json& a, const nlohmann::json& b, bool with_dqn_model) {
+  const nlohmann::json none = nlohmann::json::object();
+  auto field = [&none](const nlohmann::json& h, const std::string& key) -> const nlohmann::json& {
+    return h.contains(key) ? h.at(key) : none;
+  };
+  auto missing_or = [](const nlohmann::json& h, const std::string& key) {
+    return h.contains(key) ? h.at(key).dump() : std::string("missing");
+  };
   for (const nlohmann::json* h : {&a, &b})
     for (const auto& [key, value] : h->items()) {
       if (key == "dqn_model" && !with_dqn_model) continue;
-      if (!a.contains(key) || !b.contains(key) || a.at(key) != b.at(key)) return key;
+      if (key == "preferences" && field(a, key).is_object() && field(b, key).is_object()) {
+        for (const auto& [set, text] : value.items())
+          if (field(a, key).contains(set) && field(b, key).contains(set) && a.at(key).at(set) != b.at(key).at(set))
+            return HeaderConflict{"preferences." + set, a.at(key).at(set).dump(), b.at(key).at(set).dump()};
+        continue;
+      }
+      if (!a.contains(key) || !b.contains(key) || a.at(key) != b.at(key))
+        return HeaderConflict{key, missing_or(a, key), missing_or(b, key)};
     }
   return std::nullopt;
 }
 
-// `key`'s value in `header` for a message: its JSON or "missing"; for the preference texts, which are long, the
-// names of the sets whose text differs from `other`'s.
-std::string header_value(const nlohmann::json& header, const nlohmann::json& other, const std::string& key) {
-  if (!header.contains(key)) return "missing";
-  const nlohmann::json& value = header.at(key);
-  if (key != "preferences" || !value.is_object()) return value.dump();
-  const nlohmann::json none = nlohmann::json::object();
-  const nlohmann::json& theirs = other.contains(key) && other.at(key).is_object() ? other.at(key) : none;
-  std::string names;
-  for (const auto& [name, text] : value.items())
-    if (!theirs.contains(name) || theirs.at(name) != text) names += (names.empty() ? "" : ", ") + name;
-  return "other texts for " + (names.empty() ? std::string("none") : names);
+// `header` with the preference sets of `added` that it lacks (their texts joined in).
+nlohmann::json with_preference_sets(nlohmann::json header, const nlohmann::json& added) {
+  if (!added.contains("preferences")) return header;
+  for (const auto& [set, text] : added.at("preferences").items())
+    if (!header["preferences"].contains(set)) header["preferences"][set] = text;
+  return header;
 }
 
 // An exclusive flock for one run, taken before its results file is read, so that a refused second run changes
@@ -594,14 +607,22 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
     const bool dqn_matters = std::any_of(config.agents.begin(), config.agents.end(), is_dqn) ||
                              std::any_of(existing.rows.begin(), existing.rows.end(),
                                          [&](const EpisodeRow& r) { return is_dqn(r.agent); });
-    if (const auto key = differing_key(existing.header, fp, dqn_matters))
+    if (const auto c = header_conflict(existing.header, fp, dqn_matters))
       throw InputError(fmt::format("{}: written by another config ({} = {} there, {} now); use another --out",
-                                   path.string(), *key, header_value(existing.header, fp, *key),
-                                   header_value(fp, existing.header, *key)));
+                                   path.string(), c->key, c->value_a, c->value_b));
   }
   check_output_path((dir / "summary.json").string());  // written at the end: fail now, not after the episodes
   if (existing.header.is_null()) {
     write_file_atomically(path.string(), nlohmann::json{{"header", fp}}.dump() + "\n", /*durable=*/true);
+  } else if (const nlohmann::json merged = with_preference_sets(existing.header, fp); merged != existing.header) {
+    // New preference sets extend the file: the header gains their texts (the whole file is replaced at once;
+    // a torn last row is left out, as below).
+    const std::string text = read_file(path.string());
+    const std::size_t rows_begin = text.find('\n') + 1;
+    write_file_atomically(path.string(),
+                          nlohmann::json{{"header", merged}}.dump() + "\n" +
+                              text.substr(rows_begin, existing.valid_bytes - rows_begin),
+                          /*durable=*/true);
   } else if (existing.torn_tail) {
     fs::resize_file(path, existing.valid_bytes);  // drop the row a crash left half-written
   }
@@ -887,9 +908,8 @@ std::string summarise_dir(const std::string& dir) {
     }
     // Files of one table must describe the same experiment (e.g. a DQN file of another episode length): every
     // header key that changes the rows, but the DQN model (a DQN file is made apart from the others).
-    if (const auto key = differing_key(r.header, first_header, /*with_dqn_model=*/false))
-      throw InputError(fmt::format("{}: {} = {}, but {} has {}", f.string(), *key, header_value(r.header, first_header, *key),
-                                   first_file, header_value(first_header, r.header, *key)));
+    if (const auto c = header_conflict(r.header, first_header, /*with_dqn_model=*/false))
+      throw InputError(fmt::format("{}: {} = {}, but {} has {}", f.string(), c->key, c->value_a, first_file, c->value_b));
     for (const EpisodeRow& row : r.rows) {
       nlohmann::json j = to_json(row);
       j.erase("wall_time");
