@@ -297,6 +297,14 @@ TEST(ExperimentConfigCheck, BadValuesNameTheField) {
     c.episodes = episodes;
     EXPECT_NE(message(c).find("episodes: must be in 1..1000000"), std::string::npos) << episodes;
   }
+  c = {};  // the bound holds for the whole plan too: a million per group times four agents and two densities
+  c.agents = {"lgl", "lattice", "idm-mobil", "dqn"};
+  c.densities = {1.0, 0.5};
+  c.episodes = 125000;  // exactly 1e6 in all
+  EXPECT_EQ(message(c).find("episodes"), std::string::npos) << message(c);
+  c.episodes = 125001;
+  EXPECT_NE(message(c).find("episodes: 125001 per group times 8 groups (agents x densities) is more than 1000000"),
+            std::string::npos) << message(c);
   for (double w3 : {-1.0, 2e6, std::nan("")}) {  // named by the config's key, not the reasoner's weights.w3
     c = {};
     c.w3 = w3;

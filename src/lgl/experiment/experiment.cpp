@@ -172,6 +172,12 @@ void validate(const ExperimentConfig& c) {
     for (const std::string& a : c.agents)
       if (a != "lgl") throw InputError(fmt::format("agents: the preference study runs lgl only, got '{}'", a));
   }
+  // The same bound for the whole plan: a million per group times many agents, densities and sets is as big.
+  const std::size_t groups = c.agents.size() * c.densities.size() * (c.study == Study::kPreferences ? c.preferences.size() : 1);
+  if (groups * static_cast<std::size_t>(c.episodes) > static_cast<std::size_t>(kMaxEpisodes))
+    throw InputError(fmt::format("episodes: {} per group times {} groups (agents x densities{}) is more than {} episodes",
+                                 c.episodes, groups, c.study == Study::kPreferences ? " x preference sets" : "",
+                                 kMaxEpisodes));
 }
 
 std::vector<EpisodeSpec> plan_episodes(const ExperimentConfig& c) {
