@@ -143,3 +143,55 @@ TEST(Percentile, InterpolatesBetweenOrderStatistics) {
   EXPECT_DOUBLE_EQ(agents::percentile({1.0, 2.0}, 0.25), 1.25);
   EXPECT_DOUBLE_EQ(agents::percentile({5.0, 1.0}, 1.0), 5.0);
 }
+
+namespace {
+// A straight trajectory along +x at y = 4 from (x0, v0) with constant acceleration a, points every 0.1 s.
+planning::Trajectory constant_acceleration(double t0, double x0, double v0, double a) {
+  planning::Trajectory tr;
+  tr.t0 = t0;
+  for (int k = 0; k <= 40; ++k) {
+    const double t = 0.1 * k;
+    planning::TrajectoryPoint p;
+    p.t = t;
+    p.x = x0 + v0 * t + 0.5 * a * t * t;
+    p.y = 4.0;
+    p.speed = v0 + a * t;
+    p.acceleration = a;
+    p.s = p.x;
+    tr.points.push_back(p);
+  }
+  return tr;
+}
+}  // namespace
+
+// A car exactly on a trajectory it already follows gets that trajectory's acceleration back, whatever the
+// preview: position and speed errors are zero at t_now + preview once the car is advanced with the command
+// it holds. The old projection at constant speed added k_speed * a * preview (speed) and k_position * a *
+// preview^2 / 2 (position): -6 -> -6.41 m/s^2 at preview 1/30 s and -6.82 at 1/15 s (printed once).
+TEST(PursueWithPreview, ACarOnItsTrajectoryGetsTheTrajectorysAcceleration) {
+  const planning::PurePursuitParams pursuit;
+  for (const double a : {-6.0, 0.0, 2.5}) {
+    for (const double preview : {0.0, 1.0 / 30.0, 1.0 / 15.0}) {
+      const planning::Trajectory tr = constant_acceleration(10.0, 100.0, 25.0, a);
+      const planning::BicycleState car{100.0, 4.0, 0.0, 25.0, a, 0.0};
+      const planning::ControlCommand c = agents::pursue_with_preview(car, tr, 10.0, preview, pursuit);
+      // 0.01: pure pursuit interpolates the reference position linearly between points 0.1 s apart,
+      // off the parabola by up to |a| * 0.1^2 / 8 = 0.0075 m (times k_position 1 /s^2).
+      EXPECT_NEAR(c.acceleration, a, 0.01) << "a " << a << " preview " << preview;
+      EXPECT_NEAR(c.steering, 0.0, 1e-9);
+    }
+  }
+}
+
+// The speed error is the one at the preview time: a car that holds a harder braking than its trajectory is
+// told to brake less, by k_speed times the speed difference it will have then.
+TEST(PursueWithPreview, TheSpeedErrorIsTheOneAtThePreviewTime) {
+  const planning::PurePursuitParams pursuit;  // k_speed 2 /s, k_position 1 /s^2
+  const double preview = 0.1;
+  const planning::Trajectory tr = constant_acceleration(0.0, 0.0, 20.0, -2.0);
+  const planning::BicycleState car{0.0, 4.0, 0.0, 20.0, -6.0, 0.0};  // holds -6 instead of -2
+  const planning::ControlCommand c = agents::pursue_with_preview(car, tr, 0.0, preview, pursuit);
+  // At 0.1 s: reference speed 19.8, car 19.4 (+0.4 m/s -> +0.8); reference x 1.99, car 1.97 (+0.02 m
+  // -> +0.02); feed-forward -2: -2 + 0.8 + 0.02 = -1.18 m/s^2.
+  EXPECT_NEAR(c.acceleration, -1.18, 1e-6);
+}

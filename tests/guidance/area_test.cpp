@@ -250,28 +250,37 @@ TEST(GuidanceArea, ASlowEgoGetsTargetSpeedsDownToItsOwnSpeedLessTheMargin) {
 }
 
 TEST(GuidanceArea, AStoppedCarAheadOnTheTargetLaneIsKeptAtTheStandoff) {
-  // A slow ego (3 m/s: speeds from 0) and a stopped car 60 m ahead on its lane, class 2.
+  // A slow ego (3 m/s) and a stopped car 60 m ahead on its lane, class 2: the standoff comes on top of the
+  // RSS distance (an end state must still be able to stop at the standoff), and the speeds reach down to 0.
   const std::vector<Car> cars{{"ego", 0, 0.0, 3.0, 5.0}, {"crash", 0, 60.0, 0.0, 5.0}};
   const GuidanceArea g = area_of(cars, {2});
-  // v = 5: rss(front 0, rear 5) = 0.5 + 0.025 + 5.5^2 / 10 = 3.55 < the 25 m standoff: s <= 60 - 5 - 25.
-  EXPECT_NEAR(g.interval(2.0, 5.0).hi, 30.0, 1e-9);
-  // v = 20: rss(0, 20) = 2 + 0.025 + 20.5^2 / 10 = 44.05 > 25: the RSS distance, as for any car.
-  EXPECT_NEAR(g.interval(2.0, 20.0).hi, 60.0 - 5.0 - 44.05, 1e-9);
-  // Off: the RSS distance only.
+  // v = 5: rss(front 0, rear 5) = 0.5 + 0.025 + 5.5^2 / 10 = 3.55: s <= 60 - 5 - 25 - 3.55.
+  EXPECT_NEAR(g.interval(2.0, 5.0).hi, 60.0 - 5.0 - 25.0 - 3.55, 1e-9);
+  // v = 20: rss(0, 20) = 2 + 0.025 + 20.5^2 / 10 = 44.05, plus 25.
+  EXPECT_NEAR(g.interval(2.0, 20.0).hi, 60.0 - 5.0 - 25.0 - 44.05, 1e-9);
+  // v = 0 (a stop): rss(0, 0) = 0.025 + 0.5^2 / 10 = 0.05.
+  EXPECT_DOUBLE_EQ(g.params().v_min, 0.0);
+  EXPECT_NEAR(g.interval(2.0, 0.0).hi, 60.0 - 5.0 - 25.0 - 0.05, 1e-9);
+  // Off: the RSS distance only, and the slow ego's speeds from max(0, 3 - 5).
   GuidanceParams off = wide_reach();
   off.standoff.gap = 0.0;
   EXPECT_NEAR(area_of(cars, {2}, 0, off).interval(2.0, 5.0).hi, 60.0 - 5.0 - 3.55, 1e-9);
   // Not for a stopped car on another lane than the target lane (S1: the ego on lane 1).
   EXPECT_NEAR(area_of(cars, {2}, 1).interval(2.0, 5.0).hi, 60.0 - 5.0 - 3.55, 1e-9);
   // A car braking to a stop: at 2 m/s the standoff is 25 * (5 - 2) / (5 - 1) = 18.75 m; s(2) = 64 and
-  // rss(front 2, rear 5) = 3.55 - 0.4 = 3.15 < 18.75. At 1 m/s or slower (a stopped IDM car jitters) all of it.
+  // rss(front 2, rear 5) = 3.55 - 0.4 = 3.15. At 1 m/s or slower (a stopped IDM car jitters) all of it.
   const std::vector<Car> slow{{"ego", 0, 0.0, 3.0, 5.0}, {"slow", 0, 60.0, 2.0, 5.0}};
-  EXPECT_NEAR(area_of(slow, {2}).interval(2.0, 5.0).hi, 64.0 - 5.0 - 18.75, 1e-9);
+  EXPECT_NEAR(area_of(slow, {2}).interval(2.0, 5.0).hi, 64.0 - 5.0 - 18.75 - 3.15, 1e-9);
   const std::vector<Car> jitter{{"ego", 0, 0.0, 3.0, 5.0}, {"crash", 0, 60.0, 0.2, 5.0}};
-  EXPECT_NEAR(area_of(jitter, {2}).interval(2.0, 5.0).hi, 60.4 - 5.0 - 25.0, 1e-9);
-  // From 5 m/s none: s(2) = 70, rss(front 5, rear 5) = 3.55 - 2.5 = 1.05.
-  const std::vector<Car> moving{{"ego", 0, 0.0, 3.0, 5.0}, {"moving", 0, 60.0, 5.0, 5.0}};
-  EXPECT_NEAR(area_of(moving, {2}).interval(2.0, 5.0).hi, 70.0 - 5.0 - 1.05, 1e-9);
+  EXPECT_NEAR(area_of(jitter, {2}).interval(2.0, 5.0).hi, 60.4 - 5.0 - 25.0 - (3.55 - 0.2 * 0.2 / 10), 1e-9);
+  // From 5 m/s none, and the speeds are the slow ego's: s(2) = 70, rss(front 5, rear 5) = 3.55 - 2.5 = 1.05.
+  const std::vector<Car> moving{{"ego", 0, 0.0, 30.0, 5.0}, {"moving", 0, 160.0, 5.0, 5.0}};
+  const GuidanceArea m = area_of(moving, {2});
+  EXPECT_NEAR(m.interval(2.0, 15.0).hi, 170.0 - 5.0 - htsl::rss_distance(5.0, 15.0, htsl::RssParams{}), 1e-9);
+  EXPECT_DOUBLE_EQ(m.params().v_min, GuidanceParams{}.v_min);  // no stop asked for: the paper's 15 m/s
+  // At highway speed behind a crash far ahead: speeds from 0, so that a plan may stop at the standoff.
+  const std::vector<Car> far{{"ego", 0, 0.0, 30.0, 5.0}, {"crash", 0, 200.0, 0.0, 5.0}};
+  EXPECT_DOUBLE_EQ(area_of(far, {2}).params().v_min, 0.0);
   // An ego already inside the standoff has no area on that lane (it cannot reverse): it stops and holds.
   const std::vector<Car> close{{"ego", 0, 0.0, 0.0, 5.0}, {"crash", 0, 20.0, 0.0, 5.0}};
   EXPECT_TRUE(area_of(close, {2}).empty());

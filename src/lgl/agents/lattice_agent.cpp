@@ -15,8 +15,10 @@ planning::ControlCommand pursue_with_preview(const planning::BicycleState& car,
   planning::BicycleState ahead = car;
   // HighwayEnv's bicycle: the centre moves along heading + beta, beta = atan(tan(delta) / 2).
   const double beta = std::atan(0.5 * std::tan(car.steering));
-  ahead.x += car.speed * std::cos(car.heading + beta) * preview;
-  ahead.y += car.speed * std::sin(car.heading + beta) * preview;
+  const double travel = (car.speed + 0.5 * car.acceleration * preview) * preview;
+  ahead.x += travel * std::cos(car.heading + beta);
+  ahead.y += travel * std::sin(car.heading + beta);
+  ahead.speed = car.speed + car.acceleration * preview;
   return planning::pure_pursuit(ahead, trajectory, t_now + preview, params);
 }
 

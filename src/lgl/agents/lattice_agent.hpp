@@ -28,12 +28,15 @@ struct LatticeAgentParams {
   double control_preview_share = 0.5;  ///< [-], in [0, 1]
 };
 
-/// Pure pursuit of `trajectory` at time t_now + preview, from the car's position predicted to that time
-/// at its current speed and heading (speed and steering as observed). Why: the reference at t_now +
-/// preview lies v * preview ahead of the car's position at t_now, so comparing the two made the
-/// position term of the speed loop add k_position * v * preview (1 m/s^2 at 30 m/s) to every command;
-/// each cycle re-plans from the speed reached, so the ego crept above the plan (to 32.5 m/s while
-/// every plan decelerated to 30 m/s, seed 6).
+/// Pure pursuit of `trajectory` at time t_now + preview, from the car's state predicted to that time
+/// with its last command held: position and speed advanced at `car.acceleration` along its heading
+/// (steering as observed). Why: the reference at t_now + preview is compared with the car at that time.
+/// Compared with the car's position at t_now, the position term added k_position * v * preview
+/// (1 m/s^2 at 30 m/s) to every command, and the ego crept above the plan (to 32.5 m/s while every
+/// plan decelerated to 30 m/s, seed 6). Compared with its speed at t_now, the speed term added
+/// k_speed * a * preview: each plan starts at the last command's acceleration, so while braking at
+/// -8 m/s^2 that extra braking cancelled the rise the plan asked for, and the ego braked on to a
+/// standstill under plans that all ended at 15-22 m/s (seed 47 at density 1.0, docs/agents.md).
 [[nodiscard]] planning::ControlCommand pursue_with_preview(const planning::BicycleState& car,
                                                            const planning::Trajectory& trajectory,
                                                            double t_now, double preview,

@@ -59,7 +59,7 @@ double SBound::at(double tau, double v, const htsl::RssParams& rss_params) const
     case RssTerm::kEgoBehind: term = std::max(min_gap, htsl::rss_distance(car_speed, v, rss_params)); break;
     case RssTerm::kEgoAhead: term = std::max(min_gap, htsl::rss_distance(v, car_speed, rss_params)); break;
   }
-  return s_at_origin + speed * tau + rss_sign * term;
+  return s_at_origin + speed * tau + rss_sign * (term + extra_gap);
 }
 
 GuidanceArea::GuidanceArea(int target_lane, double origin_time, std::vector<SBound> bounds,
@@ -171,6 +171,7 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
   bounds.push_back({Side::kLower, ego.s, params.reach_speed_min, Term::kNone, 0.0, 0.0, std::string(htsl::kEgo), 0});
   bounds.push_back({Side::kUpper, ego.s, params.reach_speed_max, Term::kNone, 0.0, 0.0, std::string(htsl::kEgo), 0});
   const int target_lane = s1.lane[0];
+  bool stop_ahead = false;  // a stopped car bounds the target lane: the ego may have to stop behind it
   for (std::size_t i = 1; i < n; ++i) {
     const htsl::Car& c = *state[i];
     const int d = s1.d(i, 0);  // D(c, ego) in S1
@@ -187,8 +188,10 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
     switch (d) {
       case 2:
         add(Side::kUpper, -len12, Term::kEgoBehind, -1.0);
-        if (s1.lane[i] == target_lane)  // the car's lane in S1 (a predicted cut may move it)
-          bounds.back().min_gap = params.standoff.gap * params.standoff.share(c.v);
+        if (s1.lane[i] == target_lane) {  // the car's lane in S1 (a predicted cut may move it)
+          bounds.back().extra_gap = params.standoff.gap * params.standoff.share(c.v);
+          stop_ahead = stop_ahead || bounds.back().extra_gap > 0.0;
+        }
         break;
       case 1:
         add(Side::kUpper, -len12, Term::kNone, 0.0);
@@ -210,6 +213,7 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
   }
   GuidanceParams area_params = params;  // the speed range reaches down to a slow ego (see low_speed_margin)
   if (params.extend_to_slow_ego) area_params.v_min = std::min(params.v_min, std::max(0.0, ego.v - params.low_speed_margin));
+  if (stop_ahead) area_params.v_min = 0.0;
   return GuidanceArea(s1.lane[0], origin_time, std::move(bounds), rss, area_params, area_params.v_min < params.v_min);
 }
 

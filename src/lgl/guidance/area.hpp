@@ -48,11 +48,12 @@ struct GuidanceParams {
   /// ~25 m) and can never leave; at highway speeds the range is the paper's.
   bool extend_to_slow_ego = true;
   double low_speed_margin = 5.0;   ///< [m/s]
-  /// Room kept behind a stopped car ahead on the target lane in class 2 (a crash, the end of a queue),
-  /// instead of only its RSS distance (0.05 m at a standstill). Why: a lane change from a standstill
-  /// needs 13-16 m of room (the curvature limit and R0 on the way); an ego that stopped closer could
-  /// never leave (docs/agents.md "Standoff behind stopped cars"). From ~15 m/s the RSS distance is the
-  /// larger one anyway. gap 0: off.
+  /// Room kept behind a stopped car ahead on the target lane in class 2 (a crash, the end of a queue), on
+  /// top of its RSS distance at the end speed (0.05 m at a standstill), and with such a car the speeds
+  /// reach down to 0. Why: a lane change from a standstill needs 13-16 m of room (the curvature limit and
+  /// R0 on the way); an ego that stopped closer could never leave. On top of: the RSS distance is the room
+  /// braking from the end speed needs, so every end state can still stop at the standoff (docs/guidance.md,
+  /// docs/agents.md "Standoff behind stopped cars"). gap 0: off.
   Standoff standoff;
   /// The s-window of class -1 (ahead of a car, within its RSS distance) and of class 1 (behind one) is at
   /// least this long [m] (bumper gaps 0..min_class_window). Why: Def. 2's window is the RSS distance,
@@ -101,7 +102,9 @@ struct SBound {
   double car_speed = 0.0;    ///< the constraining car's speed used in the RSS term [m/s]
   std::string car;           ///< id of the constraining car, "ego" for the reach bounds
   int cls = 0;               ///< D(car, ego) in S1 (0 for the reach bounds)
-  double min_gap = 0.0;      ///< the RSS term is at least this [m] (the standoff, min_class_window)
+  double min_gap = 0.0;      ///< the RSS term is at least this [m] (min_class_window)
+  double extra_gap = 0.0;    ///< added to the RSS term [m]: the standoff behind a stopped car, so that an
+                             ///< end state can still brake to a stop at the standoff, not only before the car
 
   /// The bound at time tau [s] for ego target speed v [m/s], in [m].
   double at(double tau, double v, const htsl::RssParams& rss_params) const;
@@ -110,7 +113,7 @@ struct SBound {
 /// The guidance area of one candidate S1: the L band of the ego's target lane and, for every
 /// (tau, v) in [t_min, t_max] x [v_min, v_max], the closed s-interval allowed by every constraining
 /// car's class in S1 (cars predicted at constant speed; classes ±1 widened to min_class_window, class 2
-/// behind a stopped car kept at the standoff, GuidanceParams) and by the ego's reach.
+/// behind a stopped car with the standoff on top and speeds from 0, GuidanceParams) and by the ego's reach.
 /// Times tau are relative to the observation; origin_time() places the area on the absolute clock
 /// so that areas computed in different cycles can be intersected.
 class GuidanceArea {
