@@ -23,7 +23,7 @@ inline CLI::Validator decimal_integer(bool allow_minus) {
         if (!is_decimal_integer(text, allow_minus))
           return (allow_minus ? "not a decimal integer: " : "not a non-negative decimal integer: ") + text;
         const std::optional<std::int64_t> value = parse_decimal_integer<std::int64_t>(text);
-        if (!value) return "out of the 64-bit range: " + text;
+        if (!value) return (allow_minus ? "out of the range -2^63..2^63-1: " : "out of the range 0..2^63-1: ") + text;
         text = std::to_string(*value);
         return {};
       },

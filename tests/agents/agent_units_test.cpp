@@ -9,6 +9,8 @@
 #include "lgl/agents/emergency.hpp"
 #include "lgl/agents/lattice_agent.hpp"
 #include "lgl/agents/perception.hpp"
+#include "lgl/agents/rss_check.hpp"
+#include "lgl/planning/pure_pursuit.hpp"
 #include "lgl/sim/controllers.hpp"
 #include "lgl/sim/dynamics.hpp"
 
@@ -194,4 +196,73 @@ TEST(PursueWithPreview, TheSpeedErrorIsTheOneAtThePreviewTime) {
   // At 0.1 s: reference speed 19.8, car 19.4 (+0.4 m/s -> +0.8); reference x 1.99, car 1.97 (+0.02 m
   // -> +0.02); feed-forward -2: -2 + 0.8 + 0.02 = -1.18 m/s^2.
   EXPECT_NEAR(c.acceleration, -1.18, 1e-6);
+}
+
+// A car braking to a stop within the preview is advanced to its stop, not past it into reversing (0.2 m/s at
+// -8 m/s^2 stops after 0.025 s, within the 1/30 s preview): the same command as pure pursuit from the stopped
+// state, worked out by hand.
+TEST(PursueWithPreview, ABrakingCarIsAdvancedToItsStopAtMost) {
+  const planning::PurePursuitParams pursuit;
+  const planning::Trajectory tr = constant_acceleration(0.0, 0.0, 0.0, 0.0);  // stand still at x = 0
+  const planning::BicycleState car{0.0, 4.0, 0.0, 0.2, -8.0, 0.0};
+  planning::BicycleState stopped = car;
+  stopped.x = (0.2 - 0.5 * 8.0 * 0.025) * 0.025;  // 0.0025 m
+  stopped.speed = 0.0;
+  const double preview = 1.0 / 30.0;
+  const planning::ControlCommand c = agents::pursue_with_preview(car, tr, 0.0, preview, pursuit);
+  const planning::ControlCommand expected = planning::pure_pursuit(stopped, tr, preview, pursuit);
+  EXPECT_NEAR(c.acceleration, expected.acceleration, 1e-12);
+  // without the clamp the car would be predicted at -0.067 m/s, and the speed term would push it forward
+  planning::BicycleState reversing = car;
+  reversing.x = (0.2 - 0.5 * 8.0 * preview) * preview;
+  reversing.speed = 0.2 - 8.0 * preview;
+  EXPECT_GT(planning::pure_pursuit(reversing, tr, preview, pursuit).acceleration, expected.acceleration + 0.1);
+}
+
+namespace {
+// A held trajectory from the ego's position straight to (x, y) at `speed`, 2 s long.
+planning::Trajectory held_to(double x0, double y0, double x, double y, double speed) {
+  planning::Trajectory tr;
+  for (int k = 0; k <= 20; ++k) {
+    planning::TrajectoryPoint p;
+    p.t = 0.1 * k;
+    p.x = x0 + (x - x0) * k / 20.0;
+    p.y = y0 + (y - y0) * k / 20.0;
+    p.speed = speed;
+    tr.points.push_back(p);
+  }
+  return tr;
+}
+}  // namespace
+
+// The hold's standoff rule by hand: the ego at x = 100 on lane 0 (y = 0), 4 m lanes, 5 m cars, standoff 25 m
+// behind a car at 1 m/s or slower.
+TEST(KeepsStandoff, AHoldMayNotCreepDeeperIntoTheStandoffWhileMoving) {
+  const guidance::Standoff standoff;  // 25 m, stopped at 1 m/s, none from 5 m/s
+  sim::Observation obs;
+  obs.ego.x = 100.0;
+  obs.ego.y = 0.0;
+  auto keeps = [&](const planning::Trajectory& held, double car_x, double car_y, double car_speed) {
+    const std::vector<planning::Obstacle> cars{{car_x, car_y, 0.0, car_speed, 5.0, 2.0}};
+    return agents::keeps_standoff(held, cars, obs, standoff, 5.0);
+  };
+  // a stopped car 35 m ahead (bumper gap): a hold ending 15 m behind it at 5 m/s enters the standoff, one
+  // ending 30 m behind it does not, and one that stops there may be held
+  EXPECT_FALSE(keeps(held_to(100, 0, 120, 0, 5.0), 140, 0, 0.0));
+  EXPECT_TRUE(keeps(held_to(100, 0, 105, 0, 5.0), 140, 0, 0.0));
+  EXPECT_TRUE(keeps(held_to(100, 0, 120, 0, 0.5), 140, 0, 0.0));
+  // already inside (20 m): no deeper while moving, staying where it is is fine
+  EXPECT_FALSE(keeps(held_to(100, 0, 100.5, 0, 3.0), 125, 0, 0.0));
+  EXPECT_TRUE(keeps(held_to(100, 0, 100.0, 0, 3.0), 125, 0, 0.0));
+  // a pull-out: ending beside the car on the next lane or past it is not held back
+  EXPECT_TRUE(keeps(held_to(100, 0, 138, 4, 5.0), 140, 0, 0.0));
+  EXPECT_TRUE(keeps(held_to(100, 0, 150, 4, 5.0), 140, 0, 0.0));
+  // into a lane with a stopped car ahead: the full standoff there (it was not checked when the rule looked
+  // at the ego's current lane only)
+  EXPECT_FALSE(keeps(held_to(100, 0, 125, 4, 5.0), 140, 4, 0.0));
+  EXPECT_TRUE(keeps(held_to(100, 0, 105, 4, 5.0), 140, 4, 0.0));
+  // a car braking to a stop (3 m/s: half the standoff, 12.5 m, predicted 6 m further in 2 s) and a moving one
+  EXPECT_FALSE(keeps(held_to(100, 0, 120, 0, 5.0), 130, 0, 3.0));  // 130 + 6 - 120 - 5 = 11 < 12.5
+  EXPECT_TRUE(keeps(held_to(100, 0, 118, 0, 5.0), 130, 0, 3.0));   // 13 >= 12.5
+  EXPECT_TRUE(keeps(held_to(100, 0, 120, 0, 5.0), 130, 0, 10.0));
 }

@@ -536,6 +536,23 @@ TEST(ExperimentRunner, ANewPreferenceSetExtendsTheFile) {
   run_experiment(other, fake_row);
   fs::copy_file(out / "other" / "results.jsonl", out / "mix" / "b.jsonl");
   EXPECT_EQ(summary_error(out / "mix"), "");
+  // three files: x.jsonl (sorted first) holds only 'left', y.jsonl and z.jsonl two texts of 'right'
+  fs::create_directories(out / "three");
+  ExperimentConfig only_left = c;
+  only_left.out_dir = (out / "only_left").string();
+  only_left.preferences = {"left"};
+  run_experiment(only_left, fake_row);
+  fs::copy_file(out / "only_left" / "results.jsonl", out / "three" / "x.jsonl");
+  fs::copy_file(out / "other" / "results.jsonl", out / "three" / "y.jsonl");
+  std::ofstream(prefs / "right.pref") << "-1 : F on(ego, rightmost)\n";
+  ExperimentConfig edited = other;
+  edited.out_dir = (out / "edited").string();
+  edited.first_seed = 300;  // other episodes, so that only the texts differ
+  run_experiment(edited, fake_row);
+  fs::copy_file(out / "edited" / "results.jsonl", out / "three" / "z.jsonl");
+  const std::string m3 = summary_error(out / "three");  // the first file holds no 'right': checked all the same
+  EXPECT_NE(m3.find("z.jsonl: preferences.right = \"-1 : F on(ego, rightmost)\\n\", but "), std::string::npos) << m3;
+  EXPECT_NE(m3.find("y.jsonl has"), std::string::npos) << m3;
   fs::remove_all(out);
   fs::remove_all(prefs);
 }

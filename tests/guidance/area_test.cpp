@@ -278,9 +278,14 @@ TEST(GuidanceArea, AStoppedCarAheadOnTheTargetLaneIsKeptAtTheStandoff) {
   const GuidanceArea m = area_of(moving, {2});
   EXPECT_NEAR(m.interval(2.0, 15.0).hi, 170.0 - 5.0 - htsl::rss_distance(5.0, 15.0, htsl::RssParams{}), 1e-9);
   EXPECT_DOUBLE_EQ(m.params().v_min, GuidanceParams{}.v_min);  // no stop asked for: the paper's 15 m/s
-  // At highway speed behind a crash far ahead: speeds from 0, so that a plan may stop at the standoff.
+  // At highway speed, speeds from 0 once the ego could not keep 15 m/s behind the crash until t_max = 4 s:
+  // at 200 m ahead it could (200 - 5 - 25 - rss(0, 15) = 144.45 m >= 15 * 4), at 100 m not (44.45 m).
   const std::vector<Car> far{{"ego", 0, 0.0, 30.0, 5.0}, {"crash", 0, 200.0, 0.0, 5.0}};
-  EXPECT_DOUBLE_EQ(area_of(far, {2}).params().v_min, 0.0);
+  EXPECT_DOUBLE_EQ(area_of(far, {2}).params().v_min, 15.0);
+  const std::vector<Car> near{{"ego", 0, 0.0, 30.0, 5.0}, {"crash", 0, 100.0, 0.0, 5.0}};
+  EXPECT_DOUBLE_EQ(area_of(near, {2}).params().v_min, 0.0);
+  const std::vector<Car> edge{{"ego", 0, 0.0, 30.0, 5.0}, {"crash", 0, 115.55 + 0.01, 0.0, 5.0}};
+  EXPECT_DOUBLE_EQ(area_of(edge, {2}).params().v_min, 15.0);  // 60.01 m: just enough
   // An ego already inside the standoff has no area on that lane (it cannot reverse): it stops and holds.
   const std::vector<Car> close{{"ego", 0, 0.0, 0.0, 5.0}, {"crash", 0, 20.0, 0.0, 5.0}};
   EXPECT_TRUE(area_of(close, {2}).empty());

@@ -15,10 +15,15 @@ planning::ControlCommand pursue_with_preview(const planning::BicycleState& car,
   planning::BicycleState ahead = car;
   // HighwayEnv's bicycle: the centre moves along heading + beta, beta = atan(tan(delta) / 2).
   const double beta = std::atan(0.5 * std::tan(car.steering));
-  const double travel = (car.speed + 0.5 * car.acceleration * preview) * preview;
+  // A braking car stops rather than reverses within the preview (the simulator's car does not reverse either
+  // under the agents' commands, without_reversing): advance it to its stop at most.
+  const double moving = car.acceleration < 0.0 && car.speed >= 0.0
+                            ? std::min(preview, car.speed / -car.acceleration)
+                            : preview;
+  const double travel = (car.speed + 0.5 * car.acceleration * moving) * moving;
   ahead.x += travel * std::cos(car.heading + beta);
   ahead.y += travel * std::sin(car.heading + beta);
-  ahead.speed = car.speed + car.acceleration * preview;
+  ahead.speed = car.speed + car.acceleration * moving;
   return planning::pure_pursuit(ahead, trajectory, t_now + preview, params);
 }
 

@@ -17,30 +17,6 @@
 
 namespace lgl::agents {
 
-namespace {
-
-// True unless `held` (times from now) ends, still moving, deeper inside the standoff behind a stopped car ahead
-// on the ego's lane than the ego is now. Why: the guidance area has no room there (the ego cannot keep the
-// standoff), and creeping on along the old plan at its end speed only leaves less room to pull out around the
-// car later (docs/agents.md "Standoff behind stopped cars"). A plan that stops may be held to its end.
-bool keeps_standoff(const planning::Trajectory& held, std::span<const planning::Obstacle> obstacles,
-                    const sim::Observation& obs, const guidance::Standoff& standoff, double ego_length) {
-  if (held.points.empty()) return true;
-  const planning::TrajectoryPoint& end = held.points.back();
-  if (end.speed <= standoff.stopped_speed) return true;
-  for (const planning::Obstacle& o : obstacles) {
-    const double room = standoff.gap * standoff.share(o.speed);
-    if (!(room > 0.0) || o.x <= obs.ego.x || std::abs(o.y - obs.ego.y) >= 0.5 * obs.road.lane_width) continue;
-    const double half = 0.5 * (o.length + ego_length);
-    const double gap_now = o.x - obs.ego.x - half;
-    const double gap_end = o.x + o.speed * std::cos(o.heading) * end.t - end.x - half;
-    if (gap_end < std::min(gap_now, room)) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
 htsl::Scenario warm_up_snapshot(int others, int lanes, const htsl::SelectionParams& selection,
                                 const htsl::RssParams& rss) {
   if (lanes < 1) throw std::invalid_argument(fmt::format("warm_up_snapshot: lanes must be >= 1, got {}", lanes));

@@ -63,4 +63,23 @@ double rss_front_margin_after(const sim::Observation& obs, double accel, double 
   return best;
 }
 
+bool keeps_standoff(const planning::Trajectory& held, std::span<const planning::Obstacle> obstacles,
+                    const sim::Observation& obs, const guidance::Standoff& standoff, double ego_length) {
+  if (held.points.empty()) return true;
+  const planning::TrajectoryPoint& end = held.points.back();
+  if (end.speed <= standoff.stopped_speed) return true;
+  const double half_lane = 0.5 * obs.road.lane_width;
+  for (const planning::Obstacle& o : obstacles) {
+    const double room = standoff.gap * standoff.share(o.speed);
+    const double o_x_end = o.x + o.speed * std::cos(o.heading) * end.t;
+    if (!(room > 0.0) || o_x_end <= end.x || std::abs(o.y - end.y) >= half_lane) continue;
+    const double half = 0.5 * (o.length + ego_length);
+    const bool on_ego_lane = std::abs(o.y - obs.ego.y) < half_lane && o.x > obs.ego.x;
+    const double allowed = on_ego_lane ? std::min(o.x - obs.ego.x - half, room) : room;
+    if (o_x_end - end.x - half < allowed) return false;
+  }
+  return true;
+}
+
+
 }  // namespace lgl::agents

@@ -1,8 +1,10 @@
-// A check that a planned trajectory keeps RSS rule R0 (the RSS distance to every car ahead in the ego's lane).
+// Checks of a planned trajectory: RSS rule R0 (the RSS distance to every car ahead in the ego's lane), and the
+// standoff behind stopped cars for a trajectory held on fallback cycles.
 #pragma once
 
 #include <span>
 
+#include "lgl/guidance/area.hpp"
 #include "lgl/htsl/model.hpp"
 #include "lgl/planning/trajectory.hpp"
 #include "lgl/sim/observation.hpp"
@@ -26,5 +28,15 @@ bool keeps_rss_front(const planning::Trajectory& trajectory, std::span<const pla
 /// the ego's body overlaps, after `dt` [s] with the ego at constant acceleration `accel` [m/s^2] and the
 /// cars at constant velocity; +inf if there is none. Used as a last-line shield on the command.
 double rss_front_margin_after(const sim::Observation& obs, double accel, double dt, const htsl::RssParams& rss);
+
+/// True unless `held` (times from now, the ego at its first point) ends, still moving (faster than
+/// standoff.stopped_speed), deeper inside the standoff behind a stopped car ahead on the lane it ends in
+/// than the ego is now (than the standoff itself, for a car not ahead on the ego's current lane). Why: the
+/// guidance area has no room there (the ego cannot keep the standoff), and creeping on along the old plan at
+/// its end speed only leaves less room to pull out around the car later (docs/agents.md "Standoff behind
+/// stopped cars"). A plan that stops may be held to its end, and a pull-out that ends beside or past the car
+/// on the next lane is not held back. Cars are predicted at constant velocity.
+bool keeps_standoff(const planning::Trajectory& held, std::span<const planning::Obstacle> obstacles,
+                    const sim::Observation& obs, const guidance::Standoff& standoff, double ego_length);
 
 }  // namespace lgl::agents

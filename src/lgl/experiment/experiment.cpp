@@ -902,20 +902,28 @@ std::string summarise_dir(const std::string& dir) {
   if (files.empty()) throw InputError(fmt::format("{}: no *.jsonl results file", dir));
   std::sort(files.begin(), files.end());
   std::vector<EpisodeRow> rows;
-  nlohmann::json first_header;
+  nlohmann::json merged_header;  // the first file's header with every file's preference sets
   std::string first_file;
+  std::map<std::string, std::string> set_source;  // "preferences.<set>" -> the first file that holds it
   // A repeated episode must be the same in every file (else which file is read first would decide the table).
   std::map<RowKey, std::pair<nlohmann::json, std::string>> seen;
   for (const fs::path& f : files) {
     ResultsFile r = read_results(f.string());
-    if (first_header.is_null()) {
-      first_header = r.header;
+    if (merged_header.is_null()) {
+      merged_header = r.header;
       first_file = f.string();
     }
     // Files of one table must describe the same experiment (e.g. a DQN file of another episode length): every
     // header key that changes the rows, but the DQN model (a DQN file is made apart from the others).
-    if (const auto c = header_conflict(r.header, first_header, /*with_dqn_model=*/false))
-      throw InputError(fmt::format("{}: {} = {}, but {} has {}", f.string(), c->key, c->value_a, first_file, c->value_b));
+    // Against the preference sets of every file read so far, not only the first one's (a set the first file
+    // lacks must still have one text across the others).
+    if (const auto c = header_conflict(r.header, merged_header, /*with_dqn_model=*/false))
+      throw InputError(fmt::format("{}: {} = {}, but {} has {}", f.string(), c->key, c->value_a,
+                                   c->key.starts_with("preferences.") ? set_source.at(c->key) : first_file, c->value_b));
+    if (r.header.contains("preferences") && r.header.at("preferences").is_object())
+      for (const auto& [set, text] : r.header.at("preferences").items())
+        set_source.emplace("preferences." + set, f.string());
+    merged_header = with_preference_sets(merged_header, r.header);
     for (const EpisodeRow& row : r.rows) {
       nlohmann::json j = to_json(row);
       j.erase("wall_time");

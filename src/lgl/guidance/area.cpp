@@ -171,7 +171,6 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
   bounds.push_back({Side::kLower, ego.s, params.reach_speed_min, Term::kNone, 0.0, 0.0, std::string(htsl::kEgo), 0});
   bounds.push_back({Side::kUpper, ego.s, params.reach_speed_max, Term::kNone, 0.0, 0.0, std::string(htsl::kEgo), 0});
   const int target_lane = s1.lane[0];
-  bool stop_ahead = false;  // a stopped car bounds the target lane: the ego may have to stop behind it
   for (std::size_t i = 1; i < n; ++i) {
     const htsl::Car& c = *state[i];
     const int d = s1.d(i, 0);  // D(c, ego) in S1
@@ -188,10 +187,8 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
     switch (d) {
       case 2:
         add(Side::kUpper, -len12, Term::kEgoBehind, -1.0);
-        if (s1.lane[i] == target_lane) {  // the car's lane in S1 (a predicted cut may move it)
+        if (s1.lane[i] == target_lane)  // the car's lane in S1 (a predicted cut may move it)
           bounds.back().extra_gap = params.standoff.gap * params.standoff.share(c.v);
-          stop_ahead = stop_ahead || bounds.back().extra_gap > 0.0;
-        }
         break;
       case 1:
         add(Side::kUpper, -len12, Term::kNone, 0.0);
@@ -213,7 +210,12 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
   }
   GuidanceParams area_params = params;  // the speed range reaches down to a slow ego (see low_speed_margin)
   if (params.extend_to_slow_ego) area_params.v_min = std::min(params.v_min, std::max(0.0, ego.v - params.low_speed_margin));
-  if (stop_ahead) area_params.v_min = 0.0;
+  // Speeds down to 0 once a stopped car bounds the target lane so closely that the ego could not keep the
+  // lowest speed of the range behind it until t_max: then it may have to stop. Not for a crash far ahead
+  // (more lattice samples for nothing, and the range of the consistency measure would change).
+  for (const SBound& b : bounds)  // only the bounds behind stopped cars have an extra gap
+    if (b.extra_gap > 0.0 && b.at(params.t_max, area_params.v_min, rss) < ego.s + area_params.v_min * params.t_max)
+      area_params.v_min = 0.0;
   return GuidanceArea(s1.lane[0], origin_time, std::move(bounds), rss, area_params, area_params.v_min < params.v_min);
 }
 

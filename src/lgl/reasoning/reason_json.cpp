@@ -34,7 +34,8 @@ double get_number(const json& j, const std::string& where) {
 }
 
 int get_int(const json& j, const std::string& where, int lo, int hi) {
-  if (j.is_number_float() && std::isfinite(j.get<double>()) && std::trunc(j.get<double>()) == j.get<double>())
+  if (j.is_number_float() && std::isfinite(j.get<double>()) && std::trunc(j.get<double>()) == j.get<double>() &&
+      std::abs(j.get<double>()) >= 9223372036854775808.0)
     // nlohmann reads an integer beyond 64 bits as a double: name the range, not the type
     throw InputError(fmt::format("{}: expected an integer in {}..{}, got {}", where, lo, hi, j.dump()));
   if (!j.is_number_integer()) throw InputError(fmt::format("{}: expected an integer", where));

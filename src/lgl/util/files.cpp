@@ -181,6 +181,19 @@ void write_file_atomically(const std::string& path, std::string_view content, bo
   if (::close(fd) != 0 && err == 0) err = errno;
   if (err != 0) throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
   file.commit();
+  if (durable && temporary) {
+    // The rename is durable only once the folder is: rows appended to the new file after a crash that lost
+    // the rename would go with it.
+    const fs::path folder = fs::path(path).parent_path();
+    const int dir = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir >= 0) {
+      const int rc = ::fsync(dir);
+      const int fsync_err = errno;
+      ::close(dir);
+      if (rc != 0 && fsync_err != EINVAL)  // some file systems cannot sync a folder
+        throw std::runtime_error(fmt::format("{}: cannot sync its folder: {}", path, std::strerror(fsync_err)));
+    }
+  }
 }
 
 }  // namespace lgl
