@@ -500,7 +500,10 @@ TEST(ExperimentRunner, ANewPreferenceSetExtendsTheFile) {
   const std::string first_rows = slurp(out / "results.jsonl").substr(slurp(out / "results.jsonl").find('\n') + 1);
 
   c.preferences = {"none", "left", "right"};
+  fs::permissions(out / "results.jsonl", fs::perms::owner_read | fs::perms::owner_write);  // 0600
   const RunReport grown = run_experiment(c, fake_row);
+  EXPECT_EQ(fs::status(out / "results.jsonl").permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write);  // the rewritten file keeps its mode
   EXPECT_EQ(grown.ran, 2);
   EXPECT_EQ(grown.skipped, 4);
   const ResultsFile file = read_results((out / "results.jsonl").string());
