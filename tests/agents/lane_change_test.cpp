@@ -198,7 +198,7 @@ TEST(LaneChange, AnEgoStopsWithRoomToPullOutBehindAStoppedCar) {
   EXPECT_LE(gap, standoff + 5.0);
   EXPECT_LT(standstill_gap(80.0, 0.0, 0.0, 5.0), 10.0);
   // following a car at the same speed 40 m ahead that brakes to a stop (6 m/s^2): the standoff only grows
-  // below 5 m/s, so less room is kept (15.3 m, printed once), but more than the 13 m a pull-out needs
+  // below 5 m/s, so less room is kept (14.9 m, printed once in session 10), but more than the 13 m a pull-out needs
   EXPECT_GE(standstill_gap(40.0, 15.0, standoff, emergency), 13.0);
   EXPECT_LT(standstill_gap(40.0, 15.0, 0.0, 5.0), 10.0);
 }

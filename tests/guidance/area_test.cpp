@@ -273,7 +273,8 @@ TEST(GuidanceArea, AStoppedCarAheadOnTheTargetLaneIsKeptAtTheStandoff) {
   EXPECT_NEAR(area_of(slow, {2}).interval(2.0, 5.0).hi, 64.0 - 5.0 - 18.75 - 3.15, 1e-9);
   const std::vector<Car> jitter{{"ego", 0, 0.0, 3.0, 5.0}, {"crash", 0, 60.0, 0.2, 5.0}};
   EXPECT_NEAR(area_of(jitter, {2}).interval(2.0, 5.0).hi, 60.4 - 5.0 - 25.0 - (3.55 - 0.2 * 0.2 / 10), 1e-9);
-  // From 5 m/s none, and the speeds are the slow ego's: s(2) = 70, rss(front 5, rear 5) = 3.55 - 2.5 = 1.05.
+  // From 5 m/s none, and the speeds stay the paper's (v_min 15): s(2) = 170, the RSS distance rss(front 5,
+  // rear 15) only.
   const std::vector<Car> moving{{"ego", 0, 0.0, 30.0, 5.0}, {"moving", 0, 160.0, 5.0, 5.0}};
   const GuidanceArea m = area_of(moving, {2});
   EXPECT_NEAR(m.interval(2.0, 15.0).hi, 170.0 - 5.0 - htsl::rss_distance(5.0, 15.0, htsl::RssParams{}), 1e-9);

@@ -61,8 +61,9 @@ struct LglAgentParams {
   bool commit_lane_change = true;
   double settle_offset = 0.5;  ///< |y - target lane centre| below which a lane change is complete [m]
   /// When no area holds a trajectory, keep tracking the last accepted trajectory while its remaining
-  /// part (at least `hold_min_remaining` long) is collision-free and keeps R0 for the fresh state,
-  /// instead of the IDM lane-keeping fallback (which steers back to the nearest lane centre).
+  /// part (at least `hold_min_remaining` long) is collision-free, keeps R0 for the fresh state and does not
+  /// end, still moving, deeper inside the standoff behind a stopped car (keeps_standoff), instead of the IDM
+  /// lane-keeping fallback (which steers back to the nearest lane centre).
   bool hold_last_trajectory = true;
   /// Plan from the ego's state with its acceleration and curvature clamped to clamp_factor x the
   /// planner's limits (else a state beyond them makes every candidate infeasible at t = 0).

@@ -146,7 +146,8 @@ void validate(const ExperimentConfig& c) {
       if (c.densities[j] == d) throw InputError(fmt::format("densities: {} listed twice", d));
   }
   // The episodes are planned in memory up front (one spec each) and the largest study is 64 per group: a
-  // million per group is far beyond any use and keeps the plan small; 2^31-1 ended in std::bad_alloc.
+  // million per group, and over the whole plan (below), is far beyond any use and keeps the plan small;
+  // 2^31-1 ended in std::bad_alloc.
   constexpr int kMaxEpisodes = 1000000;
   if (c.episodes < 1 || c.episodes > kMaxEpisodes)
     throw InputError(fmt::format("episodes: must be in 1..{}, got {}", kMaxEpisodes, c.episodes));

@@ -45,12 +45,12 @@ struct GuidanceParams {
   /// With extend_to_slow_ego, an ego slower than v_min + low_speed_margin gets target speeds from
   /// max(0, v_ego - low_speed_margin) instead of v_min. Why: with 15..30 m/s only, an ego that slowed
   /// down behind a stopped car (a crash) finds every area empty (the RSS distance to it at 15 m/s is
-  /// ~25 m) and can never leave; at highway speeds the range is the paper's.
+  /// ~25 m) and can never leave; at highway speeds the range is the paper's (but see `standoff`).
   bool extend_to_slow_ego = true;
   double low_speed_margin = 5.0;   ///< [m/s]
   /// Room kept behind a stopped car ahead on the target lane in class 2 (a crash, the end of a queue), on
-  /// top of its RSS distance at the end speed (0.05 m at a standstill), and with such a car the speeds
-  /// reach down to 0. Why: a lane change from a standstill needs 13-16 m of room (the curvature limit and
+  /// top of its RSS distance at the end speed (0.05 m at a standstill), and the speeds reach down to 0
+  /// once the ego could not keep the range's lowest speed behind such a car until t_max. Why: a lane change from a standstill needs 13-16 m of room (the curvature limit and
   /// R0 on the way); an ego that stopped closer could never leave. On top of: the RSS distance is the room
   /// braking from the end speed needs, so every end state can still stop at the standoff (docs/guidance.md,
   /// docs/agents.md "Standoff behind stopped cars"). gap 0: off.
@@ -88,7 +88,7 @@ struct SInterval {
 };
 
 /// One bound on the ego's s as a function of time tau after the observation and target speed v:
-///   s_bound(tau, v) = s_at_origin + speed * tau + rss_sign * rss_term(v)
+///   s_bound(tau, v) = s_at_origin + speed * tau + rss_sign * (rss_term(v) + extra_gap)
 /// where rss_term is max(min_gap, rss(front = car at car_speed, rear = ego at v)) (kEgoBehind),
 /// max(min_gap, rss(front = ego at v, rear = car at car_speed)) (kEgoAhead) or 0 (kNone).
 struct SBound {
@@ -113,12 +113,14 @@ struct SBound {
 /// The guidance area of one candidate S1: the L band of the ego's target lane and, for every
 /// (tau, v) in [t_min, t_max] x [v_min, v_max], the closed s-interval allowed by every constraining
 /// car's class in S1 (cars predicted at constant speed; classes ±1 widened to min_class_window, class 2
-/// behind a stopped car with the standoff on top and speeds from 0, GuidanceParams) and by the ego's reach.
+/// behind a stopped car with the standoff on top and, near one, speeds from 0, GuidanceParams) and by the
+/// ego's reach.
 /// Times tau are relative to the observation; origin_time() places the area on the absolute clock
 /// so that areas computed in different cycles can be intersected.
 class GuidanceArea {
  public:
-  /// `speed_range_extended`: params.v_min was lowered for a slow ego (compute_area, extend_to_slow_ego).
+  /// `speed_range_extended`: params.v_min was lowered, for a slow ego (extend_to_slow_ego) or to 0 behind a
+  /// near stopped car (standoff) (compute_area).
   GuidanceArea(int target_lane, double origin_time, std::vector<SBound> bounds, const htsl::RssParams& rss,
                const GuidanceParams& params, bool speed_range_extended = false);
 
@@ -130,7 +132,8 @@ class GuidanceArea {
   const GuidanceParams& params() const { return params_; }
   const htsl::RssParams& rss_params() const { return rss_; }
   const std::vector<SBound>& bounds() const { return bounds_; }
-  /// True if params().v_min is below the configured one because the ego was slow (extend_to_slow_ego).
+  /// True if params().v_min is below the configured one: the ego was slow (extend_to_slow_ego) or a stopped
+  /// car was near on the target lane (standoff).
   bool speed_range_extended() const { return speed_range_extended_; }
 
   /// The exact s-interval at time tau [s] after the observation for target speed v [m/s]
@@ -167,7 +170,8 @@ class GuidanceArea {
 /// id; extra cars are ignored) at absolute time `origin_time` [s]. With the default
 /// LaneScope::kAllLanes every car of S1 constrains the ego's s, whatever its lane (the class
 /// semantics is lane-independent); kNearbyLanes keeps only cars near the ego's current or target lane.
-/// The speed range is [v_min, v_max], with a lower start for a slow ego (extend_to_slow_ego); the area's
+/// The speed range is [v_min, v_max], with a lower start for a slow ego (extend_to_slow_ego) and from 0
+/// behind a near stopped car on the target lane (standoff); the area's
 /// params() holds the range used and speed_range_extended() says whether it was lowered. Throws std::invalid_argument
 /// when a car id is unknown, car_ids[0] is not the ego, s1's size does not match car_ids, the target
 /// lane is negative, a car state is not finite or a parameter is invalid.
