@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "lgl/experiment/experiment.hpp"
 #include "lgl/util/error.hpp"
 
@@ -86,14 +87,21 @@ void run_study(experiment::Study study, const ExperimentArgs& a) {
   const experiment::ExperimentConfig c = build_config(study, a);
   const experiment::EpisodeFn fn = experiment::make_episode_fn(c);  // parses preference files, checks lgl-dqn
   const bool quiet = a.quiet;
+  const InterruptScope interrupt;  // Ctrl-C: finish the running episodes, start no more
   const experiment::RunReport report = experiment::run_experiment(
-      c, fn, [quiet](const experiment::EpisodeRow& r, int done, int total) {
+      c, fn,
+      [quiet](const experiment::EpisodeRow& r, int done, int total) {
         if (quiet) return;
         std::cerr << fmt::format("[{}/{}] {} {} density {} seed {}: speed {:.2f} m/s, min TTC {}, {} ({:.1f} s)\n", done,
                                  total, r.agent, r.preference, r.density, r.seed, r.mean_speed,
                                  r.min_ttc_front ? fmt::format("{:.2f} s", *r.min_ttc_front) : "inf",
                                  r.success ? "success" : (r.crashed ? "CRASH" : "not finished"), r.wall_time);
-      });
+      },
+      [] { return InterruptScope::requested(); });
+  if (report.interrupted)
+    throw Interrupted(fmt::format("interrupted: {} episodes run now and written to {}/results.jsonl ({} were there "
+                                  "already); the same command resumes; no summary written",
+                                  report.ran, c.out_dir, report.skipped));
   std::cerr << fmt::format("{} episodes run, {} already in {}/results.jsonl\n", report.ran, report.skipped, c.out_dir);
   std::cout << experiment::summarise_dir(c.out_dir);
   std::cout << "summary: " << c.out_dir << "/summary.json\n";

@@ -12,6 +12,7 @@
 
 #include "cmd_dqn.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "lgl/agents/episode.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 #include "lgl/sim/simulator.hpp"
@@ -122,7 +123,11 @@ void run(const RunOptions& opt) {
   }
   int step_index = 0;
   const int png_every = static_cast<int>(std::lround(10.0 * config.policy_frequency));
+  const InterruptScope interrupt;  // Ctrl-C: stop between steps; nothing is written (the GIF's temporary goes)
   const agents::StepHook hook = [&](const sim::Simulator&, const sim::Observation& obs, const agents::Agent& a) {
+    if (InterruptScope::requested())
+      throw Interrupted(fmt::format("interrupted at t = {:.2f} s; nothing written", obs.time));
+    if (opt.out.empty()) return;
     const int i = step_index++;
     const bool png = i > 0 && i % png_every == 0;
     if (!(gif && i % 3 == 0) && !png) return;
@@ -131,7 +136,7 @@ void run(const RunOptions& opt) {
     if (png) pngs.emplace_back((fs::path(opt.out) / fmt::format("frame_{:04d}.png", i)).string(), image);
   };
   const agents::EpisodeResult result =
-      agents::run_episode(simulator, *agent, opt.seed, opt.out.empty() ? agents::StepHook{} : hook);
+      agents::run_episode(simulator, *agent, opt.seed, hook);
   agents::print_summary(std::cout, result);
   if (gif) {
     gif->close();

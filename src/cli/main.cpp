@@ -1,5 +1,6 @@
 // The `lgl` command-line program. Exit codes: 0 success, 1 internal failure, 2 bad input, 3 an answer was
-// written but is incomplete (lgl reason: the time budget ran out).
+// written but is incomplete (lgl reason: the time budget ran out), 130 stopped by Ctrl-C or SIGTERM (lgl
+// experiment, run, demo: the files are whole).
 #include <exception>
 #include <iostream>
 #include <string>
@@ -9,6 +10,7 @@
 #include <yaml-cpp/exceptions.h>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "lgl/util/error.hpp"
 
 int main(int argc, char** argv) {
@@ -58,6 +60,9 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "lgl: error: " << e.what() << "\n";
     return 2;
+  } catch (const lgl::cli::Interrupted& e) {
+    std::cerr << "lgl: " << e.what() << "\n";
+    return lgl::cli::kInterruptedStatus;
   } catch (const lgl::cli::IncompleteResult& e) {
     if (!std::cout.flush()) {
       std::cerr << "lgl: error: cannot write to standard output\n";

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "lgl/agents/lgl_agent.hpp"
@@ -199,4 +200,37 @@ TEST(ExperimentEpisodes, DqnRowsAreReadFromLglDqnsRowJson) {
   write_fake(to_json(given).dump(), 0, false);
   EXPECT_THROW((void)make_episode_fn(c), lgl::InputError);
   fs::remove_all(dir);
+}
+
+// Ctrl-C stops a run between episodes: exit 130, a message, every row written whole (the running episode is
+// finished and written), no summary; the same command then resumes where it stopped.
+TEST(ExperimentCli, AnInterruptStopsBetweenEpisodesAndTheRunResumes) {
+  const fs::path out = fs::temp_directory_path() / ("lgl_exp_cli_int_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string run = std::string(LGL_CLI) +
+                          " experiment table1 --agents idm-mobil --densities 1.0 --duration 10 --quiet --out " +
+                          out.string() + " --episodes ";
+  // 5000 episodes take minutes: the signal comes long before the end
+  const lgl::CommandResult c =
+      lgl::run_command("(" + run + "5000 2>&1 & p=$!; sleep 0.5; kill -INT $p; wait $p; echo \"rc=$?\")");
+  ASSERT_NE(c.out.find("rc=130"), std::string::npos) << c.out;
+  const std::string marker = "lgl: interrupted: ";
+  const std::size_t at = c.out.find(marker);
+  ASSERT_NE(at, std::string::npos) << c.out;
+  const int ran = std::stoi(c.out.substr(at + marker.size()));
+  EXPECT_GT(ran, 0) << c.out;
+  EXPECT_LT(ran, 5000) << c.out;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  std::ifstream in(out / "results.jsonl");
+  std::string line;
+  int rows = -1;  // the header
+  while (std::getline(in, line)) {
+    EXPECT_NO_THROW((void)nlohmann::json::parse(line)) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, ran);
+  const CliResult again = run_cli(run.substr(std::string(LGL_CLI).size() + 1) + std::to_string(ran + 2));
+  EXPECT_EQ(again.status, 0) << again.out;
+  EXPECT_NE(again.out.find(fmt::format("2 episodes run, {} already", ran)), std::string::npos) << again.out;
+  fs::remove_all(out);
 }

@@ -596,7 +596,8 @@ class ResultsLock {
 
 }  // namespace
 
-RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episode, const ProgressFn& progress) {
+RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episode, const ProgressFn& progress,
+                         const StopFn& stop_requested) {
   validate(config);
   const fs::path dir(config.out_dir);
   const fs::path path = dir / "results.jsonl";
@@ -654,8 +655,13 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   const int total = static_cast<int>(todo.size());
+  std::atomic<bool> interrupted{false};
   auto worker = [&] {
     while (!stop.load()) {
+      if (stop_requested && stop_requested()) {
+        interrupted.store(true);
+        return;
+      }
       const std::size_t i = next.fetch_add(1);
       if (i >= todo.size()) return;
       try {
@@ -694,6 +700,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   }
   ::close(fd);
   if (failure) std::rethrow_exception(failure);
+  report.interrupted = interrupted.load() && report.ran < total;
   return report;
 }
 

@@ -126,9 +126,13 @@ struct ResultsFile {
 ResultsFile read_results(const std::string& path);
 
 struct RunReport {
-  int skipped = 0;  ///< episodes already in the results file
-  int ran = 0;      ///< episodes run and appended now
+  int skipped = 0;           ///< episodes already in the results file
+  int ran = 0;               ///< episodes run and appended now
+  bool interrupted = false;  ///< `stop_requested` stopped the run before every episode had run
 };
+
+/// Polled between episodes: true asks run_experiment to start no further episode (e.g. after Ctrl-C).
+using StopFn = std::function<bool()>;
 
 /// Progress callback: called after each appended row (from the thread that ran it, under a lock).
 using ProgressFn = std::function<void(const EpisodeRow&, int done, int total)>;
@@ -139,7 +143,10 @@ using ProgressFn = std::function<void(const EpisodeRow&, int done, int total)>;
 /// key (the DQN model only where DQN rows are) or gives another text for a preference set it holds; new
 /// preference sets join the header (the file is replaced at once, rows and mode unchanged). An exception from an episode stops the run and is rethrown (with
 /// jobs > 1 after the other running episodes have finished and been written).
-RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episode, const ProgressFn& progress = {});
+/// With `stop_requested`, the run starts no further episode once it returns true; the running ones finish and
+/// are written (RunReport::interrupted), so the same config resumes where it stopped.
+RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episode, const ProgressFn& progress = {},
+                         const StopFn& stop_requested = {});
 
 /// Mean, sample standard deviation (n - 1, as pandas; 0 for n < 2, shown as "–") and median of the
 /// finite values, and how many there were (infinite / NaN values are left out).
