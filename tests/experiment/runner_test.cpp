@@ -696,3 +696,38 @@ TEST(ExperimentSummaryDir, FilesOfAnotherHorizonOrWithOtherRowsOfOneEpisodeAreNo
 }
 
 }  // namespace
+
+// A stop request ends the run between episodes; an episode that fails after it (Ctrl-C also reaches lgl-dqn,
+// which runs the DQN episodes) counts as the interruption, not as an error.
+TEST(ExperimentRunner, AStopRequestEndsTheRunBetweenEpisodes) {
+  const fs::path out = fresh_dir("stop");
+  ExperimentConfig c = small_config(out, 5);  // 10 episodes
+  bool stop = false;
+  int calls = 0;
+  const RunReport r = run_experiment(
+      c,
+      [&](const EpisodeSpec& s) {
+        if (++calls == 3) {
+          stop = true;  // the signal arrives during the third episode, which it kills
+          throw std::runtime_error("lgl-dqn: killed by signal 2");
+        }
+        return fake_row(s);
+      },
+      {}, [&] { return stop; });
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.ran, 2);
+  EXPECT_EQ(complete_rows(out / "results.jsonl"), 2);
+  stop = false;  // resumed: the other 8 run
+  const RunReport again = run_experiment(c, fake_row, {}, [&] { return stop; });
+  EXPECT_FALSE(again.interrupted);
+  EXPECT_EQ(again.ran, 8);
+  EXPECT_EQ(again.skipped, 2);
+  // without a stop request the same failure is an error
+  const fs::path out2 = fresh_dir("stop2");
+  c.out_dir = out2.string();
+  EXPECT_THROW(run_experiment(c, [](const EpisodeSpec&) -> EpisodeRow { throw std::runtime_error("boom"); }, {},
+                              [] { return false; }),
+               std::runtime_error);
+  fs::remove_all(out);
+  fs::remove_all(out2);
+}

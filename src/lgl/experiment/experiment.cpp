@@ -684,7 +684,13 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
         if (progress) progress(row, report.ran, total);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
+        if (stop_requested && stop_requested()) {
+          // After a stop request an episode that fails was most likely stopped by the same signal (Ctrl-C
+          // reaches lgl-dqn, which runs the DQN episodes, too): an interruption, not an error.
+          interrupted.store(true);
+        } else if (!failure) {
+          failure = std::current_exception();
+        }
         stop.store(true);
         return;
       }
