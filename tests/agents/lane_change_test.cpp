@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "lgl/agents/episode.hpp"
@@ -196,11 +197,17 @@ TEST(LaneChange, AnEgoStopsWithRoomToPullOutBehindAStoppedCar) {
   const double gap = standstill_gap(80.0, 0.0, standoff, emergency);
   EXPECT_GE(gap, 20.0);
   EXPECT_LE(gap, standoff + 5.0);
-  EXPECT_LT(standstill_gap(80.0, 0.0, 0.0, 5.0), 10.0);
+  const double gap_off = standstill_gap(80.0, 0.0, 0.0, 5.0);
+  EXPECT_LT(gap_off, 10.0);
   // following a car at the same speed 40 m ahead that brakes to a stop (6 m/s^2): the standoff only grows
-  // below 5 m/s, so less room is kept (14.9 m, printed once in session 10), but more than the 13 m a pull-out needs
-  EXPECT_GE(standstill_gap(40.0, 15.0, standoff, emergency), 13.0);
-  EXPECT_LT(standstill_gap(40.0, 15.0, 0.0, 5.0), 10.0);
+  // below 5 m/s, so less room is kept, but more than the 13 m a pull-out needs
+  const double braking = standstill_gap(40.0, 15.0, standoff, emergency);
+  EXPECT_GE(braking, 13.0);
+  const double braking_off = standstill_gap(40.0, 15.0, 0.0, 5.0);
+  EXPECT_LT(braking_off, 10.0);
+  // the figures docs/agents.md quotes ("Standoff behind stopped cars")
+  std::printf("stopped %.1f m behind a stopped car (standoffs off: %.1f m), %.1f m behind a braking one (off: %.1f m)\n",
+              gap, gap_off, braking, braking_off);
 }
 
 // Stopped where the test above stops (24 m bumper to bumper behind a stopped car), with the next lanes

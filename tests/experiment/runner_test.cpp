@@ -455,16 +455,32 @@ TEST(ExperimentConfigCheck, ACorruptDqnModelFailsBeforeAnyEpisode) {
 
 namespace {
 
+// A two-episode preference study of lgl over `sets`, its .pref files in `prefs`.
+ExperimentConfig preference_config(const fs::path& out, const fs::path& prefs, std::vector<std::string> sets) {
+  ExperimentConfig c = small_config(out, 2);
+  c.study = Study::kPreferences;
+  c.agents = {"lgl"};
+  c.preferences = std::move(sets);
+  c.preferences_dir = prefs.string();
+  return c;
+}
+
+// The message of summarise_dir(dir), "" if it succeeds.
+std::string summary_error(const fs::path& dir) {
+  try {
+    summarise_dir(dir.string());
+  } catch (const lgl::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(ExperimentRunner, AnEditedPreferenceFileIsAnotherConfig) {
   const fs::path out = fresh_dir("prefedit");
   const fs::path prefs = fresh_dir("prefedit_files");
   fs::create_directories(prefs);
   std::ofstream(prefs / "mine.pref") << "1 : F on(ego, leftmost)\n";
-  ExperimentConfig c = small_config(out, 2);
-  c.study = Study::kPreferences;
-  c.agents = {"lgl"};
-  c.preferences = {"none", "mine"};
-  c.preferences_dir = prefs.string();
+  ExperimentConfig c = preference_config(out, prefs, {"none", "mine"});
   EXPECT_EQ(run_experiment(c, fake_row).ran, 4);
   std::ofstream(prefs / "mine.pref") << "-1 : F on(ego, leftmost)\n";
   c.episodes = 3;
@@ -480,8 +496,6 @@ TEST(ExperimentRunner, AnEditedPreferenceFileIsAnotherConfig) {
   fs::remove_all(prefs);
 }
 
-std::string summary_error(const fs::path& dir);  // below
-
 // A preference study grows by a new preference set as a table1 run grows by a new agent: the header gains the
 // set's text, the rows stay, and a subset of the sets resumes too. Only a set whose text changed is refused,
 // and the message names that set alone.
@@ -491,13 +505,10 @@ TEST(ExperimentRunner, ANewPreferenceSetExtendsTheFile) {
   fs::create_directories(prefs);
   std::ofstream(prefs / "left.pref") << "1 : F on(ego, leftmost)\n";
   std::ofstream(prefs / "right.pref") << "1 : F on(ego, rightmost)\n";
-  ExperimentConfig c = small_config(out, 2);
-  c.study = Study::kPreferences;
-  c.agents = {"lgl"};
-  c.preferences = {"none", "left"};
-  c.preferences_dir = prefs.string();
+  ExperimentConfig c = preference_config(out, prefs, {"none", "left"});
   EXPECT_EQ(run_experiment(c, fake_row).ran, 4);
-  const std::string first_rows = slurp(out / "results.jsonl").substr(slurp(out / "results.jsonl").find('\n') + 1);
+  const std::string first_text = slurp(out / "results.jsonl");
+  const std::string first_rows = first_text.substr(first_text.find('\n') + 1);
 
   c.preferences = {"none", "left", "right"};
   fs::permissions(out / "results.jsonl", fs::perms::owner_read | fs::perms::owner_write);  // 0600
@@ -641,16 +652,6 @@ TEST(ExperimentSummaryDir, FilesOfDifferentEpisodeLengthsAreNotMerged) {
   fs::copy_file(out / "other" / "results.jsonl", out / "dqn.jsonl");
   EXPECT_THROW(summarise_dir(out.string()), lgl::InputError);
   fs::remove_all(out);
-}
-
-// The message of summarise_dir(dir), "" if it succeeds.
-std::string summary_error(const fs::path& dir) {
-  try {
-    summarise_dir(dir.string());
-  } catch (const lgl::InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(ExperimentSummaryDir, FilesOfAnotherHorizonOrWithOtherRowsOfOneEpisodeAreNotMerged) {

@@ -14,8 +14,9 @@ planning::SltvBoxParams box_params(const guidance::GuidanceArea& area, const pla
   box.l_band = planning::Interval{area.l_min() + shift, area.l_max() + shift};
   box.t = p.t;
   box.v = p.v;
-  // An area of a slow ego (or one behind a near stopped car) starts below the grid: extend the grid downwards with its own spacing, so that the
-  // configured speeds stay nodes (a one-speed grid gets the area's lowest speed as a second node).
+  // An area of a slow ego (or one behind a near stopped car) starts below the grid: extend the grid
+  // downwards with its own spacing, so that the configured speeds stay nodes (a one-speed grid gets the
+  // area's lowest speed as a second node).
   const double v_lo = area.params().v_min;
   if (area.speed_range_extended() && p.v.lo <= p.v.hi && v_lo < p.v.lo) {
     if (p.v.count <= 1 || !(p.v.hi > p.v.lo)) {

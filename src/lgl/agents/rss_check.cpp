@@ -81,5 +81,4 @@ bool keeps_standoff(const planning::Trajectory& held, std::span<const planning::
   return true;
 }
 
-
 }  // namespace lgl::agents

@@ -141,8 +141,9 @@ using ProgressFn = std::function<void(const EpisodeRow&, int done, int total)>;
 /// finished episode (written whole, flushed and fsync'd), so an interruption loses at most the running
 /// episodes. Throws lgl::InputError, before running or writing anything, if the file's header differs in a
 /// key (the DQN model only where DQN rows are) or gives another text for a preference set it holds; new
-/// preference sets join the header (the file is replaced at once, rows and mode unchanged). An exception from an episode stops the run and is rethrown (with
-/// jobs > 1 after the other running episodes have finished and been written).
+/// preference sets join the header (the file is replaced at once, rows and mode unchanged). An exception
+/// from an episode stops the run and is rethrown (with jobs > 1 after the other running episodes have
+/// finished and been written).
 /// With `stop_requested`, the run starts no further episode once it returns true; the running ones finish and
 /// are written (RunReport::interrupted), so the same config resumes where it stopped.
 RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episode, const ProgressFn& progress = {},

@@ -19,9 +19,6 @@ enum class LaneScope : std::uint8_t {
                 ///< prototype's own-and-adjacent-lanes set, widened to cover a lane change)
 };
 
-/// Extent and resolution of the guidance area. Defaults: the time and speed ranges of the authors'
-/// lattice samples (t in {1..4} s, v in {15..30} m/s), their 4 m lanes and +-0.5 m lateral band; the
-/// ego's reach speeds are documented choices (0 = no reversing, 40 m/s = the prototype's SPEED_MAX).
 /// Room kept behind a stopped car, shared by the guidance area and the emergency policy: `gap` behind a
 /// car at stopped_speed or slower (a stopped IDM car jitters by +-0.2 m/s), falling linearly to 0 at
 /// blend_speed, so that it grows while a leader brakes to a stop.
@@ -37,6 +34,9 @@ struct Standoff {
 /// and blend_speed is finite and > stopped_speed.
 void validate(const Standoff& standoff, std::string_view where);
 
+/// Extent and resolution of the guidance area. Defaults: the time and speed ranges of the authors'
+/// lattice samples (t in {1..4} s, v in {15..30} m/s), their 4 m lanes and +-0.5 m lateral band; the
+/// ego's reach speeds are documented choices (0 = no reversing, 40 m/s = the prototype's SPEED_MAX).
 struct GuidanceParams {
   double t_min = 1.0;              ///< earliest time after the observation covered by the area [s]
   double t_max = 4.0;              ///< latest time after the observation covered by the area [s]
@@ -50,10 +50,11 @@ struct GuidanceParams {
   double low_speed_margin = 5.0;   ///< [m/s]
   /// Room kept behind a stopped car ahead on the target lane in class 2 (a crash, the end of a queue), on
   /// top of its RSS distance at the end speed (0.05 m at a standstill), and the speeds reach down to 0
-  /// once the ego could not keep the range's lowest speed behind such a car until t_max. Why: a lane change from a standstill needs 13-16 m of room (the curvature limit and
-  /// R0 on the way); an ego that stopped closer could never leave. On top of: the RSS distance is the room
-  /// braking from the end speed needs, so every end state can still stop at the standoff (docs/guidance.md,
-  /// docs/agents.md "Standoff behind stopped cars"). gap 0: off.
+  /// once the ego could not keep the range's lowest speed behind such a car until t_max. Why: a lane
+  /// change from a standstill needs 13-16 m of room (the curvature limit and R0 on the way); an ego that
+  /// stopped closer could never leave. On top of: the RSS distance is the room braking from the end speed
+  /// needs, so every end state can still stop at the standoff (docs/guidance.md, docs/agents.md "Standoff
+  /// behind stopped cars"). gap 0: off.
   Standoff standoff;
   /// The s-window of class -1 (ahead of a car, within its RSS distance) and of class 1 (behind one) is at
   /// least this long [m] (bumper gaps 0..min_class_window). Why: Def. 2's window is the RSS distance,

@@ -41,10 +41,6 @@ const json& member(const json& obj, const char* key, const std::string& path) {
   return *it;
 }
 
-std::string join_path(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
 std::size_t car_of(const Scenario& sc, const json& j, const std::string& path) {
   const std::string& id = get_string(j, path);
   const auto idx = sc.car_index(id);
@@ -86,7 +82,7 @@ Scenario scenario_from_json(const json& j) {
     s.lane.assign(n, -1);
     s.dist.assign(n * n, 0);
 
-    const std::string lpath = join_path(spath, "lanes");
+    const std::string lpath = lgl::key_path(spath, "lanes");
     const json& lanes = member(st, "lanes", spath);
     if (!lanes.is_object()) fail(lpath, fmt::format("expected an object car -> lane, got {}", type_name(lanes)));
     for (const auto& [id, lane] : lanes.items()) {
@@ -100,7 +96,7 @@ Scenario scenario_from_json(const json& j) {
     for (std::size_t i = 0; i < n; ++i)
       if (s.lane[i] < 0) fail(lpath, fmt::format("no lane for car '{}'", sc.cars[i]));
 
-    const std::string dpath = join_path(spath, "dist");
+    const std::string dpath = lgl::key_path(spath, "dist");
     const json& dist = member(st, "dist", spath);
     if (!dist.is_array()) fail(dpath, fmt::format("expected an array of [car, car, class], got {}", type_name(dist)));
     std::vector<bool> given(n * n, false);

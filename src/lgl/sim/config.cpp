@@ -2,7 +2,6 @@
 #include "lgl/sim/config.hpp"
 
 #include <cmath>
-#include <string_view>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -21,7 +20,7 @@ std::string to_string(TrafficModel m) { return m == TrafficModel::Idm ? "idm" : 
 TrafficModel traffic_model_from_string(const std::string& s, const std::string& where) {
   if (s == "idm") return TrafficModel::Idm;
   if (s == "nde") return TrafficModel::Nde;
-  throw InputError(where + ": expected \"idm\" or \"nde\", got \"" + s + "\"");
+  throw InputError(located(where, "expected \"idm\" or \"nde\", got \"" + s + "\""));
 }
 
 namespace {
@@ -39,14 +38,14 @@ Setter integer(int& i) {
 }
 
 void apply(const YAML::Node& node, const std::string& where, const std::map<std::string, Setter>& keys) {
-  if (!node.IsMap()) throw InputError(where + ": expected a mapping");
+  if (!node.IsMap()) throw InputError(located(where, "expected a mapping"));
   for (const auto& kv : node) {
     // parse_yaml already refuses such keys; this covers a node built another way (sim_config_from_yaml)
-    if (!kv.first.IsScalar()) throw InputError(where + ": a key must be a name");
+    if (!kv.first.IsScalar()) throw InputError(located(where, "a key must be a name"));
     const std::string key = kv.first.Scalar();
     const auto it = keys.find(key);
-    if (it == keys.end()) throw InputError(where + ": unknown key \"" + key + "\"");
-    it->second(kv.second, where + "." + key);
+    if (it == keys.end()) throw InputError(located(where, "unknown key \"" + key + "\""));
+    it->second(kv.second, key_path(where, key));
   }
 }
 
@@ -121,16 +120,13 @@ SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where)
 
 namespace {
 
-// The readers name a key "<where>.<key>" (where = "state", "sim config", ...); with a file for `where`,
-// "<file>: <key>" reads better than a file name glued to the key.
+// A reader called with an empty `where` names its keys alone (key_path); the file comes first: "<file>: <key>".
 template <class Read>
-auto read_named_by_file(const std::string& path, Read read) {
+auto named_by_file(const std::string& path, Read read) {
   try {
     return read();
   } catch (const InputError& e) {
-    const std::string_view message = e.what();
-    if (message.starts_with(path + ".")) throw InputError(path + ": " + std::string(message.substr(path.size() + 1)));
-    throw;
+    throw InputError(path + ": " + e.what());
   }
 }
 
@@ -138,7 +134,7 @@ auto read_named_by_file(const std::string& path, Read read) {
 
 SimConfig load_sim_config(const std::string& path) {
   const YAML::Node node = parse_yaml(read_file(path), path);
-  return read_named_by_file(path, [&] { return sim_config_from_yaml(node, path); });
+  return named_by_file(path, [&] { return sim_config_from_yaml(node, ""); });
 }
 
 namespace {
@@ -146,12 +142,12 @@ namespace {
 double jnum(const nlohmann::json& o, const char* key, const std::string& where, bool required, double dflt) {
   const auto it = o.find(key);
   if (it == o.end() || it->is_null()) {
-    if (required) throw InputError(where + "." + key + ": missing");
+    if (required) throw InputError(key_path(where, key) + ": missing");
     return dflt;
   }
-  if (!it->is_number()) throw InputError(where + "." + key + ": expected a number");
+  if (!it->is_number()) throw InputError(key_path(where, key) + ": expected a number");
   const double d = it->get<double>();
-  if (!std::isfinite(d)) throw InputError(where + "." + key + ": expected a finite number");
+  if (!std::isfinite(d)) throw InputError(key_path(where, key) + ": expected a finite number");
   return d;
 }
 
@@ -159,12 +155,12 @@ int jint(const nlohmann::json& o, const char* key, const std::string& where, boo
          bool string_ok = false) {
   const auto it = o.find(key);
   if (it == o.end() || it->is_null()) {
-    if (required) throw InputError(where + "." + key + ": missing");
+    if (required) throw InputError(key_path(where, key) + ": missing");
     return dflt;
   }
   if (it->is_number_integer()) {
     const auto v = it->get<std::int64_t>();
-    if (v < -1000000000 || v > 1000000000) throw InputError(where + "." + key + ": integer out of range");
+    if (v < -1000000000 || v > 1000000000) throw InputError(key_path(where, key) + ": integer out of range");
     return static_cast<int>(v);
   }
   if (string_ok && it->is_string()) {  // ids are strings in the golden files
@@ -175,30 +171,30 @@ int jint(const nlohmann::json& o, const char* key, const std::string& where, boo
     } catch (const std::exception&) {
     }
   }
-  throw InputError(where + "." + key + ": expected an integer");
+  throw InputError(key_path(where, key) + ": expected an integer");
 }
 
 }  // namespace
 
 InitialState initial_state_from_json(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": expected a JSON object");
+  if (!j.is_object()) throw InputError(located(where, "expected a JSON object"));
   // simulation_frequency and ego_action are read by `lgl sim --init`
   check_json_keys(j, where, {"lanes", "vehicles", "simulation_frequency", "ego_action"});
   InitialState s;
   s.lanes = jint(j, "lanes", where, true, 4);
   if (j.contains("simulation_frequency")) s.simulation_frequency = jnum(j, "simulation_frequency", where, true, 0);
   if (j.contains("ego_action")) {
-    const std::string w = where + ".ego_action";
+    const std::string w = key_path(where, "ego_action");
     const nlohmann::json& a = j["ego_action"];
     if (!a.is_object()) throw InputError(w + ": expected {\"acc\": number, \"steer\": number}");
     check_json_keys(a, w, {"acc", "steer"});
     s.ego_action = EgoCommand::continuous(jnum(a, "acc", w, true, 0), jnum(a, "steer", w, true, 0));
   }
   const auto it = j.find("vehicles");
-  if (it == j.end() || !it->is_array()) throw InputError(where + ".vehicles: expected an array");
+  if (it == j.end() || !it->is_array()) throw InputError(key_path(where, "vehicles") + ": expected an array");
   for (std::size_t k = 0; k < it->size(); ++k) {
     const nlohmann::json& o = (*it)[k];
-    const std::string w = where + ".vehicles[" + std::to_string(k) + "]";
+    const std::string w = key_path(where, "vehicles[" + std::to_string(k) + "]");
     if (!o.is_object()) throw InputError(w + ": expected an object");
     check_json_keys(o, w, {"id", "kind", "x", "y", "heading", "speed", "lane", "target_lane", "target_speed", "delta",
                            "timer", "length", "width"});
@@ -230,7 +226,7 @@ InitialState initial_state_from_json(const nlohmann::json& j, const std::string&
 
 InitialState load_initial_state(const std::string& path) {
   const nlohmann::json doc = parse_json(read_file(path), path);
-  return read_named_by_file(path, [&] { return initial_state_from_json(doc, path); });
+  return named_by_file(path, [&] { return initial_state_from_json(doc, ""); });
 }
 
 }  // namespace lgl::sim

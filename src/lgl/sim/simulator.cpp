@@ -769,18 +769,19 @@ struct Simulator::Impl {
 
 void validate(const InitialState& s, const std::string& where) {
   if (s.lanes < 1 || s.lanes > kMaxLanes)
-    throw InputError(fmt::format("{}.lanes: must be in 1..{}, got {}", where, kMaxLanes, s.lanes));
+    throw InputError(key_path(where, "lanes") + fmt::format(": must be in 1..{}, got {}", kMaxLanes, s.lanes));
   if (s.simulation_frequency && !(*s.simulation_frequency >= 1.0 && *s.simulation_frequency <= 1000.0))
-    throw InputError(fmt::format("{}.simulation_frequency: must be in [1, 1000] [Hz], got {}", where, *s.simulation_frequency));
+    throw InputError(key_path(where, "simulation_frequency") +
+                     fmt::format(": must be in [1, 1000] [Hz], got {}", *s.simulation_frequency));
   if (s.ego_action && !(std::isfinite(s.ego_action->acceleration) && std::isfinite(s.ego_action->steering)))
-    throw InputError(where + ".ego_action: non-finite number");
+    throw InputError(key_path(where, "ego_action") + ": non-finite number");
   if (s.vehicles.size() > static_cast<std::size_t>(kMaxVehicles) + 1)
-    throw InputError(fmt::format("{}.vehicles: at most {} vehicles besides the ego, got {}", where, kMaxVehicles,
-                                 s.vehicles.size() - 1));
+    throw InputError(key_path(where, "vehicles") + fmt::format(": at most {} vehicles besides the ego, got {}", kMaxVehicles,
+                                                                 s.vehicles.size() - 1));
   int egos = 0;
   for (std::size_t k = 0; k < s.vehicles.size(); ++k) {
     const VehicleInit& w = s.vehicles[k];
-    const std::string at = fmt::format("{}.vehicles[{}]", where, k);
+    const std::string at = key_path(where, fmt::format("vehicles[{}]", k));
     for (double q : {w.x, w.y, w.heading, w.speed, w.length, w.width, w.delta, w.timer, w.target_speed})
       if (!std::isfinite(q)) throw InputError(at + ": non-finite number");
     if (std::abs(w.speed) > 100.0) throw InputError(fmt::format("{}.speed: must be within ±100 [m/s], got {}", at, w.speed));
@@ -800,11 +801,13 @@ void validate(const InitialState& s, const std::string& where) {
     egos += w.is_ego ? 1 : 0;
   }
   if (egos != 1)
-    throw InputError(fmt::format("{}.vehicles: need exactly one vehicle of kind \"ego\", got {}", where, egos));
+    throw InputError(key_path(where, "vehicles") + fmt::format(": need exactly one vehicle of kind \"ego\", got {}", egos));
 }
 
 void validate(const SimConfig& c, const std::string& where) {
-  auto bad = [&where](const std::string& key, const std::string& why) { throw InputError(where + "." + key + ": " + why); };
+  auto bad = [&where](const std::string& key, const std::string& why) {
+    throw InputError(key_path(where, key) + ": " + why);
+  };
   // value in [lo, hi] (and finite); `why` says so in the message
   auto in = [&bad](double v, double lo, double hi, const std::string& key, const char* why) {
     if (!std::isfinite(v) || v < lo || v > hi) bad(key, fmt::format("{}, got {}", why, v));

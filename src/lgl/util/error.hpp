@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace lgl {
 
@@ -12,5 +13,16 @@ class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// How readers name a field in messages: "<where>.<key>", or "<key>" when `where` is empty (the reader of a
+/// whole file, whose caller names the file: "<file>: <key>: ...").
+inline std::string key_path(std::string_view where, std::string_view key) {
+  return where.empty() ? std::string(key) : std::string(where) + "." + std::string(key);
+}
+
+/// "<where>: <message>", or `message` alone when `where` is empty (see key_path).
+inline std::string located(std::string_view where, std::string_view message) {
+  return where.empty() ? std::string(message) : std::string(where) + ": " + std::string(message);
+}
 
 }  // namespace lgl

@@ -55,8 +55,8 @@ class AtomicFile {
 int write_all(int fd, std::string_view content);
 
 /// Writes `content` to `path` through an AtomicFile; `durable`: fsync before the rename and of the folder
-/// after it, so the file survives a machine crash too. This process's own stdout or stderr (`--trace /dev/stdout`) is written
-/// through its descriptor, after what was printed so far. Throws InputError naming `path` for a bad path
+/// after it, so the file survives a machine crash too. This process's own stdout or stderr
+/// (`--trace /dev/stdout`) is written through its descriptor, after what was printed so far. Throws InputError naming `path` for a bad path
 /// (a directory, a missing folder, no permission) and std::runtime_error for a failed write (a full disk);
 /// nothing is left behind.
 void write_file_atomically(const std::string& path, std::string_view content, bool durable = false);

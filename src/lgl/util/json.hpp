@@ -23,7 +23,7 @@ inline void check_json_keys(const nlohmann::json& obj, const std::string& where,
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
-    if (!ok) throw InputError(fmt::format("{}{}: unknown key", where.empty() ? "" : where + ".", it.key()));
+    if (!ok) throw InputError(key_path(where, it.key()) + ": unknown key");
   }
 }
 

@@ -50,7 +50,7 @@ void check_yaml_node(const YAML::Node& node, const std::string& source, const st
                                      path.empty() ? "" : path + ": ",
                                      kv.first.IsNull() ? "null" : kv.first.IsMap() ? "a mapping" : "a sequence"));
       const std::string& key = kv.first.Scalar();
-      const std::string here = path.empty() ? key : path + "." + key;
+      const std::string here = key_path(path, key);
       if (!keys.insert(key).second)
         throw InputError(fmt::format("{}:{}:{}: {}: duplicate key", source, m.line + 1, m.column + 1, here));
       check_yaml_node(kv.second, source, here, seen);
