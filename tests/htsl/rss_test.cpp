@@ -4,6 +4,7 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include "lgl/htsl/model.hpp"
 
@@ -54,9 +55,22 @@ TEST(Rss, NonDefaultParameters) {
 }
 
 TEST(Rss, ValidateRejectsBadParameters) {
+  const auto message = [](const RssParams& bad) {
+    try {
+      validate(bad);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
   RssParams p;
   p.a_brake_min = 0.0;
-  EXPECT_THROW(validate(p), std::invalid_argument);
+  EXPECT_EQ(message(p), "rss.a_brake_min: must be in (0, 100], got 0");
+  p = RssParams{};
+  p.a_brake_max = 100.5;
+  EXPECT_EQ(message(p), "rss.a_brake_max: must be in (0, 100], got 100.5");
+  p.a_brake_max = 100.0;
+  EXPECT_NO_THROW(validate(p));
   p = RssParams{};
   p.rho = std::nan("");
   EXPECT_THROW(validate(p), std::invalid_argument);

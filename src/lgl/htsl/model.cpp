@@ -16,10 +16,8 @@ void validate(const RssParams& p) {
   // one term rounds the others away.
   require_in_range(p.rho, 0.0, 10.0, "rss.rho");
   require_in_range(p.a_accel, 0.0, 100.0, "rss.a_accel");
-  require_positive(p.a_brake_min, "rss.a_brake_min");
-  require_positive(p.a_brake_max, "rss.a_brake_max");
-  require_in_range(p.a_brake_min, 0.0, 100.0, "rss.a_brake_min");
-  require_in_range(p.a_brake_max, 0.0, 100.0, "rss.a_brake_max");
+  require_positive_at_most(p.a_brake_min, 100.0, "rss.a_brake_min");
+  require_positive_at_most(p.a_brake_max, 100.0, "rss.a_brake_max");
 }
 
 double rss_distance(double v_front, double v_rear, const RssParams& p) {

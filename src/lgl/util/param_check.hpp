@@ -32,6 +32,12 @@ inline void require_non_negative(double value, std::string_view field) {
     throw std::invalid_argument(fmt::format("{}: must be finite and >= 0, got {}", field, value));
 }
 
+/// In (0, hi] (so finite).
+inline void require_positive_at_most(double value, double hi, std::string_view field) {
+  if (!(value > 0.0 && value <= hi))
+    throw std::invalid_argument(fmt::format("{}: must be in (0, {}], got {}", field, hi, value));
+}
+
 /// In [lo, hi] (so finite).
 inline void require_in_range(double value, double lo, double hi, std::string_view field) {
   if (!(value >= lo && value <= hi))
