@@ -4,10 +4,12 @@ lanes: 4                      # number of lanes [-]; lane 0 is the leftmost
 lane_width: 4.0               # lane width [m]
 speed_limit: 30.0             # speed limit of every lane [m/s] (clips IDM target speeds)
 vehicles_count: 50            # other vehicles besides the ego [-]
-density: 1.0                  # vehicles_density: spawn gaps scale with 1/density [-]
+density: 1.0                  # vehicles_density: spawn gaps scale with 1/density [-], in [0.01, 100]
 duration: 40.0                # episode length [s] (HighwayEnv default 40; the paper's experiment 60)
+road_length: 0                # lane length [m]; 0 = HighwayEnv's 10 km, longer if a car could reach the end within the duration
 simulation_frequency: 15.0    # integration rate [Hz] (dt = 1/15 s)
-policy_frequency: 1.0         # ego decision rate [Hz] (HighwayEnv default 1; the authors' LGL loop 15)
+policy_frequency: 1.0         # ego decision rate [Hz] (HighwayEnv default 1; the authors' LGL loop 15); a decision
+                              # lasts floor(simulation_frequency / policy_frequency) frames, as in HighwayEnv
 traffic: idm                  # other vehicles: idm (HighwayEnv IDM + MOBIL) | nde (naturalistic)
 seed: 0                       # seed of reset() without argument [-]
 ego_initial_speed: 25.0       # ego speed at reset [m/s]
@@ -16,7 +18,7 @@ ego_spacing: 2.0              # HighwayEnv ego_spacing [-] (ego x0 = 4 * 2 * (12
 max_acceleration: 10.0        # clip of continuous acceleration commands [m/s^2] (authors: +-10)
 max_steering: 0.7853981633974483  # clip of continuous steering commands [rad] (+-pi/4)
 float32_action: false         # quantise continuous commands like HighwayEnv's float32 action [-]
-target_speeds: [20.0, 25.0, 30.0]  # MDPVehicle target speeds for FASTER/SLOWER [m/s]
+target_speeds: [20.0, 25.0, 30.0]  # MDPVehicle target speeds for FASTER/SLOWER, increasing [m/s]
 idm:                          # HighwayEnv IDMVehicle constants (used when traffic: idm)
   comfort_acc_max: 3.0        # IDM a [m/s^2]
   comfort_acc_min: -5.0       # IDM b (negative) [m/s^2]

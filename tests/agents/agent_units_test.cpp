@@ -7,7 +7,9 @@
 
 #include "lgl/agents/agent.hpp"
 #include "lgl/agents/emergency.hpp"
+#include "lgl/agents/idm_mobil_agent.hpp"
 #include "lgl/agents/lattice_agent.hpp"
+#include "lgl/agents/lgl_agent.hpp"
 #include "lgl/agents/perception.hpp"
 #include "lgl/agents/rss_check.hpp"
 #include "lgl/planning/pure_pursuit.hpp"
@@ -137,6 +139,65 @@ TEST(Emergency, BadParametersAreRejectedByName) {
   agents::LatticeAgentParams lattice;
   lattice.emergency.steering_speed_floor = 0.0;
   EXPECT_THROW(agents::LatticeAgent{lattice}, std::invalid_argument);
+}
+
+// HighwayEnv's change_lane_policy evaluates the left lane, then the right, and keeps the last that passes
+// MOBIL: where both pass it goes right (as the simulator's IDM traffic, SimMobil.HandComputedIncentive).
+// Here the ego at 25 m/s is 25 m behind a 15 m/s car on lane 1 of 3; lanes 0 and 2 are empty.
+TEST(IdmMobilAgent, BothSidesPassMobilAndTheRightLaneWins) {
+  sim::Observation obs = road_with(100.0, 25.0, {car(2, 125.0, 1, 15.0)});
+  obs.road.lanes = 3;
+  const auto target_after_a_decision = [](sim::Observation o) {
+    agents::IdmMobilAgent agent;
+    agent.reset();
+    for (int k = 0; k <= 20; ++k) {  // a decision once the 1 s delay has passed
+      o.time = k / 15.0;
+      agent.act(o);
+    }
+    return agent.last_step().target_lane;
+  };
+  EXPECT_EQ(target_after_a_decision(obs), 2);
+  // nor does it change lanes at a near standstill (|v| < 1 m/s)
+  sim::Observation stopped = road_with(100.0, 0.5, {car(2, 106.0, 1, 0.0)});
+  stopped.road.lanes = 3;
+  EXPECT_EQ(target_after_a_decision(stopped), 1);
+  // the left lane alone passes: left
+  sim::Observation left = obs;
+  left.others.push_back(car(3, 110.0, 2, 15.0));
+  EXPECT_EQ(target_after_a_decision(left), 0);
+}
+
+TEST(LglAgentParams, BadParametersAreRejectedByName) {
+  auto message = [](const agents::LglAgentParams& p) -> std::string {
+    try {
+      agents::validate(p);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(message({}), "");
+  agents::LglAgentParams p;
+  p.rss_replans = -1;  // turned every cycle into a fallback, silently
+  EXPECT_EQ(message(p), "rss_replans: must be in 0..100, got -1");
+  p = {};
+  p.clamp_factor = 0.0;
+  EXPECT_EQ(message(p), "clamp_factor: must be in (0, 1], got 0");
+  p = {};
+  p.hold_max_deviation = std::nan("");
+  EXPECT_NE(message(p).find("hold_max_deviation"), std::string::npos);
+  p = {};
+  p.rss_recover_time = 0.0;
+  EXPECT_NE(message(p).find("rss_recover_time"), std::string::npos);
+  p = {};
+  p.selection.front_range = -1.0;
+  EXPECT_NE(message(p).find("selection.front_range"), std::string::npos);
+  p = {};
+  p.rss.a_brake_max = 0.0;
+  EXPECT_NE(message(p).find("rss.a_brake_max"), std::string::npos);
+  p = {};
+  p.rss_replans = -1;
+  EXPECT_THROW(agents::LglLatticeAgent{p}, std::invalid_argument);
 }
 
 TEST(Percentile, InterpolatesBetweenOrderStatistics) {

@@ -45,10 +45,13 @@ TEST(EndToEnd, LglLatticeAtHighDensityNeverCollidesNorBreaksR0) {
     double v_max = 0.0;
     for (const auto& row : r.trace) v_max = std::max(v_max, row.speed);
     EXPECT_LE(v_max, 30.0 + kSpeedTolerance) << "seed " << seed;
-    // Bookkeeping: every cycle either kept S1, reasoned, or both (a failed reuse reasons again).
+    // Bookkeeping: a cycle keeps the executing S1 or reasons (or both: a failed reuse reasons again);
+    // both happen, and keeping S1 spares most reasoning calls.
     const agents::AgentCounters& c = r.counters;
     EXPECT_EQ(c.cycles, static_cast<long>(r.trace.size()));
-    EXPECT_GE(c.reused_cycles + c.reasoning_calls, c.cycles);
+    EXPECT_GT(c.reused_cycles, 0) << "seed " << seed;
+    EXPECT_GT(c.reasoning_calls, 0) << "seed " << seed;
+    EXPECT_LT(c.reasoning_calls, c.cycles / 2) << "seed " << seed;
     long by_reason = 0;
     for (long n : c.fallbacks) by_reason += n;
     EXPECT_EQ(by_reason, c.fallback_cycles);

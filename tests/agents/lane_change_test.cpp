@@ -1,6 +1,7 @@
 #include <cstdint>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -56,6 +57,7 @@ struct DriveRun {
   double slow_x = 0.0;        // slow car at the end [m]
   bool crashed = false;
   int rss_frames = 0;
+  int longest_commit = 0;     // most consecutive cycles that followed the lane change under way
 };
 
 // Three lanes; the ego (lane 1, 28 m/s) closes on a car keeping 18 m/s in its lane 80 m ahead;
@@ -74,9 +76,13 @@ DriveRun drive_behind_slow_car(bool commit, double seconds) {
   agent.reset();
   DriveRun run;
   sim::Observation obs;
+  int commit_run = 0;
   while (!simulator.done()) {
     simulator.observe(obs);
+    const long committed_before = agent.counters().committed_cycles;
     simulator.step(agent.act(obs));
+    commit_run = agent.counters().committed_cycles > committed_before ? commit_run + 1 : 0;
+    run.longest_commit = std::max(run.longest_commit, commit_run);
     simulator.observe(obs);
     run.y.push_back(obs.ego.y);
     run.lane.push_back(obs.ego.lane);
@@ -121,6 +127,10 @@ TEST(LaneChange, LglEgoCompletesALaneChangeAroundASlowCar) {
   EXPECT_EQ(aborted, 0);
   // And it got past the slow car (18 m/s for 20 s: the ego had to overtake to be ahead).
   EXPECT_GT(run.ego_x, run.slow_x);
+  // The lane change is followed to its end, cycle after cycle (a change lasts 1-4 s, 15 cycles a second).
+  // The hold compared the ego with the plan's first sample at or after now, up to 2/30 s ahead (2 m at
+  // 28 m/s), so the second committed cycle in a row always failed its 1 m test: runs of at most 1.
+  EXPECT_GE(run.longest_commit, 10);
 }
 
 // Two cars crashed into each other stand on the ego's lane (HighwayEnv stops crashed cars); lanes 0 and 2

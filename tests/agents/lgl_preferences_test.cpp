@@ -12,7 +12,8 @@ using namespace lgl;
 
 namespace {
 
-// Counts, over a short episode, the reasoning results in which some candidate earns preference utility.
+// Counts, over a short episode, the reasoning calls whose result has a candidate that earns preference
+// utility (the cycles that reused the last result are not counted again).
 int calls_with_preference_utility(const std::vector<htsl::Preference>& prefs, std::uint64_t seed) {
   agents::LglAgentParams p;
   p.reasoning.horizon = 8;
@@ -23,7 +24,10 @@ int calls_with_preference_utility(const std::vector<htsl::Preference>& prefs, st
   config.duration = 10.0;
   sim::Simulator simulator(config);
   int with_utility = 0;
+  long calls_seen = 0;
   agents::run_episode(simulator, agent, seed, [&](const sim::Simulator&, const sim::Observation&, const agents::Agent&) {
+    if (agent.counters().reasoning_calls == calls_seen) return;
+    calls_seen = agent.counters().reasoning_calls;
     for (const auto& c : agent.last_reasoning().candidates)
       if (c.u_pref != 0) {
         ++with_utility;

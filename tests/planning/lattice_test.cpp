@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -110,20 +111,45 @@ TEST(Lattice, LimitsRespectedOnReturnedTrajectories) {
   LatticePlanner planner(params, kRoad);
   const DefaultRegion def(DefaultRegionParams{kRoad});
   Trajectory out;
+  int ok = 0;
   for (int scene = 0; scene < 40; ++scene) {
     const auto obs = random_traffic(rng, 10);
     const double v0 = std::uniform_real_distribution<double>(10.0, 35.0)(rng);
     if (!planner.plan({ego_at(0.0, 1, v0), &def, obs, nullptr, 0.0}, out).ok()) continue;
-    for (const auto& q : out.points) {
+    ++ok;
+    for (std::size_t i = 0; i < out.points.size(); ++i) {
+      const TrajectoryPoint& q = out.points[i];
       EXPECT_LE(q.speed, params.speed_max + 1e-9);
+      EXPECT_LE(q.speed, std::max(params.speed_cap + params.speed_cap_tolerance, v0 - params.speed_cap_decel * q.t) + 1e-9);
       EXPECT_LE(q.acceleration, params.accel_max + 1e-9);
       EXPECT_GE(q.acceleration, -params.decel_max - 1e-9);
       if (q.speed > params.curvature_min_speed) {
         EXPECT_LE(std::abs(q.curvature), params.curvature_max);
       }
+      EXPECT_LE(q.speed * q.speed * std::abs(q.curvature), params.lateral_accel_max + 1e-9);
       EXPECT_GE(q.l, 0.0);
       EXPECT_LE(q.l, kRoad.width());
+      if (i > 0) {
+        EXPECT_GE(q.s, out.points[i - 1].s - 1e-9) << "ds/dt < 0: the ego reversed";
+      }
     }
+  }
+  EXPECT_GT(ok, 30) << "most scenes have a feasible, collision-free plan";
+}
+
+// A car standing still under a braking command (the last cycle braked to 0 within its period) cannot
+// decelerate further: the plan starts from its stop instead of rejecting every candidate for ds/dt < 0.
+TEST(Lattice, PlansFromAStandstillUnderABrakingCommand) {
+  LatticePlanner planner({}, kRoad);
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  Trajectory out;
+  for (const double a0 : {0.0, -1.5, -9.0}) {
+    CartesianState ego = ego_at(0.0, 1, 0.0);
+    ego.acceleration = a0;
+    const PlanResult r = planner.plan({ego, &def, {}, nullptr, 0.0}, out);
+    ASSERT_TRUE(r.ok()) << "a0 = " << a0 << ": " << r.reason();
+    EXPECT_GE(out.points.front().acceleration, 0.0) << "a0 = " << a0;
+    for (const TrajectoryPoint& q : out.points) EXPECT_GE(q.speed, 0.0);
   }
 }
 

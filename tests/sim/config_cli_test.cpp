@@ -95,6 +95,14 @@ TEST(SimConfigYaml, ValuesOutsideTheirRangeNameTheKey) {
   expect_error_names("idm:\n  time_wanted: -1\n", "t.yaml.idm.time_wanted");
   expect_error_names("metrics:\n  rss_brake_min: 0\n", "t.yaml.metrics.rss_brake_min");
   expect_error_names("duration: 0.01\n", "less than one frame");  // was a 0-frame episode
+  // equal ends divided by zero in the speed index (a segfault), unsorted lists gave meaningless indices
+  expect_error_names("target_speeds: [25, 25]\n", "t.yaml.target_speeds[1]: must be above target_speeds[0]");
+  expect_error_names("target_speeds: [30, 20, 25]\n", "t.yaml.target_speeds[1]");
+  // IDM divides by the desired speed: NaN positions
+  expect_error_names("nde:\n  v0_min: 0\n  v0_mean: 0\n  v0_sd: 0\n", "t.yaml.nde.v0_min: must be in [1, 100]");
+  expect_error_names("nde:\n  v0_mean: 45\n", "t.yaml.nde.v0_mean: must be in [v0_min, v0_max]");
+  expect_error_names("density: 1e-300\n", "t.yaml.density: must be in [0.01, 100]");
+  expect_error_names("road_length: -1\n", "t.yaml.road_length");
   expect_error_names("simulation_frequency: 1e-300\npolicy_frequency: 1e-300\n", "t.yaml.simulation_frequency");
   EXPECT_NO_THROW(validate(SimConfig{}));  // the defaults are in range
   SimConfig c;

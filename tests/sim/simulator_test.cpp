@@ -142,6 +142,41 @@ TEST(SimEpisode, DurationAndPolicyFrequency) {
   EXPECT_NEAR(sim.reward(), expected, 1e-12);
 }
 
+// Past the road's end no car sees the others (HighwayEnv), so on HighwayEnv's 10 km road the followers
+// drove into an ego that passed it: a 600 s episode at ~30 m/s. The default road is long enough for the
+// duration; an explicit road_length is kept.
+TEST(SimRoad, ARoadLongEnoughForTheDuration) {
+  SimConfig cfg;
+  cfg.vehicles_count = 20;
+  cfg.duration = 600;
+  cfg.traffic = TrafficModel::Nde;
+  const auto drive = [](const SimConfig& c, double& ego_x) {
+    Simulator sim(c);
+    sim.reset(0);
+    Observation obs;
+    while (!sim.done()) {
+      sim.observe(obs);
+      sim.step(idm_lane_keeping_command(obs));
+    }
+    sim.observe(obs);
+    ego_x = obs.ego.x;
+    return sim;
+  };
+  double ego_x = 0.0;
+  const Simulator long_road = drive(cfg, ego_x);
+  EXPECT_GT(ego_x, 12000.0);
+  EXPECT_FALSE(long_road.crashed()) << "at x = " << ego_x;
+  EXPECT_GE(long_road.observe().road.length, 1000.0 + 40.0 * 600);
+  SimConfig short_road = cfg;
+  short_road.road_length = 10000.0;
+  const Simulator highway_env = drive(short_road, ego_x);
+  EXPECT_EQ(highway_env.observe().road.length, 10000.0);
+  EXPECT_TRUE(highway_env.crashed()) << "the followers no longer saw the ego past 10 km";
+  EXPECT_GT(ego_x, 10000.0);
+  // a short episode keeps HighwayEnv's road
+  EXPECT_EQ(Simulator(SimConfig{}).observe().road.length, 10000.0);
+}
+
 TEST(SimMetrics, RssFormula) {
   EXPECT_NEAR(rss_safe_distance(25, 25), 5.05, 1e-9);    // authors_prototype.md 3.2
   EXPECT_NEAR(rss_safe_distance(30, 25), 33.55, 1e-9);

@@ -66,14 +66,17 @@ sim::EgoCommand IdmMobilAgent::act(const sim::Observation& obs) {
   // Lane choice (IDMVehicle.change_lane_policy): only when no change is under way, every delay seconds.
   if (target_lane_ == obs.ego.lane && timer_ > params_.idm.lane_change_delay) {
     timer_ = 0.0;
+    // Left, then right, and the last lane that passes wins (no break): where both pass HighwayEnv goes
+    // right, as this repo's IDM traffic does (SimMobil.HandComputedIncentive). No change below 1 m/s.
+    int chosen = -1;
     for (int side : {-1, 1}) {
       const int lane = obs.ego.lane + side;
-      if (lane < 0 || lane >= obs.road.lanes) continue;
-      if (mobil(obs, lane)) {
-        target_lane_ = lane;
-        ++counters_.lane_change_commands;
-        break;
-      }
+      if (lane < 0 || lane >= obs.road.lanes || std::abs(obs.ego.speed) < 1.0) continue;
+      if (mobil(obs, lane)) chosen = lane;
+    }
+    if (chosen >= 0) {
+      target_lane_ = chosen;
+      ++counters_.lane_change_commands;
     }
   }
   // Longitudinal: IDM behind the current lane's leader, and the target lane's during a change.

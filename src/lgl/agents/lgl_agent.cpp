@@ -41,12 +41,30 @@ htsl::Scenario warm_up_snapshot(int others, int lanes, const htsl::SelectionPara
   return htsl::make_snapshot(selected, lanes, rss);
 }
 
+void validate(const LglAgentParams& p) {
+  guidance::validate(p.guidance);
+  htsl::validate(p.rss);
+  validate(p.emergency);
+  require_non_negative(p.selection.front_range, "selection.front_range");
+  require_non_negative(p.selection.rear_range, "selection.rear_range");
+  require_non_negative(p.obstacle_front_range, "obstacle_front_range");
+  require_non_negative(p.obstacle_rear_range, "obstacle_rear_range");
+  require_share(p.control_preview_share, "control_preview_share");
+  require_non_negative(p.rss_check_extra_gap, "rss_check_extra_gap");
+  require_positive(p.rss_recover_time, "rss_recover_time");
+  if (p.rss_replans < 0 || p.rss_replans > 100)
+    throw std::invalid_argument(fmt::format("rss_replans: must be in 0..100, got {}", p.rss_replans));
+  require_positive(p.settle_offset, "settle_offset");
+  require_non_negative(p.shield_margin, "shield_margin");
+  if (!(p.clamp_factor > 0.0 && p.clamp_factor <= 1.0))
+    throw std::invalid_argument(fmt::format("clamp_factor: must be in (0, 1], got {}", p.clamp_factor));
+  require_non_negative(p.hold_min_remaining, "hold_min_remaining");
+  require_positive(p.hold_max_deviation, "hold_max_deviation");
+}
+
 LglLatticeAgent::LglLatticeAgent(LglAgentParams params)
     : params_(std::move(params)), reasoner_(std::make_unique<reasoning::Reasoner>(params_.reasoning)) {
-  guidance::validate(params_.guidance);
-  htsl::validate(params_.rss);
-  validate(params_.emergency);
-  require_share(params_.control_preview_share, "control_preview_share");
+  validate(params_);
 }
 
 LglLatticeAgent::~LglLatticeAgent() = default;
@@ -107,8 +125,14 @@ bool LglLatticeAgent::can_hold(const sim::Observation& obs) {
   remaining_.points.clear();
   remaining_.t0 = obs.time;
   remaining_.end = trajectory_.end;
+  // Starts with the plan's state now: samples are 0.1 s apart and cycles 1/15 s, so the first sample at or
+  // after now lay up to 2 m ahead of a perfectly tracking ego at 30 m/s, and the deviation test below
+  // refused that hold (review16: 38 % of cycles).
+  planning::TrajectoryPoint first = planning::state_at(trajectory_, now);
+  first.t = 0.0;
+  remaining_.points.push_back(first);
   for (const planning::TrajectoryPoint& p : trajectory_.points) {
-    if (p.t < now - 1e-9) continue;
+    if (p.t <= now + 1e-9) continue;
     planning::TrajectoryPoint q = p;
     q.t -= now;
     remaining_.points.push_back(q);

@@ -29,8 +29,9 @@ inline constexpr int kLglHorizon = 8;
 struct LglAgentParams {
   htsl::RssParams rss;                  ///< RSS constants of the distance classes and the area
   htsl::SelectionParams selection;      ///< which cars enter the reasoning (150 m / 30 m)
-  /// Horizon (kLglHorizon), time budget, weights w1..w3; the rest as ReasoningParams.
-  reasoning::ReasoningParams reasoning{.horizon = kLglHorizon};
+  /// Horizon (kLglHorizon), weights w1..w3 as ReasoningParams; no time budget by default (0, unlike a
+  /// lone reasoning call's 20 ms), so that an episode does not depend on the machine's load.
+  reasoning::ReasoningParams reasoning{.horizon = kLglHorizon, .time_budget = 0.0};
   /// User preferences `u : phi` (HTSL), weighed by w2 in the ranking (the paper's Pf1..Pf5); none by default.
   std::vector<htsl::Preference> preferences;
   guidance::GuidanceParams guidance;    ///< extent of the guidance area
@@ -80,6 +81,10 @@ struct LglAgentParams {
   /// act() after reset(), before that cycle is timed (see warm_up()).
   bool warm_up = true;
 };
+
+/// Throws std::invalid_argument naming the first field out of its range (e.g. rss_replans < 0, which turned
+/// every cycle into a fallback). The lattice, pursuit and region parameters are checked where they are used.
+void validate(const LglAgentParams& params);
 
 /// A valid logical snapshot of the ego plus `others` cars on `lanes` lanes, shaped as the agent's own
 /// (what select_cars keeps: per lane at most one car ahead and one behind, within the selection ranges,

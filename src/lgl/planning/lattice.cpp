@@ -189,7 +189,11 @@ PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
   out.t0 = req.t_now;
   PlanResult result;
 
-  const FrenetState f0 = reference_->to_frenet(e);
+  FrenetState f0 = reference_->to_frenet(e);
+  // A car that cannot reverse does not decelerate past its stop: from a standstill under a braking
+  // command (the last cycle braked to 0 within its period) every polynomial went below ds/dt = 0 in
+  // its first step and was rejected, so the cycle fell back (review16).
+  f0.s_dd = std::max(f0.s_dd, -std::max(0.0, f0.s_d) / params_.dt);
   // Offsets in C_lat are from the centre of the ego's current lane (the authors' choice: it is what
   // makes a lane change cost something).
   const double l_ref = road_.lane_center_l(road_.lane_of_l(f0.l));

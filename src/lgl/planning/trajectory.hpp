@@ -45,4 +45,8 @@ struct Trajectory {
   double cost = 0.0;                    ///< total cost (see LatticeCostWeights)
 };
 
+/// The trajectory's state at plan time `t` [s]: linear between the two samples around it (heading along the
+/// shorter turn), the first or last sample outside them. `t` of the result is `t`. Needs at least one point.
+TrajectoryPoint state_at(const Trajectory& trajectory, double t);
+
 }  // namespace lgl::planning

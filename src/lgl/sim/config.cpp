@@ -86,6 +86,7 @@ SimConfig sim_config_from_yaml(const YAML::Node& node, const std::string& where)
       {"vehicles_count", integer(c.vehicles_count)},
       {"density", num(c.density)},
       {"duration", num(c.duration)},
+      {"road_length", num(c.road_length)},
       {"simulation_frequency", num(c.simulation_frequency)},
       {"policy_frequency", num(c.policy_frequency)},
       {"traffic",

@@ -28,6 +28,7 @@ namespace {
 
 constexpr double kVehicleLength = 5.0;  // HighwayEnv Vehicle.LENGTH (lane margins, heading update)
 constexpr double kMaxSpeed = 40.0;
+constexpr double kHighwayEnvRoadLength = 10000.0;  // highway-v0's StraightRoad [m]
 constexpr double kMinSpeed = -40.0;
 constexpr double kKpA = 1.0 / 0.6;
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -705,7 +706,17 @@ struct Simulator::Impl {
     }
     ego = 0;
     init_ego(v[0]);
+    double farthest = 0.0;
+    for (const Veh& u : v) farthest = std::max(farthest, u.x);
+    size_road(farthest);
     reset_metrics();
+  }
+
+  // Before any car moves: the road's end only matters to cars that reach it.
+  void size_road(double farthest_start_x) {
+    road.length = cfg.road_length > 0.0
+                      ? cfg.road_length
+                      : std::max(kHighwayEnvRoadLength, farthest_start_x + 1000.0 + kMaxSpeed * cfg.duration);
   }
 
   void reset_state(const InitialState& s) {
@@ -714,6 +725,9 @@ struct Simulator::Impl {
     configure();
     rng.seed(cfg.seed);
     v.clear();
+    double farthest = 0.0;
+    for (const VehicleInit& w : s.vehicles) farthest = std::max(farthest, w.x);
+    size_road(farthest);  // before closest_lane, which measures from the road's end
     for (std::size_t k = 0; k < s.vehicles.size(); ++k) {
       const VehicleInit& w = s.vehicles[k];
       Veh u = make_vehicle(w.id, w.is_ego ? Kind::Ego : Kind::Idm, w.x, w.y, w.speed);
@@ -821,7 +835,8 @@ void validate(const SimConfig& c, const std::string& where) {
   above(c.speed_limit, 0.0, "speed_limit", "must be > 0 [m/s]");
   if (c.vehicles_count < 0 || c.vehicles_count > kMaxVehicles)
     bad("vehicles_count", fmt::format("must be in 0..{}, got {}", kMaxVehicles, c.vehicles_count));
-  above(c.density, 0.0, "density", "must be > 0");
+  // far outside, the spawn gaps (which scale with 1/density) put cars at 1e301 m or on top of each other
+  in(c.density, 0.01, 100.0, "density", "must be in [0.01, 100]");
   in(c.simulation_frequency, 1.0, 1000.0, "simulation_frequency", "must be in [1, 1000] [Hz]");
   if (!std::isfinite(c.policy_frequency) || c.policy_frequency < 1e-3 || c.policy_frequency > c.simulation_frequency)
     bad("policy_frequency", fmt::format("must be in [0.001, simulation_frequency] [Hz], got {}", c.policy_frequency));
@@ -837,14 +852,26 @@ void validate(const SimConfig& c, const std::string& where) {
   above(c.max_acceleration, 0.0, "max_acceleration", "must be > 0 [m/s^2]");
   if (!std::isfinite(c.max_steering) || !(c.max_steering > 0) || c.max_steering > kPi / 2)
     bad("max_steering", fmt::format("must be in (0, pi/2] [rad], got {}", c.max_steering));
+  if (!std::isfinite(c.road_length) || c.road_length < 0.0 || c.road_length > 1e9)
+    bad("road_length", fmt::format("must be in [0, 1e9] [m] (0: long enough for the duration), got {}", c.road_length));
   if (c.target_speeds.empty()) bad("target_speeds", "must not be empty");
-  for (std::size_t i = 0; i < c.target_speeds.size(); ++i)
+  for (std::size_t i = 0; i < c.target_speeds.size(); ++i) {
     in(c.target_speeds[i], 0.0, 100.0, fmt::format("target_speeds[{}]", i), "must be in [0, 100] [m/s]");
+    // speed_to_index maps a speed linearly onto the list's span (HighwayEnv's linspace): equal ends
+    // divided by zero
+    if (i > 0 && !(c.target_speeds[i] > c.target_speeds[i - 1]))
+      bad(fmt::format("target_speeds[{}]", i),
+          fmt::format("must be above target_speeds[{}] (the list increases), got {} after {}", i - 1,
+                      c.target_speeds[i], c.target_speeds[i - 1]));
+  }
   const NdeParams& n = c.nde;
   in(n.v0_mean, 0.0, 100.0, "nde.v0_mean", "must be in [0, 100] [m/s]");
   in(n.v0_sd, 0.0, kInf, "nde.v0_sd", "must be >= 0 [m/s]");
-  in(n.v0_min, 0.0, 100.0, "nde.v0_min", "must be in [0, 100] [m/s]");
+  // IDM divides by the desired speed
+  in(n.v0_min, 1.0, 100.0, "nde.v0_min", "must be in [1, 100] [m/s]");
   in(n.v0_max, n.v0_min, 100.0, "nde.v0_max", "must be in [v0_min, 100] [m/s]");
+  // a driver whose draws all miss [v0_min, v0_max] gets the mean (sample_v0)
+  in(n.v0_mean, n.v0_min, n.v0_max, "nde.v0_mean", "must be in [v0_min, v0_max] [m/s]");
   above(n.headway_median, 0.0, "nde.headway_median", "must be > 0 [s]");
   in(n.headway_sigma_ln, 0.0, kInf, "nde.headway_sigma_ln", "must be >= 0");
   in(n.headway_min, 0.0, kInf, "nde.headway_min", "must be >= 0 [s]");

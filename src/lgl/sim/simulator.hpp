@@ -92,7 +92,10 @@ struct SimConfig {
   double density = 1.0;                ///< vehicles_density: spawn gaps scale with 1/density [-]
   double duration = 40.0;              ///< episode length [s] (paper's experiment: 60)
   double simulation_frequency = 15.0;  ///< integration rate [Hz]
-  double policy_frequency = 1.0;       ///< ego decision rate [Hz]; must divide simulation_frequency
+  /// Ego decision rate [Hz]. As in HighwayEnv, one decision lasts floor(simulation_frequency /
+  /// policy_frequency) frames, so a rate that does not divide is rounded up to one that does (4 Hz runs at
+  /// 5 Hz with 15 Hz frames).
+  double policy_frequency = 1.0;
   TrafficModel traffic = TrafficModel::Idm;  ///< model of the other vehicles
   std::uint64_t seed = 0;              ///< seed used by reset() without argument
   double ego_initial_speed = 25.0;     ///< ego speed at reset [m/s]
@@ -103,7 +106,11 @@ struct SimConfig {
   /// Quantise continuous commands like HighwayEnv's float32 ContinuousAction: u = float32(cmd / max),
   /// then cmd = lmap(u, [-1, 1], [-max, max]) in double (used to replay the golden traces exactly).
   bool float32_action = false;
-  std::vector<double> target_speeds{20.0, 25.0, 30.0};  ///< MDPVehicle target speeds [m/s]
+  std::vector<double> target_speeds{20.0, 25.0, 30.0};  ///< MDPVehicle target speeds, increasing [m/s]
+  /// Length of every lane [m]. Past its end no car sees the others (HighwayEnv), so followers drove
+  /// into the ego there. 0: HighwayEnv's 10 km, or longer where a car could reach the end within the
+  /// duration (the farthest start + 1 km + 40 m/s, the top speed, times the duration); > 0: exactly that.
+  double road_length = 0.0;
   IdmParams idm;                       ///< HighwayEnv IDM/MOBIL constants (traffic: idm)
   NdeParams nde;                       ///< naturalistic model parameters
   MetricsParams metrics;               ///< metric parameters
