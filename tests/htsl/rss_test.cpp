@@ -186,6 +186,18 @@ TEST(SelectCars, RejectsBadInput) {
   EXPECT_THROW(select_cars({car("ego", 0, 0), car("ego", 1, 0)}, 2), std::invalid_argument);      // duplicate
   EXPECT_THROW(select_cars({car("ego", 0, 0, 5, 2)}, 2), std::invalid_argument);                  // lane
   EXPECT_THROW(select_cars({car("ego", std::nan(""), 0)}, 2), std::invalid_argument);             // NaN
+  try {  // a newline in an id ended the comment line of --print-program's legend
+    select_cars({car("ego", 0, 0), car("a\n#false.", 10, 0)}, 2);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "car id \"a\\n#false.\": control characters are not allowed");
+  }
+  try {
+    select_cars({car("ego", 0, 0), car("b", 10, 0), car("a", 20, 1), car("b", 30, 1)}, 2);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "duplicate car id 'b'");
+  }
 }
 
 TEST(Snapshot, ClassesOfSelectedCarsAreAntisymmetric) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <set>
 #include <stdexcept>
+#include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -45,13 +47,19 @@ int distance_class(const Car& c1, const Car& c2, const RssParams& p) {
 }
 
 namespace {
+// A control character (a newline) in an id ended the legend's comment line of --print-program, so the
+// printed program differed from the one solved.
+void check_id_characters(const std::string& id) {
+  if (std::any_of(id.begin(), id.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f; }))
+    throw std::invalid_argument(fmt::format("car id {:?}: control characters are not allowed", id));
+}
+
 void validate_cars(const std::vector<Car>& cars, int num_lanes) {
   if (num_lanes < 1) throw std::invalid_argument(fmt::format("lanes must be >= 1, got {}", num_lanes));
-  std::set<std::string> ids;
   bool has_ego = false;
   for (const Car& c : cars) {
     if (c.id.empty()) throw std::invalid_argument("car with an empty id");
-    if (!ids.insert(c.id).second) throw std::invalid_argument(fmt::format("duplicate car id '{}'", c.id));
+    check_id_characters(c.id);
     if (c.lane < 0 || c.lane >= num_lanes)
       throw std::invalid_argument(
           fmt::format("car '{}': lane {} outside 0..{}", c.id, c.lane, num_lanes - 1));
@@ -60,6 +68,13 @@ void validate_cars(const std::vector<Car>& cars, int num_lanes) {
     has_ego = has_ego || c.id == kEgo;
   }
   if (!has_ego) throw std::invalid_argument("no car with id 'ego'");
+  // Duplicates by sorting views: select_cars runs on every observed car each cycle, and a set of strings
+  // allocated for each of them.
+  std::vector<std::string_view> ids(cars.size());
+  std::transform(cars.begin(), cars.end(), ids.begin(), [](const Car& c) { return std::string_view(c.id); });
+  std::sort(ids.begin(), ids.end());
+  if (const auto dup = std::adjacent_find(ids.begin(), ids.end()); dup != ids.end())
+    throw std::invalid_argument(fmt::format("duplicate car id '{}'", *dup));
 }
 }  // namespace
 
@@ -134,6 +149,7 @@ void validate(const Scenario& sc) {
   const std::size_t n = sc.cars.size();
   if (std::set<std::string>(sc.cars.begin(), sc.cars.end()).size() != n)
     throw std::invalid_argument("scenario: duplicate car id");
+  for (const std::string& id : sc.cars) check_id_characters(id);
   if (sc.states.empty()) throw std::invalid_argument("scenario: no state");
   if (sc.actions.size() + 1 != sc.states.size())
     throw std::invalid_argument(fmt::format("scenario: {} states need {} action steps, got {}", sc.states.size(),
