@@ -38,6 +38,10 @@ TEST(Frenet, HighwayConventionLaneCentres) {
   }
   EXPECT_EQ(road.lane_of_l(-1.0), 0);
   EXPECT_EQ(road.lane_of_l(99.0), 3);
+  // a boundary (y = 2 m, l = 4 m) goes to the lower lane, as the simulator's lane_at does
+  EXPECT_EQ(road.lane_of_l(4.0), 0);
+  EXPECT_EQ(road.lane_of_l(std::nextafter(4.0, 5.0)), 1);
+  EXPECT_EQ(road.lane_of_l(0.0), 0);
 }
 
 TEST(Frenet, CartesianToFrenetToCartesianRoundTrip) {

@@ -29,8 +29,8 @@ class IdmMobilAgent final : public Agent {
   bool mobil(const sim::Observation& obs, int lane) const;
   IdmMobilParams params_;
   int target_lane_ = -1;
-  double timer_ = 0.0;
-  double last_time_ = -1.0;
+  double timer_ = 0.0;       // time since the last lane-change decision [s]
+  double last_time_ = -1.0;  // observation time of the last act() [s]; < 0: none yet
 };
 
 }  // namespace lgl::agents

@@ -156,9 +156,9 @@ class GuidanceArea {
 
  private:
   int lane_;
-  double origin_time_;
-  double l_min_;
-  double l_max_;
+  double origin_time_;  // absolute time of t = 0 [s]
+  double l_min_;        // lateral band [m]
+  double l_max_;        // [m]
   std::vector<SBound> bounds_;
   htsl::RssParams rss_;
   GuidanceParams params_;

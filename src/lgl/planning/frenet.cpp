@@ -41,7 +41,8 @@ CartesianState StraightReferenceLine::to_cartesian(const FrenetState& f) const {
 }
 
 int RoadGeometry::lane_of_l(double l) const {
-  const int k = static_cast<int>(std::floor(l / lane_width));
+  // bands (k w, (k+1) w]: a boundary goes to the lower index, as sim::Road::lane_at (HighwayEnv's argmin)
+  const int k = static_cast<int>(std::ceil(l / lane_width)) - 1;
   return std::clamp(k, 0, lanes_count - 1);
 }
 

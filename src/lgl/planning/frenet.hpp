@@ -54,8 +54,8 @@ class StraightReferenceLine final : public ReferenceLine {
   [[nodiscard]] double x0() const { return x0_; }
 
  private:
-  double x0_;
-  double y_ref_;
+  double x0_;     // x at s = 0 [m]
+  double y_ref_;  // y at l = 0 [m]
 };
 
 /// A straight multi-lane road (HighwayEnv "highway-v0" layout): lane 0 leftmost.
@@ -65,7 +65,8 @@ struct RoadGeometry {
 
   /// Frenet l of lane `lane`'s centre: (lane + 0.5) * lane_width.
   [[nodiscard]] double lane_center_l(int lane) const { return (lane + 0.5) * lane_width; }
-  /// Lane whose band [k w, (k+1) w) holds l, clamped to [0, lanes_count - 1].
+  /// Lane whose band (k w, (k+1) w] holds l (a boundary goes to the lower index, as sim::Road::lane_at),
+  /// clamped to [0, lanes_count - 1].
   [[nodiscard]] int lane_of_l(double l) const;
   /// Width of the whole road [m] (l from 0 to this).
   [[nodiscard]] double width() const { return lanes_count * lane_width; }

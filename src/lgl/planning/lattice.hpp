@@ -141,7 +141,7 @@ class LatticePlanner {
   };
   // The previous trajectory at the sample times t_now + k dt (the same for every candidate).
   struct PreviousSample {
-    double x = 0.0, y = 0.0;
+    double x = 0.0, y = 0.0;  // [m]
     bool valid = false;  // false where the previous trajectory does not cover that time
   };
 

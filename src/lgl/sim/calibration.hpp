@@ -12,8 +12,8 @@ struct TrafficTargets {
   double speed_mean = 30.05;       ///< NDE speed pmf mean [m/s]
   double speed_sd = 3.48;          ///< NDE speed pmf s.d. [m/s]
   double headway_p25 = 0.80;       ///< NDE CF gap/v quartiles [s]
-  double headway_p50 = 1.14;
-  double headway_p75 = 1.78;
+  double headway_p50 = 1.14;       ///< [s]
+  double headway_p75 = 1.78;       ///< [s]
   double lc_per_veh_km_lo = 0.066; ///< NDE OL table: 0.033 LC/km per side, both sides [1/km]
   double lc_per_veh_km_hi = 0.12;  ///< highD: 5,600 LC / 45,000 veh-km [1/km]
 };
@@ -25,8 +25,8 @@ struct TrafficStats {
   double speed_sd = 0.0;          ///< [m/s]
   long headway_samples = 0;       ///< car-following samples: same-lane leader, bumper gap <= 115 m
   double headway_p25 = 0.0;       ///< quartiles of bumper gap / own speed [s]
-  double headway_p50 = 0.0;
-  double headway_p75 = 0.0;
+  double headway_p50 = 0.0;       ///< [s]
+  double headway_p75 = 0.0;       ///< [s]
   double vehicle_km = 0.0;        ///< distance driven by the measured vehicles [km]
   long lane_changes = 0;          ///< lane-index changes of the measured vehicles
   double lc_per_veh_km = 0.0;     ///< [1/km]

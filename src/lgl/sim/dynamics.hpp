@@ -72,7 +72,7 @@ struct CollisionTest {
   bool intersecting = false;    ///< overlap (or touching) now
   bool will_intersect = false;  ///< overlap after moving A by disp_a and B by disp_b
   double tx = 0.0;              ///< minimum translation pushing A away from B [m] (valid if will_intersect)
-  double ty = 0.0;
+  double ty = 0.0;              ///< [m]
 };
 /// HighwayEnv utils.are_polygons_intersecting (touching counts as intersecting).
 CollisionTest polygons_intersecting(const Polygon& a, const Polygon& b, double dax, double day, double dbx, double dby);

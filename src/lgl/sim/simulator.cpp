@@ -47,23 +47,23 @@ enum class Kind : unsigned char { Ego, Idm, Nde };
 struct Veh {
   int id = 0;
   Kind kind = Kind::Idm;
-  double x = 0, y = 0, heading = 0, speed = 0;
-  double length = 5.0, width = 2.0, diagonal = 0.0;
+  double x = 0, y = 0, heading = 0, speed = 0;       // [m], [m], [rad], [m/s]
+  double length = 5.0, width = 2.0, diagonal = 0.0;  // [m]
   int lane = 0;
   int target_lane = 0;
-  double target_speed = 0;
+  double target_speed = 0;  // [m/s]
   bool has_target_speed = true;  // plain Vehicle (continuous ego) has none: IDM reads 0
-  double steering = 0, acceleration = 0;
+  double steering = 0, acceleration = 0;  // [rad], [m/s^2]
   bool crashed = false;
   bool has_impact = false;
-  double impact_x = 0, impact_y = 0;
-  double delta = 4.0;
-  double timer = 0.0;
+  double impact_x = 0, impact_y = 0;  // pending impact displacement [m]
+  double delta = 4.0;                 // IDM exponent [-]
+  double timer = 0.0;                 // time since the last lane-change decision [s]
   // Ego (MDPVehicle) state.
   bool meta = false;
   int speed_index = 0;
   // NDE driver.
-  double v0 = 30.0, headway = 1.5, noise = 0.0;
+  double v0 = 30.0, headway = 1.5, noise = 0.0;  // desired speed [m/s], time headway [s], OU noise [m/s^2]
 };
 
 // Seeded generator with our own portable transforms (std distributions are implementation-defined).
@@ -85,7 +85,7 @@ struct Rng {
 struct Simulator::Impl {
   SimConfig cfg;
   Road road;
-  double dt = 1.0 / 15.0;
+  double dt = 1.0 / 15.0;  // frame length [s]
   int frames_per_step = 1;
   int max_frames = 600;
   std::vector<Veh> v;
@@ -95,8 +95,8 @@ struct Simulator::Impl {
   // Metrics.
   EpisodeMetrics m;
   FrameMetrics fm;
-  double speed_sum = 0.0;
-  double start_x = 0.0;
+  double speed_sum = 0.0;  // sum of the ego's speed over frames [m/s]
+  double start_x = 0.0;    // the ego's x at reset [m]
   int prev_ego_lane = 0;
   std::vector<signed char> ahead;  // per vehicle: +1 ahead of the ego, -1 behind, 0 level
   std::vector<int> lane_frames;
