@@ -196,6 +196,25 @@ TEST(Evaluator, UnknownCarConstantIsAnInputErrorNamingIt) {
   }
 }
 
+// Every binding is enumerated before the body is evaluated: 16 lanes and k lane variables are 16^k bodies
+// (k = 9 took hours). Past kMaxQuantifierAssignments it is an error, below it an answer.
+TEST(Evaluator, TooManyQuantifierBindingsIsAnInputError) {
+  Builder b(16, {"ego", "c"});
+  b.state({1, 1}, {0, 2});
+  // 16^5 = 1 million bindings: answered (false: the body contains false)
+  EXPECT_FALSE(eval("exists l1, l2, l3, l4, l5: on(ego, l1) & on(ego, l2) & on(ego, l3) & on(ego, l4) & "
+                    "on(ego, l5) & false",
+                    b.sc));
+  try {  // 16^6 = 16.8 million
+    eval("exists l1, l2, l3, l4, l5, l6: on(ego, l1) & on(ego, l2) & on(ego, l3) & on(ego, l4) & on(ego, l5) & "
+         "on(ego, l6) & false",
+         b.sc);
+    FAIL() << "no error";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 5000000 variable assignments"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Evaluator, IllFormedScenarioIsAnInputError) {
   Scenario sc = overtake(Action::kCutRight, 2);
   sc.actions.pop_back();

@@ -80,7 +80,15 @@ class Evaluator {
  private:
   // Binds f.vars[k..] in turn; forall = no counterexample, exists = some witness.
   bool quantify(const Formula& f, std::size_t k, std::size_t i) {
-    if (k == f.vars.size()) return eval(*f.children.at(0), i);
+    if (k == f.vars.size()) {
+      // A plain evaluator binds every variable before the body can cut the search short, so a short
+      // formula over many variables meant hours (9 lane variables over 16 lanes): an error instead.
+      if (++assignments_ > kMaxQuantifierAssignments)
+        throw lgl::InputError(fmt::format("formula: more than {} variable assignments of its quantifiers; "
+                                          "quantify fewer variables at once",
+                                          kMaxQuantifierAssignments));
+      return eval(*f.children.at(0), i);
+    }
     const bool forall = f.op == Op::kForall;
     int lo = 0, hi = 0;
     switch (f.vars[k].sort) {
@@ -135,6 +143,7 @@ class Evaluator {
   const Scenario& sc_;
   std::size_t n_;
   std::vector<std::pair<const Variable*, int>> env_;
+  long long assignments_ = 0;  // bodies of quantifiers evaluated so far in this call
 };
 
 }  // namespace
