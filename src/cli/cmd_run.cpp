@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -101,28 +102,38 @@ void run(const RunOptions& opt) {
   auto agent = agents::make_agent(opt.agent, agent_options);
   const sim::SimConfig config = agents::paper_sim_config(opt.density, opt.seed);
   namespace fs = std::filesystem;
+  const int png_every = static_cast<int>(std::lround(10.0 * config.policy_frequency));
+  const auto png_path = [&](int step) { return (fs::path(opt.out) / fmt::format("frame_{:04d}.png", step)).string(); };
+  const std::string trace_path = (fs::path(opt.out) / "trace.csv").string();
+  const std::string gif_path = (fs::path(opt.out) / "demo.gif").string();
+  // Folders this run creates are removed again if it fails or is interrupted (only those, and only if empty).
+  std::optional<CreatedDirectories> folders;
   if (!opt.out.empty()) {
-    std::error_code ec;
-    fs::create_directories(opt.out, ec);
-    if (ec) throw InputError(fmt::format("--out: cannot create directory '{}': {}", opt.out, ec.message()));
-    for (const char* name : {"trace.csv", "demo.gif"}) check_output_path((fs::path(opt.out) / name).string());
+    try {
+      folders.emplace(opt.out);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("--out: {}", e.what()));
+    }
+    // Every file the run can write, now and not after the episode: the frames' steps are known in advance.
+    check_output_path(trace_path);
+    check_output_path(gif_path);
+    const int steps = static_cast<int>(std::lround(config.duration * config.policy_frequency));
+    for (int i = png_every; i < steps; i += png_every) check_output_path(png_path(i));
   }
   sim::Simulator simulator(config);
   // Drawings: a GIF at 5 fps (every 3rd step of 15 Hz) and PNG frames every 10 s.
   std::unique_ptr<viz::VideoWriter> gif;
-  // PNG frames are kept until the episode ends and written with the trace: an interrupted run used to leave
-  // its first frames among those of an earlier run in the same folder.
-  std::vector<std::pair<std::string, viz::Image>> pngs;
+  // PNG frames are kept (encoded) until the episode ends and written with the trace: an interrupted run used to
+  // leave its first frames among those of an earlier run in the same folder.
+  std::vector<std::pair<std::string, std::string>> pngs;
   const viz::Camera camera;
   if (!opt.out.empty()) {
     if (viz::ffmpeg_available())
-      gif = std::make_unique<viz::VideoWriter>((fs::path(opt.out) / "demo.gif").string(), camera.width, camera.height,
-                                               5.0, viz::VideoFormat::kGif);
+      gif = std::make_unique<viz::VideoWriter>(gif_path, camera.width, camera.height, 5.0, viz::VideoFormat::kGif);
     else
       std::cerr << "lgl: warning: ffmpeg not found, no GIF written\n";
   }
   int step_index = 0;
-  const int png_every = static_cast<int>(std::lround(10.0 * config.policy_frequency));
   const InterruptScope interrupt;  // Ctrl-C: stop between steps; nothing is written (the GIF's temporary goes)
   const agents::StepHook hook = [&](const sim::Simulator&, const sim::Observation& obs, const agents::Agent& a) {
     if (InterruptScope::requested())
@@ -133,27 +144,31 @@ void run(const RunOptions& opt) {
     if (!(gif && i % 3 == 0) && !png) return;
     const viz::Image image = viz::render(make_scene(obs, a), camera);
     if (gif && i % 3 == 0) gif->add(image);
-    if (png) pngs.emplace_back((fs::path(opt.out) / fmt::format("frame_{:04d}.png", i)).string(), image);
+    if (png) pngs.emplace_back(png_path(i), viz::encode_png(image, png_path(i)));
   };
   const agents::EpisodeResult result =
       agents::run_episode(simulator, *agent, opt.seed, hook);
   agents::print_summary(std::cout, result);
-  if (gif) {
-    gif->close();
-    std::cout << "gif: " << (fs::path(opt.out) / "demo.gif").string() << " (" << gif->frames() << " frames)\n";
+  if (opt.out.empty()) return;
+  // Every file is written under a temporary name first and renamed into place only once all are complete:
+  // a failed write leaves none of them (nor the folders this run created).
+  std::vector<std::unique_ptr<AtomicFile>> files;
+  for (const auto& [path, png] : pngs) {
+    files.push_back(std::make_unique<AtomicFile>(path));
+    files.back()->write(png);
   }
-  for (const auto& [path, image] : pngs) {
-    viz::write_png(image, path);
-    std::cout << "png: " << path << "\n";
-  }
-  if (!opt.out.empty()) {
-    // Written whole or not at all, so that an interrupted run leaves no half-written trace.
-    const fs::path path = fs::path(opt.out) / "trace.csv";
-    std::ostringstream csv;
-    agents::write_trace_csv(csv, result.trace);
-    write_file_atomically(path.string(), csv.str());
-    std::cout << "trace: " << path.string() << "\n";
-  }
+  std::ostringstream csv;
+  agents::write_trace_csv(csv, result.trace);
+  files.push_back(std::make_unique<AtomicFile>(trace_path));
+  files.back()->write(csv.str());
+  if (gif) gif->finish();
+  // All complete: only renames are left.
+  if (gif) gif->commit();
+  for (const auto& file : files) file->commit();
+  folders->keep();
+  if (gif) std::cout << "gif: " << gif_path << " (" << gif->frames() << " frames)\n";
+  for (const auto& png : pngs) std::cout << "png: " << png.first << "\n";
+  std::cout << "trace: " << trace_path << "\n";
 }
 
 }  // namespace

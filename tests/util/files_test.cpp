@@ -204,3 +204,87 @@ TEST(Files, AtomicFileKeepsTheTemporaryOfALiveWriterElsewhere) {
   EXPECT_FALSE(fs::exists(elsewhere));
   EXPECT_EQ(slurp(p), "two");
 }
+
+// A file where a folder should be is named as such; it was reported as a folder that "does not exist".
+TEST(Files, AFileOnThePathIsNamedAsNoDirectory) {
+  const fs::path d = fresh_dir("file_on_path");
+  std::ofstream(d / "afile") << "x";
+  for (const fs::path& p : {d / "afile" / "x.csv", d / "afile" / "sub" / "x.csv"}) {
+    const std::string e = input_error([&] { lgl::check_output_path(p.string()); });
+    EXPECT_NE(e.find(p.string() + ": cannot write: '" + (d / "afile").string() + "' is not a directory"),
+              std::string::npos) << e;
+  }
+  const std::string missing = input_error([&] { lgl::check_output_path((d / "nope" / "x.csv").string()); });
+  EXPECT_NE(missing.find("folder '" + (d / "nope").string() + "' does not exist"), std::string::npos) << missing;
+}
+
+// A folder that takes no new file fails the check, not the write after a long run. As root every permission
+// check passes, so there it is sysfs, which refuses new files to root too (skipped where neither applies).
+TEST(Files, AFolderThatTakesNoFileIsAnInputError) {
+  std::string ro;
+  if (::geteuid() != 0) {
+    const fs::path d = fresh_dir("read_only");
+    fs::permissions(d, fs::perms::owner_read | fs::perms::owner_exec);
+    ro = d.string();
+  } else if (fs::is_directory("/sys/kernel") && !std::ofstream("/sys/kernel/lgl_probe").good()) {
+    ro = "/sys/kernel";
+  }
+  if (ro.empty()) GTEST_SKIP() << "no folder here refuses new files";
+  const std::string p = ro + "/x.csv";
+  const std::string check = input_error([&] { lgl::check_output_path(p); });
+  EXPECT_NE(check.find(p + ": cannot write: folder '" + ro + "'"), std::string::npos) << check;
+  const std::string atomic = input_error([&] { lgl::AtomicFile f(p, ".part"); });
+  EXPECT_NE(atomic.find(p + ": cannot write"), std::string::npos) << atomic;
+  // and the check leaves nothing behind where it can write
+  const fs::path d = fresh_dir("probe");
+  lgl::check_output_path((d / "x.csv").string());
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 0);
+}
+
+// A dangling link: its target is created (relative to the link's folder, through a chain of links too), and the
+// link stays; it was replaced by a regular file. A target whose folder is missing is an input error.
+TEST(Files, ADanglingSymlinkGetsItsTargetWritten) {
+  const fs::path d = fresh_dir("dangling");
+  fs::create_directories(d / "tgt");
+  fs::create_directories(d / "links");
+  fs::create_symlink("../tgt/new.csv", d / "links" / "one.csv");
+  fs::create_symlink("links/one.csv", d / "two.csv");
+  lgl::write_file_atomically((d / "two.csv").string(), "new\n");
+  EXPECT_TRUE(fs::is_symlink(d / "two.csv"));
+  EXPECT_TRUE(fs::is_symlink(d / "links" / "one.csv"));
+  EXPECT_EQ(slurp(d / "tgt" / "new.csv"), "new\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(d / "tgt"), fs::directory_iterator()), 1);  // no temporary
+  fs::create_symlink("missing/new.csv", d / "nowhere.csv");
+  const std::string e = input_error([&] { lgl::check_output_path((d / "nowhere.csv").string()); });
+  EXPECT_NE(e.find("folder '" + (d / "missing").string() + "' (the target of the link '" + (d / "nowhere.csv").string() +
+                   "') does not exist"), std::string::npos) << e;
+  EXPECT_NE(input_error([&] { lgl::write_file_atomically((d / "nowhere.csv").string(), "x"); }), "");
+  EXPECT_TRUE(fs::is_symlink(d / "nowhere.csv"));
+  fs::create_symlink("loop.csv", d / "loop.csv");
+  EXPECT_NE(input_error([&] { lgl::check_output_path((d / "loop.csv").string()); }).find("symbolic links"), std::string::npos);
+}
+
+// The folders an output needed are removed again unless kept, deepest first and only while empty; a folder
+// that was there before is never removed.
+TEST(Files, CreatedDirectoriesAreRemovedUnlessKept) {
+  const fs::path d = fresh_dir("created");
+  { lgl::CreatedDirectories made((d / "a" / "b" / "c").string()); EXPECT_TRUE(fs::is_directory(d / "a" / "b" / "c")); }
+  EXPECT_FALSE(fs::exists(d / "a"));
+  EXPECT_TRUE(fs::is_directory(d));
+  {
+    lgl::CreatedDirectories made((d / "a" / "b/").string());
+    std::ofstream(d / "a" / "other.txt") << "x";  // "a" holds something else now: it stays, "b" goes
+  }
+  EXPECT_FALSE(fs::exists(d / "a" / "b"));
+  EXPECT_TRUE(fs::exists(d / "a" / "other.txt"));
+  { lgl::CreatedDirectories made((d / "a").string()); }  // existed: untouched
+  EXPECT_TRUE(fs::is_directory(d / "a"));
+  {
+    lgl::CreatedDirectories made((d / "x" / "y").string());
+    made.keep();
+  }
+  EXPECT_TRUE(fs::is_directory(d / "x" / "y"));
+  std::ofstream(d / "file") << "x";
+  const std::string e = input_error([&] { lgl::CreatedDirectories made((d / "file" / "z").string()); });
+  EXPECT_NE(e.find("cannot create directory '" + (d / "file" / "z").string() + "'"), std::string::npos) << e;
+}

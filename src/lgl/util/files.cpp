@@ -53,12 +53,99 @@ std::string read_input(const std::string& path) {
   }
 }
 
-void check_output_path(const std::string& path) {
+namespace {
+
+// The file that writing `path` replaces: `path` itself, or the end of a symbolic link's chain. A dangling link
+// is followed by hand, each target relative to its link's folder (weakly_canonical stops at a missing target,
+// and the link itself was replaced by a regular file).
+std::string output_target(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_symlink(fs::symlink_status(path, ec))) return path;
+  if (fs::exists(path, ec)) {
+    const fs::path resolved = fs::weakly_canonical(path, ec);
+    return ec ? path : resolved.string();
+  }
+  fs::path p = path;
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
+    const fs::path to = fs::read_symlink(p, ec);
+    if (ec || hops == 40)  // 40: the kernel's own limit (ELOOP)
+      throw InputError(fmt::format("{}: cannot write: {}", path, ec ? ec.message() : "too many levels of symbolic links"));
+    p = to.is_absolute() ? to : p.parent_path() / to;
+  }
+  return p.string();
+}
+
+// True if `target` is written in place: a device or FIFO (/dev/null, /proc/self/fd/1 behind /dev/stdout);
+// renaming onto it would replace the device, or detach the file a caller holds open.
+bool written_in_place(const std::string& target) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(target, ec);
+  return (fs::exists(st) && !fs::is_regular_file(st)) || target.rfind("/proc/", 0) == 0;
+}
+
+// check_output_path for `path`, whose file is `target`; `probe`: also create and remove a file in the folder.
+void check_output(const std::string& path, const std::string& target, bool probe) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: cannot write: is a directory", path));
-  const fs::path folder = fs::path(path).parent_path();
-  if (!folder.empty() && !fs::is_directory(folder, ec))
-    throw InputError(fmt::format("{}: cannot write: folder '{}' does not exist", path, folder.string()));
+  const std::string via = target == path ? "" : fmt::format(" (the target of the link '{}')", path);
+  const fs::path folder = fs::path(target).parent_path();
+  fs::path prefix;
+  for (const fs::path& part : folder) {  // the first component that is missing or no folder is the one to name
+    prefix /= part;
+    const fs::file_status st = fs::status(prefix, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory)  // e.g. a folder on the way that may not be searched
+      throw InputError(fmt::format("{}: cannot write: '{}': {}", path, prefix.string(), ec.message()));
+    if (!fs::exists(st))
+      throw InputError(fmt::format("{}: cannot write: folder '{}'{} does not exist", path, folder.string(), via));
+    if (!fs::is_directory(st))
+      throw InputError(fmt::format("{}: cannot write: '{}' is not a directory", path, prefix.string()));
+  }
+  if (written_in_place(target)) {
+    if (fs::exists(target, ec) && ::access(target.c_str(), W_OK) != 0)
+      throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+    return;
+  }
+  if (!probe) return;
+  // A file created and removed at once: access(W_OK) says yes to root in a folder where no file can be made
+  // (/sys), and a run must not find a read-only folder only when it writes its results.
+  std::string name = fmt::format("{}.lgl-probe.XXXXXX", target);
+  const int fd = ::mkstemp(name.data());
+  if (fd < 0)
+    throw InputError(fmt::format("{}: cannot write: folder '{}'{}: {}", path, folder.empty() ? "." : folder.string(),
+                                 via, std::strerror(errno)));
+  ::close(fd);
+  ::unlink(name.c_str());
+}
+
+}  // namespace
+
+void check_output_path(const std::string& path) { check_output(path, output_target(path), /*probe=*/true); }
+
+CreatedDirectories::CreatedDirectories(const std::string& dir) {
+  std::error_code ec;
+  fs::path p0 = dir;
+  while (!p0.has_filename() && p0.has_relative_path()) p0 = p0.parent_path();  // "out/demo/" is "out/demo"
+  for (fs::path p = p0; !p.empty() && !fs::exists(fs::symlink_status(p, ec)); p = p.parent_path()) {
+    created_.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  fs::create_directories(dir, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    remove_created();  // what it made before failing
+    throw InputError(fmt::format("cannot create directory '{}': {}", dir, why));
+  }
+}
+
+CreatedDirectories::~CreatedDirectories() { remove_created(); }
+
+void CreatedDirectories::remove_created() {
+  for (const fs::path& p : created_) {
+    std::error_code ec;
+    if (!fs::is_directory(fs::symlink_status(p, ec))) return;  // replaced meanwhile: not ours any more
+    if (!fs::remove(p, ec)) return;  // not empty: neither are its parents
+  }
+  created_.clear();
 }
 
 namespace {
@@ -93,18 +180,10 @@ void remove_stale_temporaries(const std::string& target, std::string_view suffix
 
 }  // namespace
 
-AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix) : path_(std::move(path)), target_(path_) {
-  check_output_path(path_);
-  std::error_code ec;
-  // A symbolic link is kept: the new file replaces its target (a rename onto the link would replace the link).
-  if (fs::is_symlink(fs::symlink_status(path_, ec))) {
-    const fs::path resolved = fs::weakly_canonical(path_, ec);
-    if (!ec) target_ = resolved.string();
-  }
-  // A device or FIFO (/dev/null, /proc/self/fd/1 behind /dev/stdout) is written in place: renaming onto it
-  // would replace the device, or detach the file a caller holds open.
-  const fs::file_status st = fs::status(target_, ec);
-  const bool in_place = (fs::exists(st) && !fs::is_regular_file(st)) || target_.rfind("/proc/", 0) == 0;
+AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
+    : path_(std::move(path)), target_(output_target(path_)) {
+  check_output(path_, target_, /*probe=*/false);  // creating the temporary below is the probe
+  const bool in_place = written_in_place(target_);
   // unique per process, so that two programs writing the same output do not share a temporary
   write_path_ = in_place ? target_ : fmt::format("{}{}.{}", target_, temp_suffix, ::getpid());
   if (!in_place) {
@@ -112,7 +191,9 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix) : path_(s
     // Held while this object lives, so that no other writer takes the temporary for an orphan; the producer
     // (this process or a child such as ffmpeg) writes through its own descriptor.
     lock_fd_ = ::open(write_path_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
-    if (lock_fd_ >= 0) ::flock(lock_fd_, LOCK_EX | LOCK_NB);
+    // bad input (a read-only folder), not a failure of ffmpeg's found only when it writes its first frame
+    if (lock_fd_ < 0) throw InputError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+    ::flock(lock_fd_, LOCK_EX | LOCK_NB);
   }
 }
 
@@ -159,6 +240,19 @@ int write_all(int fd, std::string_view content) {
   return 0;
 }
 
+void AtomicFile::write(std::string_view content, bool durable) {
+  const bool temporary = write_path_ != target_;
+  if (temporary) std::remove(write_path_.c_str());  // a stale one (or a planted link) is not followed
+  const int flags = O_WRONLY | O_CLOEXEC | (temporary ? O_CREAT | O_EXCL | O_NOFOLLOW : O_CREAT | O_TRUNC);
+  const int fd = ::open(write_path_.c_str(), flags, 0644);
+  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+  int err = write_all(fd, content);
+  // fsync on a device or FIFO may fail with EINVAL; only a regular file needs it
+  if (err == 0 && durable && temporary && ::fsync(fd) != 0) err = errno;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+}
+
 void write_file_atomically(const std::string& path, std::string_view content, bool durable) {
   // Our own stdout (even when it is redirected to a regular file): through its descriptor, after what the
   // program printed so far, so that the two do not overwrite each other at separate offsets.
@@ -171,20 +265,12 @@ void write_file_atomically(const std::string& path, std::string_view content, bo
   }
   AtomicFile file(path);
   const bool temporary = file.write_path() != file.target();
-  if (temporary) std::remove(file.write_path().c_str());  // a stale one (or a planted link) is not followed
-  const int flags = O_WRONLY | O_CLOEXEC | (temporary ? O_CREAT | O_EXCL | O_NOFOLLOW : O_CREAT | O_TRUNC);
-  const int fd = ::open(file.write_path().c_str(), flags, 0644);
-  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
-  int err = write_all(fd, content);
-  // fsync on a device or FIFO may fail with EINVAL; only a regular file needs it
-  if (err == 0 && durable && temporary && ::fsync(fd) != 0) err = errno;
-  if (::close(fd) != 0 && err == 0) err = errno;
-  if (err != 0) throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+  file.write(content, durable);
   file.commit();
   if (durable && temporary) {
     // The rename is durable only once the folder is: rows appended to the new file after a crash that lost
     // the rename would go with it.
-    const fs::path folder = fs::path(path).parent_path();
+    const fs::path folder = fs::path(file.target()).parent_path();
     const int dir = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dir >= 0) {
       const int rc = ::fsync(dir);

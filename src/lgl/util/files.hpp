@@ -1,8 +1,10 @@
 // Input files read whole and output files that appear complete or not at all, with errors naming the file.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace lgl {
 
@@ -17,17 +19,38 @@ std::string read_file(const std::string& path);
 /// e.g. when standard input is a directory).
 std::string read_input(const std::string& path);
 
-/// Throws InputError naming `path` if it cannot become an output file: it is a directory, or its folder
-/// does not exist. For checking outputs before a long run; AtomicFile checks the same.
+/// Throws InputError naming `path` if it cannot become an output file: it is a directory, a folder on its
+/// way is missing or is no directory, or no file can be created in its folder (no permission, a read-only
+/// file system); a device or FIFO must be writable. A symbolic link is checked where it points (a dangling
+/// one too, see AtomicFile). For checking outputs before a long run; AtomicFile checks the same.
 void check_output_path(const std::string& path);
 
+/// Creates the directory `dir` and its missing parents; unless keep() is called, the destructor removes again
+/// those it created that are empty by then, deepest first, so that a run that fails or is interrupted leaves
+/// no empty folders behind (and never removes one it did not create). Throws InputError "cannot create
+/// directory '<dir>': <reason>" (having removed what it created).
+class CreatedDirectories {
+ public:
+  explicit CreatedDirectories(const std::string& dir);
+  ~CreatedDirectories();
+  CreatedDirectories(const CreatedDirectories&) = delete;
+  CreatedDirectories& operator=(const CreatedDirectories&) = delete;
+  void keep() { created_.clear(); }
+
+ private:
+  void remove_created();
+  std::vector<std::filesystem::path> created_;  ///< deepest first
+};
+
 /// An output file written under a temporary name (unique per process) and renamed into place by commit(),
-/// so a reader sees the old file or the complete new one. A symbolic link stays: its target is replaced.
+/// so a reader sees the old file or the complete new one. A symbolic link stays: its target is replaced (a
+/// dangling link's target, resolved relative to the link's folder, is created).
 /// A device or FIFO (/dev/null; /dev/stdout's /proc/self/fd/1) is written in place: renaming onto it would
 /// replace the device. Without commit(), the destructor removes the temporary file.
 class AtomicFile {
  public:
-  /// Throws InputError naming `path` if it is a directory or its folder does not exist.
+  /// Throws InputError naming `path` if it is a directory, its folder does not exist or the temporary cannot
+  /// be created there.
   explicit AtomicFile(std::string path, std::string_view temp_suffix = ".tmp");
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
@@ -38,6 +61,9 @@ class AtomicFile {
   const std::string& target() const { return target_; }
   /// Where the producer writes: a temporary beside target(), or target() itself for a device or FIFO.
   const std::string& write_path() const { return write_path_; }
+  /// Writes all of `content` to write_path() (`durable`: and fsyncs a temporary). Throws InputError naming
+  /// `path` if it cannot be opened, std::runtime_error for a failed write (a full disk).
+  void write(std::string_view content, bool durable = false);
   /// Moves the written file into place. Throws std::runtime_error naming `path` if that fails (an I/O
   /// failure, not bad input).
   void commit();

@@ -188,7 +188,7 @@ Image render(const Scene& scene, const Camera& camera) {
   return img;
 }
 
-void write_png(const Image& image, const std::string& path) {
+std::string encode_png(const Image& image, const std::string& path) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3)
     throw std::invalid_argument("viz::write_png: " + path + ": image size does not match its data");
@@ -206,8 +206,8 @@ void write_png(const Image& image, const std::string& path) {
     }
   }
   cairo_surface_mark_dirty(surface.get());
-  // Encoded in memory, then written by the one output helper (whole or not at all; the process's own stdout
-  // through its descriptor).
+  // Encoded in memory, so that write_png writes it through the one output helper (whole or not at all; the
+  // process's own stdout through its descriptor) and a caller can hold it until its other outputs are done.
   std::string png;
   const auto append = [](void* closure, const unsigned char* bytes, unsigned int n) {
     static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(bytes), n);
@@ -215,8 +215,10 @@ void write_png(const Image& image, const std::string& path) {
   };
   if (cairo_surface_write_to_png_stream(surface.get(), append, &png) != CAIRO_STATUS_SUCCESS)
     throw std::runtime_error(path + ": cannot encode the PNG (cairo)");
-  write_file_atomically(path, png);
+  return png;
 }
+
+void write_png(const Image& image, const std::string& path) { write_file_atomically(path, encode_png(image, path)); }
 
 Image read_png(const std::string& path) {
   SurfacePtr surface(cairo_image_surface_create_from_png(path.c_str()));

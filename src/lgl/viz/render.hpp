@@ -17,6 +17,10 @@ namespace lgl::viz {
 /// Throws std::invalid_argument for a non-positive image size or scale.
 [[nodiscard]] Image render(const Scene& scene, const Camera& camera = {});
 
+/// `image` encoded as a PNG file's bytes. `what` names it in errors (std::invalid_argument for an image whose size
+/// does not match its data, std::runtime_error if cairo fails).
+[[nodiscard]] std::string encode_png(const Image& image, const std::string& what = "image");
+
 /// Writes `image` as PNG to `path`, whole or not at all (lgl::write_file_atomically).
 /// Throws lgl::InputError naming the path if it is a directory or its folder is missing, std::runtime_error
 /// if the write fails.

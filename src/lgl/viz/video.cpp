@@ -103,6 +103,15 @@ void VideoWriter::add(const Image& frame) {
 }
 
 void VideoWriter::close() {
+  finish();
+  commit();
+}
+
+void VideoWriter::commit() {
+  if (file_) file_->commit();
+}
+
+void VideoWriter::finish() {
   if (!pipe_) return;
   const int status = pclose(pipe_);
   pipe_ = nullptr;
@@ -111,7 +120,6 @@ void VideoWriter::close() {
     throw std::runtime_error("viz::VideoWriter: " + path_ + ": ffmpeg failed" +
                              (frames_ == 0 ? std::string(" (no frames were added)") : std::string()));
   }
-  file_->commit();
 }
 
 }  // namespace lgl::viz

@@ -19,13 +19,13 @@ enum class VideoFormat {
   kMp4,  ///< H.264 (libx264), yuv420p, even-padded size
 };
 
-/// Streams frames to ffmpeg, which writes `path + ".part"` (an AtomicFile); close() renames it to `path` on success.
-/// Only close() writes the file; a writer destroyed before it removes the partial output.
+/// Streams frames to ffmpeg, which writes `path + ".part"` (an AtomicFile); close() (or finish() and commit())
+/// renames it to `path` on success. A writer destroyed before that removes the partial output.
 class VideoWriter {
  public:
   /// Starts ffmpeg. Throws std::runtime_error if ffmpeg is missing ("ffmpeg not found on PATH ..."),
-  /// std::invalid_argument for a bad size or fps and lgl::InputError if `path` is a directory or its
-  /// folder does not exist.
+  /// std::invalid_argument for a bad size or fps and lgl::InputError if `path` is a directory, its
+  /// folder does not exist or no file can be created there.
   VideoWriter(std::string path, int width, int height, double fps, VideoFormat format);
   ~VideoWriter();
   VideoWriter(const VideoWriter&) = delete;
@@ -34,8 +34,13 @@ class VideoWriter {
   /// Appends a frame; throws std::invalid_argument if its size differs, std::runtime_error if ffmpeg
   /// stopped accepting data.
   void add(const Image& frame);
-  /// Finishes the file. Throws std::runtime_error if ffmpeg failed (the partial file is removed).
+  /// Finishes the file: finish(), then commit().
   void close();
+  /// Waits for ffmpeg to complete the file, still under its temporary name. Throws std::runtime_error if ffmpeg
+  /// failed (the partial file is removed).
+  void finish();
+  /// Renames the finished file into place (AtomicFile::commit), e.g. once a caller's other outputs are written.
+  void commit();
   [[nodiscard]] int frames() const { return frames_; }
 
  private:

@@ -1,0 +1,152 @@
+// The `lgl` program's own behaviour: outputs of run/demo checked before and written whole after the episode.
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "lgl/util/command.hpp"
+#include "lgl/util/error.hpp"
+#include "lgl/viz/video.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliResult {
+  int status = 0;
+  std::string out;  // standard output and error
+};
+
+CliResult lgl_cli(const std::string& args) {
+  const lgl::CommandResult c = lgl::run_command(std::string(LGL_CLI) + " " + args + " 2>&1");
+  return {c.status, c.out};
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(::testing::TempDir()) / ("lgl_cli_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+long entries(const fs::path& d) { return std::distance(fs::directory_iterator(d), fs::directory_iterator()); }
+
+// A folder in which no file can be created, or "" if this process can create files everywhere it tries: a
+// read-only folder for a normal user; for root (who passes every permission check) sysfs, which takes no new files.
+std::string unwritable_folder() {
+  if (::geteuid() != 0) {
+    const fs::path d = fresh_dir("read_only");
+    fs::permissions(d, fs::perms::owner_read | fs::perms::owner_exec);
+    return d.string();
+  }
+  const std::string sys = "/sys/kernel";
+  const std::string probe = sys + "/lgl_probe";
+  std::ofstream f(probe);
+  if (!fs::is_directory(sys) || f.good()) return "";
+  return sys;
+}
+
+const std::string kInit = std::string(LGL_SHARED_DIR) + "/data/highway_env/seed_3.init.json";
+
+}  // namespace
+
+// Every output of `lgl run --out` is checked before the episode runs, the PNG frames too (their names are known
+// in advance); before, a frame that could not be written failed the run after the episode, with demo.gif
+// already in place and no trace.
+TEST(RunCli, EveryOutputIsCheckedBeforeTheEpisode) {
+  const fs::path d = fresh_dir("frame_dir");
+  fs::create_directories(d / "frame_0750.png");
+  const CliResult r = lgl_cli("run --agent idm-mobil --seed 1 --out " + d.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("frame_0750.png: cannot write: is a directory"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("mean speed"), std::string::npos) << r.out;  // no episode ran
+  EXPECT_EQ(entries(d), 1) << "something was written beside the frame folder";
+  // With the way free, every file is written and nothing else is left (no temporaries).
+  fs::remove(d / "frame_0750.png");
+  const CliResult ok = lgl_cli("run --agent idm-mobil --seed 1 --out " + d.string());
+  ASSERT_EQ(ok.status, 0) << ok.out;
+  EXPECT_TRUE(fs::is_regular_file(d / "trace.csv"));
+  for (const char* frame : {"frame_0150.png", "frame_0300.png", "frame_0450.png", "frame_0600.png", "frame_0750.png"})
+    EXPECT_TRUE(fs::is_regular_file(d / frame)) << frame;
+  EXPECT_EQ(entries(d), 6 + (fs::exists(d / "demo.gif") ? 1 : 0));
+}
+
+// A folder where no file can be made is bad input found before the run (exit 2), also for the GIF's writer;
+// it was an "internal error" (exit 1) of ffmpeg after the episode, or a failure of `lgl sim` after the simulation.
+TEST(RunCli, AnUnwritableFolderIsAnInputErrorBeforeTheRun) {
+  const std::string ro = unwritable_folder();
+  if (ro.empty()) GTEST_SKIP() << "no folder here refuses new files";
+  const CliResult run = lgl_cli("run --agent idm-mobil --out " + ro);
+  EXPECT_EQ(run.status, 2) << run.out;
+  EXPECT_NE(run.out.find("cannot write"), std::string::npos) << run.out;
+  EXPECT_EQ(run.out.find("mean speed"), std::string::npos) << run.out;
+  const CliResult sim = lgl_cli("sim --seed 1 --trace " + ro + "/x.csv");
+  EXPECT_EQ(sim.status, 2) << sim.out;
+  EXPECT_NE(sim.out.find(ro + "/x.csv: cannot write"), std::string::npos) << sim.out;
+  EXPECT_EQ(sim.out.find("\"frames\""), std::string::npos) << sim.out;  // no metrics: nothing ran
+  if (lgl::viz::ffmpeg_available()) {
+    try {
+      lgl::viz::VideoWriter gif(ro + "/demo.gif", 8, 8, 5.0, lgl::viz::VideoFormat::kGif);
+      ADD_FAILURE() << "a GIF writer started in " << ro;
+    } catch (const lgl::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("demo.gif: cannot write"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Runs `lgl run --agent lgl --out <out>` and sends it Ctrl-C once the episode is under way: the GIF's temporary
+// appears just before the run takes over Ctrl-C, and the episode takes seconds more. Returns what the shell
+// printed, "rc=<exit status>".
+std::string interrupted_run(const fs::path& out) {
+  std::string script = "(";
+  script += LGL_CLI;
+  script += " run --agent lgl --seed 2 --out " + out.string() + " > /dev/null 2>&1 & p=$!; ";
+  script += "for i in $(seq 1 1000); do ls " + out.string() + "/demo.gif.part.* > /dev/null 2>&1 && break; sleep 0.01; ";
+  script += "done; sleep 0.3; kill -INT $p; wait $p; echo \"rc=$?\")";
+  return lgl::run_command(script).out;
+}
+
+// Ctrl-C during `lgl run --out A/B`: exit 130 and nothing written; the folders the run created are removed
+// again (they stayed, empty), a folder that was there before is kept.
+TEST(RunCli, AnInterruptedRunLeavesNoFolderItCreated) {
+  if (!lgl::viz::ffmpeg_available()) GTEST_SKIP() << "no ffmpeg: no GIF temporary to wait for";
+  const fs::path d = fresh_dir("interrupt");
+  const std::string rc = interrupted_run(d / "new" / "sub");
+  EXPECT_NE(rc.find("rc=130"), std::string::npos) << rc;
+  EXPECT_FALSE(fs::exists(d / "new")) << "the folders created for --out stayed";
+  EXPECT_EQ(entries(d), 0);
+  // An existing --out folder stays, and so does what it held.
+  fs::create_directories(d / "mine");
+  std::ofstream(d / "mine" / "keep.txt") << "x";
+  const std::string rc2 = interrupted_run(d / "mine");
+  EXPECT_NE(rc2.find("rc=130"), std::string::npos) << rc2;
+  EXPECT_EQ(entries(d / "mine"), 1);
+  EXPECT_TRUE(fs::exists(d / "mine" / "keep.txt"));
+}
+
+// A dangling symbolic link as the trace: its target is written (relative to the link's folder) and the link
+// stays; it was replaced by a regular file. A target whose folder is missing is bad input.
+TEST(SimCli, ADanglingLinkGetsItsTargetWritten) {
+  const fs::path d = fresh_dir("dangling");
+  fs::create_directories(d / "tgt");
+  fs::create_symlink("tgt/new.csv", d / "link.csv");
+  const CliResult r = lgl_cli("sim --init " + kInit + " --steps 1 --trace " + (d / "link.csv").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::is_symlink(d / "link.csv"));
+  EXPECT_EQ(slurp(d / "tgt" / "new.csv").rfind("frame,id,", 0), 0u);
+  fs::create_symlink("missing/new.csv", d / "nowhere.csv");
+  const CliResult bad = lgl_cli("sim --init " + kInit + " --steps 1 --trace " + (d / "nowhere.csv").string());
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("does not exist"), std::string::npos) << bad.out;
+  EXPECT_TRUE(fs::is_symlink(d / "nowhere.csv"));
+}
