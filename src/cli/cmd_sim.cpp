@@ -15,6 +15,7 @@
 #include "lgl/sim/config.hpp"
 #include "lgl/sim/controllers.hpp"
 #include "lgl/sim/simulator.hpp"
+#include "lgl/util/decimal.hpp"
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
 
@@ -37,11 +38,7 @@ struct SimOptions {
 };
 
 // Python-repr-like shortest round-trip number ("12.0", not "12").
-std::string num(double d) {
-  std::string s = fmt::format("{}", d);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
+std::string num(double d) { return round_trip_text(d); }
 
 // Collects trace rows in memory and writes them atomically (lgl::write_file_atomically) at the end.
 class TraceWriter {

@@ -1,4 +1,5 @@
-// The `lgl` program's own behaviour: outputs of run/demo checked before and written whole after the episode.
+// The `lgl` program's own behaviour: outputs of run/demo checked before and written whole after the episode, the
+// options each agent reads, the trace and the summary.
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
@@ -132,6 +133,51 @@ TEST(RunCli, AnInterruptedRunLeavesNoFolderItCreated) {
   EXPECT_NE(rc2.find("rc=130"), std::string::npos) << rc2;
   EXPECT_EQ(entries(d / "mine"), 1);
   EXPECT_TRUE(fs::exists(d / "mine" / "keep.txt"));
+}
+
+// `--no-timing` leaves out the wall-clock column, and then two runs of one episode write the same trace byte
+// for byte; its numbers read back exactly (they were printed with 6 digits: 0.0666667 s, 0.01 m at 2 km).
+TEST(RunCli, TracesOfTwoRunsWithoutTimingAreIdentical) {
+  const fs::path d = fresh_dir("no_timing");
+  for (const char* sub : {"a", "b"}) {
+    const CliResult r = lgl_cli("run --agent lgl --seed 3 --no-timing --out " + (d / sub).string());
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  const std::string a = slurp(d / "a" / "trace.csv");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, slurp(d / "b" / "trace.csv"));
+  const std::string header = a.substr(0, a.find('\n'));
+  EXPECT_EQ(header.find("cycle_ms"), std::string::npos) << header;
+  const std::string first = a.substr(header.size() + 1, a.find('\n', header.size() + 1) - header.size() - 1);
+  EXPECT_EQ(first.rfind("1,0.06666666666666667,", 0), 0u) << first;  // frame 1 at t = 1/15 s
+  const CliResult timed = lgl_cli("run --agent idm-mobil --seed 3 --out " + (d / "c").string());
+  ASSERT_EQ(timed.status, 0) << timed.out;
+  const std::string c = slurp(d / "c" / "trace.csv");
+  EXPECT_NE(c.substr(0, c.find('\n')).find(",cycle_ms"), std::string::npos);
+}
+
+// The LGL-only options mean nothing to the other agents: refused, as for dqn (they were silently ignored).
+TEST(RunCli, OtherAgentsRefuseTheLglOptions) {
+  for (const char* agent : {"idm-mobil", "lattice"})
+    for (const char* opt : {"--horizon 12", "--time-budget 3", "--w3 5", "--lane-scope nearby", "--no-commit", "--no-hold"}) {
+      const CliResult r = lgl_cli(std::string("run --agent ") + agent + " " + opt);
+      EXPECT_EQ(r.status, 2) << agent << " " << opt << ": " << r.out;
+      const std::string option = std::string(opt).substr(0, std::string(opt).find(' '));
+      EXPECT_NE(r.out.find(option + ": only for --agent lgl, not " + agent), std::string::npos) << r.out;
+    }
+}
+
+// The summary compares with the paper's Table I row of the agent and density run, or with none: it quoted
+// LGL+Lattice at high density for every run.
+TEST(RunCli, TheSummaryQuotesThePaperForTheAgentAndDensityRun) {
+  const CliResult low = lgl_cli("run --agent idm-mobil --density 0.5 --seed 1");
+  ASSERT_EQ(low.status, 0) << low.out;
+  EXPECT_NE(low.out.find("(paper IDM+MOBIL, low density: 25.80)"), std::string::npos) << low.out;
+  EXPECT_NE(low.out.find("(paper: 16.15)"), std::string::npos) << low.out;
+  EXPECT_EQ(low.out.find("LGL+Lattice"), std::string::npos) << low.out;
+  const CliResult other = lgl_cli("run --agent idm-mobil --density 0.7 --seed 1");
+  ASSERT_EQ(other.status, 0) << other.out;
+  EXPECT_EQ(other.out.find("paper"), std::string::npos) << other.out;  // the paper has no such row
 }
 
 // A dangling symbolic link as the trace: its target is written (relative to the link's folder) and the link

@@ -9,6 +9,7 @@
 #include "lgl/agents/idm_mobil_agent.hpp"
 #include "lgl/agents/lattice_agent.hpp"
 #include "lgl/agents/lgl_agent.hpp"
+#include "lgl/util/decimal.hpp"
 #include "lgl/util/error.hpp"
 
 namespace lgl::agents {
@@ -89,20 +90,42 @@ EpisodeResult run_episode(sim::Simulator& simulator, Agent& agent, std::uint64_t
 }
 
 namespace {
-std::string num(double x) {
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  return fmt::format("{:.6g}", x);
+
+// Table I of the paper (section V): mean speed [m/s] and min TTC [s] by agent and density.
+struct PaperFigures {
+  const char* agent;
+  double density;
+  const char* method;
+  const char* speed;
+  const char* min_ttc;
+};
+constexpr PaperFigures kPaperTable1[] = {
+    {"lgl", 1.0, "LGL+Lattice", "24.75", "1.98"},  {"lattice", 1.0, "Lattice", "24.82", "0.52"},
+    {"dqn", 1.0, "RL", "27.86", "0.83"},           {"idm-mobil", 1.0, "IDM+MOBIL", "21.94", "11.76"},
+    {"lgl", 0.5, "LGL+Lattice", "28.42", "3.06"},  {"lattice", 0.5, "Lattice", "28.37", "2.86"},
+    {"dqn", 0.5, "RL", "29.14", "1.61"},           {"idm-mobil", 0.5, "IDM+MOBIL", "25.80", "16.15"},
+};
+
+const PaperFigures* paper_figures(std::string_view agent, double density) {
+  for (const PaperFigures& f : kPaperTable1)
+    if (f.agent == agent && f.density == density) return &f;
+  return nullptr;
 }
+
 }  // namespace
 
-void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace) {
+void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, bool with_timing) {
+  const auto num = [](double x) { return round_trip_text(x); };
   out << "frame,time,x,y,speed,lane,target_lane,acceleration,steering,gap_front,ttc_front,ttc_rear,"
-         "rss_violation,reasoned,fallback,cycle_ms\n";
+         "rss_violation,reasoned,fallback"
+      << (with_timing ? ",cycle_ms\n" : "\n");
   for (const TraceRow& r : trace) {
     out << r.frame << ',' << num(r.time) << ',' << num(r.x) << ',' << num(r.y) << ',' << num(r.speed) << ','
         << r.lane << ',' << r.target_lane << ',' << num(r.acceleration) << ',' << num(r.steering) << ','
         << num(r.gap_front) << ',' << num(r.ttc_front) << ',' << num(r.ttc_rear) << ',' << (r.rss_violation ? 1 : 0)
-        << ',' << (r.reasoned ? 1 : 0) << ',' << r.fallback << ',' << num(r.cycle_ms) << '\n';
+        << ',' << (r.reasoned ? 1 : 0) << ',' << r.fallback;
+    if (with_timing) out << ',' << num(r.cycle_ms);
+    out << '\n';
   }
 }
 
@@ -111,8 +134,13 @@ void print_summary(std::ostream& out, const EpisodeResult& r) {
   const AgentCounters& c = r.counters;
   fmt::print(out, "agent {}  density {}  seed {}  duration {:.1f} s ({} frames)\n", r.agent, r.density, r.seed, m.time,
              m.frames);
-  fmt::print(out, "mean speed      {:.2f} m/s   (paper LGL+Lattice, high density: 24.75)\n", m.mean_speed);
-  fmt::print(out, "min TTC front   {:.2f} s     (paper: 1.98)\n", m.min_ttc_front);
+  const PaperFigures* paper = paper_figures(r.agent, r.density);
+  fmt::print(out, "mean speed      {:.2f} m/s{}\n", m.mean_speed,
+             paper ? fmt::format("   (paper {}, {} density: {})", paper->method, r.density == 1.0 ? "high" : "low",
+                                 paper->speed)
+                   : "");
+  fmt::print(out, "min TTC front   {:.2f} s{}\n", m.min_ttc_front,
+             paper ? fmt::format("     (paper: {})", paper->min_ttc) : "");
   fmt::print(out, "min TTC rear    {:.2f} s\n", m.min_ttc_rear);
   fmt::print(out, "success         {}  (crashed: {})\n", m.success ? "yes" : "no", m.crashed ? "yes" : "no");
   fmt::print(out, "lane changes    {}  (left {}, right {})\n", m.lane_changes, m.lane_changes_left, m.lane_changes_right);

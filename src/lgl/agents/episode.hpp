@@ -70,10 +70,13 @@ using StepHook = std::function<void(const sim::Simulator&, const sim::Observatio
 /// Resets `simulator` with `seed` and `agent`, then steps until the episode is done.
 EpisodeResult run_episode(sim::Simulator& simulator, Agent& agent, std::uint64_t seed, const StepHook& hook = {});
 
-/// The trace as CSV with a header row; infinities are written as "inf".
-void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace);
+/// The trace as CSV with a header row. Numbers are written in the shortest form that reads back to the same
+/// double (as `lgl sim`'s traces), infinities as "inf". Without `with_timing` the wall-clock column cycle_ms is
+/// left out, so that the traces of two runs of one episode are equal byte for byte.
+void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, bool with_timing = true);
 
-/// A human-readable summary: mean speed, min TTC, success, lane changes, latency p50/p99, fallbacks.
+/// A human-readable summary: mean speed, min TTC, success, lane changes, latency p50/p99, fallbacks. Mean speed
+/// and min TTC stand beside the paper's Table I figures for the agent and density run, where it has them.
 void print_summary(std::ostream& out, const EpisodeResult& result);
 
 }  // namespace lgl::agents

@@ -1,6 +1,14 @@
 #include "lgl/util/decimal.hpp"
 
+#include <fmt/format.h>
+
 namespace lgl {
+
+std::string round_trip_text(double x) {
+  std::string s = fmt::format("{}", x);  // fmt's default: the shortest round-trip form
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
 
 bool is_decimal_integer(std::string_view text, bool allow_minus) {
   std::size_t i = 0;

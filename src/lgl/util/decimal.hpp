@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <system_error>
 #include <type_traits>
@@ -16,6 +17,10 @@ namespace lgl {
 /// True if `text` is a decimal number: an optional sign, digits with at most one '.', at least one digit, and
 /// an optional exponent ('e' or 'E', an optional sign, digits). Not hex floats, "inf" or "nan".
 [[nodiscard]] bool is_decimal_number(std::string_view text);
+
+/// `x` in the shortest decimal form that reads back to the same double, with ".0" on an integral value as
+/// Python's repr ("12.0", "0.25", "1e-05"; "inf", "-inf", "nan"): traces and file names that name a value.
+[[nodiscard]] std::string round_trip_text(double x);
 
 /// The integer `text` denotes in decimal ("010" is 10, a leading '+' is allowed), or nullopt if it is not a
 /// decimal integer or does not fit T (a '-' for an unsigned T does not).
