@@ -234,3 +234,17 @@ TEST(ExperimentCli, AnInterruptStopsBetweenEpisodesAndTheRunResumes) {
   EXPECT_NE(again.out.find(fmt::format("2 episodes run, {} already", ran)), std::string::npos) << again.out;
   fs::remove_all(out);
 }
+
+// A second YAML document in an experiment config is an error (its keys were dropped: `episodes: 5` ran 1).
+TEST(ExperimentCli, ASecondYamlDocumentIsAnError) {
+  const fs::path out = fs::temp_directory_path() / ("lgl_exp_cli_docs_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const fs::path cfg = out / "multi.yaml";
+  std::ofstream(cfg) << "agents: [idm-mobil]\nepisodes: 1\nduration: 1\n---\nepisodes: 5\n";
+  const CliResult r = run_cli("experiment table1 --config " + cfg.string() + " --out " + (out / "o").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find(cfg.string() + ":4:1: a second YAML document"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out / "o"));
+  fs::remove_all(out);
+}

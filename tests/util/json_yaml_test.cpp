@@ -131,3 +131,18 @@ TEST(DecimalNumber, OnlyPlainDecimalNumbers) {
   for (const char* bad : {"", "-", ".", "e3", "1e", "1e+", "0x10", "0x1p-1", "inf", "nan", "1.2.3", " 1", "1 ", "1e3.5"})
     EXPECT_FALSE(lgl::is_decimal_number(bad)) << bad;
 }
+
+// A second document was dropped without a word (YAML::Load reads the first): `lanes: 4 --- lanes: 3` ran with 4.
+TEST(ParseYaml, ASecondDocumentIsAnErrorNamingItsLine) {
+  EXPECT_EQ(yaml_error("lanes: 4\n---\nlanes: 3\n"), "in.yaml:2:1: a second YAML document ('---'); a file holds one");
+  EXPECT_EQ(yaml_error("a: 1\n--- # two\n\n# c\nb: 2\n"), "in.yaml:2:1: a second YAML document ('---'); a file holds one");
+  EXPECT_EQ(yaml_error("a: 1\n---\n"), "in.yaml:2:1: a second YAML document ('---'); a file holds one");  // empty
+  EXPECT_EQ(yaml_error("a: |\n  ---\n  x\n---\nb: 1\n"), "in.yaml:4:1: a second YAML document ('---'); a file holds one");
+  // one document, with its optional start and end markers, or none at all
+  EXPECT_EQ(yaml_error("---\na: 1\n"), "");
+  EXPECT_EQ(yaml_error("a: 1\n...\n"), "");
+  EXPECT_EQ(yaml_error("a: |\n  ---\n  x\n"), "");
+  EXPECT_EQ(yaml_error(""), "");
+  EXPECT_TRUE(lgl::parse_yaml("# nothing\n", "in.yaml").IsNull());
+  EXPECT_EQ(lgl::parse_yaml("---\nlanes: 4\n", "in.yaml")["lanes"].as<int>(), 4);
+}

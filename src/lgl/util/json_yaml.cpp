@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <set>
 #include <vector>
 
@@ -97,10 +98,33 @@ nlohmann::json parse_json(std::string_view text, const std::string& source) {
   }
 }
 
+namespace {
+
+// The 1-based line of the '---' that starts the document whose first node is on 0-based line `node_line`: the
+// nearest line above it (or it) that begins with "---" (only comments and blank lines come between).
+int document_start_line(std::string_view text, int node_line) {
+  std::vector<std::string_view> lines;
+  for (std::size_t pos = 0; pos <= text.size();) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    lines.push_back(text.substr(pos, end - pos));
+    pos = end + 1;
+  }
+  for (int i = std::min<int>(node_line, static_cast<int>(lines.size()) - 1); i >= 0; --i)
+    if (lines[static_cast<std::size_t>(i)].starts_with("---")) return i + 1;
+  return node_line + 1;
+}
+
+}  // namespace
+
 YAML::Node parse_yaml(std::string_view text, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(std::string(text));
+    // All documents: YAML::Load reads the first one and drops the rest without a word.
+    const std::vector<YAML::Node> docs = YAML::LoadAll(std::string(text));
+    if (docs.size() > 1)
+      throw InputError(fmt::format("{}:{}:1: a second YAML document ('---'); a file holds one", source,
+                                   document_start_line(text, docs[1].Mark().line)));
+    if (!docs.empty()) root = docs.front();
   } catch (const YAML::DeepRecursion& e) {  // its message is yaml-cpp's "bad file"
     throw InputError(fmt::format("{}:{}:{}: bad YAML: nested too deeply (yaml-cpp's recursion limit)", source,
                                  e.mark.line + 1, e.mark.column + 1));
