@@ -99,12 +99,14 @@ sim::EgoCommand parse_ego_action(const std::string& s) {
   try {
     std::size_t p1 = 0, p2 = 0;
     const std::string a = s.substr(0, comma), b = s.substr(comma + 1);
+    // decimal as every number on the command line (stod also reads " 1", "0x1p-1" and "inf")
+    if (!is_decimal_number(a) || !is_decimal_number(b)) throw std::invalid_argument("not decimal");
     const double acc = std::stod(a, &p1);
     const double steer = std::stod(b, &p2);
     if (p1 != a.size() || p2 != b.size() || !std::isfinite(acc) || !std::isfinite(steer)) throw std::invalid_argument("");
     return sim::EgoCommand::continuous(acc, steer);
   } catch (const std::exception&) {
-    throw InputError("--ego-action: expected two finite numbers ACC,STEER, got \"" + s + "\"");
+    throw InputError("--ego-action: expected two decimal numbers ACC,STEER, got \"" + s + "\"");
   }
 }
 
@@ -197,7 +199,9 @@ void run_sim(const SimOptions& o) {
 void add_sim_commands(CLI::App& app) {
   auto opts = std::make_shared<SimOptions>();
   CLI::App* cmd = app.add_subcommand("sim", "Run a highway episode and write a per-frame trace");
-  cmd->add_option("--config", opts->config, "SimConfig YAML file (config/sim.yaml)");
+  cmd->add_option("--config", opts->config,
+                  "SimConfig YAML file, keys as in config/sim.yaml; without it the built-in defaults (IDM traffic, "
+                  "40 s; for --calibrate NDE traffic, 60 s)");
   CLI::Option* seed = cmd->add_option("--seed", opts->seed, "episode seed (default: the config's)")
                           ->check(non_negative_int64())
                           ->each([opts](const std::string&) { opts->seed_given = true; });
@@ -205,16 +209,18 @@ void add_sim_commands(CLI::App& app) {
                            ->check(non_empty_path());
   CLI::Option* controller =
       cmd->add_option("--controller", opts->controller, "ego controller: idle (meta IDLE) | idm")
-          ->check(CLI::IsMember({"idle", "idm"}));
+          ->check(CLI::IsMember({"idle", "idm"}))
+          ->capture_default_str();
   CLI::Option* init = cmd->add_option("--init", opts->init, "start from an exact state JSON (golden-trace format)");
-  CLI::Option* steps = cmd->add_option("--steps", opts->steps, "number of simulation frames to run (required with --init)")
+  CLI::Option* steps = cmd->add_option("--steps", opts->steps, "number of simulation frames to run (required with --init; default: until the episode ends)")
                            ->check(CLI::Range(0, std::numeric_limits<int>::max()));
   CLI::Option* action =
       cmd->add_option("--ego-action", opts->ego_action, "hold this continuous ego command ACC,STEER [m/s^2, rad]");
   CLI::Option* f32 = cmd->add_flag("--float32-action", opts->float32_action,
                                    "quantise the ego command like HighwayEnv's float32 ContinuousAction (+-5 m/s^2, +-pi/4)");
   CLI::Option* calibrate = cmd->add_flag("--calibrate", opts->calibrate, "print traffic statistics beside the NDE targets");
-  CLI::Option* episodes = cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate");
+  CLI::Option* episodes =
+      cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate")->capture_default_str();
   // Options a mode does not use are errors, not silently ignored.
   for (CLI::Option* o : {trace, controller, init, steps, action, f32}) calibrate->excludes(o);
   init->excludes(seed);  // (--controller drives the ego when neither the file nor --ego-action gives a command)

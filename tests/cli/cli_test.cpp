@@ -1,5 +1,5 @@
-// The `lgl` program's own behaviour: outputs of run/demo checked before and written whole after the episode, the
-// options each agent reads, the trace and the summary.
+// The `lgl` program's own behaviour: outputs of run/demo checked before and written whole after the episode,
+// the options each agent reads, decimal command-line numbers and help texts.
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
@@ -180,6 +180,19 @@ TEST(RunCli, TheSummaryQuotesThePaperForTheAgentAndDensityRun) {
   EXPECT_EQ(other.out.find("paper"), std::string::npos) << other.out;  // the paper has no such row
 }
 
+// --ego-action's numbers are decimal, as every number on the command line (stod took hex floats and blanks).
+TEST(SimCli, EgoActionTakesDecimalNumbersOnly) {
+  for (const char* bad : {"0x1p-1,0", "' 1,0'", "'1, 0'", "inf,0", "1,nan", "1,", "1"}) {
+    const CliResult r = lgl_cli("sim --init " + kInit + " --steps 2 --ego-action " + bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find("--ego-action: expected"), std::string::npos) << bad << ": " << r.out;
+  }
+  for (const char* good : {"1,0", "-0.5,1e-3", "+2.,.1"}) {
+    const CliResult r = lgl_cli("sim --init " + kInit + " --steps 2 --ego-action " + good);
+    EXPECT_EQ(r.status, 0) << good << ": " << r.out;
+  }
+}
+
 // A dangling symbolic link as the trace: its target is written (relative to the link's folder) and the link
 // stays; it was replaced by a regular file. A target whose folder is missing is bad input.
 TEST(SimCli, ADanglingLinkGetsItsTargetWritten) {
@@ -195,4 +208,28 @@ TEST(SimCli, ADanglingLinkGetsItsTargetWritten) {
   EXPECT_EQ(bad.status, 2) << bad.out;
   EXPECT_NE(bad.out.find("does not exist"), std::string::npos) << bad.out;
   EXPECT_TRUE(fs::is_symlink(d / "nowhere.csv"));
+}
+
+// A sim config with a second YAML document is refused (the first one ran, the second was dropped).
+TEST(SimCli, AConfigOfTwoDocumentsIsRefused) {
+  const fs::path d = fresh_dir("two_docs");
+  std::ofstream(d / "two.yaml") << "lanes: 4\n---\nlanes: 3\n";
+  const CliResult r = lgl_cli("sim --config " + (d / "two.yaml").string() + " --steps 1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find((d / "two.yaml").string() + ":2:1: a second YAML document"), std::string::npos) << r.out;
+}
+
+// `lgl sim --help` shows the defaults and does not present config/sim.yaml as one (--calibrate without
+// --config runs NDE traffic for 60 s, with config/sim.yaml IDM traffic for 40 s).
+TEST(SimCli, HelpShowsTheDefaults) {
+  const CliResult r = lgl_cli("sim --help");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto line_of = [&](const std::string& option) {
+    const std::size_t at = r.out.find(option);
+    return at == std::string::npos ? std::string() : r.out.substr(at, r.out.find('\n', at) - at);
+  };
+  EXPECT_NE(line_of("--episodes").find("=20"), std::string::npos) << r.out;
+  EXPECT_NE(line_of("--controller").find("=idle"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("(config/sim.yaml)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("NDE traffic, 60 s"), std::string::npos) << r.out;
 }
