@@ -156,6 +156,11 @@ ReasonInput reason_input_from_json(const json& doc) {
   ReasonInput in;
   if (!doc.contains("lanes")) throw InputError("lanes: missing");
   const int lanes = get_int(doc["lanes"], "lanes", 1, htsl::kMaxLanes);
+  // Both only turn cars into a snapshot: with a snapshot given they would be silently ignored.
+  if (doc.contains("snapshot") && !doc.contains("cars"))
+    for (const char* key : {"rss", "selection"})
+      if (doc.contains(key))
+        throw InputError(fmt::format("{}: only with 'cars' (a 'snapshot' gives its distance classes itself)", key));
   if (doc.contains("rss")) {
     const json& r = need_object(doc["rss"], "rss");
     check_json_keys(r, "rss", {"rho", "a_accel", "a_brake_min", "a_brake_max"});
