@@ -66,20 +66,26 @@ std::vector<double> parse_densities(const std::string& text) {
 
 experiment::ExperimentConfig build_config(experiment::Study study, const ExperimentArgs& a) {
   experiment::ExperimentConfig c = experiment::default_config(study);
-  if (!a.config_file.empty()) c = experiment::load_config(a.config_file, c);
+  // A value is named in messages where it came from: its flag, or its config file and key.
+  experiment::FieldNames names;
+  if (!a.config_file.empty()) c = experiment::load_config(a.config_file, c, &names);
   c.study = study;
-  if (a.episodes) c.episodes = *a.episodes;
-  if (a.seed) c.first_seed = *a.seed;
-  if (a.agents) c.agents = split_list(*a.agents, "--agents");
-  if (a.densities) c.densities = parse_densities(*a.densities);
-  if (a.preferences) c.preferences = split_list(*a.preferences, "--preferences");
-  if (a.out) c.out_dir = *a.out;
-  if (a.jobs) c.jobs = *a.jobs;
-  if (a.duration) c.duration = *a.duration;
-  if (a.horizon) c.horizon = *a.horizon;
-  if (a.dqn_model) c.dqn_model = *a.dqn_model;
-  if (a.dqn_binary) c.dqn_binary = *a.dqn_binary;
-  experiment::validate(c);
+  const auto set = [&names](auto& field, auto value, const char* key, const char* option) {
+    field = std::move(value);
+    names[key] = option;
+  };
+  if (a.episodes) set(c.episodes, *a.episodes, "episodes", "--episodes");
+  if (a.seed) set(c.first_seed, *a.seed, "first_seed", "--seed");
+  if (a.agents) set(c.agents, split_list(*a.agents, "--agents"), "agents", "--agents");
+  if (a.densities) set(c.densities, parse_densities(*a.densities), "densities", "--densities");
+  if (a.preferences) set(c.preferences, split_list(*a.preferences, "--preferences"), "preferences", "--preferences");
+  if (a.out) set(c.out_dir, *a.out, "out_dir", "--out");
+  if (a.jobs) set(c.jobs, *a.jobs, "jobs", "--jobs");
+  if (a.duration) set(c.duration, *a.duration, "duration", "--duration");
+  if (a.horizon) set(c.horizon, *a.horizon, "horizon", "--horizon");
+  if (a.dqn_model) set(c.dqn_model, *a.dqn_model, "dqn_model", "--dqn-model");
+  if (a.dqn_binary) set(c.dqn_binary, *a.dqn_binary, "dqn_binary", "--dqn-binary");
+  experiment::validate(c, names);
   return c;
 }
 
@@ -127,7 +133,7 @@ void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
   cmd->add_option("--duration", a.duration, "episode length [s] [60]");
   cmd->add_option("--horizon", a.horizon, fmt::format("LGL reasoning horizon H [steps] [{}]", agents::kLglHorizon));
   if (!preferences) {
-    cmd->add_option("--dqn-model", a.dqn_model, "dqn: model file, {density} -> 1.0 / 0.5 [models/dqn_density{density}.pt]");
+    cmd->add_option("--dqn-model", a.dqn_model, "dqn: model file, {density} -> 1.0 / 0.5 / 0.25 [models/dqn_density{density}.pt]");
     cmd->add_option("--dqn-binary", a.dqn_binary, "dqn: the lgl-dqn program [next to lgl]");
   }
   cmd->add_flag("--quiet", a.quiet, "no per-episode progress on stderr");

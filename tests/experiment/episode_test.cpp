@@ -235,6 +235,28 @@ TEST(ExperimentCli, AnInterruptStopsBetweenEpisodesAndTheRunResumes) {
   fs::remove_all(out);
 }
 
+// A bad value is named by the flag that gave it (it was named as the config key: "episodes: must be ..."), or by
+// its config file and key; also when a check spans both (first_seed from the file, episodes from the flag).
+TEST(ExperimentCli, MessagesNameTheFlagOrTheConfigKey) {
+  const fs::path out = fs::temp_directory_path() / ("lgl_exp_cli_names_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  for (const char* flag : {"--episodes 0", "--jobs 0", "--horizon 0", "--duration 0"}) {
+    const CliResult r = run_cli(std::string("experiment table1 ") + flag + " --out " + out.string());
+    EXPECT_EQ(r.status, 2) << flag << ": " << r.out;
+    const std::string name = std::string(flag).substr(0, std::string(flag).find(' '));
+    EXPECT_NE(r.out.find("lgl: error: " + name + ": must be"), std::string::npos) << flag << ": " << r.out;
+  }
+  fs::create_directories(out);
+  const fs::path cfg = out / "c.yaml";
+  std::ofstream(cfg) << "first_seed: 9223372036854775000\n";
+  const CliResult both = run_cli("experiment table1 --config " + cfg.string() + " --episodes 1000 --out " + out.string());
+  EXPECT_EQ(both.status, 2) << both.out;
+  EXPECT_NE(both.out.find("lgl: error: " + cfg.string() + ": first_seed: first_seed + episodes"), std::string::npos)
+      << both.out;
+  EXPECT_FALSE(fs::exists(out / "results.jsonl"));
+  fs::remove_all(out);
+}
+
 // A second YAML document in an experiment config is an error (its keys were dropped: `episodes: 5` ran 1).
 TEST(ExperimentCli, ASecondYamlDocumentIsAnError) {
   const fs::path out = fs::temp_directory_path() / ("lgl_exp_cli_docs_" + std::to_string(::getpid()));

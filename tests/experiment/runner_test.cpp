@@ -732,3 +732,61 @@ TEST(ExperimentRunner, AStopRequestEndsTheRunBetweenEpisodes) {
   fs::remove_all(out);
   fs::remove_all(out2);
 }
+
+// The model placeholder takes the density as it reads back exactly: 0.25 took the model of 0.2 ("{:.1f}"),
+// and another density's model would have run silently. 1.0 and 0.5 keep the shipped models' names.
+TEST(ExperimentConfigCheck, TheDqnModelOfADensityIsItsOwn) {
+  const fs::path dir = fresh_dir("dqn_names");
+  fs::create_directories(dir);
+  for (const char* m : {"model_0.2.pt", "model_1.0.pt", "model_0.5.pt"}) std::ofstream(dir / m) << "x";
+  ExperimentConfig c;
+  c.agents = {"dqn"};
+  c.dqn_binary = "/bin/true";  // executable; it fails the later check for --row-json
+  c.dqn_model = (dir / "model_{density}.pt").string();
+  auto message = [&](std::vector<double> densities) -> std::string {
+    c.densities = std::move(densities);
+    try {
+      (void)make_episode_fn(c);
+    } catch (const lgl::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message({0.25}).find("no model file '" + (dir / "model_0.25.pt").string() + "' for density 0.25"),
+            std::string::npos) << message({0.25});
+  EXPECT_NE(message({1.0, 0.5}).find("has no 'run --row-json'"), std::string::npos) << message({1.0, 0.5});
+  EXPECT_EQ(std::ifstream(LGL_DATA_DIR "/../models/dqn_density1.0.pt").good(), true);  // the names shipped
+  EXPECT_EQ(std::ifstream(LGL_DATA_DIR "/../models/dqn_density0.5.pt").good(), true);
+  fs::remove_all(dir);
+}
+
+// Fields are named where their values came from (FieldNames): the flag or the file's key, not a bare key.
+TEST(ExperimentConfigCheck, MessagesNameTheSourceOfAValue) {
+  ExperimentConfig c;
+  c.episodes = 0;
+  c.jobs = 0;
+  auto message = [&](const FieldNames& names) -> std::string {
+    try {
+      validate(c, names);
+    } catch (const lgl::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(message({}), "episodes: must be in 1..1000000, got 0");
+  EXPECT_EQ(message({{"episodes", "--episodes"}}), "--episodes: must be in 1..1000000, got 0");
+  c.episodes = 1;
+  EXPECT_EQ(message({{"jobs", "x.yaml: jobs"}}), "x.yaml: jobs: must be in 1..64, got 0");
+  c.jobs = 1;
+  c.horizon = 0;
+  EXPECT_EQ(message({{"horizon", "--horizon"}}).rfind("--horizon: must be in 1..", 0), 0u) << message({});
+  // load_config reports the keys its file set
+  const fs::path dir = fresh_dir("names");
+  fs::create_directories(dir);
+  std::ofstream(dir / "c.yaml") << "episodes: 3\nfirst_seed: 9\n";
+  FieldNames names;
+  (void)load_config((dir / "c.yaml").string(), ExperimentConfig{}, &names);
+  EXPECT_EQ(names, (FieldNames{{"episodes", (dir / "c.yaml").string() + ": episodes"},
+                               {"first_seed", (dir / "c.yaml").string() + ": first_seed"}}));
+  fs::remove_all(dir);
+}

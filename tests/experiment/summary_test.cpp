@@ -168,3 +168,22 @@ TEST(ExperimentSummary, SummariseDirMergesResultFilesAndWritesJson) {
   EXPECT_NE(message().find("field 'frames': integer out of range"), std::string::npos) << message();
   fs::remove_all(dir);
 }
+
+// A preference study without the "none" baseline has no Table I row: no table at all (it printed the header and
+// the |---| line with nothing under them), in summarise_dir too.
+TEST(ExperimentSummary, NoTableOneWithoutItsRows) {
+  EpisodeRow r = row("lgl", 1.0, 1, 25.0, 2.0, true, 0, {0.0, 0.0, 0.0, 1.0});
+  r.preference = "pf3";
+  const std::vector<GroupSummary> g = summarise({r});
+  EXPECT_EQ(table1_markdown(g), "");
+  EXPECT_NE(preferences_markdown(g), "");
+  const fs::path dir = fs::temp_directory_path() / ("lgl_exp_summary_pf_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "results.jsonl") << R"({"header":{"study":"preferences","row_format":2,"duration":60.0}})"
+                                       << "\n" << to_json(r).dump() << "\n";
+  const std::string md = summarise_dir(dir.string());
+  EXPECT_EQ(md.find("Method"), std::string::npos) << md;
+  EXPECT_EQ(md.rfind("| Dens. | Pref. |", 0), 0u) << md;
+  fs::remove_all(dir);
+}

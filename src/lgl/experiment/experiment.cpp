@@ -33,6 +33,7 @@
 #include "lgl/reasoning/reasoner.hpp"
 #include "lgl/util/clock.hpp"
 #include "lgl/util/command.hpp"
+#include "lgl/util/decimal.hpp"
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
 #include "lgl/util/json.hpp"
@@ -77,7 +78,9 @@ std::vector<T> yaml_list(const YAML::Node& n, const std::string& where, const ch
   return out;
 }
 
-std::string density_text(double d) { return fmt::format("{:.1f}", d); }
+// Shortest round-trip, so that no two densities share a model ("{:.1f}" gave 0.25 the model of 0.2); 1.0 and 0.5
+// keep the names the models have.
+std::string density_text(double d) { return round_trip_text(d); }
 
 std::string replace_all(std::string s, std::string_view from, std::string_view to) {
   for (std::size_t pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size()))
@@ -98,7 +101,7 @@ fs::path dqn_binary_of(const ExperimentConfig& c) {
 
 }  // namespace
 
-ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
+ExperimentConfig load_config(const std::string& path, ExperimentConfig c, FieldNames* names) {
   const YAML::Node root = parse_yaml(read_file(path), path);
   if (root.IsNull()) return c;
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping of keys", path));
@@ -106,6 +109,7 @@ ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     const std::string where = fmt::format("{}: {}", path, key);
+    if (names) (*names)[key] = where;
     if (key == "agents") c.agents = yaml_list<std::string>(v, where, "agent names");
     else if (key == "densities") c.densities = yaml_list<double>(v, where, "numbers");
     else if (key == "episodes") c.episodes = yaml_scalar<int>(v, where, "an integer");
@@ -130,54 +134,59 @@ ExperimentConfig load_config(const std::string& path, ExperimentConfig c) {
   return c;
 }
 
-void validate(const ExperimentConfig& c) {
-  if (c.agents.empty()) throw InputError("agents: empty list");
+void validate(const ExperimentConfig& c, const FieldNames& names) {
+  const auto name = [&names](const std::string& key) {
+    const auto it = names.find(key);
+    return it == names.end() ? key : it->second;
+  };
+  if (c.agents.empty()) throw InputError(name("agents") + ": empty list");
   std::set<std::string> seen;
   for (const std::string& a : c.agents) {
-    check_known_agent(a, "agents");
-    if (!seen.insert(a).second) throw InputError(fmt::format("agents: '{}' listed twice", a));
+    check_known_agent(a, name("agents"));
+    if (!seen.insert(a).second) throw InputError(fmt::format("{}: '{}' listed twice", name("agents"), a));
   }
-  if (c.densities.empty()) throw InputError("densities: empty list");
+  if (c.densities.empty()) throw InputError(name("densities") + ": empty list");
   for (std::size_t i = 0; i < c.densities.size(); ++i) {
     const double d = c.densities[i];
     if (!std::isfinite(d) || !(d > 0.0))
-      throw InputError(fmt::format("densities[{}]: must be a positive number, got {}", i, d));
+      throw InputError(fmt::format("{}[{}]: must be a positive number, got {}", name("densities"), i, d));
     for (std::size_t j = 0; j < i; ++j)
-      if (c.densities[j] == d) throw InputError(fmt::format("densities: {} listed twice", d));
+      if (c.densities[j] == d) throw InputError(fmt::format("{}: {} listed twice", name("densities"), d));
   }
   // The episodes are planned in memory up front (one spec each) and the largest study is 64 per group: a
   // million per group, and over the whole plan (below), is far beyond any use and keeps the plan small;
   // 2^31-1 ended in std::bad_alloc.
   constexpr int kMaxEpisodes = 1000000;
   if (c.episodes < 1 || c.episodes > kMaxEpisodes)
-    throw InputError(fmt::format("episodes: must be in 1..{}, got {}", kMaxEpisodes, c.episodes));
+    throw InputError(fmt::format("{}: must be in 1..{}, got {}", name("episodes"), kMaxEpisodes, c.episodes));
   if (!std::isfinite(c.duration) || c.duration < 0.1 || c.duration > kMaxEpisodeDuration)
-    throw InputError(fmt::format("duration: must be in [0.1, {}] [s], got {}", kMaxEpisodeDuration, c.duration));
-  if (c.jobs < 1 || c.jobs > 64) throw InputError(fmt::format("jobs: must be in 1..64, got {}", c.jobs));
+    throw InputError(fmt::format("{}: must be in [0.1, {}] [s], got {}", name("duration"), kMaxEpisodeDuration, c.duration));
+  if (c.jobs < 1 || c.jobs > 64) throw InputError(fmt::format("{}: must be in 1..64, got {}", name("jobs"), c.jobs));
   reasoning::ReasoningParams rp;  // horizon, time_budget and w3 as the reasoner checks them, under this file's keys
   rp.horizon = c.horizon;
   rp.time_budget = c.time_budget;
   rp.w3 = c.w3;
-  reasoning::validate(rp, {"horizon", "time_budget", "w1", "w2", "w3"});
+  const std::string horizon = name("horizon"), time_budget = name("time_budget"), w3 = name("w3");
+  reasoning::validate(rp, {horizon.c_str(), time_budget.c_str(), "w1", "w2", w3.c_str()});
   if (c.first_seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max() - c.episodes))
-    throw InputError(fmt::format("first_seed: first_seed + episodes must stay below 2^63, got {}", c.first_seed));
-  if (c.out_dir.empty()) throw InputError("out_dir: empty");
+    throw InputError(fmt::format("{}: first_seed + episodes must stay below 2^63, got {}", name("first_seed"), c.first_seed));
+  if (c.out_dir.empty()) throw InputError(name("out_dir") + ": empty");
   if (c.study == Study::kPreferences) {
-    if (c.preferences.empty()) throw InputError("preferences: empty list");
-    std::set<std::string> names;
+    if (c.preferences.empty()) throw InputError(name("preferences") + ": empty list");
+    std::set<std::string> seen_sets;
     for (const std::string& p : c.preferences) {
       if (p.empty() || p.find('/') != std::string::npos || p.find(',') != std::string::npos)
-        throw InputError(fmt::format("preferences: bad name '{}' (a file stem in {}, or 'none')", p, c.preferences_dir));
-      if (!names.insert(p).second) throw InputError(fmt::format("preferences: '{}' listed twice", p));
+        throw InputError(fmt::format("{}: bad name '{}' (a file stem in {}, or 'none')", name("preferences"), p, c.preferences_dir));
+      if (!seen_sets.insert(p).second) throw InputError(fmt::format("{}: '{}' listed twice", name("preferences"), p));
     }
     for (const std::string& a : c.agents)
-      if (a != "lgl") throw InputError(fmt::format("agents: the preference study runs lgl only, got '{}'", a));
+      if (a != "lgl") throw InputError(fmt::format("{}: the preference study runs lgl only, got '{}'", name("agents"), a));
   }
   // The same bound for the whole plan: a million per group times many agents, densities and sets is as big.
   const std::size_t groups = c.agents.size() * c.densities.size() * (c.study == Study::kPreferences ? c.preferences.size() : 1);
   if (groups * static_cast<std::size_t>(c.episodes) > static_cast<std::size_t>(kMaxEpisodes))
-    throw InputError(fmt::format("episodes: {} per group times {} groups (agents x densities{}) is more than {} episodes",
-                                 c.episodes, groups, c.study == Study::kPreferences ? " x preference sets" : "",
+    throw InputError(fmt::format("{}: {} per group times {} groups (agents x densities{}) is more than {} episodes",
+                                 name("episodes"), c.episodes, groups, c.study == Study::kPreferences ? " x preference sets" : "",
                                  kMaxEpisodes));
 }
 
@@ -548,6 +557,7 @@ std::optional<HeaderConflict> header_conflict(const nlohmann::json& a, const nlo
   for (const nlohmann::json* h : {&a, &b})
     for (const auto& [key, value] : h->items()) {
       if (key == "dqn_model" && !with_dqn_model) continue;
+
       if (key == "preferences" && field(a, key).is_object() && field(b, key).is_object()) {
         for (const auto& [set, text] : value.items())
           if (field(a, key).contains(set) && field(b, key).contains(set) && a.at(key).at(set) != b.at(key).at(set))
@@ -852,6 +862,9 @@ std::vector<GroupSummary> summarise(const std::vector<EpisodeRow>& rows) {
 }
 
 std::string table1_markdown(const std::vector<GroupSummary>& groups) {
+  // A preference study without the "none" baseline has no Table I row: no table, not an empty one.
+  if (std::none_of(groups.begin(), groups.end(), [](const GroupSummary& g) { return g.preference == "none"; }))
+    return "";
   std::string md =
       "| Dens. | Method | Ave. Speed [m/s] | Min. TTC [s] | Succ.% | episodes | finite TTC | median min. TTC [s] | crashes | R0 frames |\n"
       "|---|---|---|---|---|---|---|---|---|---|\n";
@@ -955,7 +968,7 @@ std::string summarise_dir(const std::string& dir) {
   write_file_atomically((fs::path(dir) / "summary.json").string(), summary_json(groups).dump(2) + "\n", /*durable=*/true);
   std::string md = table1_markdown(groups);
   const std::string pref = preferences_markdown(groups);
-  if (!pref.empty()) md += "\n" + pref;
+  if (!pref.empty()) md += (md.empty() ? "" : "\n") + pref;
   return md;
 }
 

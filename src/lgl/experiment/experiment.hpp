@@ -44,7 +44,8 @@ struct ExperimentConfig {
   std::string preferences_dir = LGL_DATA_DIR "/preferences";
   // DQN rows: the lgl-dqn program is run once per episode (libtorch stays out of lgl).
   std::string dqn_binary;  ///< path of lgl-dqn; empty: lgl-dqn next to the running program
-  /// DQN model file; "{density}" is replaced by the density with one decimal (models/dqn_density1.0.pt).
+  /// DQN model file; "{density}" is replaced by the density in its shortest round-trip form, with ".0" on an
+  /// integer (models/dqn_density1.0.pt, dqn_density0.5.pt, dqn_density0.25.pt).
   std::string dqn_model = "models/dqn_density{density}.pt";
 };
 
@@ -52,12 +53,18 @@ struct ExperimentConfig {
 /// the paper's volunteers watched ten one-minute episodes per preference).
 ExperimentConfig default_config(Study study);
 
+/// How validate names a config field in its messages, by key (as in the YAML file): a key that is absent is
+/// named as itself. The command line names the flag that set a value (`--episodes`) or its file and key
+/// ("exp.yaml: episodes").
+using FieldNames = std::map<std::string, std::string>;
+
 /// Reads a YAML config (keys as ExperimentConfig's fields; config/experiment_table1.yaml) over `base`.
 /// Throws lgl::InputError naming the file and key on an unreadable file, an unknown key or a bad value.
-ExperimentConfig load_config(const std::string& path, ExperimentConfig base);
+/// `names`, if given, gets "<path>: <key>" for each key the file sets.
+ExperimentConfig load_config(const std::string& path, ExperimentConfig base, FieldNames* names = nullptr);
 
 /// Throws lgl::InputError naming the field if the config is unusable (unknown agent, density <= 0, ...).
-void validate(const ExperimentConfig& config);
+void validate(const ExperimentConfig& config, const FieldNames& names = {});
 
 /// One episode to run.
 struct EpisodeSpec {
@@ -182,7 +189,8 @@ struct GroupSummary {
 /// rows count once (the first).
 std::vector<GroupSummary> summarise(const std::vector<EpisodeRow>& rows);
 
-/// Markdown tables: Table I's layout, and for preference rows the preference table.
+/// Markdown tables: Table I's layout (for the rows without preference), and for preference rows the preference
+/// table; each is empty ("") when it would have no row.
 std::string table1_markdown(const std::vector<GroupSummary>& groups);
 std::string preferences_markdown(const std::vector<GroupSummary>& groups);
 nlohmann::json summary_json(const std::vector<GroupSummary>& groups);
