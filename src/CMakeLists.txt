@@ -9,6 +9,14 @@ target_include_directories(lgl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(lgl PUBLIC LGL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(lgl PUBLIC fmt::fmt nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
                           PRIVATE clingo::clingo PkgConfig::CAIRO)
+# lgl::version_text(): the project version and the commit at configure time ("unknown" outside a git checkout).
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE LGL_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE LGL_GIT_RC)
+if(NOT LGL_GIT_RC EQUAL 0 OR LGL_GIT_COMMIT STREQUAL "")
+  set(LGL_GIT_COMMIT unknown)
+endif()
+set_source_files_properties(lgl/util/version.cpp PROPERTIES COMPILE_DEFINITIONS
+  "LGL_VERSION=\"${PROJECT_VERSION}\";LGL_GIT_COMMIT=\"${LGL_GIT_COMMIT}\"")
 
 file(GLOB LGL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(lgl_cli ${LGL_CLI_SOURCES})

@@ -12,10 +12,12 @@
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"lgl: the Logical Guidance Layer for highway trajectory planning"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "lgl " + lgl::version_text());
   lgl::cli::add_formula_commands(app);
   lgl::cli::add_sim_commands(app);
   lgl::cli::add_reason_commands(app);

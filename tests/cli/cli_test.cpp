@@ -1,5 +1,5 @@
 // The `lgl` program's own behaviour: outputs of run/demo checked before and written whole after the episode,
-// the options each agent reads, decimal command-line numbers and help texts.
+// the options each agent reads, decimal command-line numbers, help texts and --version.
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
@@ -12,6 +12,7 @@
 
 #include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/version.hpp"
 #include "lgl/viz/video.hpp"
 
 namespace fs = std::filesystem;
@@ -232,4 +233,14 @@ TEST(SimCli, HelpShowsTheDefaults) {
   EXPECT_NE(line_of("--controller").find("=idle"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("(config/sim.yaml)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("NDE traffic, 60 s"), std::string::npos) << r.out;
+}
+
+// `lgl --version`: the project version and the commit the build was configured at.
+TEST(Cli, VersionNamesTheBuild) {
+  const CliResult r = lgl_cli("--version");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out, "lgl " + lgl::version_text() + "\n");
+  const std::string v = lgl::version_text();
+  EXPECT_TRUE(!v.empty() && v[0] >= '0' && v[0] <= '9') << v;  // CMake's project(VERSION), not "unknown"
+  EXPECT_NE(v.find(" (commit "), std::string::npos) << v;
 }

@@ -17,6 +17,7 @@
 
 #include "lgl/experiment/experiment.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/version.hpp"
 
 namespace fs = std::filesystem;
 using namespace lgl::experiment;
@@ -731,6 +732,41 @@ TEST(ExperimentRunner, AStopRequestEndsTheRunBetweenEpisodes) {
                std::runtime_error);
   fs::remove_all(out);
   fs::remove_all(out2);
+}
+
+// The header records the lgl that started the file, to trace a file to its code; it is not compared, so a file
+// of another build, or one from before the key, is still read, resumed and merged.
+TEST(ExperimentRunner, TheHeaderNamesTheLglThatWroteItAndOlderFilesResume) {
+  const fs::path out = fresh_dir("version");
+  const ExperimentConfig c = small_config(out, 2);
+  ASSERT_EQ(run_experiment(c, fake_row).ran, 4);
+  const fs::path file = out / "results.jsonl";
+  const ResultsFile now = read_results(file.string());
+  EXPECT_EQ(now.header.value("lgl_version", ""), lgl::version_text());
+  for (const nlohmann::json& version : {nlohmann::json(), nlohmann::json("0.0.1 (commit 0123456789ab)")}) {
+    nlohmann::json header = now.header;
+    if (version.is_null()) header.erase("lgl_version");
+    else header["lgl_version"] = version;
+    std::string text = slurp(file);
+    text = nlohmann::json{{"header", header}}.dump() + text.substr(text.find('\n'));
+    std::ofstream(file, std::ios::trunc) << text;
+    ExperimentConfig more = c;
+    more.episodes = 3;
+    const RunReport report = run_experiment(more, fake_row);
+    EXPECT_EQ(report.skipped, 4) << version;
+    EXPECT_EQ(report.ran, 2) << version;
+    EXPECT_EQ(read_results(file.string()).header.value("lgl_version", nlohmann::json()), version);  // kept as it was
+    // truncate to the first four rows again for the next case
+    std::string again = slurp(file);
+    std::size_t at = 0;
+    for (int line = 0; line < 5; ++line) at = again.find('\n', at) + 1;
+    std::ofstream(file, std::ios::trunc) << again.substr(0, at);
+  }
+  // a file without the key is merged with one that has it (results.jsonl has the other build's now)
+  std::ofstream(out / "old.jsonl") << R"({"header":{"study":"table1","row_format":2,"duration":2.0,"horizon":8,)"
+                                   << R"("time_budget":0.0,"w3":0.0,"dqn_model":"models/dqn_density{density}.pt"}})" << "\n";
+  EXPECT_NO_THROW((void)summarise_dir(out.string()));
+  fs::remove_all(out);
 }
 
 // The model placeholder takes the density as it reads back exactly: 0.25 took the model of 0.2 ("{:.1f}"),

@@ -37,6 +37,7 @@
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
 #include "lgl/util/json.hpp"
+#include "lgl/util/version.hpp"
 #include "lgl/util/yaml.hpp"
 
 namespace lgl::experiment {
@@ -217,6 +218,8 @@ std::string read_text(const fs::path& path, const char* what) {
 
 // The row fields' version (see fingerprint).
 constexpr int kRowFormat = 2;
+// The header key naming the lgl that started a results file (lgl::version_text), to trace a file to its code.
+constexpr const char* kVersionKey = "lgl_version";
 
 nlohmann::json fingerprint(const ExperimentConfig& c) {
   // row_format 2: every row's fields from the simulator's metrics (DQN rows from lgl-dqn --row-json; before,
@@ -557,6 +560,7 @@ std::optional<HeaderConflict> header_conflict(const nlohmann::json& a, const nlo
   for (const nlohmann::json* h : {&a, &b})
     for (const auto& [key, value] : h->items()) {
       if (key == "dqn_model" && !with_dqn_model) continue;
+      if (key == kVersionKey) continue;  // which lgl wrote a file (absent in older ones) changes no row's meaning
 
       if (key == "preferences" && field(a, key).is_object() && field(b, key).is_object()) {
         for (const auto& [set, text] : value.items())
@@ -631,7 +635,9 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   }
   check_output_path((dir / "summary.json").string());  // written at the end: fail now, not after the episodes
   if (existing.header.is_null()) {
-    write_file_atomically(path.string(), nlohmann::json{{"header", fp}}.dump() + "\n", /*durable=*/true);
+    nlohmann::json header = fp;
+    header[kVersionKey] = version_text();
+    write_file_atomically(path.string(), nlohmann::json{{"header", header}}.dump() + "\n", /*durable=*/true);
   } else if (const nlohmann::json merged = with_preference_sets(existing.header, fp); merged != existing.header) {
     // New preference sets extend the file: the header gains their texts (the whole file is replaced at once;
     // a torn last row is left out, as below).
