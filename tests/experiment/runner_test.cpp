@@ -17,6 +17,7 @@
 
 #include "lgl/experiment/experiment.hpp"
 #include "lgl/util/error.hpp"
+#include "lgl/util/version.hpp"
 
 namespace fs = std::filesystem;
 using namespace lgl::experiment;
@@ -731,4 +732,97 @@ TEST(ExperimentRunner, AStopRequestEndsTheRunBetweenEpisodes) {
                std::runtime_error);
   fs::remove_all(out);
   fs::remove_all(out2);
+}
+
+// The header records the lgl that started the file, to trace a file to its code; it is not compared, so a file
+// of another build, or one from before the key, is still read, resumed and merged.
+TEST(ExperimentRunner, TheHeaderNamesTheLglThatWroteItAndOlderFilesResume) {
+  const fs::path out = fresh_dir("version");
+  const ExperimentConfig c = small_config(out, 2);
+  ASSERT_EQ(run_experiment(c, fake_row).ran, 4);
+  const fs::path file = out / "results.jsonl";
+  const ResultsFile now = read_results(file.string());
+  EXPECT_EQ(now.header.value("lgl_version", ""), lgl::version_text());
+  for (const nlohmann::json& version : {nlohmann::json(), nlohmann::json("0.0.1 (commit 0123456789ab)")}) {
+    nlohmann::json header = now.header;
+    if (version.is_null()) header.erase("lgl_version");
+    else header["lgl_version"] = version;
+    std::string text = slurp(file);
+    text = nlohmann::json{{"header", header}}.dump() + text.substr(text.find('\n'));
+    std::ofstream(file, std::ios::trunc) << text;
+    ExperimentConfig more = c;
+    more.episodes = 3;
+    const RunReport report = run_experiment(more, fake_row);
+    EXPECT_EQ(report.skipped, 4) << version;
+    EXPECT_EQ(report.ran, 2) << version;
+    EXPECT_EQ(read_results(file.string()).header.value("lgl_version", nlohmann::json()), version);  // kept as it was
+    // truncate to the first four rows again for the next case
+    std::string again = slurp(file);
+    std::size_t at = 0;
+    for (int line = 0; line < 5; ++line) at = again.find('\n', at) + 1;
+    std::ofstream(file, std::ios::trunc) << again.substr(0, at);
+  }
+  // a file without the key is merged with one that has it (results.jsonl has the other build's now)
+  std::ofstream(out / "old.jsonl") << R"({"header":{"study":"table1","row_format":2,"duration":2.0,"horizon":8,)"
+                                   << R"("time_budget":0.0,"w3":0.0,"dqn_model":"models/dqn_density{density}.pt"}})" << "\n";
+  EXPECT_NO_THROW((void)summarise_dir(out.string()));
+  fs::remove_all(out);
+}
+
+// The model placeholder takes the density as it reads back exactly: 0.25 took the model of 0.2 ("{:.1f}"),
+// and another density's model would have run silently. 1.0 and 0.5 keep the shipped models' names.
+TEST(ExperimentConfigCheck, TheDqnModelOfADensityIsItsOwn) {
+  const fs::path dir = fresh_dir("dqn_names");
+  fs::create_directories(dir);
+  for (const char* m : {"model_0.2.pt", "model_1.0.pt", "model_0.5.pt"}) std::ofstream(dir / m) << "x";
+  ExperimentConfig c;
+  c.agents = {"dqn"};
+  c.dqn_binary = "/bin/true";  // executable; it fails the later check for --row-json
+  c.dqn_model = (dir / "model_{density}.pt").string();
+  auto message = [&](std::vector<double> densities) -> std::string {
+    c.densities = std::move(densities);
+    try {
+      (void)make_episode_fn(c);
+    } catch (const lgl::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message({0.25}).find("no model file '" + (dir / "model_0.25.pt").string() + "' for density 0.25"),
+            std::string::npos) << message({0.25});
+  EXPECT_NE(message({1.0, 0.5}).find("has no 'run --row-json'"), std::string::npos) << message({1.0, 0.5});
+  EXPECT_EQ(std::ifstream(LGL_DATA_DIR "/../models/dqn_density1.0.pt").good(), true);  // the names shipped
+  EXPECT_EQ(std::ifstream(LGL_DATA_DIR "/../models/dqn_density0.5.pt").good(), true);
+  fs::remove_all(dir);
+}
+
+// Fields are named where their values came from (FieldNames): the flag or the file's key, not a bare key.
+TEST(ExperimentConfigCheck, MessagesNameTheSourceOfAValue) {
+  ExperimentConfig c;
+  c.episodes = 0;
+  c.jobs = 0;
+  auto message = [&](const FieldNames& names) -> std::string {
+    try {
+      validate(c, names);
+    } catch (const lgl::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(message({}), "episodes: must be in 1..1000000, got 0");
+  EXPECT_EQ(message({{"episodes", "--episodes"}}), "--episodes: must be in 1..1000000, got 0");
+  c.episodes = 1;
+  EXPECT_EQ(message({{"jobs", "x.yaml: jobs"}}), "x.yaml: jobs: must be in 1..64, got 0");
+  c.jobs = 1;
+  c.horizon = 0;
+  EXPECT_EQ(message({{"horizon", "--horizon"}}).rfind("--horizon: must be in 1..", 0), 0u) << message({});
+  // load_config reports the keys its file set
+  const fs::path dir = fresh_dir("names");
+  fs::create_directories(dir);
+  std::ofstream(dir / "c.yaml") << "episodes: 3\nfirst_seed: 9\n";
+  FieldNames names;
+  (void)load_config((dir / "c.yaml").string(), ExperimentConfig{}, &names);
+  EXPECT_EQ(names, (FieldNames{{"episodes", (dir / "c.yaml").string() + ": episodes"},
+                               {"first_seed", (dir / "c.yaml").string() + ": first_seed"}}));
+  fs::remove_all(dir);
 }
