@@ -181,6 +181,7 @@ void add_run_commands(CLI::App& app) {
       ->check(CLI::IsMember({"lgl", "lattice", "idm-mobil", "dqn"}))
       ->capture_default_str();
   run_cmd->add_option("--density", opt->density, "vehicles density (paper: 1.0 high, 0.5 low)")
+      ->check(CLI::Range(sim::kMinDensity, sim::kMaxDensity))
       ->capture_default_str();
   run_cmd->add_option("--seed", opt->seed, "episode seed")->check(non_negative_int64())->capture_default_str();
   CLI::Option* out = run_cmd->add_option("--out", opt->out, "directory for trace.csv (and drawings); not for dqn")

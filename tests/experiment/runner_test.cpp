@@ -288,10 +288,11 @@ TEST(ExperimentConfigCheck, BadValuesNameTheField) {
   c = {};
   c.agents = {"lgl", "lgl"};
   EXPECT_NE(message(c).find("twice"), std::string::npos);
-  for (double d : {0.0, -0.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
+  // the simulator's range, before any episode runs (1e-5 used to fail in the first episode's Simulator)
+  for (double d : {0.0, -0.5, 1e-5, 1e300, std::nan(""), std::numeric_limits<double>::infinity()}) {
     c = {};
     c.densities = {1.0, d};
-    EXPECT_NE(message(c).find("densities[1]"), std::string::npos) << d;
+    EXPECT_NE(message(c).find("densities[1]: must be in [0.01, 100]"), std::string::npos) << d;
   }
   for (int episodes : {0, 1000001, std::numeric_limits<int>::max()}) {  // the largest ended in std::bad_alloc
     c = {};

@@ -149,8 +149,9 @@ void validate(const ExperimentConfig& c, const FieldNames& names) {
   if (c.densities.empty()) throw InputError(name("densities") + ": empty list");
   for (std::size_t i = 0; i < c.densities.size(); ++i) {
     const double d = c.densities[i];
-    if (!std::isfinite(d) || !(d > 0.0))
-      throw InputError(fmt::format("{}[{}]: must be a positive number, got {}", name("densities"), i, d));
+    if (!(d >= sim::kMinDensity && d <= sim::kMaxDensity))  // the simulator's range, checked before any episode
+      throw InputError(fmt::format("{}[{}]: must be in [{}, {}], got {}", name("densities"), i, sim::kMinDensity,
+                                   sim::kMaxDensity, d));
     for (std::size_t j = 0; j < i; ++j)
       if (c.densities[j] == d) throw InputError(fmt::format("{}: {} listed twice", name("densities"), d));
   }

@@ -835,8 +835,8 @@ void validate(const SimConfig& c, const std::string& where) {
   above(c.speed_limit, 0.0, "speed_limit", "must be > 0 [m/s]");
   if (c.vehicles_count < 0 || c.vehicles_count > kMaxVehicles)
     bad("vehicles_count", fmt::format("must be in 0..{}, got {}", kMaxVehicles, c.vehicles_count));
-  // far outside, the spawn gaps (which scale with 1/density) put cars at 1e301 m or on top of each other
-  in(c.density, 0.01, 100.0, "density", "must be in [0.01, 100]");
+  if (!(c.density >= kMinDensity && c.density <= kMaxDensity))
+    bad("density", fmt::format("must be in [{}, {}], got {}", kMinDensity, kMaxDensity, c.density));
   in(c.simulation_frequency, 1.0, 1000.0, "simulation_frequency", "must be in [1, 1000] [Hz]");
   if (!std::isfinite(c.policy_frequency) || c.policy_frequency < 1e-3 || c.policy_frequency > c.simulation_frequency)
     bad("policy_frequency", fmt::format("must be in [0.001, simulation_frequency] [Hz], got {}", c.policy_frequency));

@@ -116,6 +116,11 @@ struct SimConfig {
   MetricsParams metrics;               ///< metric parameters
 };
 
+/// Range of SimConfig::density [-]: far outside it the spawn gaps (which scale with 1/density) put cars at
+/// 1e301 m or on top of each other.
+inline constexpr double kMinDensity = 0.01;
+inline constexpr double kMaxDensity = 100.0;
+
 /// Most frames one episode may have (duration x simulation_frequency).
 inline constexpr double kMaxFrames = 1e8;
 /// Most lanes and other vehicles a simulation may have.
