@@ -155,6 +155,30 @@ void run_sim(const SimOptions& o) {
     cfg.max_steering = 0.7853981633974483;
   }
   if (!o.init.empty()) {
+    if (!o.config.empty()) {
+      // The state file gives every vehicle (all IDM but the ego) and the run has no time limit: keys for
+      // spawning, NDE traffic or the episode's length would be silently ignored. Compared with the defaults,
+      // as the loaded config does not say which keys the file had (a key set to its default changes nothing).
+      const sim::SimConfig d;
+      const std::pair<const char*, bool> unused[] = {
+          {"traffic", cfg.traffic != d.traffic},
+          {"vehicles_count", cfg.vehicles_count != d.vehicles_count},
+          {"density", cfg.density != d.density},
+          {"duration", cfg.duration != d.duration},
+          {"policy_frequency", cfg.policy_frequency != d.policy_frequency},
+          {"seed", cfg.seed != d.seed},
+          {"ego_initial_speed", cfg.ego_initial_speed != d.ego_initial_speed},
+          {"ego_initial_lane", cfg.ego_initial_lane != d.ego_initial_lane},
+          {"ego_spacing", cfg.ego_spacing != d.ego_spacing},
+          {"lanes", cfg.lanes != d.lanes},
+          {"nde", !(cfg.nde == d.nde)},
+      };
+      for (const auto& [key, set] : unused)
+        if (set)
+          throw InputError(fmt::format("{}: {}: not used with --init (the state file gives the vehicles, lanes and "
+                                       "frames; every other car is IDM)",
+                                       o.config, key));
+    }
     const sim::InitialState st = sim::load_initial_state(o.init);
     if (st.simulation_frequency) cfg.simulation_frequency = *st.simulation_frequency;
     if (!has_fixed && st.ego_action) {

@@ -280,7 +280,18 @@ TEST(SimCli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
   EXPECT_NE(err.find("--trace excludes --calibrate"), std::string::npos) << err;
   EXPECT_EQ(run("sim --init " + init + " --steps 5 --seed 3 --trace " + out, &err), 2);
   EXPECT_NE(err.find("--seed excludes --init"), std::string::npos) << err;
+  // config keys that --init cannot honour (it gave a trace identical to no config for `traffic: nde`)
+  std::ofstream(yaml) << "traffic: nde\n";
+  EXPECT_EQ(run("sim --init " + init + " --steps 5 --config " + yaml + " --trace " + out, &err), 2);
+  EXPECT_NE(err.find("lgl_sim_bad.yaml: traffic: not used with --init"), std::string::npos) << err;
+  std::ofstream(yaml) << "nde:\n  v0_sd: 3\n";
+  EXPECT_EQ(run("sim --init " + init + " --steps 5 --config " + yaml + " --trace " + out, &err), 2);
+  EXPECT_NE(err.find("lgl_sim_bad.yaml: nde: not used with --init"), std::string::npos) << err;
   EXPECT_FALSE(std::ifstream(out).good());  // nothing written
+  // keys it uses are fine
+  std::ofstream(yaml) << "idm:\n  time_wanted: 1.2\nlane_width: 4.0\n";
+  EXPECT_EQ(run("sim --init " + init + " --steps 5 --config " + yaml + " --trace " + out, &err), 0) << err;
+  std::remove(out.c_str());
 }
 
 }  // namespace

@@ -71,6 +71,8 @@ struct NdeParams {
   double spawn_cf_share = 0.6823141;  ///< NDE initialisation: share of car-following spawns [-]
   double spawn_ff_gap_min = 120.0;    ///< free-flow spawn bumper gap lower bound [m] (NDE: 120 + U{0..50})
   double spawn_ff_gap_span = 50.0;    ///< free-flow spawn gap uniform span [m]
+
+  bool operator==(const NdeParams&) const = default;
 };
 
 /// Parameters of the per-episode metrics (docs/sim.md gives the exact definitions).
