@@ -614,6 +614,30 @@ TEST(ExperimentRunner, TheDqnModelMattersOnlyWhereDqnRowsAre) {
   fs::remove_all(out2);
 }
 
+// The horizon, time budget and w3 change no Lattice or IDM+MOBIL row: a file without LGL rows resumes
+// under another horizon, as long as no LGL rows are in it or to come.
+TEST(ExperimentRunner, TheLglKeysMatterOnlyWhereLglRowsAre) {
+  const fs::path out = fresh_dir("lgl_keys");
+  ExperimentConfig c = small_config(out, 1);
+  c.agents = {"idm-mobil"};
+  EXPECT_EQ(run_experiment(c, fake_row).ran, 1);
+  ExperimentConfig d = c;
+  d.horizon = 12;
+  d.w3 = 1.0;
+  d.episodes = 2;
+  EXPECT_EQ(run_experiment(d, fake_row).ran, 1);
+  ExperimentConfig e = d;
+  e.agents = {"idm-mobil", "lgl"};  // LGL rows to come: the file's horizon is not this one
+  EXPECT_NE(run_error(e).find("written by another config (horizon = 8 there, 12 now)"), std::string::npos)
+      << run_error(e);
+  e.horizon = c.horizon;
+  e.w3 = c.w3;
+  EXPECT_EQ(run_experiment(e, fake_row).ran, 2);
+  ExperimentConfig f = d;  // LGL rows in the file now: refused even for an idm-mobil run
+  EXPECT_NE(run_error(f).find("written by another config (horizon"), std::string::npos) << run_error(f);
+  fs::remove_all(out);
+}
+
 TEST(ExperimentRunner, SecondWriterOfOneResultsFileIsRefused) {
   const fs::path out = fresh_dir("lock");
   ExperimentConfig c = small_config(out, 3);

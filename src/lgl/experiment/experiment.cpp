@@ -544,13 +544,15 @@ ResultsFile read_results(const std::string& path) {
 namespace {
 
 // Where two headers disagree: a key and its value in each (JSON), or nullopt if rows under the two belong to
-// one experiment. Every key must be equal but the DQN model (unless `with_dqn_model`) and the preference texts:
+// one experiment. Every key must be equal but the DQN model (unless `with_dqn_model`), the LGL agent's keys
+// (horizon, time_budget, w3; unless `with_lgl_keys`) and the preference texts:
 // of those, a set that both name must have the same text ("preferences.<set>"), while a set only one names is
 // new to the other and extends the experiment.
 struct HeaderConflict {
   std::string key, value_a, value_b;
 };
-std::optional<HeaderConflict> header_conflict(const nlohmann::json& a, const nlohmann::json& b, bool with_dqn_model) {
+std::optional<HeaderConflict> header_conflict(const nlohmann::json& a, const nlohmann::json& b, bool with_dqn_model,
+                                              bool with_lgl_keys = true) {
   const nlohmann::json none = nlohmann::json::object();
   auto field = [&none](const nlohmann::json& h, const std::string& key) -> const nlohmann::json& {
     return h.contains(key) ? h.at(key) : none;
@@ -561,6 +563,7 @@ std::optional<HeaderConflict> header_conflict(const nlohmann::json& a, const nlo
   for (const nlohmann::json* h : {&a, &b})
     for (const auto& [key, value] : h->items()) {
       if (key == "dqn_model" && !with_dqn_model) continue;
+      if ((key == "horizon" || key == "time_budget" || key == "w3") && !with_lgl_keys) continue;
       if (key == kVersionKey) continue;  // which lgl wrote a file (absent in older ones) changes no row's meaning
 
       if (key == "preferences" && field(a, key).is_object() && field(b, key).is_object()) {
@@ -625,12 +628,13 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   if (!existing.header.is_null()) {
     if (!existing.header.is_object())
       throw InputError(fmt::format("{}: malformed header", path.string()));
-    // The DQN model only matters where DQN rows are, in the file or to come.
-    const auto is_dqn = [](const std::string& agent) { return agent == "dqn"; };
-    const bool dqn_matters = std::any_of(config.agents.begin(), config.agents.end(), is_dqn) ||
-                             std::any_of(existing.rows.begin(), existing.rows.end(),
-                                         [&](const EpisodeRow& r) { return is_dqn(r.agent); });
-    if (const auto c = header_conflict(existing.header, fp, dqn_matters))
+    // The DQN model only matters where DQN rows are, in the file or to come; the LGL agent's keys likewise
+    // where LGL rows are (they change no Lattice, IDM+MOBIL or DQN row).
+    const auto rows_of = [&](const char* agent) {
+      return std::find(config.agents.begin(), config.agents.end(), agent) != config.agents.end() ||
+             std::any_of(existing.rows.begin(), existing.rows.end(), [&](const EpisodeRow& r) { return r.agent == agent; });
+    };
+    if (const auto c = header_conflict(existing.header, fp, rows_of("dqn"), rows_of("lgl")))
       throw InputError(fmt::format("{}: written by another config ({} = {} there, {} now); use another --out",
                                    path.string(), c->key, c->value_a, c->value_b));
   }
