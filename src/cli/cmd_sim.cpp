@@ -2,7 +2,9 @@
 // the episode metrics; or (--calibrate) print traffic statistics beside the NDE targets.
 #include <cmath>
 #include <iostream>
+#include <iterator>
 #include <memory>
+#include <optional>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -40,33 +42,55 @@ struct SimOptions {
 // Python-repr-like shortest round-trip number ("12.0", not "12").
 std::string num(double d) { return round_trip_text(d); }
 
-// Collects trace rows in memory and writes them atomically (lgl::write_file_atomically) at the end.
+// Writes trace rows through a temporary beside the file, in chunks, and moves it into place at the end
+// (lgl::AtomicFile): a long trace of many cars is not held in memory (it took twice its size), and a failed
+// run leaves nothing. The program's own standard output is written at the end, as a whole.
 class TraceWriter {
  public:
   explicit TraceWriter(std::string path) : path_(std::move(path)) {
-    if (!path_.empty()) out_ << "frame,id,x,y,heading,speed,lane,crashed\n";
+    if (path_.empty()) return;
+    if (standard_stream_fd(path_) < 0) {
+      try {
+        file_.emplace(path_);
+      } catch (const InputError& e) {
+        throw InputError(std::string("--trace: ") + e.what());
+      }
+    }
+    out_ = "frame,id,x,y,heading,speed,lane,crashed\n";
   }
   void add(const sim::Observation& o) {
     if (path_.empty()) return;
     row(o.frame, o.ego);
     for (const auto& u : o.others) row(o.frame, u);
+    if (file_ && out_.size() >= kChunk) flush();
   }
-  void commit() const {
+  void commit() {
     if (path_.empty()) return;
     try {
-      write_file_atomically(path_, out_.str());
+      if (!file_) {
+        write_file_atomically(path_, out_);
+        return;
+      }
+      flush();
+      file_->commit();
     } catch (const InputError& e) {
       throw InputError(std::string("--trace: ") + e.what());
     }
   }
 
  private:
+  static constexpr std::size_t kChunk = 1 << 20;  // [bytes]
+  void flush() {
+    file_->append(out_);
+    out_.clear();
+  }
   void row(int frame, const sim::VehicleState& u) {
-    out_ << frame << ',' << u.id << ',' << num(u.x) << ',' << num(u.y) << ',' << num(u.heading) << ','
-         << num(u.speed) << ',' << u.lane << ',' << (u.crashed ? 1 : 0) << '\n';
+    fmt::format_to(std::back_inserter(out_), "{},{},{},{},{},{},{},{}\n", frame, u.id, num(u.x), num(u.y),
+                   num(u.heading), num(u.speed), u.lane, u.crashed ? 1 : 0);
   }
   std::string path_;
-  std::ostringstream out_;
+  std::optional<AtomicFile> file_;
+  std::string out_;
 };
 
 nlohmann::json json_num(double d) { return std::isfinite(d) ? nlohmann::json(d) : nlohmann::json(nullptr); }

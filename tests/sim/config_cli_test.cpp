@@ -208,6 +208,20 @@ TEST(SimCli, RandomEpisodeWithControllers) {
   const std::string text = read_all(out);
   EXPECT_EQ(text.rfind("frame,id,x,y,heading,speed,lane,crashed\n", 0), 0u);
   EXPECT_GT(std::count(text.begin(), text.end(), '\n'), 51 * 100);
+  // written in 1 MB chunks: every frame whole (51 rows of 8 fields), in order, up to the last
+  EXPECT_GT(text.size(), 1u << 20);  // 2 MB: more than one chunk
+  std::istringstream lines(text);
+  std::string line;
+  std::getline(lines, line);
+  long rows = 0, last_frame = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 7) << "row " << rows;
+    const long frame = std::stol(line.substr(0, line.find(',')));
+    EXPECT_GE(frame, last_frame) << "row " << rows;
+    last_frame = frame;
+  }
+  EXPECT_EQ(rows, 51 * (last_frame + 1));
   EXPECT_EQ(run("sim --seed 3 --controller idle --trace " + out), 0);
 }
 

@@ -150,6 +150,33 @@ TEST(Files, AtomicFileRemovesItsTemporaryUnlessCommitted) {
   EXPECT_FALSE(fs::exists(p + ".part"));
 }
 
+// append() writes in chunks through the temporary: nothing at the path until commit, the chunks in order
+// after it, and nothing left behind without a commit.
+TEST(Files, AppendedChunksAppearWholeAtTheCommitOnly) {
+  const fs::path d = fresh_dir("append");
+  const std::string p = (d / "trace.csv").string();
+  std::ofstream(p) << "old";
+  {
+    lgl::AtomicFile f(p);
+    f.append("frame,x\n");
+    f.append(std::string(3 << 20, 'a'));  // larger than any buffer on the way
+    f.append("\nend\n");
+    EXPECT_EQ(slurp(p), "old");  // the old file until the commit
+    EXPECT_EQ(fs::file_size(f.write_path()), 8u + (3u << 20) + 5u);
+    f.commit();
+  }
+  const std::string content = slurp(p);
+  EXPECT_EQ(content.size(), 8u + (3u << 20) + 5u);
+  EXPECT_EQ(content.substr(0, 8), "frame,x\n");
+  EXPECT_EQ(content.substr(content.size() - 5), "\nend\n");
+  {
+    lgl::AtomicFile f(p);
+    f.append("half");
+  }  // no commit: as if the run failed
+  EXPECT_EQ(slurp(p).size(), content.size());
+  for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename(), "trace.csv") << e.path();
+}
+
 TEST(Files, ReadFileNamesTheFileItCannotRead) {
   const fs::path d = fresh_dir("read");
   const std::string dir = input_error([&] { (void)lgl::read_file(d.string()); });

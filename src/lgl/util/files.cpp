@@ -198,6 +198,7 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
 }
 
 AtomicFile::~AtomicFile() {
+  if (append_fd_ >= 0) ::close(append_fd_);
   if (!committed_ && write_path_ != target_) std::remove(write_path_.c_str());
   if (lock_fd_ >= 0) ::close(lock_fd_);
 }
@@ -205,6 +206,15 @@ AtomicFile::~AtomicFile() {
 void AtomicFile::commit() {
   if (committed_) return;
   committed_ = true;
+  if (append_fd_ >= 0) {
+    const int rc = ::close(append_fd_);
+    const int err = errno;
+    append_fd_ = -1;
+    if (rc != 0) {
+      if (write_path_ != target_) std::remove(write_path_.c_str());
+      throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+    }
+  }
   if (write_path_ != target_ && std::rename(write_path_.c_str(), target_.c_str()) != 0) {
     const int err = errno;
     std::remove(write_path_.c_str());
@@ -212,18 +222,14 @@ void AtomicFile::commit() {
   }
 }
 
-namespace {
-
 // The descriptor (1 or 2) if `path` is this process's standard output or error (`--trace /dev/stdout`), else -1.
-int standard_stream_of(const std::string& path) {
+int standard_stream_fd(const std::string& path) {
   struct stat p {}, s {};
   if (::stat(path.c_str(), &p) != 0) return -1;
   for (const int fd : {STDOUT_FILENO, STDERR_FILENO})
     if (::fstat(fd, &s) == 0 && s.st_dev == p.st_dev && s.st_ino == p.st_ino) return fd;
   return -1;
 }
-
-}  // namespace
 
 int write_all(int fd, std::string_view content) {
   const char* p = content.data();
@@ -240,12 +246,24 @@ int write_all(int fd, std::string_view content) {
   return 0;
 }
 
-void AtomicFile::write(std::string_view content, bool durable) {
+int AtomicFile::open_for_writing() const {
   const bool temporary = write_path_ != target_;
   if (temporary) std::remove(write_path_.c_str());  // a stale one (or a planted link) is not followed
   const int flags = O_WRONLY | O_CLOEXEC | (temporary ? O_CREAT | O_EXCL | O_NOFOLLOW : O_CREAT | O_TRUNC);
   const int fd = ::open(write_path_.c_str(), flags, 0644);
   if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+  return fd;
+}
+
+void AtomicFile::append(std::string_view content) {
+  if (append_fd_ < 0) append_fd_ = open_for_writing();
+  if (const int err = write_all(append_fd_, content); err != 0)
+    throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+}
+
+void AtomicFile::write(std::string_view content, bool durable) {
+  const bool temporary = write_path_ != target_;
+  const int fd = open_for_writing();
   int err = write_all(fd, content);
   // fsync on a device or FIFO may fail with EINVAL; only a regular file needs it
   if (err == 0 && durable && temporary && ::fsync(fd) != 0) err = errno;
@@ -256,7 +274,7 @@ void AtomicFile::write(std::string_view content, bool durable) {
 void write_file_atomically(const std::string& path, std::string_view content, bool durable) {
   // Our own stdout (even when it is redirected to a regular file): through its descriptor, after what the
   // program printed so far, so that the two do not overwrite each other at separate offsets.
-  if (const int std_fd = standard_stream_of(path); std_fd >= 0) {
+  if (const int std_fd = standard_stream_fd(path); std_fd >= 0) {
     std::cout.flush();
     std::cerr.flush();
     if (const int err = write_all(std_fd, content); err != 0)

@@ -64,6 +64,10 @@ class AtomicFile {
   /// Writes all of `content` to write_path() (`durable`: and fsyncs a temporary). Throws InputError naming
   /// `path` if it cannot be opened, std::runtime_error for a failed write (a full disk).
   void write(std::string_view content, bool durable = false);
+  /// Appends `content` to write_path(), which the first call creates as write() does and which stays open
+  /// until commit() or destruction: for an output too large to hold in memory (a long trace). Not mixed
+  /// with write(). Throws as write() does.
+  void append(std::string_view content);
   /// Moves the written file into place. Throws std::runtime_error naming `path` if that fails (an I/O
   /// failure, not bad input).
   void commit();
@@ -73,8 +77,14 @@ class AtomicFile {
   std::string target_;
   std::string write_path_;
   bool committed_ = false;
+  [[nodiscard]] int open_for_writing() const;  ///< write_path() created (a temporary afresh) for writing
+  int append_fd_ = -1;  ///< write_path() while append() writes to it
   int lock_fd_ = -1;  ///< an flock on the temporary while this object lives (see remove_stale_temporaries)
 };
+
+/// The descriptor (1 or 2) if `path` is this process's standard output or error (`--trace /dev/stdout`, also
+/// when it is redirected to a file), else -1.
+int standard_stream_fd(const std::string& path);
 
 /// Writes all of `content` to the open descriptor `fd` (retrying short writes and EINTR); 0, or the errno of
 /// the failure.
