@@ -107,6 +107,9 @@ void run(const RunOptions& opt) {
   const auto png_path = [&](int step) { return (fs::path(opt.out) / fmt::format("frame_{:04d}.png", step)).string(); };
   const std::string trace_path = (fs::path(opt.out) / "trace.csv").string();
   const std::string gif_path = (fs::path(opt.out) / "demo.gif").string();
+  // Ctrl-C: stop between steps; nothing is written (the GIF's temporary goes). Installed before any folder is
+  // created, so that an early signal cannot leave them (the default action would end the process at once).
+  const InterruptScope interrupt;
   // Folders this run creates are removed again if it fails or is interrupted (only those, and only if empty).
   std::optional<CreatedDirectories> folders;
   if (!opt.out.empty()) {
@@ -135,7 +138,6 @@ void run(const RunOptions& opt) {
       std::cerr << "lgl: warning: ffmpeg not found, no GIF written\n";
   }
   int step_index = 0;
-  const InterruptScope interrupt;  // Ctrl-C: stop between steps; nothing is written (the GIF's temporary goes)
   const agents::StepHook hook = [&](const sim::Simulator&, const sim::Observation& obs, const agents::Agent& a) {
     if (InterruptScope::requested())
       throw Interrupted(fmt::format("interrupted at t = {:.2f} s; nothing written", obs.time));
@@ -217,6 +219,8 @@ void add_run_commands(CLI::App& app) {
       exec_lgl_dqn();
     }
     if (episodes->count() > 0) throw InputError("--episodes: only for --agent dqn (other agents run one episode)");
+    if (run_cmd->get_option("--no-timing")->count() > 0 && out->count() == 0)
+      throw InputError("--no-timing: only with --out (it shapes trace.csv)");
     if (!run_cmd->remaining().empty())
       throw InputError(fmt::format("run: unknown argument '{}' (only --agent dqn forwards extra options)",
                                    run_cmd->remaining().front()));

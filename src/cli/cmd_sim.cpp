@@ -179,6 +179,7 @@ void run_sim(const SimOptions& o) {
     cfg.max_steering = 0.7853981633974483;
   }
   if (!o.init.empty()) {
+    const sim::InitialState st = sim::load_initial_state(o.init);
     if (!o.config.empty()) {
       // The state file gives every vehicle (all IDM but the ego) and the run has no time limit: keys for
       // spawning, NDE traffic or the episode's length would be silently ignored. Compared with the defaults,
@@ -196,6 +197,8 @@ void run_sim(const SimOptions& o) {
           {"ego_spacing", cfg.ego_spacing != d.ego_spacing},
           {"lanes", cfg.lanes != d.lanes},
           {"nde", !(cfg.nde == d.nde)},
+          // the state's own rate wins, if it has one
+          {"simulation_frequency", st.simulation_frequency && cfg.simulation_frequency != d.simulation_frequency},
       };
       for (const auto& [key, set] : unused)
         if (set)
@@ -203,7 +206,6 @@ void run_sim(const SimOptions& o) {
                                        "frames; every other car is IDM)",
                                        o.config, key));
     }
-    const sim::InitialState st = sim::load_initial_state(o.init);
     if (st.simulation_frequency) cfg.simulation_frequency = *st.simulation_frequency;
     if (!has_fixed && st.ego_action) {
       fixed = *st.ego_action;

@@ -298,6 +298,9 @@ TEST(SimCli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
   std::ofstream(yaml) << "traffic: nde\n";
   EXPECT_EQ(run("sim --init " + init + " --steps 5 --config " + yaml + " --trace " + out, &err), 2);
   EXPECT_NE(err.find("lgl_sim_bad.yaml: traffic: not used with --init"), std::string::npos) << err;
+  std::ofstream(yaml) << "simulation_frequency: 10\n";  // the golden state has its own 15 Hz
+  EXPECT_EQ(run("sim --init " + init + " --steps 5 --config " + yaml + " --trace " + out, &err), 2);
+  EXPECT_NE(err.find("lgl_sim_bad.yaml: simulation_frequency: not used with --init"), std::string::npos) << err;
   std::ofstream(yaml) << "nde:\n  v0_sd: 3\n";
   EXPECT_EQ(run("sim --init " + init + " --steps 5 --config " + yaml + " --trace " + out, &err), 2);
   EXPECT_NE(err.find("lgl_sim_bad.yaml: nde: not used with --init"), std::string::npos) << err;

@@ -177,6 +177,35 @@ TEST(Files, AppendedChunksAppearWholeAtTheCommitOnly) {
   for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename(), "trace.csv") << e.path();
 }
 
+// The temporary stays locked while its AtomicFile lives, also after write() and append(): another lgl takes
+// an unlocked temporary for an orphan and removes it (review 17: write() made a new file and the lock stayed
+// on the removed one, so a writer in another PID namespace removed the temporary before the commit).
+TEST(Files, TheTemporaryStaysLockedAfterItIsWritten) {
+  const fs::path d = fresh_dir("locked");
+  const std::string p = (d / "results.jsonl").string();
+  const auto locked_by_another = [](const std::string& file) {
+    const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return false;
+    const bool locked = ::flock(fd, LOCK_EX | LOCK_NB) != 0;  // another open file description: a conflict
+    ::close(fd);
+    return locked;
+  };
+  lgl::AtomicFile written(p);
+  EXPECT_TRUE(locked_by_another(written.write_path()));
+  written.write("rows\n");
+  EXPECT_TRUE(locked_by_another(written.write_path()));
+  EXPECT_EQ(slurp(written.write_path()), "rows\n");
+  written.write("fewer\n");  // written again: emptied first
+  EXPECT_EQ(slurp(written.write_path()), "fewer\n");
+  lgl::AtomicFile appended((d / "trace.csv").string());
+  appended.append("a");
+  appended.append("b");
+  EXPECT_TRUE(locked_by_another(appended.write_path()));
+  EXPECT_EQ(slurp(appended.write_path()), "ab");
+  written.commit();
+  EXPECT_EQ(slurp(p), "fewer\n");
+}
+
 TEST(Files, ReadFileNamesTheFileItCannotRead) {
   const fs::path d = fresh_dir("read");
   const std::string dir = input_error([&] { (void)lgl::read_file(d.string()); });
@@ -311,6 +340,11 @@ TEST(Files, CreatedDirectoriesAreRemovedUnlessKept) {
     made.keep();
   }
   EXPECT_TRUE(fs::is_directory(d / "x" / "y"));
+  // "." and ".." in the path: the folders themselves go (removing "n/./s/." failed and left "n")
+  { lgl::CreatedDirectories made((d / "n" / "." / "s").string()); EXPECT_TRUE(fs::is_directory(d / "n" / "s")); }
+  EXPECT_FALSE(fs::exists(d / "n"));
+  { lgl::CreatedDirectories made((d / "m" / "w" / ".." / "s").string()); }
+  EXPECT_FALSE(fs::exists(d / "m"));
   std::ofstream(d / "file") << "x";
   const std::string e = input_error([&] { lgl::CreatedDirectories made((d / "file" / "z").string()); });
   EXPECT_NE(e.find("cannot create directory '" + (d / "file" / "z").string() + "'"), std::string::npos) << e;

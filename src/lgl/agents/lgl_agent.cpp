@@ -56,8 +56,7 @@ void validate(const LglAgentParams& p) {
     throw std::invalid_argument(fmt::format("rss_replans: must be in 0..100, got {}", p.rss_replans));
   require_positive(p.settle_offset, "settle_offset");
   require_non_negative(p.shield_margin, "shield_margin");
-  if (!(p.clamp_factor > 0.0 && p.clamp_factor <= 1.0))
-    throw std::invalid_argument(fmt::format("clamp_factor: must be in (0, 1], got {}", p.clamp_factor));
+  require_positive_at_most(p.clamp_factor, 1.0, "clamp_factor");
   require_non_negative(p.hold_min_remaining, "hold_min_remaining");
   require_positive(p.hold_max_deviation, "hold_max_deviation");
 }

@@ -108,7 +108,8 @@ void check_output(const std::string& path, const std::string& target, bool probe
   if (!probe) return;
   // A file created and removed at once: access(W_OK) says yes to root in a folder where no file can be made
   // (/sys), and a run must not find a read-only folder only when it writes its results.
-  std::string name = fmt::format("{}.lgl-probe.XXXXXX", target);
+  // a short name of its own, so that a long file name that fits is not refused for the probe's
+  std::string name = (folder / ".lgl-probe.XXXXXX").string();
   const int fd = ::mkstemp(name.data());
   if (fd < 0)
     throw InputError(fmt::format("{}: cannot write: folder '{}'{}: {}", path, folder.empty() ? "." : folder.string(),
@@ -119,17 +120,22 @@ void check_output(const std::string& path, const std::string& target, bool probe
 
 }  // namespace
 
-void check_output_path(const std::string& path) { check_output(path, output_target(path), /*probe=*/true); }
+void check_output_path(const std::string& path) {
+  // our own stdout or stderr is written through its descriptor (write_file_atomically): no file is created
+  if (standard_stream_fd(path) >= 0) return;
+  check_output(path, output_target(path), /*probe=*/true);
+}
 
 CreatedDirectories::CreatedDirectories(const std::string& dir) {
   std::error_code ec;
-  fs::path p0 = dir;
+  // "a/./sub" and "a/x/../sub" are "a/sub": removing "a/./sub/." would fail and leave "a" (review 17)
+  fs::path p0 = fs::path(dir).lexically_normal();
   while (!p0.has_filename() && p0.has_relative_path()) p0 = p0.parent_path();  // "out/demo/" is "out/demo"
   for (fs::path p = p0; !p.empty() && !fs::exists(fs::symlink_status(p, ec)); p = p.parent_path()) {
     created_.push_back(p);
     if (p == p.parent_path()) break;
   }
-  fs::create_directories(dir, ec);
+  fs::create_directories(p0, ec);  // the normal form: "a/w/../s" made "a/w" too, which the list above lacks
   if (ec) {
     const std::string why = ec.message();
     remove_created();  // what it made before failing
@@ -188,9 +194,12 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
   write_path_ = in_place ? target_ : fmt::format("{}{}.{}", target_, temp_suffix, ::getpid());
   if (!in_place) {
     remove_stale_temporaries(target_, temp_suffix);
-    // Held while this object lives, so that no other writer takes the temporary for an orphan; the producer
-    // (this process or a child such as ffmpeg) writes through its own descriptor.
-    lock_fd_ = ::open(write_path_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+    // Held while this object lives, so that no other writer takes the temporary for an orphan. write() and
+    // append() write through it (a new file would leave the lock on the removed one); a child producer such
+    // as ffmpeg opens the same file, which keeps it. A stale temporary of this pid (or a planted link) is
+    // removed first, not followed.
+    std::remove(write_path_.c_str());
+    lock_fd_ = ::open(write_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     // bad input (a read-only folder), not a failure of ffmpeg's found only when it writes its first frame
     if (lock_fd_ < 0) throw InputError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
     ::flock(lock_fd_, LOCK_EX | LOCK_NB);
@@ -198,7 +207,7 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
 }
 
 AtomicFile::~AtomicFile() {
-  if (append_fd_ >= 0) ::close(append_fd_);
+  if (append_fd_ >= 0 && append_fd_ != lock_fd_) ::close(append_fd_);
   if (!committed_ && write_path_ != target_) std::remove(write_path_.c_str());
   if (lock_fd_ >= 0) ::close(lock_fd_);
 }
@@ -206,7 +215,7 @@ AtomicFile::~AtomicFile() {
 void AtomicFile::commit() {
   if (committed_) return;
   committed_ = true;
-  if (append_fd_ >= 0) {
+  if (append_fd_ >= 0 && append_fd_ != lock_fd_) {  // a device or FIFO appended to
     const int rc = ::close(append_fd_);
     const int err = errno;
     append_fd_ = -1;
@@ -246,28 +255,30 @@ int write_all(int fd, std::string_view content) {
   return 0;
 }
 
-int AtomicFile::open_for_writing() const {
-  const bool temporary = write_path_ != target_;
-  if (temporary) std::remove(write_path_.c_str());  // a stale one (or a planted link) is not followed
-  const int flags = O_WRONLY | O_CLOEXEC | (temporary ? O_CREAT | O_EXCL | O_NOFOLLOW : O_CREAT | O_TRUNC);
-  const int fd = ::open(write_path_.c_str(), flags, 0644);
+int AtomicFile::start_writing() {
+  if (lock_fd_ >= 0) {  // the temporary, created and locked by the constructor: emptied, if a producer wrote
+    if (::ftruncate(lock_fd_, 0) != 0 || ::lseek(lock_fd_, 0, SEEK_SET) != 0)
+      throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+    return lock_fd_;
+  }
+  const int fd = ::open(write_path_.c_str(), O_WRONLY | O_CLOEXEC | O_CREAT | O_TRUNC, 0644);  // a device or FIFO
   if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
   return fd;
 }
 
 void AtomicFile::append(std::string_view content) {
-  if (append_fd_ < 0) append_fd_ = open_for_writing();
+  if (append_fd_ < 0) append_fd_ = start_writing();
   if (const int err = write_all(append_fd_, content); err != 0)
     throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
 }
 
 void AtomicFile::write(std::string_view content, bool durable) {
   const bool temporary = write_path_ != target_;
-  const int fd = open_for_writing();
+  const int fd = start_writing();
   int err = write_all(fd, content);
   // fsync on a device or FIFO may fail with EINVAL; only a regular file needs it
   if (err == 0 && durable && temporary && ::fsync(fd) != 0) err = errno;
-  if (::close(fd) != 0 && err == 0) err = errno;
+  if (fd != lock_fd_ && ::close(fd) != 0 && err == 0) err = errno;
   if (err != 0) throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
 }
 

@@ -77,7 +77,8 @@ class AtomicFile {
   std::string target_;
   std::string write_path_;
   bool committed_ = false;
-  [[nodiscard]] int open_for_writing() const;  ///< write_path() created (a temporary afresh) for writing
+  /// The descriptor write() and append() write to: the locked temporary, emptied, or a device opened.
+  [[nodiscard]] int start_writing();
   int append_fd_ = -1;  ///< write_path() while append() writes to it
   int lock_fd_ = -1;  ///< an flock on the temporary while this object lives (see remove_stale_temporaries)
 };

@@ -1,6 +1,8 @@
 #include "lgl/util/version.hpp"
 
-// Set on this file alone by src/CMakeLists.txt, so that a new commit recompiles one file, not the library.
+// Set on this file alone by src/CMakeLists.txt, so that a change of version recompiles one file, not the
+// library. The commit is read when CMake configures: a build after later commits (without a new configure)
+// still names the older one.
 #ifndef LGL_VERSION
 #define LGL_VERSION "unknown"
 #endif
