@@ -107,14 +107,14 @@ TEST(RunCli, AnUnwritableFolderIsAnInputErrorBeforeTheRun) {
 }
 
 // Runs `lgl run --agent lgl --out <out>` and sends it Ctrl-C once the episode is under way: the GIF's temporary
-// appears just before the run takes over Ctrl-C, and the episode takes seconds more. Returns what the shell
-// printed, "rc=<exit status>".
+// appears after the run has taken over Ctrl-C (its handler comes before the folders), and the episode takes
+// seconds more. Returns what the shell printed, "rc=<exit status>".
 std::string interrupted_run(const fs::path& out) {
   std::string script = "(";
   script += LGL_CLI;
   script += " run --agent lgl --seed 2 --out " + out.string() + " > /dev/null 2>&1 & p=$!; ";
   script += "for i in $(seq 1 1000); do ls " + out.string() + "/demo.gif.part.* > /dev/null 2>&1 && break; sleep 0.01; ";
-  script += "done; sleep 0.3; kill -INT $p; wait $p; echo \"rc=$?\")";
+  script += "done; kill -INT $p; wait $p; echo \"rc=$?\")";
   return lgl::run_command(script).out;
 }
 

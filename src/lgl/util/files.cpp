@@ -75,6 +75,18 @@ std::string output_target(const std::string& path) {
   return p.string();
 }
 
+// A failed open or create: the user's path or permissions (exit 2) or the machine (a full disk, too many open
+// files: exit 1, not "bad input").
+[[noreturn]] void throw_cannot_write(const std::string& message, int err) {
+  switch (err) {
+    case EACCES: case EPERM: case EROFS: case ENOENT: case ENOTDIR: case EISDIR: case ENAMETOOLONG: case ELOOP:
+    case EEXIST: case ENXIO: case ETXTBSY:
+      throw InputError(message);
+    default:
+      throw std::runtime_error(message);
+  }
+}
+
 // True if `target` is written in place: a device or FIFO (/dev/null, /proc/self/fd/1 behind /dev/stdout);
 // renaming onto it would replace the device, or detach the file a caller holds open.
 bool written_in_place(const std::string& target) {
@@ -111,9 +123,11 @@ void check_output(const std::string& path, const std::string& target, bool probe
   // a short name of its own, so that a long file name that fits is not refused for the probe's
   std::string name = (folder / ".lgl-probe.XXXXXX").string();
   const int fd = ::mkstemp(name.data());
-  if (fd < 0)
-    throw InputError(fmt::format("{}: cannot write: folder '{}'{}: {}", path, folder.empty() ? "." : folder.string(),
-                                 via, std::strerror(errno)));
+  if (fd < 0) {
+    const int err = errno;
+    throw_cannot_write(fmt::format("{}: cannot write: folder '{}'{}: {}", path, folder.empty() ? "." : folder.string(),
+                                   via, std::strerror(err)), err);
+  }
   ::close(fd);
   ::unlink(name.c_str());
 }
@@ -201,7 +215,10 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
     std::remove(write_path_.c_str());
     lock_fd_ = ::open(write_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     // bad input (a read-only folder), not a failure of ffmpeg's found only when it writes its first frame
-    if (lock_fd_ < 0) throw InputError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+    if (lock_fd_ < 0) {
+      const int err = errno;
+      throw_cannot_write(fmt::format("{}: cannot write: {}", path_, std::strerror(err)), err);
+    }
     ::flock(lock_fd_, LOCK_EX | LOCK_NB);
   }
 }
@@ -262,7 +279,10 @@ int AtomicFile::start_writing() {
     return lock_fd_;
   }
   const int fd = ::open(write_path_.c_str(), O_WRONLY | O_CLOEXEC | O_CREAT | O_TRUNC, 0644);  // a device or FIFO
-  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+  if (fd < 0) {
+    const int err = errno;
+    throw_cannot_write(fmt::format("{}: cannot write: {}", path_, std::strerror(err)), err);
+  }
   return fd;
 }
 

@@ -50,7 +50,8 @@ class CreatedDirectories {
 class AtomicFile {
  public:
   /// Throws InputError naming `path` if it is a directory, its folder does not exist or the temporary cannot
-  /// be created there.
+  /// be created there for the path's or the permissions' sake; std::runtime_error if the machine is at fault
+  /// (a full disk, too many open files).
   explicit AtomicFile(std::string path, std::string_view temp_suffix = ".tmp");
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
