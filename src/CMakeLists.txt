@@ -9,14 +9,17 @@ target_include_directories(lgl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(lgl PUBLIC LGL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(lgl PUBLIC fmt::fmt nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
                           PRIVATE clingo::clingo PkgConfig::CAIRO)
-# lgl::version_text(): the project version and the commit at configure time ("unknown" outside a git checkout).
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE LGL_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE LGL_GIT_RC)
-if(NOT LGL_GIT_RC EQUAL 0 OR LGL_GIT_COMMIT STREQUAL "")
-  set(LGL_GIT_COMMIT unknown)
-endif()
-set_source_files_properties(lgl/util/version.cpp PROPERTIES COMPILE_DEFINITIONS
-  "LGL_VERSION=\"${PROJECT_VERSION}\";LGL_GIT_COMMIT=\"${LGL_GIT_COMMIT}\"")
+# lgl::version_text(): the project version and the commit the build was made from, read on every build
+# (lgl_commit.h is rewritten only when it changed, so only version.cpp recompiles then).
+set(LGL_COMMIT_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/lgl_commit.h)
+add_custom_target(lgl_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${LGL_COMMIT_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/lgl/util/write_commit.cmake
+  BYPRODUCTS ${LGL_COMMIT_HEADER}
+  COMMENT "" VERBATIM)
+add_dependencies(lgl lgl_commit)
+set_source_files_properties(lgl/util/version.cpp PROPERTIES COMPILE_DEFINITIONS "LGL_VERSION=\"${PROJECT_VERSION}\""
+                            INCLUDE_DIRECTORIES ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 file(GLOB LGL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(lgl_cli ${LGL_CLI_SOURCES})

@@ -242,5 +242,12 @@ TEST(Cli, VersionNamesTheBuild) {
   EXPECT_EQ(r.out, "lgl " + lgl::version_text() + "\n");
   const std::string v = lgl::version_text();
   EXPECT_TRUE(!v.empty() && v[0] >= '0' && v[0] <= '9') << v;  // CMake's project(VERSION), not "unknown"
-  EXPECT_NE(v.find(" (commit "), std::string::npos) << v;
+  // the commit of the source tree the binary was built from (built after the last commit: run after a build)
+  const lgl::CommandResult git =
+      lgl::run_command(std::string("git -C '") + LGL_DATA_DIR + "/..' rev-parse --short=12 HEAD 2>/dev/null");
+  const std::string head = git.out.substr(0, git.out.find('\n'));
+  if (git.status == 0 && head.size() == 12)
+    EXPECT_NE(v.find(" (commit " + head), std::string::npos) << v << " against HEAD " << head;
+  else
+    EXPECT_NE(v.find(" (commit unknown)"), std::string::npos) << v;
 }

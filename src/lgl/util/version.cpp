@@ -1,13 +1,10 @@
 #include "lgl/util/version.hpp"
 
-// Set on this file alone by src/CMakeLists.txt, so that a change of version recompiles one file, not the
-// library. The commit is read when CMake configures: a build after later commits (without a new configure)
-// still names the older one.
+// LGL_VERSION is set on this file alone by src/CMakeLists.txt; lgl_commit.h is written on every build
+// (src/lgl/util/write_commit.cmake), so that a new commit recompiles this file, not the library.
+#include "lgl_commit.h"
 #ifndef LGL_VERSION
 #define LGL_VERSION "unknown"
-#endif
-#ifndef LGL_GIT_COMMIT
-#define LGL_GIT_COMMIT "unknown"
 #endif
 
 namespace lgl {
