@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "lgl/sim/calibration.hpp"
 #include "lgl/sim/config.hpp"
 #include "lgl/sim/controllers.hpp"
@@ -222,6 +223,9 @@ void run_sim(const SimOptions& o) {
     s = std::make_unique<sim::Simulator>(cfg);
     s->reset(o.seed_given ? o.seed : cfg.seed);
   }
+  // Ctrl-C: stop between frames with nothing written (the trace's temporary is removed), instead of dying
+  // with a partial temporary of a streamed trace beside the file.
+  const InterruptScope interrupt;
   TraceWriter trace(o.trace);
   sim::Observation obs;
   s->observe(obs);
@@ -229,6 +233,8 @@ void run_sim(const SimOptions& o) {
   const sim::EgoCommand idle = sim::EgoCommand::meta_action(sim::MetaAction::Idle);
   int frames = 0;
   while (!s->done() && (o.steps < 0 || frames < o.steps)) {
+    if (InterruptScope::requested())
+      throw Interrupted(fmt::format("interrupted at frame {}; nothing written", frames));
     const bool decide = frames % s->frames_per_step() == 0;
     if (decide) {
       sim::EgoCommand c = has_fixed ? fixed : (o.controller == "idm" ? sim::idm_lane_keeping_command(obs) : idle);

@@ -118,6 +118,24 @@ std::string interrupted_run(const fs::path& out) {
   return lgl::run_command(script).out;
 }
 
+// Ctrl-C during `lgl sim --trace`: exit 130, no trace and no temporary left (the trace is streamed to its
+// temporary, which a process ended by the signal left behind: 50 MB).
+TEST(SimCli, AnInterruptedSimLeavesNoTrace) {
+  const fs::path d = fresh_dir("sim_interrupt");
+  const std::string yaml = (d / "long.yaml").string();
+  std::ofstream(yaml) << "vehicles_count: 100\nduration: 3000\ntraffic: nde\n";
+  const std::string trace = (d / "t.csv").string();
+  std::string script = "(";
+  script += LGL_CLI;
+  script += " sim --config " + yaml + " --controller idm --trace " + trace + " > /dev/null 2>&1 & p=$!; ";
+  script += "for i in $(seq 1 1000); do ls " + trace + ".tmp.* > /dev/null 2>&1 && break; sleep 0.01; done; ";
+  script += "kill -INT $p; wait $p; echo \"rc=$?\")";
+  const std::string rc = lgl::run_command(script).out;
+  EXPECT_NE(rc.find("rc=130"), std::string::npos) << rc;
+  EXPECT_FALSE(fs::exists(trace));
+  EXPECT_EQ(entries(d), 1) << "only long.yaml";
+}
+
 // Ctrl-C during `lgl run --out A/B`: exit 130 and nothing written; the folders the run created are removed
 // again (they stayed, empty), a folder that was there before is kept.
 TEST(RunCli, AnInterruptedRunLeavesNoFolderItCreated) {
@@ -243,10 +261,13 @@ TEST(Cli, VersionNamesTheBuild) {
   const std::string v = lgl::version_text();
   EXPECT_TRUE(!v.empty() && v[0] >= '0' && v[0] <= '9') << v;  // CMake's project(VERSION), not "unknown"
   // the commit of the source tree the binary was built from (built after the last commit: run after a build)
-  const lgl::CommandResult git =
-      lgl::run_command(std::string("git -C '") + LGL_DATA_DIR + "/..' rev-parse --short=12 HEAD 2>/dev/null");
+  const std::string src = std::string(LGL_DATA_DIR) + "/..";
+  const lgl::CommandResult top = lgl::run_command("git -C '" + src + "' rev-parse --show-toplevel 2>/dev/null");
+  std::error_code ec;
+  const bool own_checkout = top.status == 0 && fs::equivalent(fs::path(top.out.substr(0, top.out.find('\n'))), src, ec);
+  const lgl::CommandResult git = lgl::run_command("git -C '" + src + "' rev-parse --short=12 HEAD 2>/dev/null");
   const std::string head = git.out.substr(0, git.out.find('\n'));
-  if (git.status == 0 && head.size() == 12)
+  if (own_checkout && git.status == 0 && head.size() == 12)
     EXPECT_NE(v.find(" (commit " + head), std::string::npos) << v << " against HEAD " << head;
   else
     EXPECT_NE(v.find(" (commit unknown)"), std::string::npos) << v;

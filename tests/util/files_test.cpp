@@ -177,6 +177,21 @@ TEST(Files, AppendedChunksAppearWholeAtTheCommitOnly) {
   for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename(), "trace.csv") << e.path();
 }
 
+// Two writers of one path in one process (as two of one pid in two PID namespaces) get temporaries of their
+// own: they used to share "<path>.tmp.<pid>", and the second removed the first's.
+TEST(Files, TwoWritersOfOnePidHaveTheirOwnTemporaries) {
+  const fs::path d = fresh_dir("same_pid");
+  const std::string p = (d / "trace.csv").string();
+  lgl::AtomicFile first(p), second(p);
+  EXPECT_NE(first.write_path(), second.write_path());
+  first.append("first\n");
+  second.append("second\n");
+  first.commit();
+  EXPECT_EQ(slurp(p), "first\n");
+  second.commit();
+  EXPECT_EQ(slurp(p), "second\n");
+}
+
 // The temporary stays locked while its AtomicFile lives, also after write() and append(): another lgl takes
 // an unlocked temporary for an orphan and removes it (review 17: write() made a new file and the lock stayed
 // on the removed one, so a writer in another PID namespace removed the temporary before the commit).

@@ -14,6 +14,7 @@
 #include <iostream>
 #include <iterator>
 #include <string>
+#include <random>
 #include <stdexcept>
 #include <system_error>
 
@@ -142,14 +143,17 @@ void check_output_path(const std::string& path) {
 
 CreatedDirectories::CreatedDirectories(const std::string& dir) {
   std::error_code ec;
-  // "a/./sub" and "a/x/../sub" are "a/sub": removing "a/./sub/." would fail and leave "a" (review 17)
-  fs::path p0 = fs::path(dir).lexically_normal();
+  // The folders the kernel would make: "a/./sub" and "a/x/../sub" are "a/sub" (removing "a/./sub/." failed
+  // and left "a"), and "link/../sub" is "sub" beside the link's target, not beside the link.
+  fs::path p0 = fs::weakly_canonical(fs::absolute(dir, ec), ec);
+  if (ec) p0 = fs::path(dir).lexically_normal();
   while (!p0.has_filename() && p0.has_relative_path()) p0 = p0.parent_path();  // "out/demo/" is "out/demo"
   for (fs::path p = p0; !p.empty() && !fs::exists(fs::symlink_status(p, ec)); p = p.parent_path()) {
     created_.push_back(p);
     if (p == p.parent_path()) break;
   }
-  fs::create_directories(p0, ec);  // the normal form: "a/w/../s" made "a/w" too, which the list above lacks
+  ec.clear();
+  fs::create_directories(p0, ec);  // the resolved form: "a/w/../s" made "a/w" too, which the list above lacks
   if (ec) {
     const std::string why = ec.message();
     remove_created();  // what it made before failing
@@ -170,7 +174,8 @@ void CreatedDirectories::remove_created() {
 
 namespace {
 
-// Removes the temporaries "<target><suffix>.<pid>" that no writer holds any more: left by a process killed
+// Removes the temporaries "<target><suffix>.<pid>.<6 hex digits>" (or "...<pid>", of an older lgl) that no
+// writer holds any more: left by a process killed
 // before its destructor ran (SIGKILL, SIGINT). A writer holds an flock on its temporary (AtomicFile), so a
 // temporary whose lock can be taken is orphaned, whichever host or PID namespace wrote it; and the pid must
 // not run here (a temporary of an older lgl that took no lock). Only regular files, never links or folders.
@@ -182,8 +187,13 @@ void remove_stale_temporaries(const std::string& target, std::string_view suffix
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::string digits = name.substr(prefix.size());
-    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string digits = name.substr(prefix.size());
+    if (const auto dot = digits.find('.'); dot != std::string::npos) {
+      const std::string tag = digits.substr(dot + 1);
+      if (tag.size() != 6 || tag.find_first_not_of("0123456789abcdef") != std::string::npos) continue;
+      digits.resize(dot);
+    }
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
     std::error_code type_ec;
     if (!fs::is_regular_file(fs::symlink_status(it->path(), type_ec))) continue;
     const pid_t pid = static_cast<pid_t>(std::stol(digits));
@@ -204,16 +214,21 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
     : path_(std::move(path)), target_(output_target(path_)) {
   check_output(path_, target_, /*probe=*/false);  // creating the temporary below is the probe
   const bool in_place = written_in_place(target_);
-  // unique per process, so that two programs writing the same output do not share a temporary
-  write_path_ = in_place ? target_ : fmt::format("{}{}.{}", target_, temp_suffix, ::getpid());
+  write_path_ = target_;
   if (!in_place) {
     remove_stale_temporaries(target_, temp_suffix);
-    // Held while this object lives, so that no other writer takes the temporary for an orphan. write() and
-    // append() write through it (a new file would leave the lock on the removed one); a child producer such
-    // as ffmpeg opens the same file, which keeps it. A stale temporary of this pid (or a planted link) is
-    // removed first, not followed.
-    std::remove(write_path_.c_str());
-    lock_fd_ = ::open(write_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    // A name of its own: the pid, and a random tag, as two processes of one pid in two PID namespaces (two
+    // containers on one volume) used to share, and wreck, one temporary. The tag only names a file: no
+    // episode draws from it. Created exclusively (never following a planted link), retried on a clash.
+    std::random_device entropy;
+    for (int attempt = 0; attempt < 100 && lock_fd_ < 0; ++attempt) {
+      write_path_ = fmt::format("{}{}.{}.{:06x}", target_, temp_suffix, ::getpid(), entropy() & 0xffffffu);
+      // Held while this object lives, so that no other writer takes the temporary for an orphan. write() and
+      // append() write through it (a new file would leave the lock on the removed one); a child producer such
+      // as ffmpeg opens the same file, which keeps it.
+      lock_fd_ = ::open(write_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+      if (lock_fd_ < 0 && errno != EEXIST) break;
+    }
     // bad input (a read-only folder), not a failure of ffmpeg's found only when it writes its first frame
     if (lock_fd_ < 0) {
       const int err = errno;
@@ -238,6 +253,16 @@ void AtomicFile::commit() {
     append_fd_ = -1;
     if (rc != 0) {
       if (write_path_ != target_) std::remove(write_path_.c_str());
+      throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+    }
+  }
+  // A write error that shows only at close (NFS write-back) must stop the rename; closing a duplicate
+  // reports it and keeps the lock.
+  if (lock_fd_ >= 0) {
+    const int dup_fd = ::dup(lock_fd_);
+    if (dup_fd < 0 || ::close(dup_fd) != 0) {
+      const int err = errno;
+      std::remove(write_path_.c_str());
       throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
     }
   }
