@@ -1,4 +1,4 @@
-// Ctrl-C (SIGINT) and SIGTERM for the long commands (lgl experiment, run, demo): stop at the next safe point.
+// Ctrl-C (SIGINT) and SIGTERM for the long commands (lgl experiment, run, demo, sim): stop at the next safe point.
 #pragma once
 
 #include <stdexcept>

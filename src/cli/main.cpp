@@ -72,6 +72,9 @@ int main(int argc, char** argv) {
     }
     std::cerr << "lgl: " << e.what() << "\n";
     return lgl::cli::kIncompleteStatus;
+  } catch (const lgl::IoError& e) {  // the machine's failure (a full disk), not an internal one
+    std::cerr << "lgl: error: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "lgl: internal error: " << e.what() << "\n";
     return 1;

@@ -289,6 +289,9 @@ int main(int argc, char** argv) {
   } catch (const YAML::Exception& e) {
     std::cerr << "lgl-dqn: error: bad YAML: " << e.what() << "\n";
     return 2;
+  } catch (const lgl::IoError& e) {  // the machine's failure (a full disk), not an internal one
+    std::cerr << "lgl-dqn: error: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "lgl-dqn: internal error: " << e.what() << "\n";
     return 1;

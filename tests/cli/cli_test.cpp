@@ -118,6 +118,15 @@ std::string interrupted_run(const fs::path& out) {
   return lgl::run_command(script).out;
 }
 
+// A full disk is the machine's failure: exit 1 with an error naming the file, not an "internal error" (and not
+// the exit 2 of bad input).
+TEST(SimCli, AFullDiskIsAnErrorNotAnInternalOne) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const CliResult r = lgl_cli("sim --seed 1 --controller idm --trace /dev/full");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("lgl: error: /dev/full: cannot write: No space left on device"), std::string::npos) << r.out;
+}
+
 // Ctrl-C during `lgl sim --trace`: exit 130, no trace and no temporary left (the trace is streamed to its
 // temporary, which a process ended by the signal left behind: 50 MB).
 TEST(SimCli, AnInterruptedSimLeavesNoTrace) {

@@ -14,6 +14,14 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A failed read or write of the machine's, not of the input (a full disk, too many open files): named like
+/// "out/trace.csv: cannot write: No space left on device". The CLI exits with code 1, as an error, not as an
+/// internal one.
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// How readers name a field in messages: "<where>.<key>", or "<key>" when `where` is empty (the reader of a
 /// whole file, whose caller names the file: "<file>: <key>: ...").
 inline std::string key_path(std::string_view where, std::string_view key) {

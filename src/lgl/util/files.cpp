@@ -84,7 +84,7 @@ std::string output_target(const std::string& path) {
     case EEXIST: case ENXIO: case ETXTBSY:
       throw InputError(message);
     default:
-      throw std::runtime_error(message);
+      throw IoError(message);
   }
 }
 
@@ -253,7 +253,7 @@ void AtomicFile::commit() {
     append_fd_ = -1;
     if (rc != 0) {
       if (write_path_ != target_) std::remove(write_path_.c_str());
-      throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+      throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
     }
   }
   // A write error that shows only at close (NFS write-back) must stop the rename; closing a duplicate
@@ -263,13 +263,13 @@ void AtomicFile::commit() {
     if (dup_fd < 0 || ::close(dup_fd) != 0) {
       const int err = errno;
       std::remove(write_path_.c_str());
-      throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+      throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
     }
   }
   if (write_path_ != target_ && std::rename(write_path_.c_str(), target_.c_str()) != 0) {
     const int err = errno;
     std::remove(write_path_.c_str());
-    throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+    throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
   }
 }
 
@@ -300,7 +300,7 @@ int write_all(int fd, std::string_view content) {
 int AtomicFile::start_writing() {
   if (lock_fd_ >= 0) {  // the temporary, created and locked by the constructor: emptied, if a producer wrote
     if (::ftruncate(lock_fd_, 0) != 0 || ::lseek(lock_fd_, 0, SEEK_SET) != 0)
-      throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+      throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
     return lock_fd_;
   }
   const int fd = ::open(write_path_.c_str(), O_WRONLY | O_CLOEXEC | O_CREAT | O_TRUNC, 0644);  // a device or FIFO
@@ -314,7 +314,7 @@ int AtomicFile::start_writing() {
 void AtomicFile::append(std::string_view content) {
   if (append_fd_ < 0) append_fd_ = start_writing();
   if (const int err = write_all(append_fd_, content); err != 0)
-    throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+    throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
 }
 
 void AtomicFile::write(std::string_view content, bool durable) {
@@ -324,7 +324,7 @@ void AtomicFile::write(std::string_view content, bool durable) {
   // fsync on a device or FIFO may fail with EINVAL; only a regular file needs it
   if (err == 0 && durable && temporary && ::fsync(fd) != 0) err = errno;
   if (fd != lock_fd_ && ::close(fd) != 0 && err == 0) err = errno;
-  if (err != 0) throw std::runtime_error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+  if (err != 0) throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
 }
 
 void write_file_atomically(const std::string& path, std::string_view content, bool durable) {
@@ -334,7 +334,7 @@ void write_file_atomically(const std::string& path, std::string_view content, bo
     std::cout.flush();
     std::cerr.flush();
     if (const int err = write_all(std_fd, content); err != 0)
-      throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+      throw IoError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
     return;
   }
   AtomicFile file(path);
@@ -351,7 +351,7 @@ void write_file_atomically(const std::string& path, std::string_view content, bo
       const int fsync_err = errno;
       ::close(dir);
       if (rc != 0 && fsync_err != EINVAL)  // some file systems cannot sync a folder
-        throw std::runtime_error(fmt::format("{}: cannot sync its folder: {}", path, std::strerror(fsync_err)));
+        throw IoError(fmt::format("{}: cannot sync its folder: {}", path, std::strerror(fsync_err)));
     }
   }
 }

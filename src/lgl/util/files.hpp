@@ -50,7 +50,7 @@ class CreatedDirectories {
 class AtomicFile {
  public:
   /// Throws InputError naming `path` if it is a directory, its folder does not exist or the temporary cannot
-  /// be created there for the path's or the permissions' sake; std::runtime_error if the machine is at fault
+  /// be created there for the path's or the permissions' sake; IoError if the machine is at fault
   /// (a full disk, too many open files).
   explicit AtomicFile(std::string path, std::string_view temp_suffix = ".tmp");
   ~AtomicFile();
@@ -63,13 +63,13 @@ class AtomicFile {
   /// Where the producer writes: a temporary beside target(), or target() itself for a device or FIFO.
   const std::string& write_path() const { return write_path_; }
   /// Writes all of `content` to write_path() (`durable`: and fsyncs a temporary). Throws InputError naming
-  /// `path` if it cannot be opened, std::runtime_error for a failed write (a full disk).
+  /// `path` if it cannot be opened, IoError for a failed write (a full disk).
   void write(std::string_view content, bool durable = false);
   /// Appends `content` to write_path(), which the first call creates as write() does and which stays open
   /// until commit() or destruction: for an output too large to hold in memory (a long trace). Not mixed
   /// with write(). Throws as write() does.
   void append(std::string_view content);
-  /// Moves the written file into place. Throws std::runtime_error naming `path` if that fails (an I/O
+  /// Moves the written file into place. Throws IoError naming `path` if that fails (an I/O
   /// failure, not bad input).
   void commit();
 
@@ -95,7 +95,7 @@ int write_all(int fd, std::string_view content);
 /// Writes `content` to `path` through an AtomicFile; `durable`: fsync before the rename and of the folder
 /// after it, so the file survives a machine crash too. This process's own stdout or stderr
 /// (`--trace /dev/stdout`) is written through its descriptor, after what was printed so far. Throws InputError naming `path` for a bad path
-/// (a directory, a missing folder, no permission) and std::runtime_error for a failed write (a full disk);
+/// (a directory, a missing folder, no permission) and IoError for a failed write (a full disk);
 /// nothing is left behind.
 void write_file_atomically(const std::string& path, std::string_view content, bool durable = false);
 
