@@ -38,6 +38,17 @@ sim::VehicleState car(int id, double x, int lane, double v) {
   s.speed = v;
   return s;
 }
+
+// The message of the std::invalid_argument that validate(params) throws, or "" if it accepts them.
+template <class Params>
+std::string validation_message(const Params& params) {
+  try {
+    agents::validate(params);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
 }  // namespace
 
 TEST(Perception, CarsGetHtslIdsAndLongitudinalState) {
@@ -112,14 +123,7 @@ TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
 }
 
 TEST(Emergency, BadParametersAreRejectedByName) {
-  auto message = [](agents::EmergencyParams p) -> std::string {
-    try {
-      agents::validate(p);
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = [](const agents::EmergencyParams& p) { return validation_message(p); };
   EXPECT_EQ(message({}), "");
   agents::EmergencyParams p;
   p.steering_speed_floor = -1.0;
@@ -168,14 +172,7 @@ TEST(IdmMobilAgent, BothSidesPassMobilAndTheRightLaneWins) {
 }
 
 TEST(LglAgentParams, BadParametersAreRejectedByName) {
-  auto message = [](const agents::LglAgentParams& p) -> std::string {
-    try {
-      agents::validate(p);
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = [](const agents::LglAgentParams& p) { return validation_message(p); };
   EXPECT_EQ(message({}), "");
   agents::LglAgentParams p;
   p.rss_replans = -1;  // turned every cycle into a fallback, silently

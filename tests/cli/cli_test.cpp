@@ -10,6 +10,7 @@
 #include <iterator>
 #include <string>
 
+#include "../common/files.hpp"
 #include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
 #include "lgl/util/version.hpp"
@@ -29,17 +30,8 @@ CliResult lgl_cli(const std::string& args) {
   return {c.status, c.out};
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / ("lgl_cli_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+fs::path fresh_dir(const std::string& name) { return lgl::test::fresh_dir("lgl_cli_", name); }
+using lgl::test::slurp;
 
 long entries(const fs::path& d) { return std::distance(fs::directory_iterator(d), fs::directory_iterator()); }
 

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/files.hpp"
 #include "lgl/experiment/experiment.hpp"
 #include "lgl/util/error.hpp"
 #include "lgl/util/version.hpp"
@@ -30,12 +31,7 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using lgl::test::slurp;
 
 // A fake episode whose row is a pure function of the spec (no simulator).
 EpisodeRow fake_row(const EpisodeSpec& s) {

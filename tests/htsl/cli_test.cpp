@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "../common/files.hpp"
 #include "lgl/htsl/parser.hpp"
 
 namespace fs = std::filesystem;
@@ -22,12 +23,7 @@ struct CliResult {
   std::string out, err;
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using lgl::test::slurp;
 
 class FormulaCli : public ::testing::Test {
  protected:

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "../common/files.hpp"
 #include "lgl/sim/config.hpp"
 #include "lgl/util/error.hpp"
 
@@ -163,19 +164,14 @@ int run(const std::string& args, std::string* err = nullptr) {
   return WEXITSTATUS(rc);
 }
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using lgl::test::slurp;
 
 TEST(SimCli, InitReplaysGoldenTraceRowsExactly) {
   const std::string golden = std::string(LGL_SHARED_DIR) + "/data/highway_env/seed_0";
   const std::string out = ::testing::TempDir() + "lgl_sim_seed0.csv";
   ASSERT_EQ(run("sim --init " + golden + ".init.json --steps 30 --float32-action --trace " + out), 0);
   // Same header, same ids/lanes/flags per row, positions equal to ~1e-13 (printed shortest round-trip).
-  std::istringstream a(read_all(out)), b(read_all(golden + ".trace.csv"));
+  std::istringstream a(slurp(out)), b(slurp(golden + ".trace.csv"));
   std::string la, lb;
   int rows = 0;
   while (std::getline(a, la)) {
@@ -205,7 +201,7 @@ TEST(SimCli, RandomEpisodeWithControllers) {
   const std::string out = ::testing::TempDir() + "lgl_sim_ep.csv";
   std::remove(out.c_str());
   ASSERT_EQ(run("sim --config " + repo_file("config/sim.yaml") + " --seed 3 --controller idm --trace " + out), 0);
-  const std::string text = read_all(out);
+  const std::string text = slurp(out);
   EXPECT_EQ(text.rfind("frame,id,x,y,heading,speed,lane,crashed\n", 0), 0u);
   EXPECT_GT(std::count(text.begin(), text.end(), '\n'), 51 * 100);
   // written in 1 MB chunks: every frame whole (51 rows of 8 fields), in order, up to the last

@@ -15,23 +15,15 @@
 
 #include <gtest/gtest.h>
 
+#include "../common/files.hpp"
 #include "lgl/util/error.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / ("lgl_files_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+fs::path fresh_dir(const std::string& name) { return lgl::test::fresh_dir("lgl_files_", name); }
+using lgl::test::slurp;
 
 // The InputError message of `fn`, or "" if it throws none.
 template <class F>

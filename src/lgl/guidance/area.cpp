@@ -19,8 +19,7 @@ void validate(const GuidanceParams& p) {
                              {p.lane_width, "lane_width"}, {p.lane_band_half_width, "lane_band_half_width"},
                              {p.reach_speed_min, "reach_speed_min"}, {p.reach_speed_max, "reach_speed_max"},
                              {p.min_width, "min_width"}})
-    if (!std::isfinite(value))  // the name is formatted only on error: this runs for every area, per cycle
-      throw std::invalid_argument(fmt::format("guidance.{}: must be finite, got {}", name, value));
+    require_finite(value, "guidance.", name);
   if (p.t_min < 0.0 || !(p.t_min < p.t_max))
     throw std::invalid_argument(fmt::format("guidance: need 0 <= t_min < t_max, got t_min = {}, t_max = {}", p.t_min, p.t_max));
   if (p.v_min < 0.0 || !(p.v_min < p.v_max))
@@ -41,10 +40,8 @@ void validate(const GuidanceParams& p) {
 }
 
 void validate(const Standoff& s, std::string_view where) {
-  // names formatted only on error (per area, per cycle)
-  for (auto [value, name] : {std::pair{s.gap, "gap"}, {s.stopped_speed, "stopped_speed"}})
-    if (!std::isfinite(value) || !(value >= 0.0))
-      throw std::invalid_argument(fmt::format("{}.{}: must be finite and >= 0, got {}", where, name, value));
+  require_non_negative(s.gap, where, ".gap");
+  require_non_negative(s.stopped_speed, where, ".stopped_speed");
   if (!std::isfinite(s.blend_speed) || !(s.blend_speed > s.stopped_speed))
     throw std::invalid_argument(fmt::format("{}.blend_speed: must be finite and > stopped_speed, got {}", where, s.blend_speed));
 }

@@ -71,13 +71,13 @@ void validate(const LatticeParams& p) {
   for (auto [value, name] : {std::pair{p.dt, "dt"}, {p.ego_length, "ego_length"}, {p.ego_width, "ego_width"},
                              {p.speed_max, "speed_max"}, {p.accel_max, "accel_max"}, {p.decel_max, "decel_max"},
                              {p.curvature_max, "curvature_max"}, {p.lateral_accel_max, "lateral_accel_max"}})
-    require_positive(value, std::string("LatticeParams.") + name);
+    require_positive(value, "LatticeParams.", name);
   if (std::isnan(p.speed_cap) || !(p.speed_cap > 0.0))
     throw std::invalid_argument("LatticeParams.speed_cap: must be > 0 (infinity: no cap)");
   for (auto [value, name] : {std::pair{p.speed_cap_tolerance, "speed_cap_tolerance"},
                              {p.speed_cap_decel, "speed_cap_decel"}, {p.horizon, "horizon"},
                              {p.margin_lon, "margin_lon"}, {p.margin_lat, "margin_lat"}})
-    require_non_negative(value, std::string("LatticeParams.") + name);
+    require_non_negative(value, "LatticeParams.", name);
 }
 
 }  // namespace

@@ -9,15 +9,18 @@
 
 namespace lgl {
 
-/// `field` names the value as a user sees it, e.g. "LatticeParams.dt" or "rss.rho".
-inline void require_finite(double value, std::string_view field) {
-  if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("{}: must be finite, got {}", field, value));
+/// `field` + `name` name the value as a user sees it, e.g. "LatticeParams." + "dt" or "rss.rho"; the two are
+/// joined only for the message, so a check of a struct's fields in a loop allocates nothing unless one fails
+/// (guidance::validate runs for every area, every cycle).
+inline void require_finite(double value, std::string_view field, std::string_view name = {}) {
+  if (!std::isfinite(value))
+    throw std::invalid_argument(fmt::format("{}{}: must be finite, got {}", field, name, value));
 }
 
 /// Finite and > 0.
-inline void require_positive(double value, std::string_view field) {
+inline void require_positive(double value, std::string_view field, std::string_view name = {}) {
   if (!std::isfinite(value) || !(value > 0.0))
-    throw std::invalid_argument(fmt::format("{}: must be finite and > 0, got {}", field, value));
+    throw std::invalid_argument(fmt::format("{}{}: must be finite and > 0, got {}", field, name, value));
 }
 
 /// In [0, 1].
@@ -27,9 +30,9 @@ inline void require_share(double value, std::string_view field) {
 }
 
 /// Finite and >= 0.
-inline void require_non_negative(double value, std::string_view field) {
+inline void require_non_negative(double value, std::string_view field, std::string_view name = {}) {
   if (!std::isfinite(value) || !(value >= 0.0))
-    throw std::invalid_argument(fmt::format("{}: must be finite and >= 0, got {}", field, value));
+    throw std::invalid_argument(fmt::format("{}{}: must be finite and >= 0, got {}", field, name, value));
 }
 
 /// In (0, hi] (so finite).
