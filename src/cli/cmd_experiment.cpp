@@ -49,17 +49,9 @@ std::vector<std::string> split_list(const std::string& text, const char* option)
 std::vector<double> parse_densities(const std::string& text) {
   std::vector<double> out;
   for (const std::string& item : split_list(text, "--densities")) {
-    std::size_t used = 0;
-    double d = NAN;
-    try {
-      if (!is_decimal_number(item)) throw std::invalid_argument("not decimal");
-      d = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || !std::isfinite(d) || !(d > 0.0))
-      throw InputError(fmt::format("--densities: '{}' is not a positive number", item));
-    out.push_back(d);
+    const std::optional<double> d = parse_decimal_number(item);
+    if (!d || !(*d > 0.0)) throw InputError(fmt::format("--densities: '{}' is not a positive number", item));
+    out.push_back(*d);
   }
   return out;
 }

@@ -200,14 +200,15 @@ void add_run_commands(CLI::App& app) {
   run_cmd->add_flag("--no-hold", opt->no_hold, "LGL: on fallback use IDM lane keeping only, not the last trajectory");
   run_cmd->add_option("--w3", opt->w3, "LGL: weight of U_cons (consistency) in the ranking")
       ->capture_default_str();
-  run_cmd->add_flag("--no-timing", opt->no_timing,
-                    "trace.csv without the wall-clock cycle_ms column, so that two runs compare byte for byte");
+  constexpr const char* kNoTimingHelp =
+      "trace.csv without the wall-clock cycle_ms column, so that two runs compare byte for byte";
+  CLI::Option* no_timing = run_cmd->add_flag("--no-timing", opt->no_timing, kNoTimingHelp);
   run_cmd->add_option("--model", opt->model, "dqn: model file from train-dqn (the run is done by lgl-dqn)");
   CLI::Option* episodes = run_cmd->add_option("--episodes", opt->episodes, "dqn: episodes to run (lgl-dqn)");
   // `--agent dqn` hands the whole command line to lgl-dqn (libtorch stays out of lgl); its other
   // options (--env, --config, --duration, --traffic, --quiet) are accepted only for that agent.
   run_cmd->allow_extras();
-  run_cmd->callback([opt, run_cmd, out, episodes] {
+  run_cmd->callback([opt, run_cmd, out, episodes, no_timing] {
     // Options that no other agent reads are refused, not silently ignored.
     if (opt->agent != "lgl")
       for (const char* lgl_only : {"--horizon", "--time-budget", "--w3", "--lane-scope", "--no-commit", "--no-hold"})
@@ -215,11 +216,11 @@ void add_run_commands(CLI::App& app) {
           throw InputError(fmt::format("{}: only for --agent lgl, not {}", lgl_only, opt->agent));
     if (opt->agent == "dqn") {
       if (out->count() > 0) throw InputError("--out: not for --agent dqn (lgl-dqn writes no trace or drawings)");
-      if (run_cmd->get_option("--no-timing")->count() > 0) throw InputError("--no-timing: not for --agent dqn (no trace)");
+      if (no_timing->count() > 0) throw InputError("--no-timing: not for --agent dqn (no trace)");
       exec_lgl_dqn();
     }
     if (episodes->count() > 0) throw InputError("--episodes: only for --agent dqn (other agents run one episode)");
-    if (run_cmd->get_option("--no-timing")->count() > 0 && out->count() == 0)
+    if (no_timing->count() > 0 && out->count() == 0)
       throw InputError("--no-timing: only with --out (it shapes trace.csv)");
     if (!run_cmd->remaining().empty())
       throw InputError(fmt::format("run: unknown argument '{}' (only --agent dqn forwards extra options)",
@@ -235,8 +236,7 @@ void add_run_commands(CLI::App& app) {
   demo_cmd->add_option("--out", demo->out, "output directory")->check(non_empty_path())->capture_default_str();
   demo_cmd->add_option("--horizon", demo->horizon, "reasoning horizon H [steps]")
       ->capture_default_str();
-  demo_cmd->add_flag("--no-timing", demo->no_timing,
-                     "trace.csv without the wall-clock cycle_ms column, so that two runs compare byte for byte");
+  demo_cmd->add_flag("--no-timing", demo->no_timing, kNoTimingHelp);
   demo_cmd->callback([demo] { run(*demo); });
 }
 

@@ -6,7 +6,6 @@
 #include <memory>
 #include <optional>
 #include <limits>
-#include <sstream>
 #include <string>
 
 #include <fmt/format.h>
@@ -40,8 +39,6 @@ struct SimOptions {
   int episodes = 20;
 };
 
-// Python-repr-like shortest round-trip number ("12.0", not "12").
-std::string num(double d) { return round_trip_text(d); }
 
 // Writes trace rows through a temporary beside the file, in chunks, and moves it into place at the end
 // (lgl::AtomicFile): a long trace of many cars is not held in memory (it took twice its size), and a failed
@@ -86,8 +83,8 @@ class TraceWriter {
     out_.clear();
   }
   void row(int frame, const sim::VehicleState& u) {
-    fmt::format_to(std::back_inserter(out_), "{},{},{},{},{},{},{},{}\n", frame, u.id, num(u.x), num(u.y),
-                   num(u.heading), num(u.speed), u.lane, u.crashed ? 1 : 0);
+    fmt::format_to(std::back_inserter(out_), "{},{},{},{},{},{},{},{}\n", frame, u.id, round_trip_text(u.x),
+                   round_trip_text(u.y), round_trip_text(u.heading), round_trip_text(u.speed), u.lane, u.crashed ? 1 : 0);
   }
   std::string path_;
   std::optional<AtomicFile> file_;
@@ -121,18 +118,11 @@ nlohmann::json metrics_json(const sim::Simulator& s) {
 sim::EgoCommand parse_ego_action(const std::string& s) {
   const auto comma = s.find(',');
   if (comma == std::string::npos) throw InputError("--ego-action: expected ACC,STEER, got \"" + s + "\"");
-  try {
-    std::size_t p1 = 0, p2 = 0;
-    const std::string a = s.substr(0, comma), b = s.substr(comma + 1);
-    // decimal as every number on the command line (stod also reads " 1", "0x1p-1" and "inf")
-    if (!is_decimal_number(a) || !is_decimal_number(b)) throw std::invalid_argument("not decimal");
-    const double acc = std::stod(a, &p1);
-    const double steer = std::stod(b, &p2);
-    if (p1 != a.size() || p2 != b.size() || !std::isfinite(acc) || !std::isfinite(steer)) throw std::invalid_argument("");
-    return sim::EgoCommand::continuous(acc, steer);
-  } catch (const std::exception&) {
-    throw InputError("--ego-action: expected two decimal numbers ACC,STEER, got \"" + s + "\"");
-  }
+  // decimal as every number on the command line (stod alone also reads " 1", "0x1p-1" and "inf")
+  const std::optional<double> acc = parse_decimal_number(s.substr(0, comma));
+  const std::optional<double> steer = parse_decimal_number(s.substr(comma + 1));
+  if (!acc || !steer) throw InputError("--ego-action: expected two decimal numbers ACC,STEER, got \"" + s + "\"");
+  return sim::EgoCommand::continuous(*acc, *steer);
 }
 
 void run_calibration(const SimOptions& o) {

@@ -1,5 +1,8 @@
 #include "lgl/util/decimal.hpp"
 
+#include <cmath>
+#include <stdexcept>
+
 #include <fmt/format.h>
 
 namespace lgl {
@@ -31,12 +34,17 @@ bool is_decimal_number(std::string_view text) {
   if (digits == 0) return false;
   if (i == text.size()) return true;
   if (text[i] != 'e' && text[i] != 'E') return false;
-  ++i;
-  if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
-  if (i == text.size()) return false;
-  for (; i < text.size(); ++i)
-    if (text[i] < '0' || text[i] > '9') return false;
-  return true;
+  return is_decimal_integer(text.substr(i + 1), /*allow_minus=*/true);  // the exponent
+}
+
+std::optional<double> parse_decimal_number(const std::string& text) {
+  if (!is_decimal_number(text)) return std::nullopt;
+  try {
+    const double value = std::stod(text);  // the whole text: a decimal number leaves nothing over
+    if (std::isfinite(value)) return value;
+  } catch (const std::out_of_range&) {
+  }
+  return std::nullopt;
 }
 
 }  // namespace lgl

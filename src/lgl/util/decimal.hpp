@@ -18,6 +18,10 @@ namespace lgl {
 /// an optional exponent ('e' or 'E', an optional sign, digits). Not hex floats, "inf" or "nan".
 [[nodiscard]] bool is_decimal_number(std::string_view text);
 
+/// The finite number `text` denotes (is_decimal_number), or nullopt if it is not one or is out of the range of
+/// double (std::stod's out_of_range: "1e400").
+[[nodiscard]] std::optional<double> parse_decimal_number(const std::string& text);
+
 /// `x` in the shortest decimal form that reads back to the same double, with ".0" on an integral value as
 /// Python's repr ("12.0", "0.25", "1e-05"; "inf", "-inf", "nan"): traces and file names that name a value.
 [[nodiscard]] std::string round_trip_text(double x);

@@ -76,6 +76,11 @@ std::string output_target(const std::string& path) {
   return p.string();
 }
 
+// A failed write of `path`'s, with errno `err`: the machine's (a full disk), exit 1.
+[[noreturn]] void throw_io_error(const std::string& path, int err) {
+  throw IoError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+}
+
 // A failed open or create: the user's path or permissions (exit 2) or the machine (a full disk, too many open
 // files: exit 1, not "bad input").
 [[noreturn]] void throw_cannot_write(const std::string& message, int err) {
@@ -87,6 +92,10 @@ std::string output_target(const std::string& path) {
       throw IoError(message);
   }
 }
+// The same for `path` with errno's text.
+[[noreturn]] void throw_cannot_create(const std::string& path, int err) {
+  throw_cannot_write(fmt::format("{}: cannot write: {}", path, std::strerror(err)), err);
+}
 
 // True if `target` is written in place: a device or FIFO (/dev/null, /proc/self/fd/1 behind /dev/stdout);
 // renaming onto it would replace the device, or detach the file a caller holds open.
@@ -97,7 +106,8 @@ bool written_in_place(const std::string& target) {
 }
 
 // check_output_path for `path`, whose file is `target`; `probe`: also create and remove a file in the folder.
-void check_output(const std::string& path, const std::string& target, bool probe) {
+// Returns whether `target` is written in place (written_in_place).
+bool check_output(const std::string& path, const std::string& target, bool probe) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: cannot write: is a directory", path));
   const std::string via = target == path ? "" : fmt::format(" (the target of the link '{}')", path);
@@ -116,9 +126,9 @@ void check_output(const std::string& path, const std::string& target, bool probe
   if (written_in_place(target)) {
     if (fs::exists(target, ec) && ::access(target.c_str(), W_OK) != 0)
       throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
-    return;
+    return true;
   }
-  if (!probe) return;
+  if (!probe) return false;
   // A file created and removed at once: access(W_OK) says yes to root in a folder where no file can be made
   // (/sys), and a run must not find a read-only folder only when it writes its results.
   // a short name of its own, so that a long file name that fits is not refused for the probe's
@@ -131,6 +141,7 @@ void check_output(const std::string& path, const std::string& target, bool probe
   }
   ::close(fd);
   ::unlink(name.c_str());
+  return false;
 }
 
 }  // namespace
@@ -212,8 +223,8 @@ void remove_stale_temporaries(const std::string& target, std::string_view suffix
 
 AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
     : path_(std::move(path)), target_(output_target(path_)) {
-  check_output(path_, target_, /*probe=*/false);  // creating the temporary below is the probe
-  const bool in_place = written_in_place(target_);
+  // creating the temporary below is the probe
+  const bool in_place = check_output(path_, target_, /*probe=*/false);
   write_path_ = target_;
   if (!in_place) {
     remove_stale_temporaries(target_, temp_suffix);
@@ -230,46 +241,35 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
       if (lock_fd_ < 0 && errno != EEXIST) break;
     }
     // bad input (a read-only folder), not a failure of ffmpeg's found only when it writes its first frame
-    if (lock_fd_ < 0) {
-      const int err = errno;
-      throw_cannot_write(fmt::format("{}: cannot write: {}", path_, std::strerror(err)), err);
-    }
+    if (lock_fd_ < 0) throw_cannot_create(path_, errno);
     ::flock(lock_fd_, LOCK_EX | LOCK_NB);
   }
 }
 
 AtomicFile::~AtomicFile() {
   if (append_fd_ >= 0 && append_fd_ != lock_fd_) ::close(append_fd_);
-  if (!committed_ && write_path_ != target_) std::remove(write_path_.c_str());
-  if (lock_fd_ >= 0) ::close(lock_fd_);
+  if (!committed_ && temporary()) std::remove(write_path_.c_str());
+  if (temporary()) ::close(lock_fd_);
 }
 
 void AtomicFile::commit() {
   if (committed_) return;
   committed_ = true;
-  if (append_fd_ >= 0 && append_fd_ != lock_fd_) {  // a device or FIFO appended to
-    const int rc = ::close(append_fd_);
-    const int err = errno;
-    append_fd_ = -1;
-    if (rc != 0) {
-      if (write_path_ != target_) std::remove(write_path_.c_str());
-      throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+  if (!temporary()) {
+    if (append_fd_ >= 0) {  // a device or FIFO appended to
+      const int rc = ::close(append_fd_);
+      append_fd_ = -1;
+      if (rc != 0) throw_io_error(path_, errno);
     }
+    return;
   }
   // A write error that shows only at close (NFS write-back) must stop the rename; closing a duplicate
   // reports it and keeps the lock.
-  if (lock_fd_ >= 0) {
-    const int dup_fd = ::dup(lock_fd_);
-    if (dup_fd < 0 || ::close(dup_fd) != 0) {
-      const int err = errno;
-      std::remove(write_path_.c_str());
-      throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
-    }
-  }
-  if (write_path_ != target_ && std::rename(write_path_.c_str(), target_.c_str()) != 0) {
+  const int dup_fd = ::dup(lock_fd_);
+  if (dup_fd < 0 || ::close(dup_fd) != 0 || std::rename(write_path_.c_str(), target_.c_str()) != 0) {
     const int err = errno;
     std::remove(write_path_.c_str());
-    throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+    throw_io_error(path_, err);
   }
 }
 
@@ -298,33 +298,27 @@ int write_all(int fd, std::string_view content) {
 }
 
 int AtomicFile::start_writing() {
-  if (lock_fd_ >= 0) {  // the temporary, created and locked by the constructor: emptied, if a producer wrote
-    if (::ftruncate(lock_fd_, 0) != 0 || ::lseek(lock_fd_, 0, SEEK_SET) != 0)
-      throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+  if (temporary()) {  // created and locked by the constructor: emptied, if a producer wrote
+    if (::ftruncate(lock_fd_, 0) != 0 || ::lseek(lock_fd_, 0, SEEK_SET) != 0) throw_io_error(path_, errno);
     return lock_fd_;
   }
   const int fd = ::open(write_path_.c_str(), O_WRONLY | O_CLOEXEC | O_CREAT | O_TRUNC, 0644);  // a device or FIFO
-  if (fd < 0) {
-    const int err = errno;
-    throw_cannot_write(fmt::format("{}: cannot write: {}", path_, std::strerror(err)), err);
-  }
+  if (fd < 0) throw_cannot_create(path_, errno);
   return fd;
 }
 
 void AtomicFile::append(std::string_view content) {
   if (append_fd_ < 0) append_fd_ = start_writing();
-  if (const int err = write_all(append_fd_, content); err != 0)
-    throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+  if (const int err = write_all(append_fd_, content); err != 0) throw_io_error(path_, err);
 }
 
 void AtomicFile::write(std::string_view content, bool durable) {
-  const bool temporary = write_path_ != target_;
   const int fd = start_writing();
   int err = write_all(fd, content);
   // fsync on a device or FIFO may fail with EINVAL; only a regular file needs it
-  if (err == 0 && durable && temporary && ::fsync(fd) != 0) err = errno;
-  if (fd != lock_fd_ && ::close(fd) != 0 && err == 0) err = errno;
-  if (err != 0) throw IoError(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+  if (err == 0 && durable && temporary() && ::fsync(fd) != 0) err = errno;
+  if (!temporary() && ::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) throw_io_error(path_, err);
 }
 
 void write_file_atomically(const std::string& path, std::string_view content, bool durable) {
@@ -333,15 +327,13 @@ void write_file_atomically(const std::string& path, std::string_view content, bo
   if (const int std_fd = standard_stream_fd(path); std_fd >= 0) {
     std::cout.flush();
     std::cerr.flush();
-    if (const int err = write_all(std_fd, content); err != 0)
-      throw IoError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+    if (const int err = write_all(std_fd, content); err != 0) throw_io_error(path, err);
     return;
   }
   AtomicFile file(path);
-  const bool temporary = file.write_path() != file.target();
   file.write(content, durable);
   file.commit();
-  if (durable && temporary) {
+  if (durable && file.temporary()) {
     // The rename is durable only once the folder is: rows appended to the new file after a crash that lost
     // the rename would go with it.
     const fs::path folder = fs::path(file.target()).parent_path();

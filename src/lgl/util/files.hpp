@@ -62,6 +62,8 @@ class AtomicFile {
   const std::string& target() const { return target_; }
   /// Where the producer writes: a temporary beside target(), or target() itself for a device or FIFO.
   const std::string& write_path() const { return write_path_; }
+  /// True if written through a temporary beside target() (not in place: a device or FIFO).
+  [[nodiscard]] bool temporary() const { return lock_fd_ >= 0; }
   /// Writes all of `content` to write_path() (`durable`: and fsyncs a temporary). Throws InputError naming
   /// `path` if it cannot be opened, IoError for a failed write (a full disk).
   void write(std::string_view content, bool durable = false);

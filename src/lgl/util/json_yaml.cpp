@@ -47,9 +47,10 @@ void check_yaml_node(const YAML::Node& node, const std::string& source, const st
     for (const auto& kv : node) {
       const YAML::Mark m = kv.first.Mark();
       if (!kv.first.IsScalar())  // `? [a, b] : 1`, `~: 1`, `: 1`: no reader has such keys
-        throw InputError(fmt::format("{}:{}:{}: {}a key must be a name, got {}", source, m.line + 1, m.column + 1,
-                                     path.empty() ? "" : path + ": ",
-                                     kv.first.IsNull() ? "null" : kv.first.IsMap() ? "a mapping" : "a sequence"));
+        throw InputError(fmt::format(
+            "{}:{}:{}: {}", source, m.line + 1, m.column + 1,
+            located(path, fmt::format("a key must be a name, got {}",
+                                      kv.first.IsNull() ? "null" : kv.first.IsMap() ? "a mapping" : "a sequence"))));
       const std::string& key = kv.first.Scalar();
       const std::string here = key_path(path, key);
       if (!keys.insert(key).second)
