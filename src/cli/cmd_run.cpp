@@ -151,7 +151,7 @@ void run(const RunOptions& opt) {
   };
   const agents::EpisodeResult result =
       agents::run_episode(simulator, *agent, opt.seed, hook);
-  agents::print_summary(std::cout, result);
+  agents::print_summary(std::cout, result, /*paper_setting=*/true);  // paper_sim_config above
   if (opt.out.empty()) return;
   // Every file is written under a temporary name first and renamed into place only once all are complete:
   // a failed write leaves none of them (nor the folders this run created).

@@ -74,6 +74,11 @@ lgl::sim::SimConfig make_config(const EnvOptions& o, std::uint64_t seed) {
   return c;
 }
 
+// The paper's experiment as `lgl run` drives it: only then does the summary quote the paper's Table I row.
+bool is_paper_setting(const EnvOptions& o) {
+  return o.env == "paper" && o.config.empty() && !o.duration && !o.traffic;
+}
+
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0) return "--";
   const long t = static_cast<long>(s + 0.5);
@@ -240,7 +245,7 @@ int run(const RunArgs& a) {
   }
   if (a.episodes == 1 && q && !a.quiet) {
     // The same episode through the shared agent runner, printed like `lgl run` prints other agents.
-    lgl::agents::print_summary(std::cout, run_shared_episode(a, config, q));
+    lgl::agents::print_summary(std::cout, run_shared_episode(a, config, q), is_paper_setting(a.env));
   }
   const double n = a.episodes;
   std::cout << fmt::format(

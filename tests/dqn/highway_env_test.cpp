@@ -98,6 +98,16 @@ TEST(LglDqnCli, TrainThenRunPrintsMetricsAndBadInputExitsTwo) {
   EXPECT_NE(out.find("trained 300 steps"), std::string::npos) << out;
   ASSERT_EQ(run_cli("run --agent dqn --model " + model + " --episodes 2 --seed 3 --density 0.5", &out), 0) << out;
   EXPECT_NE(out.find("summary agent=dqn env=paper episodes=2 density=0.5 success_rate="), std::string::npos) << out;
+  // One episode adds `lgl run`'s summary, which quotes the paper's Table I row only in the paper's setting
+  // (it did on highway-v0 too, and with the duration or traffic changed).
+  ASSERT_EQ(run_cli("run --agent dqn --model " + model + " --episodes 1 --seed 3 --density 0.5", &out), 0) << out;
+  EXPECT_NE(out.find("(paper RL, low density: 29.14)"), std::string::npos) << out;
+  for (const char* other : {"--env highway-v0", "--duration 20", "--traffic idm"}) {
+    ASSERT_EQ(run_cli("run --agent dqn --model " + model + " --episodes 1 --seed 3 --density 0.5 " + other, &out), 0)
+        << other << ": " << out;
+    EXPECT_NE(out.find("mean speed"), std::string::npos) << other << ": " << out;
+    EXPECT_EQ(out.find("(paper"), std::string::npos) << other << ": " << out;
+  }
   // Resume to a larger total from the checkpoint.
   ASSERT_EQ(run_cli("train-dqn --steps 400 --quiet --out " + model + " --resume " + model + ".ckpt", &out), 0) << out;
   EXPECT_NE(out.find("trained 400 steps (100 this run)"), std::string::npos) << out;
@@ -107,4 +117,5 @@ TEST(LglDqnCli, TrainThenRunPrintsMetricsAndBadInputExitsTwo) {
   EXPECT_EQ(run_cli("run --agent lattice", &out), 2) << out;
   std::filesystem::remove_all(dir);
 }
+
 #endif

@@ -129,12 +129,12 @@ void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, bool
   }
 }
 
-void print_summary(std::ostream& out, const EpisodeResult& r) {
+void print_summary(std::ostream& out, const EpisodeResult& r, bool paper_setting) {
   const sim::EpisodeMetrics& m = r.metrics;
   const AgentCounters& c = r.counters;
   fmt::print(out, "agent {}  density {}  seed {}  duration {:.1f} s ({} frames)\n", r.agent, r.density, r.seed, m.time,
              m.frames);
-  const PaperFigures* paper = paper_figures(r.agent, r.density);
+  const PaperFigures* paper = paper_setting ? paper_figures(r.agent, r.density) : nullptr;
   fmt::print(out, "mean speed      {:.2f} m/s{}\n", m.mean_speed,
              paper ? fmt::format("   (paper {}, {} density: {})", paper->method, r.density == 1.0 ? "high" : "low",
                                  paper->speed)

@@ -75,8 +75,9 @@ EpisodeResult run_episode(sim::Simulator& simulator, Agent& agent, std::uint64_t
 /// left out, so that the traces of two runs of one episode are equal byte for byte.
 void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, bool with_timing = true);
 
-/// A human-readable summary: mean speed, min TTC, success, lane changes, latency p50/p99, fallbacks. Mean speed
-/// and min TTC stand beside the paper's Table I figures for the agent and density run, where it has them.
-void print_summary(std::ostream& out, const EpisodeResult& result);
+/// A human-readable summary: mean speed, min TTC, success, lane changes, latency p50/p99, fallbacks. With
+/// `paper_setting` (the episode ran in the paper's experiment, agents::paper_sim_config), mean speed and min TTC
+/// stand beside the paper's Table I figures for the agent and density, where it has them.
+void print_summary(std::ostream& out, const EpisodeResult& result, bool paper_setting);
 
 }  // namespace lgl::agents

@@ -104,15 +104,15 @@ namespace {
 // The 1-based line of the '---' that starts the document whose first node is on 0-based line `node_line`: the
 // nearest line above it (or it) that begins with "---" (only comments and blank lines come between).
 int document_start_line(std::string_view text, int node_line) {
-  std::vector<std::string_view> lines;
-  for (std::size_t pos = 0; pos <= text.size();) {
-    const std::size_t end = std::min(text.find('\n', pos), text.size());
-    lines.push_back(text.substr(pos, end - pos));
+  int start = node_line + 1;  // if no line above begins with "---"
+  std::size_t pos = 0;
+  for (int line = 0; line <= node_line && pos <= text.size(); ++line) {
+    if (text.substr(pos).starts_with("---")) start = line + 1;
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) break;
     pos = end + 1;
   }
-  for (int i = std::min<int>(node_line, static_cast<int>(lines.size()) - 1); i >= 0; --i)
-    if (lines[static_cast<std::size_t>(i)].starts_with("---")) return i + 1;
-  return node_line + 1;
+  return start;
 }
 
 }  // namespace
