@@ -41,7 +41,18 @@ add_library(clingo::clingo SHARED IMPORTED)
 set_target_properties(clingo::clingo PROPERTIES IMPORTED_LOCATION "${CLINGO_LIBRARY}"
   INTERFACE_INCLUDE_DIRECTORIES "${CLINGO_INCLUDE_DIR}")
 
+include(GNUInstallDirs)
 add_subdirectory(src)
+# The CMake package of `cmake --install` (docs/library.md).
+include(CMakePackageConfigHelpers)
+set(LGL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/lgl)
+install(EXPORT lglTargets NAMESPACE lgl:: DESTINATION ${LGL_CMAKE_DIR})
+configure_package_config_file(cmake/lglConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/lglConfig.cmake
+                              INSTALL_DESTINATION ${LGL_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lglConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lglConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/lglConfigVersion.cmake
+        DESTINATION ${LGL_CMAKE_DIR})
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lgl)
 if(LGL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

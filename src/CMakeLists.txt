@@ -5,8 +5,13 @@ file(GLOB_RECURSE LGL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lgl/
 list(FILTER LGL_SOURCES EXCLUDE REGEX "/lgl/agents/dqn/")
 add_library(lgl ${LGL_SOURCES})
 add_library(lgl::lgl ALIAS lgl)
-target_include_directories(lgl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(lgl PUBLIC LGL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_include_directories(lgl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# LGL_DATA_DIR: the source tree's data/, for the tests and benchmarks built here; the library itself asks
+# lgl::data_dir(), which also knows the installed copy.
+target_compile_definitions(lgl PUBLIC $<BUILD_INTERFACE:LGL_DATA_DIR="${PROJECT_SOURCE_DIR}/data">)
+set_source_files_properties(lgl/util/data_dir.cpp PROPERTIES COMPILE_DEFINITIONS
+  "LGL_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}/data\";LGL_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/lgl\"")
 target_link_libraries(lgl PUBLIC fmt::fmt nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
                           PRIVATE clingo::clingo PkgConfig::CAIRO)
 # lgl::version_text(): the project version and the commit the build was made from, read on every build
@@ -39,4 +44,14 @@ if(LGL_WITH_TORCH)
     set_target_properties(lgl_dqn_cli PROPERTIES OUTPUT_NAME lgl-dqn)
     target_link_libraries(lgl_dqn_cli PRIVATE lgl_dqn CLI11::CLI11)
   endif()
+endif()
+
+# `cmake --install`: the library with its headers and CMake package (find_package(lgl), target lgl::lgl), the
+# programs and the data files (docs/library.md).
+install(TARGETS lgl EXPORT lglTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY lgl/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lgl
+        FILES_MATCHING PATTERN "*.hpp" PATTERN "dqn" EXCLUDE)  # the DQN's headers need libtorch
+install(TARGETS lgl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET lgl_dqn_cli)
+  install(TARGETS lgl_dqn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})  # lgl runs it from its own folder
 endif()

@@ -22,3 +22,7 @@ endforeach()
 if(LGL_WITH_TORCH)
   add_subdirectory(dqn)
 endif()
+# The installed CMake package, used by a program outside the source tree (examples/custom_planner).
+add_test(NAME Install.AProgramBuildsAgainstTheInstalledPackage
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install_check)

@@ -215,6 +215,50 @@ TEST(Evaluator, TooManyQuantifierBindingsIsAnInputError) {
   }
 }
 
+// F, G and U keep their value per step: evaluated afresh, k nested operators over n steps cost C(k + n, n)
+// evaluations of the innermost (30 F over 12 steps: ~1e10, the command never returned).
+TEST(Evaluator, NestedTemporalOperatorsAreAnsweredWithoutBlowUp) {
+  Builder b(3, {"ego", "c"});
+  for (int i = 0; i < 12; ++i) b.state({1, 1}, {0, 2}).ego(Action::kKeep);
+  b.state({2, 1}, {0, 2});
+  std::string f, g, u;
+  for (int k = 0; k < 40; ++k) {
+    f += "F ";
+    g += "G ";
+    u += "on(ego, 1) U ";
+  }
+  EXPECT_TRUE(eval((f + "on(ego, 2)").c_str(), b.sc));
+  EXPECT_FALSE(eval((f + "false").c_str(), b.sc));
+  EXPECT_FALSE(eval((g + "on(ego, 1)").c_str(), b.sc));
+  EXPECT_TRUE(eval((g + "F on(ego, 2)").c_str(), b.sc));
+  EXPECT_TRUE(eval((u + "on(ego, 2)").c_str(), b.sc));
+  EXPECT_FALSE(eval((u + "on(ego, 0)").c_str(), b.sc));
+  // inside a quantifier the values are kept per binding: exists l: F^40 on(ego, l) is true, forall false
+  EXPECT_TRUE(eval(("exists l: " + f + "on(ego, l)").c_str(), b.sc));
+  EXPECT_FALSE(eval(("forall l: " + f + "on(ego, l)").c_str(), b.sc));
+  EXPECT_TRUE(eval(("forall l: on(ego, l) -> " + g + "F on(ego, l)").c_str(), b.sc, 12));
+}
+
+// left(l1, l2) is l1 + 1 = l2, also for the largest lane number the parser takes (l1 + 1 overflowed an int).
+TEST(Evaluator, LeftOfTheLargestLaneNumber) {
+  Builder b(3, {"ego", "c"});
+  b.state({1, 1}, {0, 2});
+  EXPECT_FALSE(eval("left(2147483647, 0)", b.sc));
+  EXPECT_TRUE(eval("left(1, 2)", b.sc));
+  EXPECT_FALSE(eval("left(2, 3)", b.sc));  // lane 3 is not on the road
+}
+
+// The utilities are ints, bounded one by one; their sum is checked (2200 of 1e6 wrapped to -2094967296).
+TEST(Evaluator, APreferenceSumBeyondAnIntIsAnInputError) {
+  Builder b(3, {"ego", "c"});
+  b.state({1, 1}, {0, 2});
+  std::vector<Preference> prefs;
+  for (int i = 0; i < 2200; ++i) prefs.push_back({1000000, parse_formula("true"), "test"});
+  EXPECT_THROW(preference_utility(prefs, b.sc), lgl::InputError);
+  prefs.resize(2000);
+  EXPECT_EQ(preference_utility(prefs, b.sc), 2000000000);
+}
+
 TEST(Evaluator, IllFormedScenarioIsAnInputError) {
   Scenario sc = overtake(Action::kCutRight, 2);
   sc.actions.pop_back();

@@ -247,7 +247,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"ego <= c1", 1, 1, "'ego' is a car, but '<=' compares distances"},
         BadInput{"exists x: occurs(ego, x) & x = 1", 1, 32, "number '1' compared with variable 'x', which is an action"},
         BadInput{"exists l: on(ego, l) & l = -1", 1, 28, "lane number must be non-negative"},
-        BadInput{"on(ego, 1) & \x01", 1, 14, "unexpected byte 0x01"}),
+        BadInput{"on(ego, 1) & \x01", 1, 14, "unexpected byte 0x01"},
+        // An unbound name beside '=' is read as a car id; the error says so (it blamed the sorts alone).
+        BadInput{"l = 1", 1, 3, "'=' compares a car with a number ('l' is not a bound variable, so it is read as a car id)"},
+        BadInput{"exists x: on(ego, x) & x = l", 1, 24,
+                 "variable 'x' is used as a car here but as a lane at 1:19 ('l' is not a bound variable"},
+        // At most 64 variables in one quantifier (80,000 took 7 s to parse: the duplicate check is quadratic).
+        BadInput{"exists v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, v12, v13, v14, v15, v16, v17, v18, v19, v20, "
+                 "v21, v22, v23, v24, v25, v26, v27, v28, v29, v30, v31, v32, v33, v34, v35, v36, v37, v38, v39, v40, "
+                 "v41, v42, v43, v44, v45, v46, v47, v48, v49, v50, v51, v52, v53, v54, v55, v56, v57, v58, v59, v60, "
+                 "v61, v62, v63, v64, v65: on(v1, 0)",
+                 1, 319, "more than 64 variables in one quantifier"}),
     [](const ::testing::TestParamInfo<BadInput>& info) { return "case" + std::to_string(info.index); });
 
 TEST(Parser, SortErrors) {

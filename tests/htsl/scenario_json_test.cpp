@@ -101,6 +101,10 @@ TEST(ScenarioJson, ErrorsNameTheJsonPath) {
       {[](json& j) { j["states"][0]["colour"] = "red"; }, "states[0].colour: unknown key"},
       {[](json& j) { j.erase("states"); }, "missing field \"states\""},
       {[](json& j) { j["states"] = json::array(); }, "states: expected a non-empty array"},
+      // unsigned numbers past INT64_MAX wrapped: 18446744073709551614 was read as class -2
+      {[](json& j) { j["states"][0]["dist"][0][2] = 18446744073709551614ull; }, "states[0].dist[0][2]: integer out of range"},
+      {[](json& j) { j["lanes"] = 18446744073709551615ull; }, "lanes: integer out of range"},
+      {[](json& j) { j["cars"][1] = "c\n1"; }, "cars[1]: car id \"c\\n1\": control characters are not allowed"},
   };
   for (const Case& c : cases) {
     json j = example();

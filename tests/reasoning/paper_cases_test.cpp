@@ -181,6 +181,55 @@ TEST(Evaluation, RanksByUtilityThenLengthThenIndex) {
   EXPECT_EQ(lgl::evaluation::select_best({}, w), -1);
 }
 
+// Equal utility and length: more progress (the sum of D(ego, c) in S1) goes first, whatever the index.
+TEST(Evaluation, EqualUtilityAndLengthGoToMoreProgress) {
+  std::vector<lgl::reasoning::Candidate> c(2);
+  for (auto& k : c) {
+    k.length = 2;
+    k.u_effi = -2;
+    k.witness.states.resize(3);
+    k.witness.actions.resize(2);
+    k.next.lane = {0, 0};
+    k.next.dist.assign(4, 0);
+  }
+  c[0].next.set_d(0, 1, -1);  // ego behind the car
+  c[1].next.set_d(0, 1, 1);   // ego ahead of it
+  const auto r = lgl::evaluation::rank(c, {1.0, 1.0, 0.0});
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].index, 1u);
+  std::swap(c[0], c[1]);
+  EXPECT_EQ(lgl::evaluation::rank(c, {1.0, 1.0, 0.0})[0].index, 0u);
+}
+
+// With decimal weights, -0.1 * 1 and -0.1 * 4 + 0.1 * 3 are equal but differ in the last bit as sums: the
+// tie goes to the shorter witness as documented (the longer one won on rounding), in the evaluation's
+// ranking and in the reasoner's selection.
+TEST(Evaluation, ATieWithDecimalWeightsGoesToTheShorterWitness) {
+  ASSERT_NE(-0.1 * 1 + 0.1 * 0, -0.1 * 4 + 0.1 * 3);  // what the sums of the parts give
+  EXPECT_EQ(lgl::reasoning::utility_difference(1, 0, 4, 3, 0.1, 0.1), 0.0);
+  EXPECT_GT(lgl::reasoning::utility_difference(1, 1, 4, 3, 0.1, 0.1), 0.0);
+  std::vector<lgl::reasoning::Candidate> c(2);
+  auto set = [&](int i, int len, int up) {
+    c[i].length = len;
+    c[i].u_effi = -len;
+    c[i].u_pref = up;
+    c[i].witness.states.resize(len + 1);
+    c[i].witness.actions.resize(len);
+  };
+  set(0, 4, 3);
+  set(1, 1, 0);
+  EXPECT_EQ(lgl::evaluation::select_best(c, {0.1, 0.1, 0.0}), 1);
+}
+
+// A consistency value that is not a number would break the ranking's order (a NaN went first): an error.
+TEST(Evaluation, ANonFiniteConsistencyIsAnError) {
+  std::vector<lgl::reasoning::Candidate> c(2);
+  const auto nan_for_0 = [](const lgl::reasoning::Candidate&, std::size_t i) -> std::optional<double> {
+    return i == 0 ? std::optional<double>(std::nan("")) : 0.0;
+  };
+  EXPECT_THROW(lgl::evaluation::rank(c, {1.0, 1.0, 1.0}, nan_for_0), std::invalid_argument);
+}
+
 }  // namespace
 
 // Finite-trace ends (LTLf): X is false at the last step, so `G X true` never holds and `F !X true` always

@@ -1,13 +1,17 @@
 #include "lgl/evaluation/evaluator.hpp"
 
-#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace lgl::evaluation {
 
 std::vector<RankedCandidate> rank(const std::vector<reasoning::Candidate>& candidates, const EvaluationParams& params,
                                   const ConsistencyFn& consistency) {
-  std::vector<RankedCandidate> out;
-  out.reserve(candidates.size());
+  std::vector<RankedCandidate> admissible;
+  admissible.reserve(candidates.size());
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     const reasoning::Candidate& c = candidates[i];
     RankedCandidate r;
@@ -17,16 +21,37 @@ std::vector<RankedCandidate> rank(const std::vector<reasoning::Candidate>& candi
     if (consistency) {
       const std::optional<double> u = consistency(c, i);
       if (!u) continue;
+      if (!std::isfinite(*u))  // it would break the ranking's order (a NaN went first)
+        throw std::invalid_argument(fmt::format("evaluation: U_cons of candidate {} is {}, not a finite number", i, *u));
       r.u_cons = *u;
     }
     r.utility = params.w1 * r.u_effi + params.w2 * r.u_pref + params.w3 * r.u_cons;
-    out.push_back(r);
+    admissible.push_back(r);
   }
-  // stable: a full tie keeps the lower index first
-  std::stable_sort(out.begin(), out.end(), [&](const RankedCandidate& a, const RankedCandidate& b) {
-    if (a.utility != b.utility) return a.utility > b.utility;
-    return reasoning::goes_before_in_tie(candidates[a.index], candidates[b.index]);
-  });
+  // U(a) - U(b) from the differences of the parts (U_effi and U_pref are integers, so theirs are exact): 0 on a
+  // tie, which the difference of the rounded sums is not (reasoning::utility_difference), so that rounding
+  // does not decide a tie that the tie-break should.
+  const auto gain = [&](const RankedCandidate& a, const RankedCandidate& b) {
+    return params.w1 * (a.u_effi - b.u_effi) + params.w2 * (a.u_pref - b.u_pref) + params.w3 * (a.u_cons - b.u_cons);
+  };
+  const auto goes_before = [&](const RankedCandidate& a, const RankedCandidate& b) {
+    const double g = gain(a, b);
+    if (g != 0.0) return g > 0.0;
+    if (reasoning::goes_before_in_tie(candidates[a.index], candidates[b.index])) return true;
+    if (reasoning::goes_before_in_tie(candidates[b.index], candidates[a.index])) return false;
+    return a.index < b.index;
+  };
+  // Best first by repeated selection: a comparison of differences need not be transitive within rounding, and
+  // a sort needs it to be (the candidates are tens, not thousands).
+  std::vector<RankedCandidate> out;
+  out.reserve(admissible.size());
+  while (!admissible.empty()) {
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < admissible.size(); ++k)
+      if (goes_before(admissible[k], admissible[best])) best = k;
+    out.push_back(admissible[best]);
+    admissible.erase(admissible.begin() + static_cast<std::ptrdiff_t>(best));
+  }
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lgl/agents/episode.hpp"
+#include "lgl/util/data_dir.hpp"
 
 namespace lgl::experiment {
 
@@ -41,7 +42,7 @@ struct ExperimentConfig {
   /// Preference study: preference sets by name; "none" = no preference (the baseline), any other name
   /// N is the file <preferences_dir>/N.pref (paper: pf1..pf5).
   std::vector<std::string> preferences{"none", "pf1", "pf2", "pf3", "pf4", "pf5"};
-  std::string preferences_dir = LGL_DATA_DIR "/preferences";
+  std::string preferences_dir = data_dir() + "/preferences";
   // DQN rows: the lgl-dqn program is run once per episode (libtorch stays out of lgl).
   std::string dqn_binary;  ///< path of lgl-dqn; empty: lgl-dqn next to the running program
   /// DQN model file; "{density}" is replaced by the density in its shortest round-trip form, with ".0" on an

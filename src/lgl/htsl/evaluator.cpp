@@ -1,8 +1,12 @@
 #include "lgl/htsl/evaluator.hpp"
 
+#include <limits>
+#include <map>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -40,7 +44,7 @@ class Evaluator {
       case Op::kOn: return sc_.states[i].lane[car(f.terms.at(0))] == value(f.terms.at(1));
       case Op::kLeft: {
         const int l1 = value(f.terms.at(0)), l2 = value(f.terms.at(1));
-        return l1 >= 0 && l2 < sc_.num_lanes && l1 + 1 == l2;
+        return l1 >= 0 && l2 < sc_.num_lanes && static_cast<long long>(l1) + 1 == l2;  // l1 may be INT_MAX
       }
       case Op::kOccurs:
         return i < n_ && static_cast<int>(sc_.actions[i][car(f.terms.at(0))]) == value(f.terms.at(1));
@@ -57,20 +61,8 @@ class Evaluator {
       case Op::kIff: return eval(*f.children.at(0), i) == eval(*f.children.at(1), i);
       case Op::kNext: return i < n_ && eval(*f.children.at(0), i + 1);
       case Op::kFinally:
-        for (std::size_t j = i; j <= n_; ++j)
-          if (eval(*f.children.at(0), j)) return true;
-        return false;
       case Op::kGlobally:
-        for (std::size_t j = i; j <= n_; ++j)
-          if (!eval(*f.children.at(0), j)) return false;
-        return true;
-      case Op::kUntil:
-        // Strong until on [i, n]: some j with phi2 at j and phi1 at every k in [i, j).
-        for (std::size_t j = i; j <= n_; ++j) {
-          if (eval(*f.children.at(1), j)) return true;
-          if (!eval(*f.children.at(0), j)) return false;
-        }
-        return false;
+      case Op::kUntil: return temporal(f, i);
       case Op::kForall:
       case Op::kExists: return quantify(f, 0, i);
     }
@@ -78,6 +70,38 @@ class Evaluator {
   }
 
  private:
+  // F, G and U range over the steps i..n. Each value is kept per step and binding of the variables in scope:
+  // evaluated afresh, k nested operators cost C(k + n, n) evaluations of the innermost (30 nested F over 12
+  // steps: ~1e10, a hang), kept they cost k * n^2.
+  bool temporal(const Formula& f, std::size_t i) {
+    std::vector<int> bindings;
+    bindings.reserve(env_.size());
+    for (const auto& binding : env_) bindings.push_back(binding.second);
+    auto key = std::make_tuple(&f, i, std::move(bindings));
+    if (const auto it = temporal_values_.find(key); it != temporal_values_.end()) return it->second;
+    bool value = f.op == Op::kGlobally;
+    for (std::size_t j = i; j <= n_; ++j) {
+      if (f.op == Op::kFinally && eval(*f.children.at(0), j)) {
+        value = true;
+        break;
+      }
+      if (f.op == Op::kGlobally && !eval(*f.children.at(0), j)) {
+        value = false;
+        break;
+      }
+      // Strong until on [i, n]: some j with phi2 at j and phi1 at every k in [i, j).
+      if (f.op == Op::kUntil) {
+        if (eval(*f.children.at(1), j)) {
+          value = true;
+          break;
+        }
+        if (!eval(*f.children.at(0), j)) break;
+      }
+    }
+    temporal_values_.emplace(std::move(key), value);
+    return value;
+  }
+
   // Binds f.vars[k..] in turn; forall = no counterexample, exists = some witness.
   bool quantify(const Formula& f, std::size_t k, std::size_t i) {
     if (k == f.vars.size()) {
@@ -144,6 +168,8 @@ class Evaluator {
   std::size_t n_;
   std::vector<std::pair<const Variable*, int>> env_;
   long long assignments_ = 0;  // bodies of quantifiers evaluated so far in this call
+  // temporal(): (node, step, values of the variables in scope) -> truth
+  std::map<std::tuple<const Formula*, std::size_t, std::vector<int>>, bool> temporal_values_;
 };
 
 }  // namespace
@@ -162,12 +188,14 @@ bool holds(const Formula& f, const Scenario& sc, std::size_t step) {
 }
 
 int preference_utility(const std::vector<Preference>& prefs, const Scenario& sc) {
-  int total = 0;
+  long long total = 0;  // each utility is an int: their sum may not be
   for (const Preference& p : prefs) {
     if (!p.formula) throw lgl::InputError(fmt::format("{}: preference without a formula", p.source));
     if (holds(*p.formula, sc, 0)) total += p.utility;
   }
-  return total;
+  if (total < std::numeric_limits<int>::min() || total > std::numeric_limits<int>::max())
+    throw lgl::InputError(fmt::format("preferences: the utilities earned sum to {}, beyond an int", total));
+  return static_cast<int>(total);
 }
 
 }  // namespace lgl::htsl

@@ -46,11 +46,15 @@ int distance_class(const Car& c1, const Car& c2, const RssParams& p) {
   return -class_ahead(c2, c1, p);
 }
 
+bool has_control_characters(std::string_view id) {
+  return std::any_of(id.begin(), id.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f; });
+}
+
 namespace {
 // A control character (a newline) in an id ended the legend's comment line of --print-program, so the
 // printed program differed from the one solved.
 void check_id_characters(const std::string& id) {
-  if (std::any_of(id.begin(), id.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f; }))
+  if (has_control_characters(id))
     throw std::invalid_argument(fmt::format("car id {:?}: control characters are not allowed", id));
 }
 
@@ -65,6 +69,8 @@ void validate_cars(const std::vector<Car>& cars, int num_lanes) {
           fmt::format("car '{}': lane {} outside 0..{}", c.id, c.lane, num_lanes - 1));
     if (!std::isfinite(c.s) || !std::isfinite(c.v) || !std::isfinite(c.length) || c.length <= 0.0)
       throw std::invalid_argument(fmt::format("car '{}': s, v must be finite and length positive", c.id));
+    if (std::abs(c.v) > kMaxCarSpeed)
+      throw std::invalid_argument(fmt::format("car '{}': |v| = {} m/s is above {} m/s", c.id, std::abs(c.v), kMaxCarSpeed));
     has_ego = has_ego || c.id == kEgo;
   }
   if (!has_ego) throw std::invalid_argument("no car with id 'ego'");

@@ -27,6 +27,9 @@ namespace {
 // parses back.
 constexpr int kMaxDepth = 100;
 constexpr int kMaxNesting = 500;
+// Variables of one quantifier: the duplicate check is quadratic in them (80,000 took 7 s), and the evaluator
+// and the grounding multiply the domains of all of them, so a few are all a formula can use.
+constexpr std::size_t kMaxQuantifiedVariables = 64;
 
 // ---------------------------------------------------------------------------------------------
 // Lexer
@@ -384,6 +387,8 @@ class Parser {
       if (v.kind != Tok::kIdent || is_keyword(v.text) || constant_term(v.text))
         unexpected(v, "a variable name");
       take();
+      if (scope_.size() - scope_mark >= kMaxQuantifiedVariables)
+        fail(v, fmt::format("more than {} variables in one quantifier", kMaxQuantifiedVariables));
       for (std::size_t k = scope_mark; k < scope_.size(); ++k)
         if (vars_[scope_[k]].name == v.text)
           fail(v, fmt::format("variable '{}' is bound twice in one quantifier", v.text));
@@ -566,14 +571,23 @@ class Parser {
     }
   }
 
+  // For an error that an unbound identifier caused: it was read as a car id, which the user rarely meant.
+  static std::string unbound_note(std::string_view id) {
+    return id.empty() ? "" : fmt::format(" ('{}' is not a bound variable, so it is read as a car id)", id);
+  }
+
   void resolve_equality(const RawTerm& a, const RawTerm& b, const Token& op_tok, Formula* node) {
     const RawTerm* side[2] = {&a, &b};
     // The sort fixed by a constant side, if any.
     std::optional<Sort> known;
+    std::string_view unbound_id;  // the side that fixed it is an unbound identifier
+    for (const RawTerm* r : side)
+      if (r->unbound) unbound_id = r->tok.text;
     for (const RawTerm* r : side) {
       if (!r->constant) continue;
       if (known && *known != r->constant->sort)
-        fail(op_tok, fmt::format("'{}' compares {} with {}", op_tok.text, a_sort(*known), a_sort(r->constant->sort)));
+        fail(op_tok, fmt::format("'{}' compares {} with {}{}", op_tok.text, a_sort(*known), a_sort(r->constant->sort),
+                                 unbound_note(unbound_id)));
       known = r->constant->sort;
     }
     if (a.number && b.number)
@@ -581,7 +595,7 @@ class Parser {
                                op_tok.text, b.tok.text));
     if (known && (a.number || b.number)) {
       if (*known != Sort::kLane)
-        fail(op_tok, fmt::format("'{}' compares {} with a number", op_tok.text, a_sort(*known)));
+        fail(op_tok, fmt::format("'{}' compares {} with a number{}", op_tok.text, a_sort(*known), unbound_note(unbound_id)));
     }
     for (std::size_t k = 0; k < 2; ++k) {
       const RawTerm& r = *side[k];
@@ -591,7 +605,8 @@ class Parser {
       } else if (r.var) {
         term = Term{Term::Kind::kVariable, Sort::kCar, std::string(r.tok.text), 0};
         term_fixups_.push_back(TermFixup{node, k, *r.var});
-        if (known) constraints_.push_back(Constraint{Constraint::kSort, *r.var, -1, *known, r.tok.line, r.tok.col});
+        if (known)
+          constraints_.push_back(Constraint{Constraint::kSort, *r.var, -1, *known, r.tok.line, r.tok.col, unbound_id});
       } else {  // a number: lane or distance, decided by the other side
         if (known) {  // only a lane constant can be the other side here
           if (r.tok.value < 0) fail(r.tok, fmt::format("lane number must be non-negative, got '{}'", r.tok.text));
@@ -624,17 +639,19 @@ class Parser {
     struct ClassSort {
       std::optional<Sort> sort;
       int line = 0, col = 0;
+      std::string_view unbound_id = {};
     };
     std::vector<ClassSort> cls(n);
     for (const Constraint& c : constraints_) {
       if (c.kind == Constraint::kSort) {
         ClassSort& s = cls[find(c.a)];
         if (!s.sort) {
-          s = ClassSort{c.sort, c.line, c.col};
+          s = ClassSort{c.sort, c.line, c.col, c.unbound_id};
         } else if (*s.sort != c.sort) {
           fail_at(c.line, c.col,
-                  fmt::format("variable '{}' is used as {} here but as {} at {}:{}", vars_[c.a].name, a_sort(c.sort),
-                              a_sort(*s.sort), s.line, s.col));
+                  fmt::format("variable '{}' is used as {} here but as {} at {}:{}{}", vars_[c.a].name, a_sort(c.sort),
+                              a_sort(*s.sort), s.line, s.col,
+                              unbound_note(c.unbound_id.empty() ? s.unbound_id : c.unbound_id)));
         }
       } else {
         const int ra = find(c.a), rb = find(c.b);
@@ -686,6 +703,7 @@ class Parser {
     int a, b;
     Sort sort;
     int line, col;
+    std::string_view unbound_id = {};  // the sort comes from this identifier, unbound and so read as a car id
   };
   struct TermFixup {
     Formula* node;

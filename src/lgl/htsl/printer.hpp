@@ -1,4 +1,4 @@
-// HTSL AST -> text with minimal parentheses; the output parses back to an equal AST.
+// HTSL AST -> text with minimal parentheses; a parsed formula's text parses back to an equal AST.
 #pragma once
 
 #include <string>
@@ -8,7 +8,8 @@
 namespace lgl::htsl {
 
 /// The formula in the text syntax of docs/htsl.md, with only the parentheses that precedence,
-/// associativity and quantifier scope need. parse_formula(to_string(f)) is equal(.., f).
+/// associativity and quantifier scope need. For every f that parse_formula returns, parse_formula(to_string(f))
+/// is equal(.., f) (an AST the parser cannot produce, such as `1 = 1`, may print as text it refuses).
 std::string to_string(const Formula& f);
 
 /// "u : formula".

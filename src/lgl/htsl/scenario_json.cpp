@@ -25,6 +25,9 @@ const char* type_name(const json& j) { return j.type_name(); }
 
 int get_int(const json& j, const std::string& path) {
   if (!j.is_number_integer()) fail(path, fmt::format("expected an integer, got {}", type_name(j)));
+  // An unsigned number past INT64_MAX read as long long wraps (18446744073709551614 became -2).
+  if (j.is_number_unsigned() && j.get<unsigned long long>() > static_cast<unsigned long long>(INT32_MAX))
+    fail(path, "integer out of range");
   const auto v = j.get<long long>();
   if (v < INT32_MIN || v > INT32_MAX) fail(path, "integer out of range");
   return static_cast<int>(v);
@@ -65,6 +68,7 @@ Scenario scenario_from_json(const json& j) {
     const std::string path = fmt::format("cars[{}]", i);
     const std::string& id = get_string(cars[i], path);
     if (id.empty()) fail(path, "empty car id");
+    if (has_control_characters(id)) fail(path, fmt::format("car id {:?}: control characters are not allowed", id));
     if (!seen.insert(id).second) fail(path, fmt::format("duplicate car '{}'", id));
     sc.cars.push_back(id);
   }

@@ -39,6 +39,12 @@ int progress(const htsl::LogicalState& s1) {
   return sum;
 }
 
+double utility_difference(int n_a, int p_a, int n_b, int p_b, double w1, double w2) {
+  // The integer differences are exact, each product is rounded once: equal utilities give products that are
+  // each other's negation, so the sum is exactly 0.
+  return w1 * (static_cast<double>(n_b) - n_a) + w2 * (static_cast<double>(p_a) - p_b);
+}
+
 bool goes_before_in_tie(const Candidate& a, const Candidate& b) {
   if (a.witness.length() != b.witness.length()) return a.witness.length() < b.witness.length();
   return progress(a.next) > progress(b.next);
@@ -419,6 +425,10 @@ struct Collector {
   double utility(int length, int u_pref) const {
     return params->w1 * -static_cast<double>(length) + params->w2 * static_cast<double>(u_pref);
   }
+  // U(length, u_pref) - U(c's witness), exactly 0 on a tie (utility_difference).
+  double gain_over(int length, int u_pref, const Candidate& c) const {
+    return utility_difference(length, u_pref, static_cast<int>(c.witness.length()), c.u_pref, params->w1, params->w2);
+  }
 
   void add(const Clingo::Model& m) {
     ++models;
@@ -445,7 +455,8 @@ struct Collector {
     } else {
       Candidate& c = candidates[it->second];
       c.length = std::min(c.length, length);
-      if (u > c.utility || (u == c.utility && static_cast<std::size_t>(length) < c.witness.length())) {
+      const double gain = gain_over(length, dec.u_pref, c);
+      if (gain > 0.0 || (gain == 0.0 && static_cast<std::size_t>(length) < c.witness.length())) {
         c.u_effi = -static_cast<double>(length);
         c.u_pref = dec.u_pref;
         c.utility = u;
@@ -474,8 +485,8 @@ struct Collector {
     const int wl = static_cast<int>(c.witness.length());
     int upto = 0;
     for (const Shape::Level& lv : sh.ok) {
-      const double u = utility(lv.length, lv.pref);
-      if (u > c.utility || (u == c.utility && lv.length < wl) || lv.length < c.length) {
+      const double gain = gain_over(lv.length, lv.pref, c);
+      if (gain > 0.0 || (gain == 0.0 && lv.length < wl) || lv.length < c.length) {
         clause.push_back(lv.lit);
         upto = std::max(upto, lv.length);
       }
@@ -494,12 +505,19 @@ void take_pending_interrupt(Shape& sh) {
   sh.ctl->solve(Clingo::LiteralSpan{contradiction.data(), contradiction.size()}).get();
 }
 
-int select_best(const std::vector<Candidate>& cands) {
+int select_best(const std::vector<Candidate>& cands, const ReasoningParams& params) {
   int best = -1;
-  for (std::size_t i = 0; i < cands.size(); ++i)
-    if (best < 0 || cands[i].utility > cands[best].utility ||
-        (cands[i].utility == cands[best].utility && goes_before_in_tie(cands[i], cands[best])))
-      best = static_cast<int>(i);
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    if (best < 0) {
+      best = 0;
+      continue;
+    }
+    const Candidate& a = cands[i];
+    const Candidate& b = cands[static_cast<std::size_t>(best)];
+    const double gain = utility_difference(static_cast<int>(a.witness.length()), a.u_pref,
+                                           static_cast<int>(b.witness.length()), b.u_pref, params.w1, params.w2);
+    if (gain > 0.0 || (gain == 0.0 && goes_before_in_tie(a, b))) best = static_cast<int>(i);
+  }
   return best;
 }
 
@@ -721,7 +739,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     }
   }
   res.stats.one_step_ms = one_step.solve_ms;
-  res.selected = select_best(res.candidates);
+  res.selected = select_best(res.candidates, params_);
   if (res.status != ReasoningStatus::kTimeout) {
     if (sh.result_order.size() >= kResultCacheSize) {
       sh.results.erase(sh.result_order.front());

@@ -94,6 +94,12 @@ struct ReasoningResult {
 /// ahead.
 int progress(const htsl::LogicalState& s1);
 
+/// U(a) - U(b) for U = w1 * U_effi + w2 * U_pref (lengths n and preference utilities p, integers), computed
+/// as w1 * (n_b - n_a) + w2 * (p_a - p_b): exactly 0 when the two utilities are equal, which U(a) - U(b) of the
+/// rounded sums is not (w1 = w2 = 0.1: -0.1 against -0.4 + 0.3 differ in the last bit, and the longer
+/// witness won the tie).
+double utility_difference(int n_a, int p_a, int n_b, int p_b, double w1, double w2);
+
 /// The tie-break between candidates of equal utility, shared by the reasoner's `selected` and the
 /// evaluation layer's ranking: true if `a` goes before `b` (shorter witness, then more progress); false
 /// for a full tie (then the lower index wins).
