@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <numeric>
 #include <random>
 
 #include "lgl/htsl/evaluator.hpp"
@@ -42,9 +43,7 @@ oracle::Problem random_problem(std::mt19937_64& rng, const Config& cfg) {
 
 // Runs one instance; returns the number of candidates checked. `early_stops` (optional) counts the calls
 // whose goal search stopped early (stats.early_stop).
-std::size_t run_instance(std::uint64_t seed, const Config& cfg, int* early_stops = nullptr) {
-  std::mt19937_64 rng(seed);
-  const oracle::Problem p = random_problem(rng, cfg);
+std::size_t check_instance(std::uint64_t seed, const Config& cfg, const oracle::Problem& p, int* early_stops = nullptr) {
   lgl::reasoning::ReasoningParams params;
   params.horizon = p.horizon;
   params.time_budget = 0.0;  // no budget: exact answers
@@ -59,6 +58,11 @@ std::size_t run_instance(std::uint64_t seed, const Config& cfg, int* early_stops
   testutil::expect_matches_oracle(p, res, params.w1, params.w2);
   if (early_stops != nullptr && res.stats.early_stop) ++*early_stops;
   return res.candidates.size();
+}
+
+std::size_t run_instance(std::uint64_t seed, const Config& cfg, int* early_stops = nullptr) {
+  std::mt19937_64 rng(seed);
+  return check_instance(seed, cfg, random_problem(rng, cfg), early_stops);
 }
 
 // 6 configurations (no preference, Pf1..Pf5) x 60 seeds = 360 instances; w2 alternates 1 and 3 so that
@@ -77,6 +81,53 @@ TEST_P(Differential, MatchesOracle) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PrefNoneAndPf1to5, Differential, ::testing::Values(0, 1, 2, 3, 4, 5));
+
+// Two other cars with predicted actions, so that pairs in which both cars move (the both-moving rules) meet the
+// oracle, with predictions from empty to past H (review 20: forbidding two cars to move the same way passed
+// every other differential test). 40 instances each without preference and with Pf5.
+class DifferentialTwoMovers : public ::testing::TestWithParam<int> {};
+
+TEST_P(DifferentialTwoMovers, MatchesOracle) {
+  const int pref = GetParam();
+  std::size_t total = 0;
+  int both_move = 0;
+  for (int i = 0; i < 40; ++i) {
+    const std::uint64_t seed = 7000003ULL * (pref + 1) + static_cast<std::uint64_t>(i);
+    std::mt19937_64 rng(seed);
+    const Config cfg{pref, 1.0};
+    oracle::Problem p = random_problem(rng, cfg);
+    // at most 3 other cars and H <= 5: with two movers the oracle's successors multiply over the varying pairs
+    p.s0 = testutil::random_snapshot(rng, 3);
+    p.horizon = std::min(p.horizon, 5);
+    p.pred.clear();
+    const int others = static_cast<int>(p.s0.cars.size()) - 1;
+    if (others < 2) continue;
+    std::vector<int> cars(static_cast<std::size_t>(others));
+    std::iota(cars.begin(), cars.end(), 1);
+    std::shuffle(cars.begin(), cars.end(), rng);
+    int movers = 0;
+    for (int k = 0; k < 2; ++k) {
+      const int len = std::uniform_int_distribution<int>(0, p.horizon + 2)(rng);
+      std::vector<Action> acts;
+      bool moves = false;
+      for (int t = 0; t < len; ++t) {
+        // mostly inc_dist / dec_dist, the actions that make a car's pairs vary
+        const int a = std::uniform_int_distribution<int>(0, 6)(rng);
+        acts.push_back(a <= 1 ? Action::kIncDist : a <= 3 ? Action::kDecDist : lgl::htsl::kAllActions[a - 4]);
+        moves = moves || (t < p.horizon && (acts.back() == Action::kIncDist || acts.back() == Action::kDecDist));
+      }
+      movers += moves;
+      p.pred[p.s0.cars[static_cast<std::size_t>(cars[static_cast<std::size_t>(k)])]] = acts;
+    }
+    both_move += movers == 2;
+    total += check_instance(seed, cfg, p);
+    if (HasFailure()) break;
+  }
+  EXPECT_GT(both_move, 10);  // the case under test occurs
+  EXPECT_GT(total, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(PrefNoneAndPf5, DifferentialTwoMovers, ::testing::Values(0, 5));
 
 // The temporal operators and atoms the paper's preferences do not use (X, U, occurs, G over occurs, a
 // distance between two other cars, forall over G), each as a preference, 40 instances apiece.

@@ -126,7 +126,7 @@ class Grounder {
         return st_.make({GNode::kDist, i, j, d});
       }
       case Op::kOn: return st_.make({GNode::kOn, tv(0), tv(1)});
-      case Op::kLeft: return b(tv(0) + 1 == tv(1));
+      case Op::kLeft: return b(tv(0) >= 0 && tv(1) < sc_.num_lanes && tv(0) + 1 == tv(1));  // both lanes exist
       case Op::kOccurs: return st_.make({GNode::kOcc, tv(0), tv(1)});
       case Op::kEq: return b(tv(0) == tv(1));
       case Op::kNeq: return b(tv(0) != tv(1));

@@ -116,7 +116,32 @@ TEST(PaperCases, FallbackWhenGoalUnreachable) {
   for (const auto& c : r.candidates) EXPECT_EQ(c.length, 1);
 }
 
-TEST(PaperCases, TimeoutWithTinyBudget) {
+// A prediction's steps past H play no part: they are not compiled (300,000 took 8 s), and a dec_dist past H
+// does not make the car's pairs vary; the answer is that of the prediction cut at H.
+TEST(PaperCases, PredictionStepsPastTheHorizonAreLeftOut) {
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = snapshot(3, {{"ego", 1}, {"f", 1}}, {{0, 1, -2}});
+  p.predictions["f"] = std::vector<Action>(6, Action::kKeep);
+  lgl::reasoning::Reasoner r({6, 0.0, 1.0, 1.0, 0.0});
+  const auto cut = r.solve(p);
+  p.predictions["f"].resize(100000, Action::kDecDist);
+  const std::string program = r.program_text(p);
+  EXPECT_NE(program.find("pred(1,keep,5)."), std::string::npos);
+  EXPECT_EQ(program.find("pred(1,dec_dist,6)."), std::string::npos);
+  EXPECT_EQ(program.find("gp(0,1)"), std::string::npos);  // f's pairs stay as if it never moves
+  const auto past = lgl::reasoning::Reasoner({6, 0.0, 1.0, 1.0, 0.0}).solve(p);
+  ASSERT_EQ(past.status, cut.status);
+  ASSERT_EQ(past.candidates.size(), cut.candidates.size());
+  for (std::size_t i = 0; i < cut.candidates.size(); ++i) {
+    EXPECT_EQ(past.candidates[i].action, cut.candidates[i].action);
+    EXPECT_EQ(past.candidates[i].next.dist, cut.candidates[i].next.dist);
+    EXPECT_EQ(past.candidates[i].length, cut.candidates[i].length);
+  }
+}
+
+// A budget spent before the first solve: timeout without running clingo (ReasonerReuse.InterruptedCalls* and
+// LateWatchdogInterrupt* stop solves under way).
+TEST(PaperCases, TimeoutWithABudgetSpentBeforeSolving) {
   lgl::reasoning::ReasoningProblem p;
   p.snapshot = snapshot(3, {{"ego", 1}, {"f", 1}}, {{0, 1, -2}});
   lgl::reasoning::ReasoningParams params;
@@ -124,6 +149,8 @@ TEST(PaperCases, TimeoutWithTinyBudget) {
   lgl::reasoning::Reasoner r(params);
   const auto res = r.solve(p);
   EXPECT_EQ(res.status, ReasoningStatus::kTimeout);
+  EXPECT_EQ(res.stats.solves, 0);
+  EXPECT_TRUE(res.candidates.empty());
   // The same reasoner with a budget again solves the whole problem.
   params.time_budget = 0.0;
   r.set_params(params);
@@ -138,6 +165,25 @@ TEST(PaperCases, BadProblemsAreInputErrors) {
   EXPECT_THROW(r.solve(p), lgl::InputError);
   p.goal = lgl::htsl::parse_formula("F on(nobody, 0)");
   EXPECT_THROW(r.solve(p), lgl::InputError);
+  // A lane the road lacks: a typo the answer would hide (a silent fallback, a preference never earned).
+  p.goal = lgl::htsl::parse_formula("F on(ego, 7)");
+  EXPECT_THROW(r.solve(p), lgl::InputError);
+  p.goal = nullptr;
+  p.preferences = lgl::htsl::parse_preferences("5 : F left(2, 3)", "test");
+  EXPECT_THROW(r.solve(p), lgl::InputError);
+  // 12 preferences of utilities 1, 2, .., 2048 have 4096 levels: their grounding took 50 s.
+  p.preferences.clear();
+  for (int i = 0; i < 12; ++i)
+    p.preferences.push_back({1 << i, lgl::htsl::parse_formula("F on(ego, " + std::to_string(i % 3) + ")"), "test"});
+  try {
+    r.solve(p);
+    FAIL() << "no error";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 1000 distinct sums"), std::string::npos) << e.what();
+  }
+  p.preferences.resize(9);  // 512 levels: answered
+  EXPECT_EQ(r.solve(p).status, ReasoningStatus::kGoal);
+  p.preferences.clear();
   p.goal = nullptr;
   p.predictions["ego"] = {Action::kKeep};
   EXPECT_THROW(r.solve(p), lgl::InputError);
@@ -208,6 +254,11 @@ TEST(Evaluation, ATieWithDecimalWeightsGoesToTheShorterWitness) {
   ASSERT_NE(-0.1 * 1 + 0.1 * 0, -0.1 * 4 + 0.1 * 3);  // what the sums of the parts give
   EXPECT_EQ(lgl::reasoning::utility_difference(1, 0, 4, 3, 0.1, 0.1), 0.0);
   EXPECT_GT(lgl::reasoning::utility_difference(1, 1, 4, 3, 0.1, 0.1), 0.0);
+  // w1 != w2: 0.3 * 1 and 0.1 * 3 differ in the last bit (the difference of the parts alone did not tie them)
+  ASSERT_NE(0.3 * 1, 0.1 * 3);
+  EXPECT_EQ(lgl::reasoning::utility_difference(2, 0, 3, 3, 0.3, 0.1), 0.0);
+  EXPECT_EQ(lgl::reasoning::utility_difference(3, 3, 2, 0, 0.3, 0.1), 0.0);
+  EXPECT_LT(lgl::reasoning::utility_difference(3, 2, 2, 0, 0.3, 0.1), 0.0);
   std::vector<lgl::reasoning::Candidate> c(2);
   auto set = [&](int i, int len, int up) {
     c[i].length = len;
@@ -219,6 +270,34 @@ TEST(Evaluation, ATieWithDecimalWeightsGoesToTheShorterWitness) {
   set(0, 4, 3);
   set(1, 1, 0);
   EXPECT_EQ(lgl::evaluation::select_best(c, {0.1, 0.1, 0.0}), 1);
+  set(0, 3, 3);
+  set(1, 2, 0);
+  EXPECT_EQ(lgl::evaluation::select_best(c, {0.3, 0.1, 0.0}), 1);
+}
+
+// The reasoner keeps, per class, the shorter of two equally good witnesses also with w1 != w2: ego alone,
+// goal on lane 0 two cuts away; `3 : X X X true` earns 3 for a length of 3 or more, and at w1 = 0.3, w2 = 0.1
+// the lengths 2 (U = -0.6) and 3 (U = -0.9 + 0.3) tie. The longer one was kept on the last bit.
+TEST(PaperCases, TiedWitnessesWithUnequalWeightsKeepTheShorter) {
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = snapshot(3, {{"ego", 2}}, {});
+  p.goal = lgl::htsl::parse_formula("F on(ego, 0)");
+  p.preferences = lgl::htsl::parse_preferences("3 : X X X true", "test");
+  for (const auto& [w1, w2] : {std::pair{0.3, 0.1}, std::pair{3.0, 1.0}}) {
+    SCOPED_TRACE(w1);
+    lgl::reasoning::Reasoner r({4, 0.0, w1, w2, 0.0});
+    const auto res = r.solve(p);
+    ASSERT_EQ(res.status, ReasoningStatus::kGoal);
+    bool seen = false;
+    for (const auto& c : res.candidates)
+      if (c.action == Action::kCutLeft) {
+        seen = true;
+        EXPECT_EQ(c.length, 2);
+        EXPECT_EQ(c.witness.length(), 2u);
+        EXPECT_EQ(c.u_pref, 0);
+      }
+    EXPECT_TRUE(seen);
+  }
 }
 
 // A consistency value that is not a number would break the ranking's order (a NaN went first): an error.

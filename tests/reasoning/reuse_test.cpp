@@ -418,6 +418,7 @@ TEST(ReasonerReuse, CacheHitWithRenamedCarsNamesTheNewCars) {
   const ReasoningResult a = solve_with(r, in);
   ASSERT_FALSE(a.candidates.empty());
   const ReasoningResult b = solve_with(r, renamed);
+  EXPECT_TRUE(b.stats.cache_hit);  // the path under test: the snapshot's classes are the same
   expect_matches_oracle(renamed, b);  // checks witness.cars == renamed ids
   expect_same_answer(b, solve_fresh(renamed));
 }

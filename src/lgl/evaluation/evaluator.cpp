@@ -28,11 +28,11 @@ std::vector<RankedCandidate> rank(const std::vector<reasoning::Candidate>& candi
     r.utility = params.w1 * r.u_effi + params.w2 * r.u_pref + params.w3 * r.u_cons;
     admissible.push_back(r);
   }
-  // U(a) - U(b) from the differences of the parts (U_effi and U_pref are integers, so theirs are exact): 0 on a
-  // tie, which the difference of the rounded sums is not (reasoning::utility_difference), so that rounding
-  // does not decide a tie that the tie-break should.
+  // U(a) - U(b) from the weighted differences of the parts, 0 on a tie within rounding (reasoning::utility_gain),
+  // so that rounding does not decide a tie that the tie-break should.
   const auto gain = [&](const RankedCandidate& a, const RankedCandidate& b) {
-    return params.w1 * (a.u_effi - b.u_effi) + params.w2 * (a.u_pref - b.u_pref) + params.w3 * (a.u_cons - b.u_cons);
+    return reasoning::utility_gain(params.w1 * (a.u_effi - b.u_effi), params.w2 * (a.u_pref - b.u_pref),
+                                   params.w3 * (a.u_cons - b.u_cons));
   };
   const auto goes_before = [&](const RankedCandidate& a, const RankedCandidate& b) {
     const double g = gain(a, b);

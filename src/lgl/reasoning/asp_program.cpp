@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <span>
 
 #include <fmt/format.h>
 
@@ -154,7 +155,7 @@ chg(J,t) :- gp(I,J), mv(J,t-1), d(I,J,D,t-1), not d(I,J,D,t).
 // The reasoner prunes with clauses over ok/2 (see reasoner.cpp).
 constexpr const char* kCheckRules = R"(% ---- preference utility of the scenario
 pu(V) :- V = #sum { U,K : psat(K), putil(K,U) }.
-:- pu(V1), pu(V2), V1 < V2.  % redundant, as above
+:- 2 #count { V : pu(V) }.  % redundant, as above (pairs of levels grounded quadratically in their number)
 ok(N,V) :- end(N), pu(V).
 )";
 
@@ -415,7 +416,8 @@ class Compiler {
       case Op::kLeft: {
         const std::string a = term(f.terms.at(0), env, Sort::kLane, free);
         const std::string b = term(f.terms.at(1), env, Sort::kLane, free);
-        return inline_node(free, {fmt::format("{}+1 == {}", a, b)}, fmt::format("{}+1 != {}", a, b));
+        // both lanes on the road (the HTSL evaluator's rule): lane(b), and a = b - 1 >= 0 as lanes are >= 0
+        return inline_node(free, {fmt::format("{}+1 == {}", a, b), fmt::format("lane({})", b)});
       }
       case Op::kEq: case Op::kNeq: case Op::kLe: case Op::kLt: case Op::kGe: case Op::kGt: {
         Sort s = Sort::kDist;
@@ -545,12 +547,16 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   // Cars whose distances may change: the ego and other cars with a predicted inc_dist/dec_dist. A pair
   // of two others cars that never do either keeps its class, so it is a time-free sd/3 instead of
   // per-step atoms and rules.
+  // A prediction's steps past the horizon play no part (300,000 of them took 8 s to compile).
+  const auto within_horizon = [&](const std::vector<htsl::Action>& acts) {
+    return std::span(acts).first(std::min(acts.size(), static_cast<std::size_t>(horizon)));
+  };
   p.moves.assign(n, 0);
   p.moves[0] = 1;
   for (const auto& [car, acts] : problem.predictions) {
     const auto idx = sc.car_index(car);
     if (!idx) throw InputError(fmt::format("prediction: unknown car '{}'", car));
-    for (htsl::Action a : acts)
+    for (htsl::Action a : within_horizon(acts))
       if (a == htsl::Action::kIncDist || a == htsl::Action::kDecDist) p.moves[*idx] = 1;
   }
   p.lane_moves.assign(n, 0);
@@ -559,7 +565,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   for (const auto& [car, acts] : problem.predictions) {
     const std::size_t idx = *sc.car_index(car);
     p.acts[idx] = 1;
-    for (htsl::Action a : acts)
+    for (htsl::Action a : within_horizon(acts))
       if (a == htsl::Action::kCutLeft || a == htsl::Action::kCutRight) p.lane_moves[idx] = 1;
   }
   for (std::size_t i = 1; i < n; ++i)
@@ -580,8 +586,9 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   b += "\n";
   for (const auto& [car, acts] : problem.predictions) {
     const auto idx = sc.car_index(car);
-    for (std::size_t t = 0; t < acts.size(); ++t)
-      b += fmt::format("pred({},{},{}). haspred({},{}). ", *idx, htsl::to_string(acts[t]), t, *idx, t);
+    const auto steps = within_horizon(acts);
+    for (std::size_t t = 0; t < steps.size(); ++t)
+      b += fmt::format("pred({},{},{}). haspred({},{}). ", *idx, htsl::to_string(steps[t]), t, *idx, t);
     b += "\n";
   }
   b += kBaseRules;

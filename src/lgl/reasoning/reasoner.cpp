@@ -4,6 +4,7 @@
 #include <array>
 #include <condition_variable>
 #include <deque>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -39,10 +40,14 @@ int progress(const htsl::LogicalState& s1) {
   return sum;
 }
 
+double utility_gain(double effi_part, double pref_part, double cons_part) {
+  const double sum = effi_part + pref_part + cons_part;
+  const double scale = std::max({std::abs(effi_part), std::abs(pref_part), std::abs(cons_part)});
+  return std::abs(sum) <= 8.0 * std::numeric_limits<double>::epsilon() * scale ? 0.0 : sum;
+}
+
 double utility_difference(int n_a, int p_a, int n_b, int p_b, double w1, double w2) {
-  // The integer differences are exact, each product is rounded once: equal utilities give products that are
-  // each other's negation, so the sum is exactly 0.
-  return w1 * (static_cast<double>(n_b) - n_a) + w2 * (static_cast<double>(p_a) - p_b);
+  return utility_gain(w1 * (static_cast<double>(n_b) - n_a), w2 * (static_cast<double>(p_a) - p_b));
 }
 
 bool goes_before_in_tie(const Candidate& a, const Candidate& b) {
@@ -67,6 +72,10 @@ void check_constants(const htsl::Formula& f, const htsl::Scenario& sc, const std
       throw InputError(fmt::format("{}: unknown or unselected car '{}'", where, t.name));
     if (t.kind == htsl::Term::Kind::kAction && !htsl::parse_action(t.name))
       throw InputError(fmt::format("{}: unknown action '{}'", where, t.name));
+    // A lane the road lacks matches no car (htsl), but here it is a typo answered with a plausible result
+    // (`F on(ego, 7)` on 3 lanes: a silent fallback), as a predicted cut off the road.
+    if (t.kind == htsl::Term::Kind::kLane && t.value >= sc.num_lanes)
+      throw InputError(fmt::format("{}: lane {} is not on the road (lanes 0..{})", where, t.value, sc.num_lanes - 1));
   }
   for (const auto& c : f.children) {
     if (!c) throw InputError(fmt::format("{}: malformed formula (null child)", where));
@@ -94,6 +103,17 @@ void validate_preferences(const std::vector<htsl::Preference>& preferences) {
   if (magnitude > kMaxUtilityMagnitude)
     throw InputError(fmt::format("preferences: the utilities' magnitudes add up to {}, more than {}", magnitude,
                                  kMaxUtilityMagnitude));
+  std::set<long long> sums{0};  // of every subset of the preferences seen so far
+  for (const htsl::Preference& p : preferences) {
+    if (p.utility == 0) continue;
+    std::vector<long long> more;
+    for (long long s : sums) more.push_back(s + p.utility);
+    sums.insert(more.begin(), more.end());
+    if (sums.size() > kMaxPreferenceLevels)
+      throw InputError(fmt::format("preferences: their utilities have more than {} distinct sums (each is a level the "
+                                   "solver tells apart); use fewer preferences or fewer distinct utilities",
+                                   kMaxPreferenceLevels));
+  }
 }
 
 void validate(const ReasoningProblem& problem) {
@@ -553,7 +573,9 @@ std::string compile_inputs(const ReasoningProblem& problem, const htsl::Formula&
   }
   for (const auto& [car, acts] : problem.predictions) {
     key += " pred " + index_of(car);  // a prediction for an unknown car fails in compile_program
-    for (htsl::Action a : acts) key += fmt::format(" {}", htsl::to_string(a));
+    // as compile_program: the steps past the horizon play no part
+    for (std::size_t t = 0; t < acts.size() && t < static_cast<std::size_t>(horizon); ++t)
+      key += fmt::format(" {}", htsl::to_string(acts[t]));
   }
   for (const std::string& id : named) key += fmt::format(" {}:{}={}", id.size(), id, index_of(id));
   return key;

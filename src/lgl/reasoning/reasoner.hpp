@@ -94,10 +94,13 @@ struct ReasoningResult {
 /// ahead.
 int progress(const htsl::LogicalState& s1);
 
-/// U(a) - U(b) for U = w1 * U_effi + w2 * U_pref (lengths n and preference utilities p, integers), computed
-/// as w1 * (n_b - n_a) + w2 * (p_a - p_b): exactly 0 when the two utilities are equal, which U(a) - U(b) of the
-/// rounded sums is not (w1 = w2 = 0.1: -0.1 against -0.4 + 0.3 differ in the last bit, and the longer
-/// witness won the tie).
+/// U(a) - U(b) from the weighted differences of U's parts (w1 * dU_effi, w2 * dU_pref, w3 * dU_cons), with 0
+/// for a sum within rounding of 0 (8 ulps of the largest part), so that equal utilities tie and go to the
+/// tie-break: the rounded sums do not tie (w1 = w2 = 0.1: -0.1 against -0.4 + 0.3; w1 = 0.3, w2 = 0.1:
+/// 0.3 * 1 against 0.1 * 3), and the longer witness won on the last bit.
+double utility_gain(double effi_part, double pref_part, double cons_part = 0.0);
+
+/// utility_gain of a witness of length n_a with preference utility p_a over one of n_b, p_b.
 double utility_difference(int n_a, int p_a, int n_b, int p_b, double w1, double w2);
 
 /// The tie-break between candidates of equal utility, shared by the reasoner's `selected` and the
@@ -133,12 +136,19 @@ void validate(const ReasoningParams& params, const ReasoningParamNames& names = 
 /// Largest sum of |u| over a problem's preferences (sums must stay far from integer overflow).
 inline constexpr long long kMaxUtilityMagnitude = 1'000'000'000;
 
-/// Throws lgl::InputError if the preferences' |u| add up to more than kMaxUtilityMagnitude.
+/// Most distinct sums of the preferences' utilities (the levels U_pref can take): the grounding has a level
+/// atom per sum and length, so 12 preferences of utilities 1, 2, 4, .., 2048 took 50 s to ground (and the
+/// time budget does not cover grounding). Pf1..Pf5 give 6.
+inline constexpr std::size_t kMaxPreferenceLevels = 1000;
+
+/// Throws lgl::InputError if the preferences' |u| add up to more than kMaxUtilityMagnitude or their
+/// utilities have more than kMaxPreferenceLevels distinct subset sums.
 void validate_preferences(const std::vector<htsl::Preference>& preferences);
 
 /// Throws lgl::InputError naming the problem if the problem is ill-formed: not one state, an invalid
 /// scenario, an S0 that breaks the sign-order rule, a goal that is not `F phi`, a formula naming an
-/// unknown car or with free variables, a prediction for the ego or an unknown car.
+/// unknown car, a lane the road lacks or with free variables, a prediction for the ego or an unknown car,
+/// preferences beyond validate_preferences.
 void validate(const ReasoningProblem& problem);
 
 /// Reusable reasoner. Keeps a watchdog thread, the groundings of the last 16 problem shapes (a new shape
