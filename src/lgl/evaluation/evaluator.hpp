@@ -34,7 +34,9 @@ struct RankedCandidate {
   double utility = 0.0;   ///< w1*u_effi + w2*u_pref + w3*u_cons
 };
 
-/// All admissible candidates, best first. An empty `consistency` gives U_cons = 0 for every candidate.
+/// All admissible candidates, best first (equal U within rounding: reasoning::goes_before_in_tie, then the lower
+/// index). An empty `consistency` gives U_cons = 0 for every candidate; a non-finite U_cons throws
+/// std::invalid_argument.
 std::vector<RankedCandidate> rank(const std::vector<reasoning::Candidate>& candidates, const EvaluationParams& params,
                                   const ConsistencyFn& consistency = {});
 
