@@ -113,7 +113,8 @@ void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
   cmd->add_option("--seed", a.seed, "seed of the first episode; episode i uses seed + i [default 1]")
       ->check(non_negative_int64());
   if (preferences) {
-    cmd->add_option("--preferences", a.preferences, "comma list: none,pf1,...,pf5 (files <preferences_dir>/NAME.pref)");
+    cmd->add_option("--preferences", a.preferences, "comma list: none,pf1,...,pf5 (files <preferences_dir>/NAME.pref; default folder: lgl's data/preferences, "
+                   "docs/library.md)");
   } else {
     cmd->add_option("--agents", a.agents, "comma list of lgl, lattice, idm-mobil, dqn [lgl,lattice,idm-mobil]");
   }

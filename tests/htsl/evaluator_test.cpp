@@ -239,6 +239,27 @@ TEST(Evaluator, NestedTemporalOperatorsAreAnsweredWithoutBlowUp) {
   EXPECT_TRUE(eval(("forall l: on(ego, l) -> " + g + "F on(ego, l)").c_str(), b.sc, 12));
 }
 
+// The kept values of F, G and U are keyed by the node's free variables by name: one node shared under
+// `exists x, y` and `forall y, x` (an AST built by hand; the parser does not share nodes) got the value of
+// (x, y) = (0, 1) for (y, x) = (0, 1) when they were keyed by the values in scope in binding order.
+TEST(Evaluator, KeptTemporalValuesBelongToTheNodesFreeVariables) {
+  Builder b(2, {"ego", "c"});
+  b.state({0, 1}, {0, 2});
+  const FormulaPtr parsed = parse_formula(
+      "(exists x, y: F (on(ego, x) & on(c, y))) & (forall y, x: (y = 0 & x = 1) -> !F (on(ego, x) & on(c, y)))");
+  const FormulaPtr shared = parsed->children.at(0)->children.at(0);  // F (on(ego, x) & on(c, y))
+  auto neg = std::make_shared<Formula>(*parsed->children.at(1)->children.at(0)->children.at(1));
+  neg->children.at(0) = shared;
+  auto implication = std::make_shared<Formula>(*parsed->children.at(1)->children.at(0));
+  implication->children.at(1) = neg;
+  auto forall = std::make_shared<Formula>(*parsed->children.at(1));
+  forall->children.at(0) = implication;
+  auto root = std::make_shared<Formula>(*parsed);
+  root->children.at(1) = forall;
+  EXPECT_TRUE(holds(*parsed, b.sc));
+  EXPECT_TRUE(holds(*root, b.sc));
+}
+
 // left(l1, l2) is l1 + 1 = l2, also for the largest lane number the parser takes (l1 + 1 overflowed an int).
 TEST(Evaluator, LeftOfTheLargestLaneNumber) {
   Builder b(3, {"ego", "c"});

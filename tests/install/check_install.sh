@@ -12,12 +12,14 @@ for f in lib/cmake/lgl/lglConfig.cmake lib/liblgl.a include/lgl/reasoning/reason
 done
 if find "$work/prefix/include" -path '*dqn*' | grep -q .; then echo "the DQN's headers (libtorch) were installed"; exit 1; fi
 "$work/prefix/bin/lgl" --version
-cmake -S "$src/examples/custom_planner" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log"
+cmake -S "$src/examples/custom_planner" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" \
+      -DCMAKE_EXPORT_COMPILE_COMMANDS=ON > "$work/configure.log"
 cmake --build "$work/build" > "$work/build.log"
-# The example must see the installed headers, not the source tree's.
-if grep -rq -- "$src/src" "$work/build/CMakeFiles/custom_planner.dir/flags.make"; then
-  echo "the example was compiled against the source tree"; exit 1
-fi
+# The example must see the installed headers, not the source tree's (compile_commands.json: any generator).
+commands="$work/build/compile_commands.json"
+grep -q -- "-I$work/prefix/include\|-isystem $work/prefix/include" "$commands" || {
+  echo "the example was not compiled against the installed headers"; cat "$commands"; exit 1; }
+if grep -q -- "$src/src" "$commands"; then echo "the example was compiled against the source tree"; exit 1; fi
 out=$("$work/build/custom_planner")
 echo "$out"
 grep -q '^reasoning: goal, [0-9]* next snapshots$' <<< "$out"

@@ -2,6 +2,7 @@
 
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -70,13 +71,15 @@ class Evaluator {
   }
 
  private:
-  // F, G and U range over the steps i..n. Each value is kept per step and binding of the variables in scope:
-  // evaluated afresh, k nested operators cost C(k + n, n) evaluations of the innermost (30 nested F over 12
-  // steps: ~1e10, a hang), kept they cost k * n^2.
+  // F, G and U range over the steps i..n. Each value is kept per step and per value of the node's free
+  // variables: evaluated afresh, k nested operators cost C(k + n, n) evaluations of the innermost (30 nested F
+  // over 12 steps: ~1e10, a hang), kept they cost k * n^2. Only the free variables: keyed by every binding in
+  // scope, a subformula under 8 quantified variables it does not use was kept 5^8 times over (1.5 GB).
   bool temporal(const Formula& f, std::size_t i) {
+    const std::vector<std::string>& free = free_variables(f);
     std::vector<int> bindings;
-    bindings.reserve(env_.size());
-    for (const auto& binding : env_) bindings.push_back(binding.second);
+    bindings.reserve(free.size());
+    for (const std::string& name : free) bindings.push_back(lookup_name(name));
     auto key = std::make_tuple(&f, i, std::move(bindings));
     if (const auto it = temporal_values_.find(key); it != temporal_values_.end()) return it->second;
     bool value = f.op == Op::kGlobally;
@@ -134,10 +137,24 @@ class Evaluator {
     return forall;
   }
 
-  int lookup(const Term& t) const {
+  int lookup(const Term& t) const { return lookup_name(t.name); }
+
+  int lookup_name(const std::string& name) const {
     for (auto it = env_.rbegin(); it != env_.rend(); ++it)
-      if (it->first->name == t.name) return it->second;
-    throw lgl::InputError(fmt::format("formula: free variable '{}'", t.name));
+      if (it->first->name == name) return it->second;
+    throw lgl::InputError(fmt::format("formula: free variable '{}'", name));
+  }
+
+  // The variables a node's subtree uses and does not bind itself, sorted, computed once per node.
+  const std::vector<std::string>& free_variables(const Formula& f) {
+    if (const auto it = free_variables_.find(&f); it != free_variables_.end()) return it->second;
+    std::set<std::string> names;
+    for (const Term& t : f.terms)
+      if (t.kind == Term::Kind::kVariable) names.insert(t.name);
+    for (const FormulaPtr& c : f.children)
+      for (const std::string& name : free_variables(*c)) names.insert(name);
+    for (const Variable& v : f.vars) names.erase(v.name);
+    return free_variables_.emplace(&f, std::vector<std::string>(names.begin(), names.end())).first->second;
   }
 
   std::size_t car(const Term& t) const {
@@ -168,8 +185,9 @@ class Evaluator {
   std::size_t n_;
   std::vector<std::pair<const Variable*, int>> env_;
   long long assignments_ = 0;  // bodies of quantifiers evaluated so far in this call
-  // temporal(): (node, step, values of the variables in scope) -> truth
+  // temporal(): (node, step, values of its free variables) -> truth
   std::map<std::tuple<const Formula*, std::size_t, std::vector<int>>, bool> temporal_values_;
+  std::map<const Formula*, std::vector<std::string>> free_variables_;
 };
 
 }  // namespace
