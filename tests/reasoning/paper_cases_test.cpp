@@ -44,6 +44,17 @@ lgl::reasoning::ReasoningResult run(const lgl::htsl::Scenario& sc, const std::st
   return r.solve(p);
 }
 
+// A candidate for the ranking tests: `length`, U_effi = -length, `u_pref` and a witness of that length.
+lgl::reasoning::Candidate ranked(int length, int u_pref) {
+  lgl::reasoning::Candidate c;
+  c.length = length;
+  c.u_effi = -length;
+  c.u_pref = u_pref;
+  c.witness.states.resize(static_cast<std::size_t>(length) + 1);
+  c.witness.actions.resize(static_cast<std::size_t>(length));
+  return c;
+}
+
 bool has_action(const lgl::reasoning::ReasoningResult& r, Action a) {
   return std::any_of(r.candidates.begin(), r.candidates.end(), [&](const auto& c) { return c.action == a; });
 }
@@ -194,18 +205,12 @@ TEST(PaperCases, BadProblemsAreInputErrors) {
 }
 
 TEST(Evaluation, RanksByUtilityThenLengthThenIndex) {
-  std::vector<lgl::reasoning::Candidate> c(4);
-  auto set = [&](int i, int len, int up) {
-    c[i].length = len;
-    c[i].u_effi = -len;
-    c[i].u_pref = up;
-    c[i].witness.states.resize(len + 1);
-    c[i].witness.actions.resize(len);
+  const std::vector<lgl::reasoning::Candidate> c{
+      ranked(4, 0),  // U = -4
+      ranked(3, 0),  // U = -3
+      ranked(5, 2),  // U = -3, longer
+      ranked(3, 0),  // U = -3, later index
   };
-  set(0, 4, 0);  // U = -4
-  set(1, 3, 0);  // U = -3
-  set(2, 5, 2);  // U = -3, longer
-  set(3, 3, 0);  // U = -3, later index
   const lgl::evaluation::EvaluationParams w{1.0, 1.0, 0.0};
   const auto r = lgl::evaluation::rank(c, w);
   ASSERT_EQ(r.size(), 4u);
@@ -229,12 +234,8 @@ TEST(Evaluation, RanksByUtilityThenLengthThenIndex) {
 
 // Equal utility and length: more progress (the sum of D(ego, c) in S1) goes first, whatever the index.
 TEST(Evaluation, EqualUtilityAndLengthGoToMoreProgress) {
-  std::vector<lgl::reasoning::Candidate> c(2);
+  std::vector<lgl::reasoning::Candidate> c(2, ranked(2, 0));
   for (auto& k : c) {
-    k.length = 2;
-    k.u_effi = -2;
-    k.witness.states.resize(3);
-    k.witness.actions.resize(2);
     k.next.lane = {0, 0};
     k.next.dist.assign(4, 0);
   }
@@ -259,20 +260,8 @@ TEST(Evaluation, ATieWithDecimalWeightsGoesToTheShorterWitness) {
   EXPECT_EQ(lgl::reasoning::utility_difference(2, 0, 3, 3, 0.3, 0.1), 0.0);
   EXPECT_EQ(lgl::reasoning::utility_difference(3, 3, 2, 0, 0.3, 0.1), 0.0);
   EXPECT_LT(lgl::reasoning::utility_difference(3, 2, 2, 0, 0.3, 0.1), 0.0);
-  std::vector<lgl::reasoning::Candidate> c(2);
-  auto set = [&](int i, int len, int up) {
-    c[i].length = len;
-    c[i].u_effi = -len;
-    c[i].u_pref = up;
-    c[i].witness.states.resize(len + 1);
-    c[i].witness.actions.resize(len);
-  };
-  set(0, 4, 3);
-  set(1, 1, 0);
-  EXPECT_EQ(lgl::evaluation::select_best(c, {0.1, 0.1, 0.0}), 1);
-  set(0, 3, 3);
-  set(1, 2, 0);
-  EXPECT_EQ(lgl::evaluation::select_best(c, {0.3, 0.1, 0.0}), 1);
+  EXPECT_EQ(lgl::evaluation::select_best({ranked(4, 3), ranked(1, 0)}, {0.1, 0.1, 0.0}), 1);
+  EXPECT_EQ(lgl::evaluation::select_best({ranked(3, 3), ranked(2, 0)}, {0.3, 0.1, 0.0}), 1);
 }
 
 // The reasoner keeps, per class, the shorter of two equally good witnesses also with w1 != w2: ego alone,

@@ -69,6 +69,23 @@ TEST(Files, WriteReplacesTheFileWholeAndLeavesNoTemporary) {
   EXPECT_EQ(lgl::read_file(p), "new content\n");
 }
 
+// A replaced file keeps its mode from the first byte on (the results file's 0600 was 0644 between the rename and
+// the caller's chmod); a new one gets 0644 less the umask.
+TEST(Files, AReplacedFileKeepsItsMode) {
+  const fs::path d = fresh_dir("mode");
+  const std::string p = (d / "out.csv").string();
+  lgl::write_file_atomically(p, "old\n");
+  fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write);
+  lgl::AtomicFile f(p);
+  f.write("new\n");
+  struct stat temporary {};
+  ASSERT_EQ(::stat(f.write_path().c_str(), &temporary), 0);
+  EXPECT_EQ(temporary.st_mode & 07777, 0600u);
+  f.commit();
+  EXPECT_EQ(fs::status(p).permissions() & fs::perms::all, fs::perms::owner_read | fs::perms::owner_write);
+  EXPECT_EQ(slurp(p), "new\n");
+}
+
 TEST(Files, BadOutputPathsAreInputErrorsAndCreateNothing) {
   const fs::path d = fresh_dir("bad_out");
   fs::create_directories(d / "sub");

@@ -28,21 +28,13 @@ std::vector<RankedCandidate> rank(const std::vector<reasoning::Candidate>& candi
     r.utility = params.w1 * r.u_effi + params.w2 * r.u_pref + params.w3 * r.u_cons;
     admissible.push_back(r);
   }
-  // U(a) - U(b) from the weighted differences of the parts, 0 on a tie within rounding (reasoning::utility_gain),
-  // so that rounding does not decide a tie that the tie-break should.
-  const auto gain = [&](const RankedCandidate& a, const RankedCandidate& b) {
-    return reasoning::utility_gain(params.w1 * (a.u_effi - b.u_effi), params.w2 * (a.u_pref - b.u_pref),
+  // Best first by repeated selection, as the reasoner picks `selected` (reasoning::ranks_before): its
+  // comparison ties within rounding, which need not be transitive, and a sort needs it to be (the candidates are
+  // tens, not thousands). `admissible` stays in index order, so a full tie keeps the lower index first.
+  const auto goes_before = [&](const RankedCandidate& a, const RankedCandidate& b) {
+    return reasoning::ranks_before(candidates[a.index], candidates[b.index], params.w1, params.w2,
                                    params.w3 * (a.u_cons - b.u_cons));
   };
-  const auto goes_before = [&](const RankedCandidate& a, const RankedCandidate& b) {
-    const double g = gain(a, b);
-    if (g != 0.0) return g > 0.0;
-    if (reasoning::goes_before_in_tie(candidates[a.index], candidates[b.index])) return true;
-    if (reasoning::goes_before_in_tie(candidates[b.index], candidates[a.index])) return false;
-    return a.index < b.index;
-  };
-  // Best first by repeated selection: a comparison of differences need not be transitive within rounding, and
-  // a sort needs it to be (the candidates are tens, not thousands).
   std::vector<RankedCandidate> out;
   out.reserve(admissible.size());
   while (!admissible.empty()) {

@@ -648,12 +648,10 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
     // a torn last row is left out, as below).
     const std::string text = read_file(path.string());
     const std::size_t rows_begin = text.find('\n') + 1;
-    const fs::perms mode = fs::status(path).permissions();  // the new file keeps the old one's (e.g. 0600)
-    write_file_atomically(path.string(),
+    write_file_atomically(path.string(),  // which keeps the old file's mode (e.g. 0600)
                           nlohmann::json{{"header", merged}}.dump() + "\n" +
                               text.substr(rows_begin, existing.valid_bytes - rows_begin),
                           /*durable=*/true);
-    fs::permissions(path, mode, ec);
   } else if (existing.torn_tail) {
     fs::resize_file(path, existing.valid_bytes);  // drop the row a crash left half-written
   }

@@ -82,27 +82,28 @@ class Evaluator {
     for (const std::string& name : free) bindings.push_back(lookup_name(name));
     auto key = std::make_tuple(&f, i, std::move(bindings));
     if (const auto it = temporal_values_.find(key); it != temporal_values_.end()) return it->second;
-    bool value = f.op == Op::kGlobally;
-    for (std::size_t j = i; j <= n_; ++j) {
-      if (f.op == Op::kFinally && eval(*f.children.at(0), j)) {
-        value = true;
-        break;
-      }
-      if (f.op == Op::kGlobally && !eval(*f.children.at(0), j)) {
-        value = false;
-        break;
-      }
-      // Strong until on [i, n]: some j with phi2 at j and phi1 at every k in [i, j).
-      if (f.op == Op::kUntil) {
-        if (eval(*f.children.at(1), j)) {
-          value = true;
-          break;
-        }
-        if (!eval(*f.children.at(0), j)) break;
-      }
-    }
+    const bool value = temporal_value(f, i);
     temporal_values_.emplace(std::move(key), value);
     return value;
+  }
+
+  bool temporal_value(const Formula& f, std::size_t i) {
+    switch (f.op) {
+      case Op::kFinally:
+        for (std::size_t j = i; j <= n_; ++j)
+          if (eval(*f.children.at(0), j)) return true;
+        return false;
+      case Op::kGlobally:
+        for (std::size_t j = i; j <= n_; ++j)
+          if (!eval(*f.children.at(0), j)) return false;
+        return true;
+      default:  // kUntil, strong on [i, n]: some j with phi2 at j and phi1 at every k in [i, j)
+        for (std::size_t j = i; j <= n_; ++j) {
+          if (eval(*f.children.at(1), j)) return true;
+          if (!eval(*f.children.at(0), j)) return false;
+        }
+        return false;
+    }
   }
 
   // Binds f.vars[k..] in turn; forall = no counterexample, exists = some witness.

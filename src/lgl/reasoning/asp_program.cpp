@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <map>
 #include <set>
-#include <span>
 
 #include <fmt/format.h>
 
@@ -533,6 +532,10 @@ std::string AspProgram::full_text() const {
 
 std::string AspProgram::shape_key() const { return base + '\x1f' + state + '\x1f' + step + '\x1f' + check; }
 
+std::span<const htsl::Action> predicted_steps(const std::vector<htsl::Action>& actions, int horizon) {
+  return std::span(actions).first(std::min(actions.size(), static_cast<std::size_t>(std::max(horizon, 0))));
+}
+
 AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon) {
   const htsl::Scenario& sc = problem.snapshot;
   const htsl::LogicalState& s0 = sc.states.at(0);
@@ -547,16 +550,12 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   // Cars whose distances may change: the ego and other cars with a predicted inc_dist/dec_dist. A pair
   // of two others cars that never do either keeps its class, so it is a time-free sd/3 instead of
   // per-step atoms and rules.
-  // A prediction's steps past the horizon play no part (300,000 of them took 8 s to compile).
-  const auto within_horizon = [&](const std::vector<htsl::Action>& acts) {
-    return std::span(acts).first(std::min(acts.size(), static_cast<std::size_t>(horizon)));
-  };
   p.moves.assign(n, 0);
   p.moves[0] = 1;
   for (const auto& [car, acts] : problem.predictions) {
     const auto idx = sc.car_index(car);
     if (!idx) throw InputError(fmt::format("prediction: unknown car '{}'", car));
-    for (htsl::Action a : within_horizon(acts))
+    for (htsl::Action a : predicted_steps(acts, horizon))
       if (a == htsl::Action::kIncDist || a == htsl::Action::kDecDist) p.moves[*idx] = 1;
   }
   p.lane_moves.assign(n, 0);
@@ -565,7 +564,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   for (const auto& [car, acts] : problem.predictions) {
     const std::size_t idx = *sc.car_index(car);
     p.acts[idx] = 1;
-    for (htsl::Action a : within_horizon(acts))
+    for (htsl::Action a : predicted_steps(acts, horizon))
       if (a == htsl::Action::kCutLeft || a == htsl::Action::kCutRight) p.lane_moves[idx] = 1;
   }
   for (std::size_t i = 1; i < n; ++i)
@@ -586,7 +585,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   b += "\n";
   for (const auto& [car, acts] : problem.predictions) {
     const auto idx = sc.car_index(car);
-    const auto steps = within_horizon(acts);
+    const auto steps = predicted_steps(acts, horizon);
     for (std::size_t t = 0; t < steps.size(); ++t)
       b += fmt::format("pred({},{},{}). haspred({},{}). ", *idx, htsl::to_string(steps[t]), t, *idx, t);
     b += "\n";

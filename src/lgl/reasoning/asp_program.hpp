@@ -10,6 +10,7 @@
 // assigns the externals by assumptions. Car i of the snapshot is the number i (0 = ego).
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,10 @@ struct AspProgram {
   /// The S0-independent text: programs with equal keys share one grounding.
   std::string shape_key() const;
 };
+
+/// The steps of a prediction that play a part within `horizon`: the first min(size, horizon) (300,000 steps
+/// past it took 8 s to compile). What compile_program and the shape's key read.
+std::span<const htsl::Action> predicted_steps(const std::vector<htsl::Action>& actions, int horizon);
 
 /// Builds the program. `goal` must already be validated (`F phi`). Throws lgl::InputError for unknown
 /// car ids, free variables and formulas the compiler cannot handle.

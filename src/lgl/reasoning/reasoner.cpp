@@ -55,6 +55,11 @@ bool goes_before_in_tie(const Candidate& a, const Candidate& b) {
   return progress(a.next) > progress(b.next);
 }
 
+bool ranks_before(const Candidate& a, const Candidate& b, double w1, double w2, double cons_part) {
+  const double gain = utility_gain(w1 * (a.u_effi - b.u_effi), w2 * (a.u_pref - b.u_pref), cons_part);
+  return gain != 0.0 ? gain > 0.0 : goes_before_in_tie(a, b);
+}
+
 htsl::FormulaPtr overtake_all_goal() {
   static const htsl::FormulaPtr goal =
       htsl::parse_formula("F forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 0)", "<overtake_all>");
@@ -526,18 +531,9 @@ void take_pending_interrupt(Shape& sh) {
 }
 
 int select_best(const std::vector<Candidate>& cands, const ReasoningParams& params) {
-  int best = -1;
-  for (std::size_t i = 0; i < cands.size(); ++i) {
-    if (best < 0) {
-      best = 0;
-      continue;
-    }
-    const Candidate& a = cands[i];
-    const Candidate& b = cands[static_cast<std::size_t>(best)];
-    const double gain = utility_difference(static_cast<int>(a.witness.length()), a.u_pref,
-                                           static_cast<int>(b.witness.length()), b.u_pref, params.w1, params.w2);
-    if (gain > 0.0 || (gain == 0.0 && goes_before_in_tie(a, b))) best = static_cast<int>(i);
-  }
+  int best = cands.empty() ? -1 : 0;
+  for (std::size_t i = 1; i < cands.size(); ++i)
+    if (ranks_before(cands[i], cands[static_cast<std::size_t>(best)], params.w1, params.w2)) best = static_cast<int>(i);
   return best;
 }
 
@@ -573,9 +569,7 @@ std::string compile_inputs(const ReasoningProblem& problem, const htsl::Formula&
   }
   for (const auto& [car, acts] : problem.predictions) {
     key += " pred " + index_of(car);  // a prediction for an unknown car fails in compile_program
-    // as compile_program: the steps past the horizon play no part
-    for (std::size_t t = 0; t < acts.size() && t < static_cast<std::size_t>(horizon); ++t)
-      key += fmt::format(" {}", htsl::to_string(acts[t]));
+    for (htsl::Action a : predicted_steps(acts, horizon)) key += fmt::format(" {}", htsl::to_string(a));
   }
   for (const std::string& id : named) key += fmt::format(" {}:{}={}", id.size(), id, index_of(id));
   return key;

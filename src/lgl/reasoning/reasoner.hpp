@@ -103,10 +103,14 @@ double utility_gain(double effi_part, double pref_part, double cons_part = 0.0);
 /// utility_gain of a witness of length n_a with preference utility p_a over one of n_b, p_b.
 double utility_difference(int n_a, int p_a, int n_b, int p_b, double w1, double w2);
 
-/// The tie-break between candidates of equal utility, shared by the reasoner's `selected` and the
-/// evaluation layer's ranking: true if `a` goes before `b` (shorter witness, then more progress); false
-/// for a full tie (then the lower index wins).
+/// The tie-break between candidates of equal utility: true if `a` goes before `b` (shorter witness, then more
+/// progress); false for a full tie.
 bool goes_before_in_tie(const Candidate& a, const Candidate& b);
+
+/// The ranking's order, shared by the reasoner's `selected` and the evaluation layer's ranking: true if `a`
+/// goes before `b`, by a higher utility (utility_gain of w1 * dU_effi, w2 * dU_pref and `cons_part`, the
+/// evaluation's w3 * dU_cons), then goes_before_in_tie; false for a full tie (then the lower index wins).
+bool ranks_before(const Candidate& a, const Candidate& b, double w1, double w2, double cons_part = 0.0);
 
 /// The default goal: `F forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 0)` (overtake all).
 htsl::FormulaPtr overtake_all_goal();

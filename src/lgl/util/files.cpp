@@ -243,6 +243,10 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
     // bad input (a read-only folder), not a failure of ffmpeg's found only when it writes its first frame
     if (lock_fd_ < 0) throw_cannot_create(path_, errno);
     ::flock(lock_fd_, LOCK_EX | LOCK_NB);
+    // A file replaced keeps its mode (a results file of 0600 stays private), from the first byte on: set
+    // after the rename by the caller, it was 0644 in between.
+    struct stat old {};
+    if (::stat(target_.c_str(), &old) == 0 && S_ISREG(old.st_mode)) ::fchmod(lock_fd_, old.st_mode & 07777);
   }
 }
 

@@ -43,7 +43,8 @@ class CreatedDirectories {
 };
 
 /// An output file written under a temporary name (unique per process) and renamed into place by commit(),
-/// so a reader sees the old file or the complete new one. A symbolic link stays: its target is replaced (a
+/// so a reader sees the old file or the complete new one, with the old one's mode (a new file gets 0644 less
+/// the umask). A symbolic link stays: its target is replaced (a
 /// dangling link's target, resolved relative to the link's folder, is created).
 /// A device or FIFO (/dev/null; /dev/stdout's /proc/self/fd/1) is written in place: renaming onto it would
 /// replace the device. Without commit(), the destructor removes the temporary file.

@@ -106,7 +106,7 @@ namespace {
 int document_start_line(std::string_view text, int node_line) {
   int start = node_line + 1;  // if no line above begins with "---"
   std::size_t pos = 0;
-  for (int line = 0; line <= node_line && pos <= text.size(); ++line) {
+  for (int line = 0; line <= node_line; ++line) {
     if (text.substr(pos).starts_with("---")) start = line + 1;
     const std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) break;
