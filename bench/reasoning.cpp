@@ -1,6 +1,7 @@
 // Steady-state latency of one reasoning + evaluation call, as a closed loop sees it, on 500 seeded random
 // realistic scenes (ego + up to 8 cars, 4 lanes, H = 12, default goal), without preferences and with
-// Pf1..Pf5 together, each without a budget and with the default 20 ms budget (*_Budget20ms).
+// Pf1..Pf5 together, each without a budget and with the default 20 ms budget (*_Budget20ms), with the
+// default fixed search order, and with Pf1..Pf5 also in the solver's own order (*_SolverOrder).
 // Before timing, Reasoner::prepare() is called for every scene, so every problem shape (here: one per car
 // count) is grounded once up front, as a closed loop does at start-up; the timed calls then pay no
 // grounding. Counters:
@@ -101,12 +102,13 @@ double pct(std::vector<double> v, double q) {
   return v[i];
 }
 
-void run(benchmark::State& state, bool prefs, double budget, const char* name) {
+void run(benchmark::State& state, bool prefs, double budget, const char* name, bool fixed_order = true) {
   const char* env = std::getenv("LGL_BENCH_SCENES");  // fewer scenes for quick profiling
   const auto sc = scenes(env ? std::atoi(env) : 500, 20261213);
   const auto pf = prefs ? all_prefs() : std::vector<lgl::htsl::Preference>{};
   lgl::reasoning::ReasoningParams params;
   params.time_budget = budget;
+  params.fixed_witness_order = fixed_order;
   lgl::reasoning::Reasoner reasoner(params);
   std::vector<lgl::reasoning::ReasoningProblem> problems;
   for (const auto& s : sc) {
@@ -122,7 +124,7 @@ void run(benchmark::State& state, bool prefs, double budget, const char* name) {
   for (const auto& p : problems) {
     const bool is_new = shapes
                             .insert(lgl::reasoning::compile_program(p, *lgl::reasoning::overtake_all_goal(),
-                                                                    params.horizon)
+                                                                    params.horizon, fixed_order)
                                         .shape_key())
                             .second;
     const auto t0 = std::chrono::steady_clock::now();
@@ -221,6 +223,9 @@ void BM_Reason_NoPrefs(benchmark::State& s) { run(s, false, 0.0, "NoPrefs"); }
 void BM_Reason_Pf1to5(benchmark::State& s) { run(s, true, 0.0, "Pf1to5"); }
 void BM_Reason_NoPrefs_Budget20ms(benchmark::State& s) { run(s, false, 0.020, "NoPrefs_Budget20ms"); }
 void BM_Reason_Pf1to5_Budget20ms(benchmark::State& s) { run(s, true, 0.020, "Pf1to5_Budget20ms"); }
+// The solver's own search order with preferences (ReasoningParams::fixed_witness_order false, as the LGL
+// agent runs): faster, but the witness may depend on earlier calls.
+void BM_Reason_Pf1to5_SolverOrder(benchmark::State& s) { run(s, true, 0.0, "Pf1to5_SolverOrder", false); }
 
 // What a call pays to find its shape: compiling the ASP text (what every call did before the compile-input
 // key), against Reasoner::prepare on a shape that is already kept (validation, the key, the lookup), per
@@ -261,6 +266,7 @@ BENCHMARK(BM_Reason_NoPrefs)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reason_Pf1to5)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reason_NoPrefs_Budget20ms)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reason_Pf1to5_Budget20ms)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reason_Pf1to5_SolverOrder)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -225,7 +225,7 @@ TEST(ExperimentCli, AnInterruptStopsBetweenEpisodesAndTheRunResumes) {
   std::string line;
   int rows = -1;  // the header
   while (std::getline(in, line)) {
-    EXPECT_NO_THROW((void)nlohmann::json::parse(line)) << line;
+    EXPECT_TRUE(nlohmann::json::accept(line)) << line;
     ++rows;
   }
   EXPECT_EQ(rows, ran);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <tuple>
 #include <unordered_map>
@@ -321,6 +322,29 @@ std::vector<Succ> successors(const Problem& p, const LogicalState& s, int step) 
   return out;
 }
 
+// A scenario from step i to its end with its key in the witness order (see first_witness): the ego's
+// action ranks, then the D(ego, c) changes of the cars that never move by themselves, then the classes of
+// the other pairs with a mover, each block in time order.
+struct Suffix {
+  std::vector<int> actions, unchanged, classes;
+  std::vector<LogicalState> states;
+  std::vector<std::vector<Action>> acts;
+  bool operator<(const Suffix& o) const {
+    return std::tie(actions, unchanged, classes) < std::tie(o.actions, o.unchanged, o.classes);
+  }
+};
+
+int action_rank(Action a) {
+  switch (a) {
+    case Action::kDecDist: return 0;
+    case Action::kCutLeft: return 1;
+    case Action::kCutRight: return 2;
+    case Action::kIncDist: return 3;
+    case Action::kKeep: return 4;
+  }
+  return 5;
+}
+
 struct Search {
   const Problem& p;
   Store st;
@@ -345,6 +369,56 @@ struct Search {
     for (std::size_t k = 0; k < final_values.size(); ++k)
       if (final_values[k] == st.T) m |= 1u << k;
     return m;
+  }
+  // Cars that change distances by themselves: the ego and predicted inc_dist/dec_dist within H.
+  std::vector<bool> movers() const {
+    std::vector<bool> m(p.s0.cars.size(), false);
+    m[0] = true;
+    for (const auto& [car, seq] : p.pred)
+      for (int t = 0; t < static_cast<int>(seq.size()) && t < p.horizon; ++t)
+        if (moves(seq[t])) m[*p.s0.car_index(car)] = true;
+    return m;
+  }
+  // The key of step s -> t (actions acts) in the witness order, prepended to `sub`.
+  Suffix prepend(const LogicalState& s, const std::vector<Action>& acts, const LogicalState& t, Suffix sub) {
+    const std::vector<bool> m = movers();
+    const std::size_t n = s.lane.size();
+    std::vector<int> unchanged, classes;
+    for (std::size_t c = 1; c < n; ++c)
+      if (!m[c]) unchanged.push_back(s.d(0, c) == t.d(0, c) ? 1 : 0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j)
+        if ((m[i] || m[j]) && !(i == 0 && !m[j])) classes.push_back(t.d(i, j));
+    sub.actions.insert(sub.actions.begin(), action_rank(acts[0]));
+    sub.unchanged.insert(sub.unchanged.begin(), unchanged.begin(), unchanged.end());
+    sub.classes.insert(sub.classes.begin(), classes.begin(), classes.end());
+    sub.states.insert(sub.states.begin(), s);
+    sub.acts.insert(sub.acts.begin(), acts);
+    return sub;
+  }
+  std::map<std::tuple<int, std::vector<int>, std::vector<int>>, std::map<std::pair<int, unsigned>, Suffix>> least_memo;
+  // Per (length, mask) the least goal-reaching scenario from state s at step i.
+  std::map<std::pair<int, unsigned>, Suffix> least(int i, const LogicalState& s, const std::vector<int>& P) {
+    std::vector<int> flat(s.lane.begin(), s.lane.end());
+    flat.insert(flat.end(), s.dist.begin(), s.dist.end());
+    auto key = std::make_tuple(i, flat, P);
+    auto it = least_memo.find(key);
+    if (it != least_memo.end()) return it->second;
+    std::map<std::pair<int, unsigned>, Suffix> res;
+    if (goal_at(s)) {
+      Suffix end;
+      end.states.push_back(s);
+      res.emplace(std::make_pair(i, mask(progress(P, s, nullptr))), end);
+    } else if (i < p.horizon) {
+      for (const Succ& x : successors(p, s, i))
+        for (auto& [lm, sub] : least(i + 1, x.next, progress(P, s, &x.acts))) {
+          Suffix cand = prepend(s, x.acts, x.next, sub);
+          auto [pos, fresh] = res.emplace(lm, cand);
+          if (!fresh && cand < pos->second) pos->second = std::move(cand);
+        }
+    }
+    least_memo.emplace(std::move(key), res);
+    return res;
   }
   std::set<std::pair<int, unsigned>> explore(int i, const LogicalState& s, const std::vector<int>& P) {
     std::vector<int> flat(s.lane.begin(), s.lane.end());
@@ -436,6 +510,39 @@ std::string check_scenario(const Problem& p, const Scenario& w, bool require_goa
   }
   if (require_goal && !search.goal_at(w.states[n])) return "goal does not hold at the last step";
   return "";
+}
+
+Scenario first_witness(const Problem& p, Action a0, const LogicalState& s1, int length, const std::set<unsigned>& masks) {
+  Search search(p);
+  const LogicalState& s0 = p.s0.states.at(0);
+  // The preferences of positive utility that hold, in index order (the search decides them first, true first).
+  auto holding = [&](unsigned m) {
+    std::vector<bool> h;
+    for (std::size_t k = 0; k < p.prefs.size(); ++k)
+      if (p.prefs[k].utility > 0) h.push_back((m & (1u << k)) != 0);
+    return h;
+  };
+  std::optional<Suffix> best;
+  std::vector<bool> best_holding;
+  for (const Succ& x : successors(p, s0, 0)) {
+    if (x.acts[0] != a0 || !(x.next == s1)) continue;
+    for (auto& [lm, sub] : search.least(1, x.next, search.progress(search.prefs, s0, &x.acts))) {
+      if (lm.first != length || !masks.count(lm.second)) continue;
+      Suffix cand = search.prepend(s0, x.acts, x.next, sub);
+      const std::vector<bool> h = holding(lm.second);
+      if (!best || h > best_holding || (h == best_holding && cand < *best)) {
+        best = std::move(cand);
+        best_holding = h;
+      }
+    }
+  }
+  Scenario w;
+  if (!best) return w;
+  w.num_lanes = p.s0.num_lanes;
+  w.cars = p.s0.cars;
+  w.states = best->states;
+  w.actions = best->acts;
+  return w;
 }
 
 unsigned preference_mask(const Problem& p, const Scenario& w) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "lgl/htsl/evaluator.hpp"
 
 namespace testutil {
@@ -13,7 +15,8 @@ int utility_of_mask(const std::vector<lgl::htsl::Preference>& prefs, unsigned ma
   return u;
 }
 
-void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::ReasoningResult& res, double w1, double w2) {
+void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::ReasoningResult& res, double w1, double w2,
+                           bool witness_order) {
   using lgl::reasoning::ReasoningStatus;
   auto expected = oracle::solve(p);
   const bool goal = !expected.empty();
@@ -45,6 +48,14 @@ void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::Reaso
       }
     const lgl::htsl::Scenario& w = c.witness;
     EXPECT_EQ(static_cast<int>(w.length()), shortest_best);
+    if (goal && witness_order) {  // and among those the first in the documented order
+      std::set<unsigned> masks;
+      for (const auto& [n, m] : it->second.achievable)
+        if (n == shortest_best && w1 * -n + w2 * utility_of_mask(p.prefs, m) == best) masks.insert(m);
+      const lgl::htsl::Scenario first = oracle::first_witness(p, c.action, c.next, shortest_best, masks);
+      EXPECT_EQ(w.states, first.states) << "not the first witness in the fixed order";
+      EXPECT_EQ(w.actions, first.actions);
+    }
     EXPECT_EQ(w.cars, p.s0.cars);
     EXPECT_EQ(oracle::check_scenario(p, w, goal), "");  // legal transitions, safety, goal only at the end
     ASSERT_GE(w.states.size(), 2u);

@@ -69,8 +69,9 @@ void expect_matches_oracle(const Instance& in, const ReasoningResult& res) {
 }
 
 // Two results agree on everything that is determined by the problem: status, candidate keys in order,
-// lengths, utilities, witness lengths, selection. `same_witnesses`: the witnesses are identical too.
-void expect_same_answer(const ReasoningResult& a, const ReasoningResult& b, bool same_witnesses = false) {
+// lengths, utilities, witnesses (the first in the fixed order, whatever the Reasoner solved before),
+// selection. `same_witnesses` false: witness lengths only (a Reasoner with the solver's own order).
+void expect_same_answer(const ReasoningResult& a, const ReasoningResult& b, bool same_witnesses = true) {
   EXPECT_EQ(a.status, b.status);
   EXPECT_EQ(a.selected, b.selected);
   ASSERT_EQ(a.candidates.size(), b.candidates.size());
@@ -504,6 +505,83 @@ TEST(ReasonerReuse, InterruptedCallsLeaveNoTrace) {
   }
   std::cout << "interrupted solves " << interrupted_solves << " of 12\n";
   EXPECT_GT(interrupted_solves, 0);  // the 0.1 ms budget did cut calls short
+}
+
+// A realistic scene as the benchmark draws them: ego + up to 8 cars on 4 lanes, within 150 m ahead.
+lgl::htsl::Scenario realistic_scene(std::mt19937_64& rng, int others) {
+  std::uniform_int_distribution<int> lane_d(0, 3);
+  std::uniform_real_distribution<double> s_d(-30.0, 150.0), v_d(18.0, 32.0), ev_d(22.0, 30.0);
+  std::vector<lgl::htsl::Car> cars{{"ego", lane_d(rng), 0.0, ev_d(rng), 5.0}};
+  for (int i = 0; i < 3 * others; ++i) {
+    lgl::htsl::Car c{fmt::format("v{}", i), lane_d(rng), s_d(rng), v_d(rng), 5.0};
+    bool overlap = false;
+    for (const auto& o : cars) overlap = overlap || (o.lane == c.lane && std::abs(o.s - c.s) < 8.0);
+    if (!overlap) cars.push_back(c);
+  }
+  auto sel = lgl::htsl::select_cars(cars, 4);
+  if (static_cast<int>(sel.size()) > others + 1) sel.resize(others + 1);
+  return lgl::htsl::make_snapshot(sel, 4, lgl::htsl::RssParams{});
+}
+
+// The witness of every class is the first of its equally good scenarios in the fixed search order, whatever
+// the Reasoner solved before (spec: "the first in a fixed deterministic order"), also on scenes too large
+// for the oracle (H = 12, up to 8 other cars): a Reasoner that first solved five other snapshots of the
+// shape returns exactly what a fresh one returns. With the solver's own order (fixed_witness_order false)
+// 80 % of these results differed in some witness (scratch probe, session 13).
+TEST(ReasonerReuse, WitnessesDoNotDependOnEarlierCalls) {
+  std::mt19937_64 rng(2026);
+  for (const bool prefs : {false, true}) {
+    ReasoningParams params;
+    params.time_budget = 0.0;
+    Reasoner kept(params);
+    int classes = 0;
+    for (int scene = 0; scene < 6; ++scene) {
+      const int others = std::uniform_int_distribution<int>(4, 8)(rng);
+      std::vector<lgl::reasoning::ReasoningProblem> problems;
+      while (problems.size() < 6) {  // six snapshots of one shape (the same number of selected cars)
+        lgl::reasoning::ReasoningProblem p;
+        p.snapshot = realistic_scene(rng, others);
+        if (!problems.empty() && p.snapshot.cars.size() != problems[0].snapshot.cars.size()) continue;
+        if (prefs)
+          for (int k = 1; k <= 5; ++k)
+            for (auto& pf : testutil::paper_preference(k)) p.preferences.push_back(pf);
+        problems.push_back(std::move(p));
+      }
+      for (std::size_t i = 1; i < problems.size(); ++i) kept.solve(problems[i]);
+      const ReasoningResult after = kept.solve(problems[0]);
+      EXPECT_FALSE(after.stats.cache_hit);
+      const ReasoningResult fresh = Reasoner(params).solve(problems[0]);
+      SCOPED_TRACE(::testing::Message() << "prefs " << prefs << " scene " << scene);
+      expect_same_answer(after, fresh);
+      classes += static_cast<int>(fresh.candidates.size());
+    }
+    EXPECT_GT(classes, 30);  // enough classes to tell the orders apart
+  }
+}
+
+// fixed_witness_order false (the solver's own order with preferences, as the LGL agent runs it): the same
+// answer as the fixed order except for which equally good witness is returned, and that one is still a
+// shortest among the equally good scenarios (oracle).
+TEST(ReasonerReuse, SolverOrderGivesTheSameAnswers) {
+  std::mt19937_64 rng(77);
+  ReasoningParams solver_order;
+  solver_order.time_budget = 0.0;
+  solver_order.fixed_witness_order = false;
+  Reasoner kept(solver_order);
+  int checked = 0;
+  for (int i = 0; i < 40; ++i) {
+    Instance in;
+    in.problem = problem_for(kSpecs[1 + i % (kSpecCount - 1)], snapshot_with(rng, 2 + i % 3, 0));
+    solver_order.horizon = in.problem.horizon;
+    kept.set_params(solver_order);
+    const ReasoningResult res = kept.solve(testutil::to_problem(in.problem));
+    SCOPED_TRACE(describe(in));
+    testutil::expect_matches_oracle(in.problem, res, in.w1, in.w2, /*witness_order=*/false);
+    expect_same_answer(res, solve_fresh(in), /*same_witnesses=*/false);
+    checked += static_cast<int>(res.candidates.size());
+    if (HasFailure()) break;
+  }
+  EXPECT_GT(checked, 40);
 }
 
 // Regression (probabilistic: the unfixed reasoner failed ~2 in 1000 trials on this machine): the watchdog

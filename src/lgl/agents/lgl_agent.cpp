@@ -70,8 +70,9 @@ LglLatticeAgent::~LglLatticeAgent() = default;
 
 void LglLatticeAgent::reset() {
   forget_choice();
-  // A fresh reasoner: which of several equally good witnesses it returns, and its caches, depend on
-  // the calls it served, so an episode could depend on the episodes before it.
+  // A fresh reasoner: with the solver's own search order, which of several equally good witnesses it
+  // returns depends on the calls it served (and so would its result cache), so an episode could depend on
+  // the episodes before it.
   reasoner_ = std::make_unique<reasoning::Reasoner>(params_.reasoning);
   warmed_lanes_ = -1;
   counters_ = {};

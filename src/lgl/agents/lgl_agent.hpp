@@ -30,8 +30,10 @@ struct LglAgentParams {
   htsl::RssParams rss;                  ///< RSS constants of the distance classes and the area
   htsl::SelectionParams selection;      ///< which cars enter the reasoning (150 m / 30 m)
   /// Horizon (kLglHorizon), weights w1..w3 as ReasoningParams; no time budget by default (0, unlike a
-  /// lone reasoning call's 20 ms), so that an episode does not depend on the machine's load.
-  reasoning::ReasoningParams reasoning{.horizon = kLglHorizon, .time_budget = 0.0};
+  /// lone reasoning call's 20 ms), so that an episode does not depend on the machine's load; the solver's
+  /// own search order with preferences (fixed_witness_order false: faster, and the agent uses no witness;
+  /// reset() starts a fresh Reasoner, so an episode stays deterministic).
+  reasoning::ReasoningParams reasoning{.horizon = kLglHorizon, .time_budget = 0.0, .fixed_witness_order = false};
   /// User preferences `u : phi` (HTSL), weighed by w2 in the ranking (the paper's Pf1..Pf5); none by default.
   std::vector<htsl::Preference> preferences;
   guidance::GuidanceParams guidance;    ///< extent of the guidance area

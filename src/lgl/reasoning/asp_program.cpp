@@ -53,25 +53,52 @@ snear(I,J) :- sdist(I,J,D), I != J, -1 <= D, D <= 1.
 1 { end(T) : time(T), T > 0 } 1.
 query(T) :- end(T).
 live(T) :- time(T), end(E), T <= E.
-% search shorter scenarios first (clasp's domain heuristic): the length is decided before anything else,
-% then the preferences that earn utility are tried first (a heuristic that also avoids the penalising ones
-% first costs more conflicts on the benchmark than it saves)
-#heuristic end(T) : time(T), T > 0, horizon(H). [2*H+2-T, true]
-#heuristic psat(K) : putil(K,U), U > 0. [1, true]
 % goal_on is false only for the goal-free one-step successors (the fallback)
 #external goal_on.
 #show do/3. #show on/3. #show d/4. #show psat/1. #show end/1.
 )";
 
-// Without preferences the best scenario of a class is its shortest one: after the length, decide the ego's
-// actions in time order (a plan grows from S0, where propagation starts) and let an ego that moves change
-// the classes (ch/2 true first). Measured on the benchmark's 500 scenes: a quarter fewer conflicts, a third
-// fewer at p99. With preferences it costs more than it saves (the psat/1 heuristic steers better), so it is
-// only added without them.
-constexpr const char* kPlanOrderHeuristic = R"(% ---- no preferences: the plan in time order
-#heuristic do(0,A,T) : action(A), time(T), horizon(H). [H+1-T, level]
-#heuristic ch(J,T) : ef(J), time(T). [1, true]
-)";
+// The search order (clasp's domain heuristic, `--heuristic=Domain`). Every atom that a scenario is made of
+// gets a level of its own (the solver decides atoms of a higher level first) and a sign (true first):
+// the length, shortest first; the preferences that earn utility; the ego's actions in time order (per
+// step dec_dist, cut_left, cut_right, inc_dist, keep); the class changes ch(J,t) of the (ego, J) pairs in
+// time and car order; the classes of other varying pairs (predictions only) in time and pair order,
+// lowest first. With a static order and fixed signs, the first model a CDCL solver finds in a space is its
+// least in that order (a flipped decision is implied by the decisions before it, and learnt clauses by the
+// program), so the witness of a class, the first model that attains its best, is the least of its equally
+// good scenarios whatever the solver learnt in earlier calls: the spec's "first in a fixed deterministic
+// order" (docs/reasoning.md, "Witness order"). `plan` false leaves the actions and classes to clasp's
+// activity-based choice: with preferences that is faster and the witness depends on the call history.
+std::string search_order(int cars, int horizon, std::size_t preferences, bool predictions, bool plan) {
+  const long long n = cars, h = horizon, k = static_cast<long long>(preferences);
+  std::string out = "% ---- search order: length, preferences, the ego's actions, the classes (levels: higher first)\n";
+  long long base = 1;  // lowest level of the next group; level 0 is clasp's own choice
+  if (plan) {
+    if (predictions) {
+      out += fmt::format(
+          "#heuristic d(I,J,E,T) : gp(I,J), cls(E), time(T), T > 0. [{} + (({}-T)*{} + {} - I*{} - J)*5 + 2-E, true]\n",
+          base, h, n * n, n * n, n);
+      base += 5 * h * n * n + 5;
+    }
+    out += fmt::format("#heuristic ch(J,T) : ef(J), time(T), T > 0. [{} + ({}-T)*{} + {}-J, true]\n", base, h, n, n);
+    base += h * n + 1;
+    out += "arank(dec_dist,0). arank(cut_left,1). arank(cut_right,2). arank(inc_dist,3). arank(keep,4).\n";
+    out += fmt::format("#heuristic do(0,A,T) : arank(A,R), time(T), T < {}. [{} + ({}-T)*5 + 4-R, true]\n", h, base,
+                       h - 1);
+    base += 5 * h + 1;
+  }
+  // Only the preferences that earn utility: also deciding the penalising ones first (false) costs more
+  // conflicts on the benchmark than it saves.
+  if (plan) {
+    out += fmt::format("#heuristic psat(K) : putil(K,U), U > 0. [{} + {}-K, true]\n", base, k);
+    base += k + 1;
+  } else {  // one level: clasp picks among them by activity (a level per preference: 68,324 -> 72,226 conflicts)
+    out += fmt::format("#heuristic psat(K) : putil(K,U), U > 0. [{}, true]\n", base);
+    base += 1;
+  }
+  out += fmt::format("#heuristic end(T) : time(T), T > 0. [{} + {}-T, true]\n", base, h + 1);
+  return out;
+}
 
 // Symmetry breaking without preferences and predictions: a scenario with a keep after step 0, or with a cut
 // that the next step undoes (after step 0), repeats a snapshot, and dropping the repeat gives a shorter
@@ -536,7 +563,7 @@ std::span<const htsl::Action> predicted_steps(const std::vector<htsl::Action>& a
   return std::span(actions).first(std::min(actions.size(), static_cast<std::size_t>(std::max(horizon, 0))));
 }
 
-AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon) {
+AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon, bool fixed_order) {
   const htsl::Scenario& sc = problem.snapshot;
   const htsl::LogicalState& s0 = sc.states.at(0);
   const std::size_t n = sc.cars.size();
@@ -591,7 +618,9 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     b += "\n";
   }
   b += kBaseRules;
-  if (problem.preferences.empty()) b += kPlanOrderHeuristic;
+  // Without preferences the fixed order is also the fastest measured (docs/reasoning.md, Heuristic).
+  b += search_order(static_cast<int>(n), horizon, problem.preferences.size(), !problem.predictions.empty(),
+                    fixed_order || problem.preferences.empty());
   if (problem.preferences.empty() && problem.predictions.empty()) b += kShortestBest;
 
   Compiler comp(sc, "goal");

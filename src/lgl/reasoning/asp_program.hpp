@@ -40,8 +40,11 @@ struct AspProgram {
 /// past it took 8 s to compile). What compile_program and the shape's key read.
 std::span<const htsl::Action> predicted_steps(const std::vector<htsl::Action>& actions, int horizon);
 
-/// Builds the program. `goal` must already be validated (`F phi`). Throws lgl::InputError for unknown
-/// car ids, free variables and formulas the compiler cannot handle.
-AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon);
+/// Builds the program. `goal` must already be validated (`F phi`). `fixed_order`: the search order that
+/// makes witnesses independent of the call history (ReasoningParams::fixed_witness_order; without
+/// preferences it is used either way). Throws lgl::InputError for unknown car ids, free variables and
+/// formulas the compiler cannot handle.
+AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon,
+                           bool fixed_order = true);
 
 }  // namespace lgl::reasoning

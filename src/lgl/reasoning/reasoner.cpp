@@ -551,16 +551,16 @@ void serialize(const htsl::Formula& f, std::string& key, std::set<std::string>& 
 }
 
 // What compile_program's output (apart from the S0 facts and the legend) depends on: the number of cars
-// and lanes, H, the formulas, the predictions and the indices of the cars that formulas and predictions
-// name, not S0's values nor the other cars' ids. Cheaper than compiling (bench: BM_CompileProgram against
+// and lanes, H, the search order, the formulas, the predictions and the indices of the cars that formulas
+// and predictions name, not S0's values nor the other cars' ids. Cheaper than compiling (bench: BM_CompileProgram against
 // BM_PrepareKnownShape).
-std::string compile_inputs(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon) {
+std::string compile_inputs(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon, bool fixed_order) {
   const htsl::Scenario& sc = problem.snapshot;
   auto index_of = [&](const std::string& id) {
     const auto i = sc.car_index(id);
     return i ? std::to_string(*i) : std::string("?");
   };
-  std::string key = fmt::format("{} {} {} goal", sc.cars.size(), sc.num_lanes, horizon);
+  std::string key = fmt::format("{} {} {} {} goal", sc.cars.size(), sc.num_lanes, horizon, fixed_order ? 'f' : 's');
   std::set<std::string> named;
   serialize(goal, key, named);
   for (const htsl::Preference& pref : problem.preferences) {
@@ -595,12 +595,13 @@ struct Reasoner::Impl {
   }
 
   // The grounding for `problem` with `goal` and horizon H, compiled and grounded if needed.
-  Shape& shape_of(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon, bool* grounded) {
-    std::string inputs = compile_inputs(problem, goal, horizon);
+  Shape& shape_of(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon, bool fixed_order,
+                  bool* grounded) {
+    std::string inputs = compile_inputs(problem, goal, horizon, fixed_order);
     *grounded = false;
     if (auto known = shape_key_of.find(inputs); known != shape_key_of.end())
       if (Shape* sh = kept(known->second)) return *sh;
-    const AspProgram prog = compile_program(problem, goal, horizon);
+    const AspProgram prog = compile_program(problem, goal, horizon, fixed_order);
     std::string key = prog.shape_key();
     Shape* sh = kept(key);
     if (sh == nullptr) {
@@ -638,14 +639,14 @@ Reasoner::~Reasoner() = default;
 std::string Reasoner::program_text(const ReasoningProblem& problem) const {
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
-  return compile_program(problem, *goal, params_.horizon).full_text();
+  return compile_program(problem, *goal, params_.horizon, params_.fixed_witness_order).full_text();
 }
 
 void Reasoner::prepare(const ReasoningProblem& problem) {
   validate(problem);
   const htsl::FormulaPtr goal = problem.goal ? problem.goal : overtake_all_goal();
   bool grounded = false;
-  impl_->shape_of(problem, *goal, params_.horizon, &grounded);
+  impl_->shape_of(problem, *goal, params_.horizon, params_.fixed_witness_order, &grounded);
 }
 
 ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
@@ -656,7 +657,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   ReasoningResult res;
   bool grounded = false;
   const auto ground_start = Clock::now();
-  Shape& sh = impl_->shape_of(problem, *goal, params_.horizon, &grounded);
+  Shape& sh = impl_->shape_of(problem, *goal, params_.horizon, params_.fixed_witness_order, &grounded);
   if (grounded) res.stats.ground_ms = ms_since(ground_start);
   // The budget covers solving: grounding a new shape is a one-off cost per shape (prepare() pays it ahead).
   std::optional<Clock::time_point> deadline;

@@ -8,7 +8,8 @@
 //   - the minimal length n,
 //   - the best utility w1 * (-n) + w2 * U_pref over ALL lengths 1..H (a longer scenario may earn more
 //     preference utility),
-//   - one witness attaining it: the shortest among the equally good ones, then the first one found.
+//   - one witness attaining it: the shortest among the equally good ones, then the first in a fixed order
+//     (docs/reasoning.md, "Witness order"), independent of earlier calls.
 // Candidates are listed in a canonical order: by the ego action, then S1 (lanes, then classes).
 #pragma once
 
@@ -32,6 +33,12 @@ struct ReasoningParams {
   double w1 = 1.0;              ///< weight of U_effi = -length
   double w2 = 1.0;              ///< weight of U_pref
   double w3 = 0.0;              ///< weight of U_cons (used by the evaluation layer, not here)
+  /// true: the search decides the scenario's atoms in a fixed order, so a class's witness is the first of its
+  /// equally good scenarios in that order (spec), whatever the Reasoner solved before. false: with
+  /// preferences clasp picks the actions and classes by activity, a faster search (the benchmark's Pf1..Pf5
+  /// p99 10-45 % lower, docs/reasoning.md) whose witness may depend on earlier calls of the shape;
+  /// without preferences the fixed order is used either way (it is as fast there).
+  bool fixed_witness_order = true;
 };
 
 /// One reasoning problem: the observed snapshot and what to reach.
@@ -159,8 +166,9 @@ void validate(const ReasoningProblem& problem);
 /// costs one grounding, 5-60 ms for ego + 8 cars at H = 12, plus a small H = 1 one for the one-step
 /// successors when it has no preferences; prepare() can pay it ahead) and, per shape,
 /// the results of the last 32 snapshots (timeouts are not kept), so an unchanged snapshot costs only the
-/// compilation to text. Results do not depend on earlier calls except for which of several equally good
-/// witnesses is returned. Not thread-safe (use one per thread).
+/// compilation to text. Results do not depend on earlier calls (with fixed_witness_order false and
+/// preferences, the witness may: which of several equally good ones is returned). Not thread-safe (use one
+/// per thread).
 class Reasoner {
  public:
   explicit Reasoner(ReasoningParams params = {});
