@@ -443,17 +443,6 @@ struct Search {
 
 }  // namespace
 
-double Outcome::best_utility(const std::vector<int>& u, double w1, double w2) const {
-  double best = -1e300;
-  for (const auto& [n, m] : achievable) {
-    int up = 0;
-    for (std::size_t k = 0; k < u.size(); ++k)
-      if (m & (1u << k)) up += u[k];
-    best = std::max(best, w1 * -n + w2 * up);
-  }
-  return best;
-}
-
 std::vector<int> key_of(Action a, const LogicalState& s1) {
   std::vector<int> k{static_cast<int>(a)};
   k.insert(k.end(), s1.lane.begin(), s1.lane.end());

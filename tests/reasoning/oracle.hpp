@@ -33,8 +33,6 @@ struct Outcome {
   LogicalState s1;
   std::set<std::pair<int, unsigned>> achievable;
   int min_length() const { return achievable.begin()->first; }
-  /// max over achievable of w1 * (-n) + w2 * sum of utilities in the mask
-  double best_utility(const std::vector<int>& utilities, double w1, double w2) const;
 };
 
 /// All goal-reaching outcomes, keyed by (ego action, S1 lanes, S1 classes).

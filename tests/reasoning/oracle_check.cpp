@@ -35,14 +35,29 @@ void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::Reaso
       ADD_FAILURE() << "candidate not in the oracle's set: " << lgl::htsl::to_string(c.action);
       continue;
     }
-    const double best = it->second.best_utility(u, w1, w2);
+    // The best (length, preference utility), and "equally good" as the reasoner decides it: utility_difference
+    // 0 (ties within rounding, docs/reasoning.md "Equally good"), not an exact == of the rounded sums.
+    int best_n = 0, best_u = 0;
+    bool any = false;
+    for (const auto& [n, m] : it->second.achievable) {
+      const int um = utility_of_mask(p.prefs, m);
+      if (!any || lgl::reasoning::utility_difference(n, um, best_n, best_u, w1, w2) > 0) {
+        best_n = n;
+        best_u = um;
+        any = true;
+      }
+    }
+    auto equally_good = [&](int n, unsigned m) {
+      return lgl::reasoning::utility_difference(n, utility_of_mask(p.prefs, m), best_n, best_u, w1, w2) == 0.0;
+    };
     SCOPED_TRACE(::testing::Message() << "candidate " << lgl::htsl::to_string(c.action) << " ego lane at S1 "
                                       << c.next.lane[0] << " length " << c.length);
     EXPECT_EQ(c.length, it->second.min_length());
-    EXPECT_DOUBLE_EQ(c.utility, best);
-    int shortest_best = -1;  // the witness must be a shortest among the scenarios attaining `best`
+    EXPECT_EQ(lgl::reasoning::utility_difference(static_cast<int>(c.witness.length()), c.u_pref, best_n, best_u, w1, w2), 0.0)
+        << "utility " << c.utility << " is not the best, " << w1 * -best_n + w2 * best_u;
+    int shortest_best = -1;  // the witness must be a shortest among the scenarios attaining the best
     for (const auto& [n, m] : it->second.achievable)
-      if (w1 * -n + w2 * utility_of_mask(p.prefs, m) == best) {
+      if (equally_good(n, m)) {
         shortest_best = n;
         break;
       }
@@ -51,7 +66,7 @@ void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::Reaso
     if (goal && witness_order) {  // and among those the first in the documented order
       std::set<unsigned> masks;
       for (const auto& [n, m] : it->second.achievable)
-        if (n == shortest_best && w1 * -n + w2 * utility_of_mask(p.prefs, m) == best) masks.insert(m);
+        if (n == shortest_best && equally_good(n, m)) masks.insert(m);
       const lgl::htsl::Scenario first = oracle::first_witness(p, c.action, c.next, shortest_best, masks);
       EXPECT_EQ(w.states, first.states) << "not the first witness in the fixed order";
       EXPECT_EQ(w.actions, first.actions);

@@ -7,9 +7,11 @@
 #include "lgl/evaluation/evaluator.hpp"
 #include "lgl/htsl/evaluator.hpp"
 #include "lgl/htsl/parser.hpp"
+#include "lgl/reasoning/asp_program.hpp"
 #include "lgl/reasoning/reasoner.hpp"
 #include "lgl/util/error.hpp"
 #include "oracle.hpp"
+#include "oracle_check.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -296,6 +298,95 @@ TEST(Evaluation, ANonFiniteConsistencyIsAnError) {
     return i == 0 ? std::optional<double>(std::nan("")) : 0.0;
   };
   EXPECT_THROW(lgl::evaluation::rank(c, {1.0, 1.0, 1.0}, nan_for_0), std::invalid_argument);
+}
+
+// Witness order, the preferences' part: in the class (dec_dist, S1) two scenarios of 4 steps are equally good,
+// one passing the car ahead on the right (earns "F on(ego, rightmost)"), one on the left (earns "F on(ego,
+// leftmost)"), none earns both. The witness is the one whose first listed positive preference holds, also
+// against the action order (cut_left before cut_right).
+TEST(PaperCases, TheWitnessEarnsTheFirstListedPositivePreference) {
+  // ego and c on lane 1, c ahead beyond the RSS distance; b on lane 0 just behind (class -1), so that the
+  // first dec_dist changes b's class and not c's (R0).
+  const auto sc = snapshot(3, {{"ego", 1}, {"c", 1}, {"b", 0}}, {{0, 1, -2}, {0, 2, 1}, {1, 2, 2}});
+  for (const bool right_first : {true, false}) {
+    const std::string right = "1 : F on(ego, rightmost)\n", left = "1 : F on(ego, leftmost)\n";
+    oracle::Problem op;
+    op.s0 = sc;
+    op.goal_phi = testutil::default_phi();
+    op.prefs = lgl::htsl::parse_preferences(right_first ? right + left : left + right, "prefs");
+    op.horizon = 6;
+    lgl::reasoning::ReasoningParams params;
+    params.horizon = op.horizon;
+    params.time_budget = 0.0;
+    lgl::reasoning::Reasoner r(params);
+    const auto res = r.solve(testutil::to_problem(op));
+    SCOPED_TRACE(right_first ? "rightmost listed first" : "leftmost listed first");
+    testutil::expect_matches_oracle(op, res, 1.0, 1.0);
+    const auto dec = std::find_if(res.candidates.begin(), res.candidates.end(),
+                                  [](const auto& c) { return c.action == Action::kDecDist; });
+    ASSERT_NE(dec, res.candidates.end());
+    ASSERT_EQ(dec->length, 4);
+    EXPECT_EQ(dec->u_pref, 1);
+    EXPECT_EQ(dec->witness.actions.at(1).at(0), right_first ? Action::kCutRight : Action::kCutLeft);
+  }
+}
+
+// clasp keeps domain-heuristic levels apart only up to 32767 (16 bits; larger ones are clamped). The search
+// order numbers its levels densely and leaves the groups that would not fit to clasp, the length staying
+// on top: with one level for all, the length was no longer decided first and the early stop returned wrong
+// minimal lengths (review 22: 11 cars, a prediction, H = 64 gave length 8 for classes of length 4).
+TEST(PaperCases, TheSearchOrderFitsClaspsLevels) {
+  const auto goal = lgl::reasoning::overtake_all_goal();
+  // Largest shape the inputs allow: 16 lanes, 33 cars, H = 64, every other car predicted to move.
+  std::vector<lgl::htsl::Car> cars{{"ego", 7, 0.0, 25.0, 5.0}};
+  for (int lane = 0; lane < 16; ++lane) {
+    cars.push_back({fmt::format("a{}", lane), lane, 40.0 + lane, 25.0, 5.0});
+    cars.push_back({fmt::format("b{}", lane), lane, -10.0 - 0.5 * lane, 25.0, 5.0});
+  }
+  lgl::reasoning::ReasoningProblem big;
+  big.snapshot = lgl::htsl::make_snapshot(lgl::htsl::select_cars(cars, 16), 16, lgl::htsl::RssParams{});
+  ASSERT_EQ(big.snapshot.cars.size(), 33u);
+  for (std::size_t i = 1; i < big.snapshot.cars.size(); ++i) big.predictions[big.snapshot.cars[i]] = {Action::kIncDist};
+  const auto full = lgl::reasoning::compile_program(big, *goal, lgl::reasoning::kMaxHorizon);
+  EXPECT_LE(full.top_level, lgl::reasoning::kMaxHeuristicLevel);
+  EXPECT_FALSE(full.fixed_order_complete);  // 528 predicted pairs x 64 steps do not fit
+  // A shape of the benchmark's size fits whole.
+  lgl::reasoning::ReasoningProblem small = big;
+  small.predictions.clear();
+  small.predictions[big.snapshot.cars[1]] = {Action::kIncDist};
+  const auto twelve = lgl::reasoning::compile_program(small, *goal, 12);
+  EXPECT_TRUE(twelve.fixed_order_complete);
+  EXPECT_LE(twelve.top_level, lgl::reasoning::kMaxHeuristicLevel);
+}
+
+// The reviewer's case: a prediction at the last step only makes H = 64 a shape with predicted pairs; the
+// scenarios that matter are 4-5 steps long, so H = 12 and H = 64 must give the same answer.
+TEST(PaperCases, ALongHorizonWithPredictionsGivesTheShortHorizonsLengths) {
+  const std::vector<lgl::htsl::Car> cars{
+      {"ego", 2, 0.0, 25.0, 5.0},       {"a0", 0, 20.45, 28.17, 5.0},  {"b0", 0, -23.28, 21.06, 5.0},
+      {"a1", 1, 61.98, 23.39, 5.0},     {"b1", 1, -21.03, 27.46, 5.0}, {"a2", 2, 29.39, 18.34, 5.0},
+      {"b2", 2, -24.72, 23.19, 5.0},    {"a3", 3, 92.66, 18.03, 5.0},  {"b3", 3, -16.91, 26.66, 5.0},
+      {"a4", 4, 31.31, 29.34, 5.0},     {"b4", 4, -26.03, 18.37, 5.0}};
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = lgl::htsl::make_snapshot(lgl::htsl::select_cars(cars, 5), 5, lgl::htsl::RssParams{});
+  ASSERT_EQ(p.snapshot.cars.size(), 11u);
+  p.goal = lgl::htsl::parse_formula("F on(ego, 0)");
+  p.predictions["a0"] = std::vector<Action>(63, Action::kKeep);
+  p.predictions["a0"].push_back(Action::kIncDist);
+  lgl::reasoning::ReasoningParams params;
+  params.time_budget = 0.0;
+  params.horizon = 12;
+  const auto short_h = lgl::reasoning::Reasoner(params).solve(p);
+  params.horizon = lgl::reasoning::kMaxHorizon;
+  const auto long_h = lgl::reasoning::Reasoner(params).solve(p);
+  ASSERT_EQ(short_h.status, ReasoningStatus::kGoal);
+  ASSERT_EQ(long_h.status, ReasoningStatus::kGoal);
+  ASSERT_EQ(long_h.candidates.size(), short_h.candidates.size());
+  for (std::size_t i = 0; i < short_h.candidates.size(); ++i) {
+    EXPECT_EQ(long_h.candidates[i].next, short_h.candidates[i].next) << i;
+    EXPECT_EQ(long_h.candidates[i].length, short_h.candidates[i].length) << i;
+    EXPECT_EQ(long_h.candidates[i].utility, short_h.candidates[i].utility) << i;
+  }
 }
 
 }  // namespace

@@ -526,8 +526,9 @@ lgl::htsl::Scenario realistic_scene(std::mt19937_64& rng, int others) {
 // The witness of every class is the first of its equally good scenarios in the fixed search order, whatever
 // the Reasoner solved before (spec: "the first in a fixed deterministic order"), also on scenes too large
 // for the oracle (H = 12, up to 8 other cars): a Reasoner that first solved five other snapshots of the
-// shape returns exactly what a fresh one returns. With the solver's own order (fixed_witness_order false)
-// 80 % of these results differed in some witness (scratch probe, session 13).
+// shape returns exactly what a fresh one returns. With the order before session 13 (a level per step, clasp's
+// activity within a step; no plan order with preferences), 80 % of such results differed in some witness
+// (scratch probe, docs/reasoning-performance.md).
 TEST(ReasonerReuse, WitnessesDoNotDependOnEarlierCalls) {
   std::mt19937_64 rng(2026);
   for (const bool prefs : {false, true}) {

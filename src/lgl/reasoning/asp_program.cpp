@@ -69,35 +69,52 @@ live(T) :- time(T), end(E), T <= E.
 // good scenarios whatever the solver learnt in earlier calls: the spec's "first in a fixed deterministic
 // order" (docs/reasoning.md, "Witness order"). `plan` false leaves the actions and classes to clasp's
 // activity-based choice: with preferences that is faster and the witness depends on the call history.
-std::string search_order(int cars, int horizon, std::size_t preferences, bool predictions, bool plan) {
-  const long long n = cars, h = horizon, k = static_cast<long long>(preferences);
-  std::string out = "% ---- search order: length, preferences, the ego's actions, the classes (levels: higher first)\n";
+// Levels are numbered densely and must stay within clasp's kMaxHeuristicLevel (it clamps larger ones, and a
+// length that is no longer decided first breaks the early stop): the groups that would not fit, first the
+// predicted pairs' classes and then the class changes, are left to clasp (AspProgram::fixed_order_complete).
+void add_search_order(AspProgram& p, int cars, int horizon, const std::vector<std::pair<int, int>>& predicted_pairs,
+                      const std::vector<std::size_t>& positive_preferences, bool plan) {
+  const long long n = cars, h = horizon, pairs = static_cast<long long>(predicted_pairs.size());
+  const long long k = static_cast<long long>(positive_preferences.size());
+  const long long pair_width = 5 * h * pairs + 1, change_width = h * n + 1, action_width = 5 * h + 1;
+  const long long top_width = (plan ? k : 1) + 1 + h + 1;  // preferences, length
+  bool rank_pairs = plan && pairs > 0, rank_changes = plan;
+  if (rank_pairs && 1 + pair_width + change_width + action_width + top_width > kMaxHeuristicLevel) rank_pairs = false;
+  if (rank_changes && 1 + change_width + action_width + top_width > kMaxHeuristicLevel) rank_changes = false;
+  std::string& out = p.base;
+  out += "% ---- search order: length, preferences, the ego's actions, the classes (levels: higher first)\n";
   long long base = 1;  // lowest level of the next group; level 0 is clasp's own choice
-  if (plan) {
-    if (predictions) {
-      out += fmt::format(
-          "#heuristic d(I,J,E,T) : gp(I,J), cls(E), time(T), T > 0. [{} + (({}-T)*{} + {} - I*{} - J)*5 + 2-E, true]\n",
-          base, h, n * n, n * n, n);
-      base += 5 * h * n * n + 5;
-    }
+  if (rank_pairs) {
+    for (std::size_t q = 0; q < predicted_pairs.size(); ++q)
+      out += fmt::format("pairrank({},{},{}). ", predicted_pairs[q].first, predicted_pairs[q].second, pairs - 1 - static_cast<long long>(q));
+    out += fmt::format("\n#heuristic d(I,J,E,T) : pairrank(I,J,Q), cls(E), time(T), T > 0. [{} + (({}-T)*{} + Q)*5 + 2-E, true]\n",
+                       base, h, pairs);
+    base += pair_width;
+  }
+  if (rank_changes) {
     out += fmt::format("#heuristic ch(J,T) : ef(J), time(T), T > 0. [{} + ({}-T)*{} + {}-J, true]\n", base, h, n, n);
-    base += h * n + 1;
+    base += change_width;
+  }
+  if (plan) {
     out += "arank(dec_dist,0). arank(cut_left,1). arank(cut_right,2). arank(inc_dist,3). arank(keep,4).\n";
     out += fmt::format("#heuristic do(0,A,T) : arank(A,R), time(T), T < {}. [{} + ({}-T)*5 + 4-R, true]\n", h, base,
                        h - 1);
-    base += 5 * h + 1;
-  }
-  // Only the preferences that earn utility: also deciding the penalising ones first (false) costs more
-  // conflicts on the benchmark than it saves.
-  if (plan) {
-    out += fmt::format("#heuristic psat(K) : putil(K,U), U > 0. [{} + {}-K, true]\n", base, k);
+    base += action_width;
+    // Only the preferences that earn utility: also deciding the penalising ones first (false) costs more
+    // conflicts on the benchmark than it saves.
+    for (std::size_t q = 0; q < positive_preferences.size(); ++q)
+      out += fmt::format("#heuristic psat({}). [{}, true]\n", positive_preferences[q], base + k - static_cast<long long>(q));
     base += k + 1;
   } else {  // one level: clasp picks among them by activity (a level per preference: 68,324 -> 72,226 conflicts)
     out += fmt::format("#heuristic psat(K) : putil(K,U), U > 0. [{}, true]\n", base);
     base += 1;
   }
   out += fmt::format("#heuristic end(T) : time(T), T > 0. [{} + {}-T, true]\n", base, h + 1);
-  return out;
+  p.top_level = base + h;
+  p.fixed_order_complete = plan && rank_changes && (rank_pairs || pairs == 0);
+  // The groups above fit by construction (h <= kMaxHorizon, at most 999 positive preferences: each adds a
+  // distinct utility sum, see kMaxPreferenceLevels).
+  if (p.top_level > kMaxHeuristicLevel) throw InputError(fmt::format("the search order needs heuristic level {}, above clasp's {}", p.top_level, kMaxHeuristicLevel));
 }
 
 // Symmetry breaking without preferences and predictions: a scenario with a keep after step 0, or with a cut
@@ -597,6 +614,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   for (std::size_t i = 1; i < n; ++i)
     if (!p.lane_moves[i]) b += fmt::format("lanefix({}). ", i);
   b += "\n";
+  std::vector<std::pair<int, int>> predicted_pairs;  // the gp pairs: classes that follow predictions
   for (std::size_t i = 0; i < n; ++i) p.snapshot += fmt::format("on0({},{}). ", i, s0.lane[i]);
   p.snapshot += "\n";
   for (std::size_t i = 0; i < n; ++i)
@@ -605,7 +623,12 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
         b += fmt::format("fp({},{}). ", i, j);
         p.snapshot += fmt::format("sd({},{},{}). ", i, j, s0.d(i, j));
       } else {
-        b += i == 0 && !p.moves[j] ? fmt::format("ef({}). ", j) : fmt::format("gp({},{}). ", i, j);
+        if (i == 0 && !p.moves[j]) {
+          b += fmt::format("ef({}). ", j);
+        } else {
+          b += fmt::format("gp({},{}). ", i, j);
+          predicted_pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
+        }
         p.snapshot += fmt::format("d0({},{},{}). ", i, j, s0.d(i, j));
       }
     }
@@ -618,9 +641,12 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     b += "\n";
   }
   b += kBaseRules;
+  std::vector<std::size_t> positive_preferences;
+  for (std::size_t k = 0; k < problem.preferences.size(); ++k)
+    if (problem.preferences[k].utility > 0) positive_preferences.push_back(k);
   // Without preferences the fixed order is also the fastest measured (docs/reasoning.md, Heuristic).
-  b += search_order(static_cast<int>(n), horizon, problem.preferences.size(), !problem.predictions.empty(),
-                    fixed_order || problem.preferences.empty());
+  add_search_order(p, static_cast<int>(n), horizon, predicted_pairs, positive_preferences,
+                   fixed_order || problem.preferences.empty());
   if (problem.preferences.empty() && problem.predictions.empty()) b += kShortestBest;
 
   Compiler comp(sc, "goal");

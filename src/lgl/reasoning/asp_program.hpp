@@ -30,11 +30,19 @@ struct AspProgram {
   /// lane_moves[i] != 0: car i may change lanes (the ego, or a predicted cut); acts[i] != 0: car i may do
   /// anything but keep (the ego, or any prediction). The others' lanes and actions are S0's and keep.
   std::vector<char> lane_moves, acts;
+  /// Highest heuristic level of the search order; false: part of it (the predicted pairs' classes, then the
+  /// class changes) is left to clasp, as the levels would pass kMaxHeuristicLevel, so the witness may
+  /// depend on the call history (shapes with predictions, many cars and a long horizon).
+  long long top_level = 0;
+  bool fixed_order_complete = false;
   /// All parts with their #program headers and the snapshot facts, as --print-program shows them.
   std::string full_text() const;
   /// The S0-independent text: programs with equal keys share one grounding.
   std::string shape_key() const;
 };
+
+/// Highest domain-heuristic level clasp keeps apart: it stores levels in 16 bits and clamps larger ones.
+inline constexpr long long kMaxHeuristicLevel = 32767;
 
 /// The steps of a prediction that play a part within `horizon`: the first min(size, horizon) (300,000 steps
 /// past it took 8 s to compile). What compile_program and the shape's key read.

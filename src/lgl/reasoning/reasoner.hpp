@@ -166,9 +166,10 @@ void validate(const ReasoningProblem& problem);
 /// costs one grounding, 5-60 ms for ego + 8 cars at H = 12, plus a small H = 1 one for the one-step
 /// successors when it has no preferences; prepare() can pay it ahead) and, per shape,
 /// the results of the last 32 snapshots (timeouts are not kept), so an unchanged snapshot costs only the
-/// compilation to text. Results do not depend on earlier calls (with fixed_witness_order false and
-/// preferences, the witness may: which of several equally good ones is returned). Not thread-safe (use one
-/// per thread).
+/// compilation to text. Results do not depend on earlier calls, except timeouts (whether the budget runs out,
+/// and the best so far) and, with fixed_witness_order false and preferences or on shapes whose search order
+/// does not fit clasp's levels (AspProgram::fixed_order_complete), which of several equally good witnesses
+/// is returned. Not thread-safe (use one per thread).
 class Reasoner {
  public:
   explicit Reasoner(ReasoningParams params = {});
