@@ -54,7 +54,8 @@ std::string check_scenario(const Problem& p, const Scenario& w, bool require_goa
 /// the ego's actions step by step (dec_dist, cut_left, cut_right, inc_dist, keep), then per step and per car
 /// that never moves by itself (in index order) whether D(ego, c) changed (changed first), then per step
 /// and per other pair with a moving car (i < j, in order) the class D(i, j) (lowest first). Empty if none.
-Scenario first_witness(const Problem& p, Action a0, const LogicalState& s1, int length, const std::set<unsigned>& masks);
+Scenario first_witness(const Problem& p, Action a0, const LogicalState& s1, int length,
+                       const std::set<unsigned>& masks);
 
 /// Preference mask of a finite scenario, by the oracle's own progression.
 unsigned preference_mask(const Problem& p, const Scenario& w);

@@ -72,7 +72,8 @@ live(T) :- time(T), end(E), T <= E.
 // Levels are numbered densely and must stay within clasp's kMaxHeuristicLevel (it clamps larger ones, and a
 // length that is no longer decided first breaks the early stop): the groups that would not fit, first the
 // predicted pairs' classes and then the class changes, are left to clasp (AspProgram::fixed_order_complete).
-void add_search_order(AspProgram& p, int cars, int horizon, const std::vector<std::pair<int, int>>& predicted_pairs,
+void add_search_order(AspProgram& p, int cars, int horizon,
+                      const std::vector<std::pair<int, int>>& predicted_pairs,
                       const std::vector<std::size_t>& positive_preferences, bool plan) {
   const long long n = cars, h = horizon, pairs = static_cast<long long>(predicted_pairs.size());
   const long long k = static_cast<long long>(positive_preferences.size());
@@ -86,9 +87,11 @@ void add_search_order(AspProgram& p, int cars, int horizon, const std::vector<st
   long long base = 1;  // lowest level of the next group; level 0 is clasp's own choice
   if (rank_pairs) {
     for (std::size_t q = 0; q < predicted_pairs.size(); ++q)
-      out += fmt::format("pairrank({},{},{}). ", predicted_pairs[q].first, predicted_pairs[q].second, pairs - 1 - static_cast<long long>(q));
-    out += fmt::format("\n#heuristic d(I,J,E,T) : pairrank(I,J,Q), cls(E), time(T), T > 0. [{} + (({}-T)*{} + Q)*5 + 2-E, true]\n",
-                       base, h, pairs);
+      out += fmt::format("pairrank({},{},{}). ", predicted_pairs[q].first, predicted_pairs[q].second,
+                         pairs - 1 - static_cast<long long>(q));
+    out += fmt::format(
+        "\n#heuristic d(I,J,E,T) : pairrank(I,J,Q), cls(E), time(T), T > 0. [{} + (({}-T)*{} + Q)*5 + 2-E, true]\n",
+        base, h, pairs);
     base += pair_width;
   }
   if (rank_changes) {
@@ -103,7 +106,8 @@ void add_search_order(AspProgram& p, int cars, int horizon, const std::vector<st
     // Only the preferences that earn utility: also deciding the penalising ones first (false) costs more
     // conflicts on the benchmark than it saves.
     for (std::size_t q = 0; q < positive_preferences.size(); ++q)
-      out += fmt::format("#heuristic psat({}). [{}, true]\n", positive_preferences[q], base + k - static_cast<long long>(q));
+      out += fmt::format("#heuristic psat({}). [{}, true]\n", positive_preferences[q],
+                         base + k - static_cast<long long>(q));
     base += k + 1;
   } else {  // one level: clasp picks among them by activity (a level per preference: 68,324 -> 72,226 conflicts)
     out += fmt::format("#heuristic psat(K) : putil(K,U), U > 0. [{}, true]\n", base);
@@ -114,7 +118,9 @@ void add_search_order(AspProgram& p, int cars, int horizon, const std::vector<st
   p.fixed_order_complete = plan && rank_changes && (rank_pairs || pairs == 0);
   // The groups above fit by construction (h <= kMaxHorizon, at most 999 positive preferences: each adds a
   // distinct utility sum, see kMaxPreferenceLevels).
-  if (p.top_level > kMaxHeuristicLevel) throw InputError(fmt::format("the search order needs heuristic level {}, above clasp's {}", p.top_level, kMaxHeuristicLevel));
+  if (p.top_level > kMaxHeuristicLevel)
+    throw InputError(fmt::format("the search order needs heuristic level {}, above clasp's {}", p.top_level,
+                                 kMaxHeuristicLevel));
 }
 
 // Symmetry breaking without preferences and predictions: a scenario with a keep after step 0, or with a cut
@@ -580,7 +586,8 @@ std::span<const htsl::Action> predicted_steps(const std::vector<htsl::Action>& a
   return std::span(actions).first(std::min(actions.size(), static_cast<std::size_t>(std::max(horizon, 0))));
 }
 
-AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon, bool fixed_order) {
+AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon,
+                           bool fixed_order) {
   const htsl::Scenario& sc = problem.snapshot;
   const htsl::LogicalState& s0 = sc.states.at(0);
   const std::size_t n = sc.cars.size();

@@ -30,10 +30,12 @@ struct AspProgram {
   /// lane_moves[i] != 0: car i may change lanes (the ego, or a predicted cut); acts[i] != 0: car i may do
   /// anything but keep (the ego, or any prediction). The others' lanes and actions are S0's and keep.
   std::vector<char> lane_moves, acts;
-  /// Highest heuristic level of the search order; false: part of it (the predicted pairs' classes, then the
-  /// class changes) is left to clasp, as the levels would pass kMaxHeuristicLevel, so the witness may
-  /// depend on the call history (shapes with predictions, many cars and a long horizon).
+  /// Highest domain-heuristic level of the search order (<= kMaxHeuristicLevel).
   long long top_level = 0;
+  /// Every scenario atom has a level of its own. False without the fixed order, or where the levels would
+  /// pass kMaxHeuristicLevel and part of them (the predicted pairs' classes, then the class changes) is
+  /// left to clasp (shapes with predictions, many cars and a long horizon): the witness may then depend
+  /// on the call history.
   bool fixed_order_complete = false;
   /// All parts with their #program headers and the snapshot facts, as --print-program shows them.
   std::string full_text() const;

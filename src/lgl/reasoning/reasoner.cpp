@@ -552,9 +552,10 @@ void serialize(const htsl::Formula& f, std::string& key, std::set<std::string>& 
 
 // What compile_program's output (apart from the S0 facts and the legend) depends on: the number of cars
 // and lanes, H, the search order, the formulas, the predictions and the indices of the cars that formulas
-// and predictions name, not S0's values nor the other cars' ids. Cheaper than compiling (bench: BM_CompileProgram against
-// BM_PrepareKnownShape).
-std::string compile_inputs(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon, bool fixed_order) {
+// and predictions name, not S0's values nor the other cars' ids. Cheaper than compiling (bench:
+// BM_CompileProgram against BM_PrepareKnownShape).
+std::string compile_inputs(const ReasoningProblem& problem, const htsl::Formula& goal, int horizon,
+                           bool fixed_order) {
   const htsl::Scenario& sc = problem.snapshot;
   auto index_of = [&](const std::string& id) {
     const auto i = sc.car_index(id);
