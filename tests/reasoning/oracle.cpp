@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <functional>
-#include <optional>
 #include <stdexcept>
 #include <tuple>
 #include <unordered_map>
@@ -322,7 +321,7 @@ std::vector<Succ> successors(const Problem& p, const LogicalState& s, int step) 
   return out;
 }
 
-// A scenario from step i to its end with its key in the witness order (see first_witness): the ego's
+// A scenario from step i to its end with its key in the witness order (see first_witnesses): the ego's
 // action ranks, then the D(ego, c) changes of the cars that never move by themselves, then the classes of
 // the other pairs with a mover, each block in time order.
 struct Suffix {
@@ -351,7 +350,14 @@ struct Search {
   int goal = 0;
   std::vector<int> prefs;
   Progressor pr{st};
-  std::map<std::tuple<int, std::vector<int>, std::vector<int>>, std::set<std::pair<int, unsigned>>> memo;
+  // Step, state (lanes and classes) and the preferences' progressed formulas: what a suffix depends on.
+  using MemoKey = std::tuple<int, std::vector<int>, std::vector<int>>;
+  static MemoKey memo_key(int i, const LogicalState& s, const std::vector<int>& P) {
+    std::vector<int> flat(s.lane.begin(), s.lane.end());
+    flat.insert(flat.end(), s.dist.begin(), s.dist.end());
+    return {i, std::move(flat), P};
+  }
+  std::map<MemoKey, std::set<std::pair<int, unsigned>>> memo;  // explore()
 
   explicit Search(const Problem& prob) : p(prob) {
     Grounder g(st, p.s0);
@@ -379,9 +385,10 @@ struct Search {
         if (moves(seq[t])) m[*p.s0.car_index(car)] = true;
     return m;
   }
+  const std::vector<bool> mover = movers();
   // The key of step s -> t (actions acts) in the witness order, prepended to `sub`.
-  Suffix prepend(const LogicalState& s, const std::vector<Action>& acts, const LogicalState& t, Suffix sub) {
-    const std::vector<bool> m = movers();
+  Suffix prepend(const LogicalState& s, const std::vector<Action>& acts, const LogicalState& t, Suffix sub) const {
+    const std::vector<bool>& m = mover;
     const std::size_t n = s.lane.size();
     std::vector<int> unchanged, classes;
     for (std::size_t c = 1; c < n; ++c)
@@ -396,12 +403,10 @@ struct Search {
     sub.acts.insert(sub.acts.begin(), acts);
     return sub;
   }
-  std::map<std::tuple<int, std::vector<int>, std::vector<int>>, std::map<std::pair<int, unsigned>, Suffix>> least_memo;
+  std::map<MemoKey, std::map<std::pair<int, unsigned>, Suffix>> least_memo;
   // Per (length, mask) the least goal-reaching scenario from state s at step i.
   std::map<std::pair<int, unsigned>, Suffix> least(int i, const LogicalState& s, const std::vector<int>& P) {
-    std::vector<int> flat(s.lane.begin(), s.lane.end());
-    flat.insert(flat.end(), s.dist.begin(), s.dist.end());
-    auto key = std::make_tuple(i, flat, P);
+    auto key = memo_key(i, s, P);
     auto it = least_memo.find(key);
     if (it != least_memo.end()) return it->second;
     std::map<std::pair<int, unsigned>, Suffix> res;
@@ -421,9 +426,7 @@ struct Search {
     return res;
   }
   std::set<std::pair<int, unsigned>> explore(int i, const LogicalState& s, const std::vector<int>& P) {
-    std::vector<int> flat(s.lane.begin(), s.lane.end());
-    flat.insert(flat.end(), s.dist.begin(), s.dist.end());
-    auto key = std::make_tuple(i, flat, P);
+    auto key = memo_key(i, s, P);
     auto it = memo.find(key);
     if (it != memo.end()) return it->second;
     std::set<std::pair<int, unsigned>> res;
@@ -501,7 +504,7 @@ std::string check_scenario(const Problem& p, const Scenario& w, bool require_goa
   return "";
 }
 
-Scenario first_witness(const Problem& p, Action a0, const LogicalState& s1, int length, const std::set<unsigned>& masks) {
+std::map<std::vector<int>, Scenario> first_witnesses(const Problem& p, const std::map<std::vector<int>, WitnessQuery>& queries) {
   Search search(p);
   const LogicalState& s0 = p.s0.states.at(0);
   // The preferences of positive utility that hold, in index order (the search decides them first, true first).
@@ -511,27 +514,32 @@ Scenario first_witness(const Problem& p, Action a0, const LogicalState& s1, int 
       if (p.prefs[k].utility > 0) h.push_back((m & (1u << k)) != 0);
     return h;
   };
-  std::optional<Suffix> best;
-  std::vector<bool> best_holding;
+  std::map<std::vector<int>, std::pair<std::vector<bool>, Suffix>> best;  // per class: holding, scenario
   for (const Succ& x : successors(p, s0, 0)) {
-    if (x.acts[0] != a0 || !(x.next == s1)) continue;
+    const std::vector<int> key = key_of(x.acts[0], x.next);
+    const auto q = queries.find(key);
+    if (q == queries.end()) continue;
     for (auto& [lm, sub] : search.least(1, x.next, search.progress(search.prefs, s0, &x.acts))) {
-      if (lm.first != length || !masks.count(lm.second)) continue;
+      if (lm.first != q->second.length || !q->second.masks.count(lm.second)) continue;
       Suffix cand = search.prepend(s0, x.acts, x.next, sub);
-      const std::vector<bool> h = holding(lm.second);
-      if (!best || h > best_holding || (h == best_holding && cand < *best)) {
-        best = std::move(cand);
-        best_holding = h;
+      std::vector<bool> h = holding(lm.second);
+      const auto b = best.find(key);
+      if (b == best.end()) {
+        best.emplace(key, std::make_pair(std::move(h), std::move(cand)));
+      } else if (h > b->second.first || (h == b->second.first && cand < b->second.second)) {
+        b->second = {std::move(h), std::move(cand)};
       }
     }
   }
-  Scenario w;
-  if (!best) return w;
-  w.num_lanes = p.s0.num_lanes;
-  w.cars = p.s0.cars;
-  w.states = best->states;
-  w.actions = best->acts;
-  return w;
+  std::map<std::vector<int>, Scenario> out;
+  for (auto& [key, hb] : best) {
+    Scenario& w = out[key];
+    w.num_lanes = p.s0.num_lanes;
+    w.cars = p.s0.cars;
+    w.states = std::move(hb.second.states);
+    w.actions = std::move(hb.second.acts);
+  }
+  return out;
 }
 
 unsigned preference_mask(const Problem& p, const Scenario& w) {

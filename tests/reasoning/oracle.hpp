@@ -48,14 +48,20 @@ std::vector<int> key_of(Action a, const LogicalState& s1);
 /// otherwise what is wrong. `require_goal` = false checks only the transitions and safety.
 std::string check_scenario(const Problem& p, const Scenario& w, bool require_goal = true);
 
-/// The witness the reasoner's fixed search order returns for the class (a0, s1) (docs/reasoning.md, "Witness
-/// order"): among its goal-reaching scenarios of `length` steps whose preference mask is in `masks`, first the
-/// mask in which the preferences of positive utility hold, in index order (holding first); then the least by
-/// the ego's actions step by step (dec_dist, cut_left, cut_right, inc_dist, keep), then per step and per car
-/// that never moves by itself (in index order) whether D(ego, c) changed (changed first), then per step
-/// and per other pair with a moving car (i < j, in order) the class D(i, j) (lowest first). Empty if none.
-Scenario first_witness(const Problem& p, Action a0, const LogicalState& s1, int length,
-                       const std::set<unsigned>& masks);
+/// Which witness to find for one class (a key_of): its length and the preference masks that are equally good.
+struct WitnessQuery {
+  int length = 0;
+  std::set<unsigned> masks;
+};
+
+/// The witness the reasoner's fixed search order returns for each queried class (docs/reasoning.md, "Witness
+/// order"), in one search: among the class's goal-reaching scenarios of `length` steps whose preference mask is
+/// in `masks`, first the mask in which the preferences of positive utility hold, in index order (holding
+/// first); then the least by the ego's actions step by step (dec_dist, cut_left, cut_right, inc_dist, keep),
+/// then per step and per car that never moves by itself (in index order) whether D(ego, c) changed (changed
+/// first), then per step and per other pair with a moving car (i < j, in order) the class D(i, j) (lowest
+/// first). A class with no such scenario is left out.
+std::map<std::vector<int>, Scenario> first_witnesses(const Problem& p, const std::map<std::vector<int>, WitnessQuery>& queries);
 
 /// Preference mask of a finite scenario, by the oracle's own progression.
 unsigned preference_mask(const Problem& p, const Scenario& w);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
 
 #include "lgl/htsl/evaluator.hpp"
@@ -29,6 +30,7 @@ void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::Reaso
   ASSERT_EQ(res.candidates.size(), expected.size());
   std::vector<int> u;
   for (const auto& pf : p.prefs) u.push_back(pf.utility);
+  std::map<std::vector<int>, oracle::WitnessQuery> queries;  // the first witnesses, found in one search
   for (const lgl::reasoning::Candidate& c : res.candidates) {
     const auto it = expected.find(oracle::key_of(c.action, c.next));
     if (it == expected.end()) {
@@ -63,13 +65,11 @@ void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::Reaso
       }
     const lgl::htsl::Scenario& w = c.witness;
     EXPECT_EQ(static_cast<int>(w.length()), shortest_best);
-    if (goal && witness_order) {  // and among those the first in the documented order
-      std::set<unsigned> masks;
+    if (goal && witness_order) {  // and among those the first in the documented order (checked below)
+      oracle::WitnessQuery& q = queries[it->first];
+      q.length = shortest_best;
       for (const auto& [n, m] : it->second.achievable)
-        if (n == shortest_best && equally_good(n, m)) masks.insert(m);
-      const lgl::htsl::Scenario first = oracle::first_witness(p, c.action, c.next, shortest_best, masks);
-      EXPECT_EQ(w.states, first.states) << "not the first witness in the fixed order";
-      EXPECT_EQ(w.actions, first.actions);
+        if (n == shortest_best && equally_good(n, m)) q.masks.insert(m);
     }
     EXPECT_EQ(w.cars, p.s0.cars);
     EXPECT_EQ(oracle::check_scenario(p, w, goal), "");  // legal transitions, safety, goal only at the end
@@ -85,6 +85,17 @@ void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::Reaso
       EXPECT_TRUE(lgl::htsl::holds(*p.goal_phi, w, n));
       for (std::size_t i = 1; i < n; ++i) EXPECT_FALSE(lgl::htsl::holds(*p.goal_phi, w, i));
     }
+  }
+  if (queries.empty()) return;
+  const std::map<std::vector<int>, lgl::htsl::Scenario> first = oracle::first_witnesses(p, queries);
+  for (const lgl::reasoning::Candidate& c : res.candidates) {
+    const std::vector<int> key = oracle::key_of(c.action, c.next);
+    if (!queries.count(key)) continue;  // not in the oracle's set: reported above
+    const auto f = first.find(key);
+    const bool same = f != first.end() && c.witness.states == f->second.states && c.witness.actions == f->second.actions;
+    EXPECT_TRUE(same) << "candidate " << lgl::htsl::to_string(c.action) << " ego lane at S1 " << c.next.lane[0]
+                      << ": not the first witness in the fixed order"
+                      << (f == first.end() ? " (the oracle found no scenario of that length and masks)" : "");
   }
 }
 

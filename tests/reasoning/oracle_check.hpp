@@ -16,7 +16,7 @@ int utility_of_mask(const std::vector<lgl::htsl::Preference>& prefs, unsigned ma
 /// (htsl evaluator), earns the reported preference utility (oracle and htsl evaluator), has consistent
 /// u_effi / utility, names the snapshot's cars, and is a shortest among the equally good scenarios, and
 /// (`witness_order`, for a Reasoner with fixed_witness_order) the first of those in the documented order
-/// (oracle::first_witness).
+/// (oracle::first_witnesses).
 void expect_matches_oracle(const oracle::Problem& p, const lgl::reasoning::ReasoningResult& res, double w1, double w2,
                            bool witness_order = true);
 

@@ -109,7 +109,8 @@ void add_search_order(AspProgram& p, int cars, int horizon,
       out += fmt::format("#heuristic psat({}). [{}, true]\n", positive_preferences[q],
                          base + k - static_cast<long long>(q));
     base += k + 1;
-  } else {  // one level: clasp picks among them by activity (a level per preference: 68,324 -> 72,226 conflicts)
+  } else {  // one level, clasp picks among them by activity (a level per preference, a patch not kept:
+            // the benchmark's Pf1..Pf5 conflicts_total 68,324 -> 72,226)
     out += fmt::format("#heuristic psat(K) : putil(K,U), U > 0. [{}, true]\n", base);
     base += 1;
   }
@@ -651,7 +652,8 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   std::vector<std::size_t> positive_preferences;
   for (std::size_t k = 0; k < problem.preferences.size(); ++k)
     if (problem.preferences[k].utility > 0) positive_preferences.push_back(k);
-  // Without preferences the fixed order is also the fastest measured (docs/reasoning.md, Heuristic).
+  // Without preferences the fixed order is as fast as the solver's (docs/reasoning.md, "Heuristic and witness
+  // order").
   add_search_order(p, static_cast<int>(n), horizon, predicted_pairs, positive_preferences,
                    fixed_order || problem.preferences.empty());
   if (problem.preferences.empty() && problem.predictions.empty()) b += kShortestBest;
