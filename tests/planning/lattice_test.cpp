@@ -153,6 +153,47 @@ TEST(Lattice, PlansFromAStandstillUnderABrakingCommand) {
   }
 }
 
+// A region whose manoeuvre is shorter than the sampling step has no sample inside it, so no limit could be
+// checked (review 24: a 4 m lane change in T = 0.05 s, peak lateral acceleration 9238 m/s^2, came back ok).
+TEST(Lattice, DurationsShorterThanTheSamplingStepAreInfeasible) {
+  LatticePlanner planner({}, kRoad);
+  const auto box = [](double T, double l_lo, double l_hi) {
+    SltvBoxParams p;
+    p.l_band = {l_lo, l_hi};
+    p.t = {T, T, 1};
+    p.v = {25.0, 25.0, 1};
+    p.s_count = 1;
+    p.s_interval = [](double, double) { return Interval{-1e9, 1e9}; };
+    return SltvBoxRegion(p);
+  };
+  Trajectory out;
+  for (const double T : {0.05, 0.099, 1e-70}) {
+    const SltvBoxRegion jump = box(T, 8.0, 12.0);
+    EXPECT_EQ(planner.plan({ego_at(0.0, 1, 25.0), &jump, {}, nullptr, 0.0}, out).status, PlanStatus::kAllInfeasible) << T;
+  }
+  const SltvBoxRegion keep = box(0.1, 4.0, 8.0);  // T = dt, staying on the lane at its speed: fine
+  EXPECT_TRUE(planner.plan({ego_at(0.0, 1, 25.0), &keep, {}, nullptr, 0.0}, out).ok());
+}
+
+// Point 0 is the state the ego is in; a start just outside a limit (pure pursuit may command up to
+// 10 m/s^2, the planner allows 6) must leave the plans that return inside the limits (review 24: every
+// one of the 144 candidates was rejected at t = 0).
+TEST(Lattice, AStartStateOutsideTheLimitsDoesNotRejectEveryCandidate) {
+  const LatticeParams params;
+  LatticePlanner planner(params, kRoad);
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  Trajectory out;
+  CartesianState accelerating = ego_at(0.0, 1, 20.0);
+  accelerating.acceleration = 6.1;
+  EXPECT_TRUE(planner.plan({accelerating, &def, {}, nullptr, 0.0}, out).ok());
+  for (std::size_t i = 1; i < out.points.size(); ++i) EXPECT_LE(out.points[i].acceleration, params.accel_max + 1e-9);
+  CartesianState steering = ego_at(0.0, 1, 30.0);
+  steering.curvature = 0.01;  // v^2 kappa = 9 m/s^2 > lateral_accel_max
+  EXPECT_TRUE(planner.plan({steering, &def, {}, nullptr, 0.0}, out).ok());
+  for (std::size_t i = 1; i < out.points.size(); ++i)
+    EXPECT_LE(out.points[i].speed * out.points[i].speed * std::abs(out.points[i].curvature), params.lateral_accel_max + 1e-9);
+}
+
 // The speed cap (docs/planning.md): no point of a returned trajectory is faster than
 // max(cap + tolerance, v0 - cap_decel * t), so from above the cap it slows down. Checked over random scenes, ego speeds below and above the
 // cap, in the default region (end speeds up to 40 m/s) and in a region whose s-interval reaches far

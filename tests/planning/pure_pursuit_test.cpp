@@ -129,6 +129,22 @@ TEST(PurePursuit, TracksALatticeLaneChange) {
   EXPECT_LT(final_lat, 0.05);
 }
 
+// A reference heading towards -x alternates between pi - 0.01 and -pi + 0.01 (the same direction): the
+// longitudinal reference must be interpolated the short way round (review 24: the plain interpolation passed
+// through heading 0, turned the along-track error around and braked a car 1 m behind its reference).
+TEST(PurePursuit, ReferenceHeadingIsInterpolatedAcrossPi) {
+  const double pi = std::acos(-1.0);
+  Trajectory tr;
+  for (int k = 0; k <= 40; ++k) {
+    const double t = 0.1 * k;
+    tr.points.push_back(TrajectoryPoint{t, -10.0 * t, 0.0, k % 2 ? -pi + 0.01 : pi - 0.01, 10.0, 0.0, 0.0, 0.0, 0.0});
+  }
+  // 1 m behind the reference at t = 0.15 (reference at x = -1.5), at its speed: a = k_position * 1 m
+  const BicycleState car{-0.5, 0.0, pi, 10.0, 0.0, 0.0};
+  const PurePursuitParams p;
+  EXPECT_NEAR(pure_pursuit(car, tr, 0.15, p).acceleration, p.k_position * 1.0, 1e-3);
+}
+
 TEST(PurePursuit, EmptyTrajectoryBrakes) {
   const ControlCommand u = pure_pursuit(BicycleState{0, 0, 0, 20, 0, 0}, Trajectory{}, 0.0);
   EXPECT_DOUBLE_EQ(u.acceleration, -10.0);

@@ -126,6 +126,10 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
     return std::max(p.speed_cap + p.speed_cap_tolerance, start.v0 - p.speed_cap_decel * t);
   };
 
+  // A duration shorter than the sampling step has no sample inside the manoeuvre, so no limit could
+  // be checked (a 4 m lateral jump in 0.05 s sampled as two points at rest, review 24).
+  if (T < p.dt - 1e-9) return false;
+
   double speed_num = 0.0, speed_den = 1e-6, lat_num = 0.0, lat_den = 1e-6;
   double cons_sum = 0.0;
   int cons_n = 0;
@@ -143,12 +147,14 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
     TrajectoryPoint& q = pts[k];
     q = TrajectoryPoint{t, c.x, c.y, c.heading, c.speed, c.acceleration, c.curvature, f.s, f.l};
 
-    if (f.s_d < -1e-6 || c.speed > p.speed_max || c.speed > speed_bound(t) ||
-        c.acceleration > p.accel_max ||
-        c.acceleration < -p.decel_max ||
-        (c.speed > p.curvature_min_speed && std::abs(c.curvature) > p.curvature_max) ||
-        std::abs(c.curvature) * c.speed * c.speed > p.lateral_accel_max ||
-        (p.check_road && (f.l < 0.0 || f.l > road_.width()))) {
+    // Point 0 is the ego's state now, not a choice of the planner: a start just outside a limit (e.g.
+    // the tracker's acceleration above accel_max) must not make every candidate infeasible.
+    if (k > 0 && (f.s_d < -1e-6 || c.speed > p.speed_max || c.speed > speed_bound(t) ||
+                  c.acceleration > p.accel_max ||
+                  c.acceleration < -p.decel_max ||
+                  (c.speed > p.curvature_min_speed && std::abs(c.curvature) > p.curvature_max) ||
+                  std::abs(c.curvature) * c.speed * c.speed > p.lateral_accel_max ||
+                  (p.check_road && (f.l < 0.0 || f.l > road_.width())))) {
       return false;
     }
     if (t <= T + 1e-9) {

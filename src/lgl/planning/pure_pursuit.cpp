@@ -105,16 +105,10 @@ ControlCommand pure_pursuit(const BicycleState& car, const Trajectory& trajector
     ry = q.y + q.speed * std::sin(q.heading) * extra;
     rh = q.heading, rv = q.speed, ra = 0.0;
   } else {
-    std::size_t i = 0;
-    while (i + 2 < pts.size() && pts[i + 1].t < tau) ++i;
-    const TrajectoryPoint& a = pts[i];
-    const TrajectoryPoint& b = pts[i + 1];
-    const double u = (b.t > a.t) ? (tau - a.t) / (b.t - a.t) : 0.0;
-    rx = a.x + u * (b.x - a.x);
-    ry = a.y + u * (b.y - a.y);
-    rh = a.heading + u * (b.heading - a.heading);
-    rv = a.speed + u * (b.speed - a.speed);
-    ra = a.acceleration + u * (b.acceleration - a.acceleration);
+    // state_at interpolates the heading the short way round (review 24: across +-pi the plain
+    // interpolation turned the reference backwards and flipped the sign of e_lon)
+    const TrajectoryPoint q = state_at(trajectory, tau);
+    rx = q.x, ry = q.y, rh = q.heading, rv = q.speed, ra = q.acceleration;
   }
   const double e_lon = (rx - car.x) * std::cos(rh) + (ry - car.y) * std::sin(rh);
   const double acc = ra + p.k_speed * (rv - car.speed) + p.k_position * e_lon;
