@@ -149,8 +149,23 @@ void run(const RunOptions& opt) {
     if (gif && i % 3 == 0) gif->add(image);
     if (png) pngs.emplace_back(png_path(i), viz::encode_png(image, png_path(i)));
   };
-  const agents::EpisodeResult result =
-      agents::run_episode(simulator, *agent, opt.seed, hook);
+  // A failure while a signal is pending came most likely from that signal (Ctrl-C reaches ffmpeg, in this
+  // process group, too, which then stops taking frames or finishing the GIF): the interruption, not an error.
+  const auto interrupted_or_rethrow = [] {
+    if (InterruptScope::requested()) throw Interrupted("interrupted; nothing written");
+    throw;
+  };
+  std::optional<agents::EpisodeResult> episode;
+  try {
+    episode.emplace(agents::run_episode(simulator, *agent, opt.seed, hook));
+  } catch (const Interrupted&) {
+    throw;
+  } catch (...) {
+    interrupted_or_rethrow();
+  }
+  const agents::EpisodeResult& result = *episode;
+  // A signal after the last step's check (the hook's) is honoured all the same: a run writes nothing then.
+  if (InterruptScope::requested()) throw Interrupted("interrupted; nothing written");
   agents::print_summary(std::cout, result, /*paper_setting=*/true);  // paper_sim_config above
   if (opt.out.empty()) return;
   // Every file is written under a temporary name first and renamed into place only once all are complete:
@@ -164,7 +179,16 @@ void run(const RunOptions& opt) {
   agents::write_trace_csv(csv, result.trace, /*with_timing=*/!opt.no_timing);
   files.push_back(std::make_unique<AtomicFile>(trace_path));
   files.back()->write(csv.str());
-  if (gif) gif->finish();
+  if (gif) {
+    try {
+      gif->finish();  // waits for ffmpeg: the GIF's encoding is about half of the run's time
+    } catch (...) {
+      interrupted_or_rethrow();
+    }
+  }
+  // The last check before the renames: a signal during the writes (SIGTERM to lgl alone leaves ffmpeg to finish)
+  // must not end in a complete set of files and exit 0.
+  if (InterruptScope::requested()) throw Interrupted("interrupted; nothing written");
   // All complete: only renames are left.
   if (gif) gif->commit();
   for (const auto& file : files) file->commit();

@@ -155,6 +155,66 @@ TEST(RunCli, AnInterruptedRunLeavesNoFolderItCreated) {
   EXPECT_TRUE(fs::exists(d / "mine" / "keep.txt"));
 }
 
+// A stand-in for ffmpeg in `<dir>/bin`, to be first on PATH: it reads the frames to their end (lgl closes the
+// pipe in VideoWriter::finish(), after the episode) and then runs `then`. Returns `<dir>/bin`.
+fs::path fake_ffmpeg(const fs::path& dir, const std::string& then) {
+  const fs::path bin = dir / "bin";
+  fs::create_directories(bin);
+  std::ofstream(bin / "ffmpeg") << "#!/bin/sh\ncat > /dev/null\n" << then << "\n";
+  fs::permissions(bin / "ffmpeg", fs::perms::owner_all);
+  return bin;
+}
+
+// `lgl <args>` with `bin` first on PATH and its own pid in LGL_TEST_PID (exec keeps the shell's pid), so that a
+// fake ffmpeg can signal it as a terminal's Ctrl-C (the whole group) or a job scheduler's SIGTERM does.
+CliResult lgl_with_path(const fs::path& bin, const std::string& args) {
+  const lgl::CommandResult c = lgl::run_command("export LGL_TEST_PID=$$ PATH=" + bin.string() + ":\"$PATH\"; exec " +
+                                                std::string(LGL_CLI) + " " + args + " 2>&1");
+  return {c.status, c.out};
+}
+
+// ffmpeg failing to write the GIF (a full disk) is the machine's failure: exit 1 with an error naming the GIF,
+// not an "internal error"; nothing is written, and the folders the run created are removed.
+TEST(RunCli, AFailedGifWriteIsAnErrorNotAnInternalOne) {
+  const fs::path d = fresh_dir("gif_full");
+  const fs::path bin = fake_ffmpeg(d, "echo 'fake ffmpeg: No space left on device' >&2; exit 1");
+  const fs::path out = d / "new" / "sub";
+  const CliResult r = lgl_with_path(bin, "run --agent idm-mobil --seed 1 --out " + out.string());
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("lgl: error: " + (out / "demo.gif").string() + ": cannot write: ffmpeg failed (exit status 1)"),
+            std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("internal error"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d / "new")) << "files or folders of a failed run stayed";
+}
+
+// Ctrl-C or SIGTERM while the GIF is encoded (about half of a run's time): exit 130 "interrupted; nothing written",
+// no file and no created folder left. Ctrl-C reaches ffmpeg too, which dies (it was an "internal error": ffmpeg
+// failed); a SIGTERM to lgl alone lets ffmpeg finish (the run went on and wrote every file, exit 0).
+TEST(RunCli, AnInterruptWhileTheGifIsEncodedWritesNothing) {
+  const fs::path d = fresh_dir("gif_interrupt");
+  for (const char* then : {"kill -INT \"$LGL_TEST_PID\"; exit 255", "kill -TERM \"$LGL_TEST_PID\"; exit 0"}) {
+    fs::remove_all(d / "bin");
+    const fs::path bin = fake_ffmpeg(d, then);
+    for (const char* command : {"run --agent idm-mobil --seed 1", "demo --horizon 1"}) {
+      const fs::path out = d / "new" / "sub";
+      const CliResult r = lgl_with_path(bin, std::string(command) + " --out " + out.string());
+      EXPECT_EQ(r.status, 130) << then << ", " << command << ": " << r.out;
+      EXPECT_NE(r.out.find("lgl: interrupted; nothing written"), std::string::npos) << then << ": " << r.out;
+      EXPECT_EQ(r.out.find("lgl: error"), std::string::npos) << then << ": " << r.out;
+      EXPECT_EQ(r.out.find("internal error"), std::string::npos) << then << ": " << r.out;
+      EXPECT_FALSE(fs::exists(d / "new")) << then << ", " << command << ": files or folders stayed";
+    }
+  }
+  // An existing --out folder keeps exactly what it held (an earlier run's GIF is not replaced).
+  const fs::path bin = fake_ffmpeg(d, "kill -TERM \"$LGL_TEST_PID\"; exit 0");
+  fs::create_directories(d / "mine");
+  std::ofstream(d / "mine" / "demo.gif") << "old";
+  const CliResult r = lgl_with_path(bin, "run --agent idm-mobil --seed 1 --out " + (d / "mine").string());
+  EXPECT_EQ(r.status, 130) << r.out;
+  EXPECT_EQ(entries(d / "mine"), 1);
+  EXPECT_EQ(slurp(d / "mine" / "demo.gif"), "old");
+}
+
 // `--no-timing` leaves out the wall-clock column, and then two runs of one episode write the same trace byte
 // for byte; its numbers read back exactly (they were printed with 6 digits: 0.0666667 s, 0.01 m at 2 km).
 TEST(RunCli, TracesOfTwoRunsWithoutTimingAreIdentical) {

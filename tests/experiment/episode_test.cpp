@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "../common/files.hpp"
 #include "lgl/agents/lgl_agent.hpp"
 #include "lgl/experiment/experiment.hpp"
 #include "lgl/util/command.hpp"
@@ -268,5 +269,52 @@ TEST(ExperimentCli, ASecondYamlDocumentIsAnError) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find(cfg.string() + ":4:1: a second YAML document"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(out / "o"));
+  fs::remove_all(out);
+}
+
+// A failed write of a row (a full disk; here the file size limit of `ulimit -f`, which binds root too) is the
+// machine's failure: exit 1 with "lgl: error: <file>: cannot write: ...", not an "internal error"; no summary, and
+// the next run cuts the partial row and runs what is missing.
+TEST(ExperimentCli, AFailedWriteOfARowIsAnErrorAndTheRunResumes) {
+  const fs::path out = fs::temp_directory_path() / ("lgl_exp_cli_full_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string args = "experiment table1 --agents idm-mobil --densities 1.0 --episodes 3 --duration 1 --quiet --out " +
+                           out.string();
+  // 512 bytes: room for the header (about 250), not for the first row too (about 450); SIGXFSZ ignored, so
+  // that the write fails (EFBIG) instead of ending the process
+  const lgl::CommandResult full =
+      lgl::run_command("trap '' XFSZ; ulimit -f 1; exec " + std::string(LGL_CLI) + " " + args + " 2>&1");
+  EXPECT_EQ(full.status, 1) << full.out;
+  const fs::path file = out / "results.jsonl";
+  EXPECT_NE(full.out.find("lgl: error: " + file.string() + ": cannot write: File too large"), std::string::npos)
+      << full.out;
+  EXPECT_EQ(full.out.find("internal error"), std::string::npos) << full.out;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(read_results(file.string()).torn_tail);  // the header and part of a row
+  const CliResult again = run_cli(args);
+  EXPECT_EQ(again.status, 0) << again.out;
+  EXPECT_NE(again.out.find("3 episodes run, 0 already"), std::string::npos) << again.out;
+  EXPECT_EQ(read_results(file.string()).rows.size(), 3u);
+  fs::remove_all(out);
+}
+
+// A results header nested 300000 deep is an input error (exit 2) naming the file and key; it crashed lgl with
+// SIGSEGV in nlohmann's recursive copy, in `summary DIR` and in a run on that folder.
+TEST(ExperimentCli, ADeeplyNestedHeaderIsAnInputErrorNotACrash) {
+  const fs::path out = fs::temp_directory_path() / ("lgl_exp_cli_deep_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const fs::path file = out / "results.jsonl";
+  const std::string text = R"({"header":{"study":"table1","row_format":2,"duration":60.0,"note":)" +
+                           std::string(300000, '[') + std::string(300000, ']') + "}}\n";
+  std::ofstream(file, std::ios::binary) << text;
+  for (const std::string& args : {"experiment summary " + out.string(),
+                                 "experiment table1 --agents idm-mobil --episodes 1 --quiet --out " + out.string()}) {
+    const CliResult r = run_cli(args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.out.substr(0, 300);
+    EXPECT_NE(r.out.find("lgl: error: " + file.string() + ":1: header: note: expected a number"), std::string::npos)
+        << args << ": " << r.out.substr(0, 300);
+  }
+  EXPECT_EQ(lgl::test::slurp(file), text);
   fs::remove_all(out);
 }

@@ -847,3 +847,113 @@ TEST(ExperimentConfigCheck, MessagesNameTheSourceOfAValue) {
                                {"first_seed", (dir / "c.yaml").string() + ": first_seed"}}));
   fs::remove_all(dir);
 }
+
+// A run refused because results.jsonl cannot be appended to changes nothing, byte for byte: it used to give the
+// file a new header first (a rename, which the folder allows) when a new preference set joined, and to cut a
+// torn last row with fs::resize_file, whose failure was an "internal error" (filesystem_error) instead of the
+// input error naming the file. Root passes every permission check: this needs a normal user.
+TEST(ExperimentRunner, ARefusedRunChangesNothing) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root writes a read-only file";
+  const fs::path out = fresh_dir("refused");
+  const fs::path prefs = fresh_dir("refused_files");
+  fs::create_directories(prefs);
+  std::ofstream(prefs / "left.pref") << "1 : F on(ego, leftmost)\n";
+  std::ofstream(prefs / "right.pref") << "1 : F on(ego, rightmost)\n";
+  ExperimentConfig c = preference_config(out, prefs, {"none", "left"});
+  EXPECT_EQ(run_experiment(c, fake_row).ran, 4);
+  const fs::path file = out / "results.jsonl";
+  std::ofstream(file, std::ios::app) << R"({"agent":"lg)";  // a torn last row
+  fs::permissions(file, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);  // 0444
+  const std::string before = slurp(file);
+  for (const std::vector<std::string>& sets : {std::vector<std::string>{"none", "left"},  // cut the torn row
+                                               std::vector<std::string>{"none", "left", "right"}}) {  // new header
+    c.preferences = sets;
+    c.episodes = 3;
+    int calls = 0;
+    try {
+      run_experiment(c, [&](const EpisodeSpec& s) {
+        ++calls;
+        return fake_row(s);
+      });
+      ADD_FAILURE() << "appended to a read-only file";
+    } catch (const lgl::InputError& e) {
+      EXPECT_EQ(std::string(e.what()), file.string() + ": cannot append: Permission denied");
+    }
+    EXPECT_EQ(calls, 0);
+    EXPECT_EQ(slurp(file), before) << sets.size() << " sets";
+    EXPECT_EQ(fs::status(file).permissions() & fs::perms::all,
+              fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+  }
+  // Writable again, the same run cuts the torn row, joins the new set's text and runs what is missing.
+  fs::permissions(file, fs::perms::owner_read | fs::perms::owner_write);
+  EXPECT_EQ(run_experiment(c, fake_row).ran, 5);
+  EXPECT_EQ(complete_rows(file), 9);
+  fs::remove_all(out);
+  fs::remove_all(prefs);
+}
+
+// An entry of the results folder whose kind cannot be read (a symbolic link loop named *.jsonl) is an input
+// error naming it, in `summary DIR` and before a run's first change and episode (the summary at a run's end
+// read the folder after every episode had run); it was a filesystem_error, an "internal error". A dangling
+// link and a folder named *.jsonl are still skipped.
+TEST(ExperimentSummaryDir, ASymlinkLoopIsAnInputErrorNamingIt) {
+  const fs::path out = fresh_dir("symlink_loop");
+  ExperimentConfig c = small_config(out, 1);
+  EXPECT_EQ(run_experiment(c, fake_row).ran, 2);
+  fs::create_symlink("nowhere.jsonl", out / "dangling.jsonl");
+  fs::create_directories(out / "folder.jsonl");
+  EXPECT_EQ(summary_error(out), "");
+  fs::create_symlink("loop.jsonl", out / "loop.jsonl");
+  const std::string expected = (out / "loop.jsonl").string() + ": cannot read: Too many levels of symbolic links";
+  EXPECT_EQ(summary_error(out), expected);
+  const std::string before = slurp(out / "results.jsonl");
+  c.episodes = 2;
+  int calls = 0;
+  try {
+    run_experiment(c, [&](const EpisodeSpec& s) {
+      ++calls;
+      return fake_row(s);
+    });
+    ADD_FAILURE() << "ran with a results folder that cannot be summarised";
+  } catch (const lgl::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), expected);
+  }
+  EXPECT_EQ(calls, 0);
+  EXPECT_EQ(slurp(out / "results.jsonl"), before);
+  fs::remove_all(out);
+}
+
+// A header of the wrong shape is an input error naming the file, its line and the key, checked before the header
+// is copied or compared: `"preferences": 5` failed in a merge with "bad JSON: type_error ..." naming neither, and
+// a value nested 300000 deep overflowed the stack in nlohmann's recursive copy (SIGSEGV).
+TEST(ExperimentRunner, AHeaderOfTheWrongShapeIsNamedWithItsFileAndKey) {
+  const fs::path out = fresh_dir("header_shape");
+  const ExperimentConfig c = small_config(out, 1);
+  EXPECT_EQ(run_experiment(c, fake_row).ran, 2);
+  const fs::path file = out / "results.jsonl";
+  const std::string good = slurp(file);
+  const std::string rows = good.substr(good.find('\n') + 1);
+  const std::string deep = std::string(300000, '[') + std::string(300000, ']');
+  const std::string head = R"({"header":{"study":"table1","row_format":2,"duration":2.0,)";
+  const std::string where = file.string() + ":1: header: ";
+  for (const auto& [value, message] : std::vector<std::pair<std::string, std::string>>{
+           {R"("preferences":5)", "preferences: expected an object of preference texts, got number"},
+           {R"("preferences":["pf1"])", "preferences: expected an object of preference texts, got array"},
+           {R"("preferences":{"pf1":3})", "preferences.pf1: expected a string (the file's text), got number"},
+           {R"("preferences":{"pf1":)" + deep + "}", "preferences.pf1: expected a string (the file's text), got array"},
+           {R"("note":)" + deep, "note: expected a number, string, true/false or null, got array"},
+           {R"("horizon":{"h":8})", "horizon: expected a number, string, true/false or null, got object"}}) {
+    const std::string text = head + value + "}}\n" + rows;
+    std::ofstream(file, std::ios::trunc | std::ios::binary) << text;
+    try {
+      (void)read_results(file.string());
+      ADD_FAILURE() << "read the header " << value.substr(0, 40);
+    } catch (const lgl::InputError& e) {
+      EXPECT_EQ(std::string(e.what()), where + message);
+    }
+    EXPECT_EQ(summary_error(out), where + message);
+    EXPECT_THROW(run_experiment(c, fake_row), lgl::InputError);
+    EXPECT_EQ(slurp(file), text) << "a refused run changed the file";
+  }
+  fs::remove_all(out);
+}

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 
+#include "lgl/util/error.hpp"
 #include "lgl/viz/render.hpp"
 #include "lgl/viz/video.hpp"
 
@@ -159,5 +161,32 @@ TEST(Viz, VideoWriterRejectsBadInput) {
   }
   EXPECT_FALSE(fs::exists(file));
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0);  // no temporary left
+  fs::remove_all(dir);
+}
+
+// ffmpeg failing to write the file (a full disk; here a stand-in first on PATH) is an lgl::IoError naming the
+// output, the machine's failure (the CLI's "lgl: error: ...", exit 1), not an internal error; no file is left.
+TEST(Viz, AFailedFfmpegIsAnIoErrorNamingTheFile) {
+  const fs::path dir = temp_dir("ffmpeg_fails");
+  fs::create_directories(dir / "bin");
+  std::ofstream(dir / "bin" / "ffmpeg") << "#!/bin/sh\ncat > /dev/null\nexit 1\n";
+  fs::permissions(dir / "bin" / "ffmpeg", fs::perms::owner_all);
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  ::setenv("PATH", ((dir / "bin").string() + ":" + saved).c_str(), 1);
+  const fs::path file = dir / "out.gif";
+  try {
+    VideoWriter w(file.string(), 300, 80, 15.0, VideoFormat::kGif);
+    Camera cam;
+    cam.width = 300;
+    cam.height = 80;
+    w.add(render(sample_scene(0.0), cam));
+    w.finish();
+    ADD_FAILURE() << "a failed ffmpeg passed";
+  } catch (const lgl::IoError& e) {
+    EXPECT_EQ(std::string(e.what()), file.string() + ": cannot write: ffmpeg failed (exit status 1)");
+  }
+  ::setenv("PATH", saved.c_str(), 1);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // bin only: no temporary
   fs::remove_all(dir);
 }

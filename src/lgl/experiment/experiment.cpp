@@ -498,6 +498,30 @@ RowKey key_of(const EpisodeSpec& s) { return {s.agent, s.preference, s.density, 
 
 }  // namespace
 
+namespace {
+
+// A header is an object of scalars (what changes the rows, see fingerprint) and `preferences`, an object of
+// preference texts; InputError "<where>: header: <key>: ..." otherwise.
+void check_header_shape(const nlohmann::json& h, const std::string& where) {
+  if (!h.is_object()) throw InputError(fmt::format("{}: header: expected an object", where));
+  for (const auto& [key, value] : h.items()) {
+    if (key == "preferences") {
+      if (!value.is_object())
+        throw InputError(fmt::format("{}: header: preferences: expected an object of preference texts, got {}", where,
+                                     value.type_name()));
+      for (const auto& [set, text] : value.items())
+        if (!text.is_string())
+          throw InputError(fmt::format("{}: header: preferences.{}: expected a string (the file's text), got {}", where,
+                                       set, text.type_name()));
+    } else if (value.is_structured()) {
+      throw InputError(fmt::format("{}: header: {}: expected a number, string, true/false or null, got {}", where, key,
+                                   value.type_name()));
+    }
+  }
+}
+
+}  // namespace
+
 ResultsFile read_results(const std::string& path) {
   ResultsFile out;
   std::error_code ec;
@@ -518,7 +542,11 @@ ResultsFile read_results(const std::string& path) {
     if (line_no == 1) {
       if (!j.is_object() || !j.contains("header"))
         throw InputError(fmt::format("{}: not an `lgl experiment` results file (no header line)", where));
-      out.header = j["header"];
+      // Its shape before anything copies, compares or prints it: nlohmann does those recursively, and a
+      // hostile depth (300000 nested lists) overflowed the stack; a wrong `preferences` failed deep in a merge
+      // with a message naming no file.
+      check_header_shape(j["header"], where);
+      out.header = std::move(j["header"]);
       // Before the rows: a file of another row format fails on its first row otherwise, with a worse message.
       const nlohmann::json& h = out.header;
       const bool known_study = h.is_object() && h.contains("study") &&
@@ -612,6 +640,57 @@ class ResultsLock {
   int fd_ = -1;
 };
 
+// An open descriptor, closed when replaced or destroyed (a refused run must not leak it).
+class Descriptor {
+ public:
+  Descriptor() = default;
+  ~Descriptor() { reset(-1); }
+  Descriptor(const Descriptor&) = delete;
+  Descriptor& operator=(const Descriptor&) = delete;
+  void reset(int fd) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = fd;
+  }
+  [[nodiscard]] int get() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
+// "<path>: cannot <what>: <reason>": the user's file or its permissions (exit 2), or the machine's failure
+// (a full disk, an I/O error: exit 1, not bad input).
+[[noreturn]] void throw_cannot(const fs::path& path, const char* what, int err) {
+  const std::string message = fmt::format("{}: cannot {}: {}", path.string(), what, std::strerror(err));
+  switch (err) {
+    case EACCES: case EPERM: case EROFS: case ETXTBSY: case EISDIR: case ENOENT: case ENOTDIR: case ELOOP: case ENXIO:
+      throw InputError(message);
+    default:
+      throw IoError(message);
+  }
+}
+
+// The results files of `dir`: its *.jsonl that are regular files (a link to one too), sorted. A dangling link
+// or a folder named *.jsonl is skipped; an entry whose kind cannot be read (a symbolic link loop) is an
+// InputError naming it: it was a filesystem_error, an "internal error".
+std::vector<fs::path> results_files(const fs::path& dir) {
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot read: {}", dir.string(), ec.message()));
+  std::vector<fs::path> files;
+  for (; it != fs::directory_iterator(); it.increment(ec)) {
+    if (ec) throw InputError(fmt::format("{}: cannot read: {}", dir.string(), ec.message()));
+    if (it->path().extension() != ".jsonl") continue;
+    std::error_code kind_ec;
+    const bool regular = it->is_regular_file(kind_ec);
+    if (kind_ec && kind_ec != std::errc::no_such_file_or_directory && kind_ec != std::errc::not_a_directory)
+      throw InputError(fmt::format("{}: cannot read: {}", it->path().string(), kind_ec.message()));
+    if (regular) files.push_back(it->path());
+  }
+  if (ec) throw InputError(fmt::format("{}: cannot read: {}", dir.string(), ec.message()));
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 }  // namespace
 
 RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episode, const ProgressFn& progress,
@@ -638,11 +717,23 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
       throw InputError(fmt::format("{}: written by another config ({} = {} there, {} now); use another --out",
                                    path.string(), c->key, c->value_a, c->value_b));
   }
+  // Every check that can refuse the run comes before the file's first change, so that a refused run changes
+  // nothing: a read-only file used to get its new header (a rename, which the folder allows) before the open for
+  // appending failed, and its torn tail cut by fs::resize_file, whose failure was an "internal error".
   check_output_path((dir / "summary.json").string());  // written at the end: fail now, not after the episodes
+  (void)results_files(dir);  // and summarised from these: a file that cannot be read fails now too
+  const auto open_for_appending = [&path] {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+    if (fd < 0) throw_cannot(path, "append", errno);
+    return fd;
+  };
+  Descriptor out;
+  if (fs::exists(path, ec)) out.reset(open_for_appending());
   if (existing.header.is_null()) {
     nlohmann::json header = fp;
     header[kVersionKey] = version_text();
     write_file_atomically(path.string(), nlohmann::json{{"header", header}}.dump() + "\n", /*durable=*/true);
+    out.reset(open_for_appending());  // the new file
   } else if (const nlohmann::json merged = with_preference_sets(existing.header, fp); merged != existing.header) {
     // New preference sets extend the file: the header gains their texts (the whole file is replaced at once;
     // a torn last row is left out, as below).
@@ -652,8 +743,11 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
                           nlohmann::json{{"header", merged}}.dump() + "\n" +
                               text.substr(rows_begin, existing.valid_bytes - rows_begin),
                           /*durable=*/true);
+    out.reset(open_for_appending());  // the new file, not the replaced one
   } else if (existing.torn_tail) {
-    fs::resize_file(path, existing.valid_bytes);  // drop the row a crash left half-written
+    // Drop the row a crash left half-written, through the descriptor checked above.
+    if (::ftruncate(out.get(), static_cast<off_t>(existing.valid_bytes)) != 0)
+      throw_cannot(path, "cut its torn last line", errno);
   }
 
   std::set<RowKey> done;
@@ -666,8 +760,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   }
   if (todo.empty()) return report;
 
-  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd < 0) throw InputError(fmt::format("{}: cannot append: {}", path.string(), std::strerror(errno)));
+  const int fd = out.get();
   std::mutex mutex;
   std::exception_ptr failure;
   bool write_failed = false;  // guarded by mutex
@@ -689,10 +782,11 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
         std::lock_guard<std::mutex> lock(mutex);
         if (write_failed) return;  // the file may end in a partial line: append nothing more
         try {
+          // A failed write (a full disk) is the machine's failure, "lgl: error: ...", not an internal one.
           if (const int err = write_all(fd, line); err != 0)  // one write() of the whole line, then fsync
-            throw std::runtime_error(fmt::format("{}: write failed: {}", path.string(), std::strerror(err)));
+            throw IoError(fmt::format("{}: cannot write: {}", path.string(), std::strerror(err)));
           if (::fsync(fd) != 0)
-            throw std::runtime_error(fmt::format("{}: fsync failed: {}", path.string(), std::strerror(errno)));
+            throw IoError(fmt::format("{}: cannot sync: {}", path.string(), std::strerror(errno)));
         } catch (...) {  // recorded before the lock is released, so no other worker appends after it
           write_failed = true;
           if (!failure) failure = std::current_exception();
@@ -723,7 +817,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
     for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
     for (std::thread& t : threads) t.join();
   }
-  ::close(fd);
+  out.reset(-1);
   if (failure) std::rethrow_exception(failure);
   report.interrupted = interrupted.load() && report.ran < total;
   return report;
@@ -934,11 +1028,8 @@ nlohmann::json summary_json(const std::vector<GroupSummary>& groups) {
 std::string summarise_dir(const std::string& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("{}: not a directory", dir));
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.is_regular_file() && e.path().extension() == ".jsonl") files.push_back(e.path());
+  const std::vector<fs::path> files = results_files(dir);
   if (files.empty()) throw InputError(fmt::format("{}: no *.jsonl results file", dir));
-  std::sort(files.begin(), files.end());
   std::vector<EpisodeRow> rows;
   nlohmann::json merged_header;  // the first file's header with every file's preference sets
   std::string first_file;

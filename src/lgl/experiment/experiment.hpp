@@ -124,7 +124,8 @@ std::vector<EpisodeSpec> plan_episodes(const ExperimentConfig& config);
 nlohmann::json fingerprint(const ExperimentConfig& config);
 
 /// Rows already in a results file. A last line without its newline (a crash while writing it) is
-/// reported by `torn_tail` and ignored; any other malformed line throws lgl::InputError.
+/// reported by `torn_tail` and ignored; any other malformed line, or a header that is not an object of scalars
+/// and a `preferences` object of texts, throws lgl::InputError naming the file, line and key.
 struct ResultsFile {
   nlohmann::json header;         ///< null if the file does not exist
   std::vector<EpisodeRow> rows;
@@ -148,8 +149,10 @@ using ProgressFn = std::function<void(const EpisodeRow&, int done, int total)>;
 /// Runs every episode of `config` that is not yet in <out_dir>/results.jsonl and appends one row per
 /// finished episode (written whole, flushed and fsync'd), so an interruption loses at most the running
 /// episodes. Throws lgl::InputError, before running or writing anything, if the file's header differs in a
-/// key (the DQN model only where DQN rows are) or gives another text for a preference set it holds; new
-/// preference sets join the header (the file is replaced at once, rows and mode unchanged). An exception
+/// key (the DQN model only where DQN rows are) or gives another text for a preference set it holds, or if the
+/// file cannot be appended to (then not even a new header is written, nor a torn tail cut); new
+/// preference sets join the header (the file is replaced at once, rows and mode unchanged). A failed write of a
+/// row throws lgl::IoError (a full disk) and nothing more is appended. An exception
 /// from an episode stops the run and is rethrown (with jobs > 1 after the other running episodes have
 /// finished and been written).
 /// With `stop_requested`, the run starts no further episode once it returns true; the running ones finish and

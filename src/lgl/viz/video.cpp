@@ -11,6 +11,8 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "lgl/util/error.hpp"
+
 namespace lgl::viz {
 namespace {
 
@@ -97,7 +99,8 @@ void VideoWriter::add(const Image& frame) {
     pclose(pipe_);
     pipe_ = nullptr;
     file_.reset();  // removes the partial file
-    throw std::runtime_error("viz::VideoWriter: " + path_ + ": ffmpeg stopped accepting frames");
+    // ffmpeg died writing the file (a full disk) or of a signal: the machine's failure, not an internal one
+    throw IoError(path_ + ": cannot write: ffmpeg stopped accepting frames");
   }
   ++frames_;
 }
@@ -115,10 +118,18 @@ void VideoWriter::finish() {
   if (!pipe_) return;
   const int status = pclose(pipe_);
   pipe_ = nullptr;
-  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || frames_ == 0) {
+  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     file_.reset();  // removes the partial file
-    throw std::runtime_error("viz::VideoWriter: " + path_ + ": ffmpeg failed" +
-                             (frames_ == 0 ? std::string(" (no frames were added)") : std::string()));
+    // Most likely a failed write (a full disk; ffmpeg's own message is above it) or a signal: "lgl: error: ...",
+    // exit 1, as the machine's failure, not an "internal error".
+    const std::string how = status == -1            ? std::string("cannot wait for it")
+                            : WIFSIGNALED(status)   ? "ended by signal " + std::to_string(WTERMSIG(status))
+                                                    : "exit status " + std::to_string(WEXITSTATUS(status));
+    throw IoError(path_ + ": cannot write: ffmpeg failed (" + how + ")");
+  }
+  if (frames_ == 0) {  // the caller's mistake
+    file_.reset();
+    throw std::runtime_error("viz::VideoWriter: " + path_ + ": no frames were added");
   }
 }
 

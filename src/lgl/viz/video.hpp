@@ -31,13 +31,14 @@ class VideoWriter {
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
 
-  /// Appends a frame; throws std::invalid_argument if its size differs, std::runtime_error if ffmpeg
-  /// stopped accepting data.
+  /// Appends a frame; throws std::invalid_argument if its size differs, lgl::IoError naming the path if ffmpeg
+  /// stopped accepting data (it died: a full disk, a signal).
   void add(const Image& frame);
   /// Finishes the file: finish(), then commit().
   void close();
-  /// Waits for ffmpeg to complete the file, still under its temporary name. Throws std::runtime_error if ffmpeg
-  /// failed (the partial file is removed).
+  /// Waits for ffmpeg to complete the file, still under its temporary name. Throws lgl::IoError naming the path
+  /// if ffmpeg failed (a full disk, a signal), std::runtime_error if no frame was added; either way the partial
+  /// file is removed.
   void finish();
   /// Renames the finished file into place (AtomicFile::commit), e.g. once a caller's other outputs are written.
   void commit();
