@@ -210,3 +210,45 @@ TEST(LatticeOracle, LateralMarginAloneMakesANeighbourCollide) {
   EXPECT_EQ(plan_one({}, ego, end, obs), PlanStatus::kAllColliding);
   EXPECT_EQ(plan_one(no_margin, ego, end, obs), PlanStatus::kOk);
 }
+
+namespace {
+
+// From rest (at or below curvature_min_speed) the lateral profile is a quintic in s, l = L(s - s0) from
+// (l0, 0, 0) to (l, 0, 0) over the path driven (docs/planning.md, step 2): every returned point lies on
+// that curve, its heading is the curve's, atan L', and its curvature L'' / (1 + L'^2)^1.5 stays within
+// curvature_max. In time the car moved off at an angle (review 24).
+TEST(LatticeOracle, FromRestTheLateralProfileIsAQuinticInS) {
+  const LatticeParams params;
+  LatticePlanner planner(params, kRoad);
+  const CartesianState ego{1234.5, 4.0, 0.0, 0.0, 0.0, 0.0};  // l0 = 6, at rest
+  const EndState end = keep_speed(4.0, 10.0, 6.0);               // lane 2 in 4 s, at 6 m/s
+  const OneEndRegion region(end);
+  Trajectory out;
+  ASSERT_TRUE(planner.plan({ego, &region, {}, nullptr, 0.0}, out).ok());
+  const Polynomial s_of_t = quartic(1234.5, 0.0, 0.0, 6.0, 0.0, 4.0);
+  // v = 6 (3 tau^2 - 2 tau^3) has mean 3 m/s: 12 m of path; the shift's peak L'' = 5.77 * 4 / 12^2 = 0.16,
+  // and v^2 kappa <= 6^2 * 0.16 = 5.8 m/s^2 (at 8 m/s instead it would pass lateral_accel_max)
+  const double path = s_of_t.value(4.0) - 1234.5;
+  EXPECT_NEAR(path, 12.0, 1e-9);
+  const Polynomial l_of_s = quintic(6.0, 0.0, 0.0, 10.0, 0.0, 0.0, path);
+  int turning = 0;
+  for (const TrajectoryPoint& q : out.points) {
+    if (q.t > 4.0) break;
+    const double sigma = q.s - 1234.5;
+    EXPECT_NEAR(q.s, s_of_t.value(q.t), 1e-9) << q.t;
+    EXPECT_NEAR(q.l, l_of_s.value(sigma), 1e-9) << q.t;
+    const double slope = l_of_s.d1(sigma);
+    if (q.speed > 1e-6) {
+      EXPECT_NEAR(q.heading, std::atan(slope), 1e-9) << q.t;
+    }
+    EXPECT_LE(std::abs(l_of_s.d2(sigma)) / std::pow(1.0 + slope * slope, 1.5), params.curvature_max) << q.t;
+    turning += std::abs(slope) > 0.1;
+  }
+  EXPECT_GT(turning, 5);  // the check above is not vacuous: the path does turn
+  // The same lane change on 6 m of path (ending at 4 m/s): peak L'' = 5.77 * 4 / 36 = 0.64 > curvature_max.
+  EXPECT_EQ(plan_one(params, ego, keep_speed(3.0, 10.0, 4.0)), PlanStatus::kAllInfeasible);
+  // And a pure sideways move (no path at all) is never feasible.
+  EXPECT_EQ(plan_one(params, ego, EndState{3.0, 10.0, 0.0, true, 1234.5}), PlanStatus::kAllInfeasible);
+}
+
+}  // namespace

@@ -153,6 +153,35 @@ TEST(Lattice, PlansFromAStandstillUnderABrakingCommand) {
   }
 }
 
+// No returned plan turns faster than a path of curvature <= curvature_max could: its heading differs from
+// the start's by at most curvature_max times the path driven (chords for the arc, 5 % and 1 mrad of slack).
+// Independent of how the planner builds the path; from rest and slow, where the curvature of the motion in
+// time says nothing (review 24: a plan 8 m behind a stopped car turned to 54 degrees within 0.3 s).
+TEST(Lattice, NoPlanFromRestOrSlowTurnsFasterThanTheCurvatureLimit) {
+  const LatticeParams params;
+  LatticePlanner planner(params, kRoad);
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  std::mt19937_64 rng(11);
+  Trajectory out;
+  int lane_changes = 0;
+  for (int scene = 0; scene < 30; ++scene) {
+    const double v0 = std::uniform_real_distribution<double>(0.0, 2.0)(rng);
+    // a stopped car ahead on the ego's lane, so that lane changes are among the cheapest plans
+    const std::vector<Obstacle> stopped{{std::uniform_real_distribution<double>(12.0, 40.0)(rng), 4.0, 0.0, 0.0, 5.0, 2.0}};
+    if (!planner.plan({ego_at(0.0, 1, v0), &def, stopped, nullptr, 0.0}, out).ok()) continue;
+    lane_changes += std::abs(out.points.back().l - out.points.front().l) > 2.0;
+    double driven = 0.0;
+    for (std::size_t i = 1; i < out.points.size(); ++i) {
+      const TrajectoryPoint& q = out.points[i];
+      driven += std::hypot(q.x - out.points[i - 1].x, q.y - out.points[i - 1].y);
+      if (q.speed > 1e-6) {
+        EXPECT_LE(std::abs(q.heading), params.curvature_max * driven * 1.05 + 1e-3) << "scene " << scene << " t " << q.t;
+      }
+    }
+  }
+  EXPECT_GT(lane_changes, 5) << "the scenes exercise lane changes from rest or slow";
+}
+
 // A region whose manoeuvre is shorter than the sampling step has no sample inside it, so no limit could be
 // checked (review 24: a 4 m lane change in T = 0.05 s, peak lateral acceleration 9238 m/s^2, came back ok).
 TEST(Lattice, DurationsShorterThanTheSamplingStepAreInfeasible) {

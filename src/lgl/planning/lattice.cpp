@@ -110,12 +110,23 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
   const FrenetState& f0 = start.f0;
   const EndState& e = cand.end;
   const double T = e.t;
-  const Polynomial lat = quintic(f0.l, f0.l_d, f0.l_dd, e.l, 0.0, 0.0, T);
-  const Polynomial lon = e.has_s ? quintic(f0.s, f0.s_d, f0.s_dd, e.s, e.v, 0.0, T)
-                                 : quartic(f0.s, f0.s_d, f0.s_dd, e.v, 0.0, T);
-  const double sT = lon.value(T), sdT = lon.d1(T), lT = lat.value(T);
   const LatticeParams& p = params_;
   const LatticeCostWeights& w = p.cost;
+  const Polynomial lon = e.has_s ? quintic(f0.s, f0.s_d, f0.s_dd, e.s, e.v, 0.0, T)
+                                 : quartic(f0.s, f0.s_d, f0.s_dd, e.v, 0.0, T);
+  const double sT = lon.value(T), sdT = lon.d1(T);
+  // Low-speed mode (LatticeParams::curvature_min_speed): a candidate that starts or ends that slowly has
+  // its lateral profile as a quintic in s over the path driven, l = L(s - s0), not in time. From rest a
+  // quintic in time starts like s(t), as t^3, so the car would move off at an angle (sideways, if s stays):
+  // a path no car can drive (review 24). In s the path's curvature L'' / (1 + L'^2)^1.5 is defined at any
+  // speed and is checked at every point.
+  const bool low_speed = std::min(start.v0, e.v) <= p.curvature_min_speed;
+  const double path_length = sT - f0.s;  // [m]
+  if (low_speed && !(path_length > 1e-6) && std::abs(e.l - f0.l) > 1e-6) return false;  // sideways
+  const double slope0 = f0.s_d > 1e-3 ? f0.l_d / f0.s_d : 0.0;  // dl/ds now
+  const Polynomial lat = low_speed ? quintic(f0.l, slope0, 0.0, e.l, 0.0, 0.0, std::max(path_length, 1e-6))
+                                   : quintic(f0.l, f0.l_d, f0.l_dd, e.l, 0.0, 0.0, T);
+  const double lT = low_speed ? e.l : lat.value(T);
 
   const double l_ref = start.l_ref, dl0 = start.dl0;
 
@@ -138,7 +149,14 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
   for (int k = 0; k < n; ++k) {
     const double t = k * p.dt;
     FrenetState f;
-    if (t <= T) {
+    double path_curvature = 0.0;  // low-speed mode: of l(s) [1/m]
+    if (t <= T && low_speed) {
+      const double sv = lon.value(t), sd = lon.d1(t), sdd = lon.d2(t);
+      const double sigma = std::clamp(sv - f0.s, 0.0, std::max(path_length, 0.0));
+      const double l1 = lat.d1(sigma), l2 = lat.d2(sigma);
+      f = FrenetState{sv, sd, sdd, lat.value(sigma), l1 * sd, l2 * sd * sd + l1 * sdd};
+      path_curvature = l2 / std::pow(1.0 + l1 * l1, 1.5);
+    } else if (t <= T) {
       f = FrenetState{lon.value(t), lon.d1(t), lon.d2(t), lat.value(t), lat.d1(t), lat.d2(t)};
     } else {
       f = FrenetState{sT + sdT * (t - T), sdT, 0.0, lT, 0.0, 0.0};
@@ -153,6 +171,7 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
                   c.acceleration > p.accel_max ||
                   c.acceleration < -p.decel_max ||
                   (c.speed > p.curvature_min_speed && std::abs(c.curvature) > p.curvature_max) ||
+                  std::abs(path_curvature) > p.curvature_max ||
                   std::abs(c.curvature) * c.speed * c.speed > p.lateral_accel_max ||
                   (p.check_road && (f.l < 0.0 || f.l > road_.width())))) {
       return false;
@@ -176,7 +195,8 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
   const double c_lat = lat_num / lat_den;
   const double c_cons = cons_n > 0 ? cons_sum / cons_n : 0.0;
   cand.cost = w.speed * c_speed + w.progress * c_progress + w.lat_offset * c_lat +
-              w.jerk_lat * lat.squared_jerk_integral(T) + w.jerk_lon * lon.squared_jerk_integral(T) +
+              w.jerk_lat * lat.squared_jerk_integral(low_speed ? std::max(path_length, 1e-6) : T) +
+              w.jerk_lon * lon.squared_jerk_integral(T) +
               w.time * T + w.consistency * c_cons;
   return true;
 }

@@ -54,7 +54,10 @@ struct LatticeParams {
   double accel_max = 6.0;          ///< hard tangential acceleration limit [m/s^2] (authors' ACC_MAX)
   double decel_max = 10.0;         ///< hard braking limit, positive [m/s^2] (authors' ACC_MIN = -10)
   double curvature_max = 0.1789;   ///< hard |curvature| limit [1/m]: 2 sin(atan(tan(pi/4)/2)) / 5
-  double curvature_min_speed = 1.0;  ///< curvature is checked only above this speed [m/s]
+  /// [m/s]: the curvature of the motion is checked above this speed; a candidate that starts or ends at or
+  /// below it plans l as a quintic in s (low-speed mode, docs/planning.md), whose path curvature is
+  /// checked at every point.
+  double curvature_min_speed = 1.0;
   double lateral_accel_max = 8.0;  ///< hard |speed^2 * curvature| limit [m/s^2]; not in the authors'
                                    ///< code (their only filters are collision and road), a
                                    ///< tyre-friction-like bound that rules out 1 s lane changes
