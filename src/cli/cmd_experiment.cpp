@@ -107,8 +107,8 @@ void run_study(experiment::Study study, const ExperimentArgs& a) {
 
 void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
   cmd->add_option("--config", a.config_file,
-                  preferences ? "experiment YAML (e.g. config/experiment_preferences.yaml); flags override it"
-                              : "experiment YAML (e.g. config/experiment_table1.yaml); flags override it");
+                  preferences ? "experiment YAML (e.g. config/experiment_preferences.yaml; its relative paths are from its folder); flags override it"
+                              : "experiment YAML (e.g. config/experiment_table1.yaml; its relative paths are from its folder); flags override it");
   cmd->add_option("--episodes", a.episodes, "episodes per agent, density (and preference) [paper: 64; preferences: 10]");
   cmd->add_option("--seed", a.seed, "seed of the first episode; episode i uses seed + i [default 1]")
       ->check(non_negative_int64());
@@ -127,7 +127,7 @@ void add_run_options(CLI::App* cmd, ExperimentArgs& a, bool preferences) {
   cmd->add_option("--horizon", a.horizon, fmt::format("LGL reasoning horizon H [steps] [{}]", agents::kLglHorizon));
   if (!preferences) {
     cmd->add_option("--dqn-model", a.dqn_model, "dqn: model file, {density} -> 1.0 / 0.5 / 0.25 [models/dqn_density{density}.pt]");
-    cmd->add_option("--dqn-binary", a.dqn_binary, "dqn: the lgl-dqn program [next to lgl]");
+    cmd->add_option("--dqn-binary", a.dqn_binary, "dqn: path of the lgl-dqn program, not looked up on PATH [next to lgl]");
   }
   cmd->add_flag("--quiet", a.quiet, "no per-episode progress on stderr");
 }

@@ -131,7 +131,11 @@ void run_calibration(const SimOptions& o) {
     cfg.traffic = sim::TrafficModel::Nde;
     cfg.duration = 60.0;
   }
-  if (o.episodes < 1) throw InputError("--episodes: must be >= 1");
+  // Every episode's headways are kept for the quantiles (~0.4 MB per 60 s episode of 50 cars): 1000 is far
+  // beyond the 30 of docs/sim.md and stays well below a gigabyte; 2^31-1 was accepted.
+  constexpr int kMaxCalibrationEpisodes = 1000;
+  if (o.episodes < 1 || o.episodes > kMaxCalibrationEpisodes)
+    throw InputError(fmt::format("--episodes: must be in 1..{}, got {}", kMaxCalibrationEpisodes, o.episodes));
   const sim::TrafficStats st = sim::measure_traffic(cfg, o.episodes, o.seed_given ? o.seed : cfg.seed);
   const sim::TrafficTargets t;
   std::cout << fmt::format("traffic model {}, {} episodes x {} s, {} vehicles, density {}\n",
@@ -266,7 +270,7 @@ void add_sim_commands(CLI::App& app) {
                                    "quantise the ego command like HighwayEnv's float32 ContinuousAction (+-5 m/s^2, +-pi/4)");
   CLI::Option* calibrate = cmd->add_flag("--calibrate", opts->calibrate, "print traffic statistics beside the NDE targets");
   CLI::Option* episodes =
-      cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate")->capture_default_str();
+      cmd->add_option("--episodes", opts->episodes, "episodes for --calibrate (1..1000)")->capture_default_str();
   // Options a mode does not use are errors, not silently ignored.
   for (CLI::Option* o : {trace, controller, init, steps, action, f32}) calibrate->excludes(o);
   init->excludes(seed);  // (--controller drives the ego when neither the file nor --ego-action gives a command)

@@ -333,3 +333,30 @@ TEST(Cli, VersionNamesTheBuild) {
   else
     EXPECT_NE(v.find(" (commit unknown)"), std::string::npos) << v;
 }
+
+// An input is read up to 64 MiB (lgl::kMaxInputBytes): /dev/zero as a file or as standard input is an input
+// error naming it, exit 2; it ended in std::bad_alloc ("internal error", exit 1) or in the machine's memory.
+TEST(Cli, AnInputLargerThanTheLimitIsAnInputErrorNamingIt) {
+  const std::string limit = ": cannot read: larger than 64 MiB, the limit of an input";
+  for (const auto& [args, name] : {std::pair<std::string, std::string>{"reason /dev/zero", "/dev/zero"},
+                                   {"reason - < /dev/zero", "<stdin>"},
+                                   {"formula check - < /dev/zero", "<stdin>"},
+                                   {"experiment table1 --config /dev/zero", "/dev/zero"},
+                                   {"sim --config /dev/zero --steps 1", "/dev/zero"}}) {
+    // at most 4 GB of address space: without the limit the machine, not the test, would fail
+    const lgl::CommandResult c = lgl::run_command("ulimit -v 4000000; " + std::string(LGL_CLI) + " " + args + " 2>&1");
+    EXPECT_EQ(c.status, 2) << args << ": " << c.out;
+    EXPECT_NE(c.out.find("lgl: error: " + name + limit), std::string::npos) << args << ": " << c.out;
+  }
+}
+
+// `sim --calibrate --episodes` has an upper bound like every count (2147483647 was accepted, and its headway
+// samples grow by ~0.4 MB per episode).
+TEST(SimCli, CalibrationEpisodesAreBounded) {
+  for (const char* n : {"0", "1001", "2147483647"}) {
+    const CliResult r = lgl_cli(std::string("sim --calibrate --episodes ") + n);
+    EXPECT_EQ(r.status, 2) << n << ": " << r.out;
+    EXPECT_NE(r.out.find(std::string("lgl: error: --episodes: must be in 1..1000, got ") + n), std::string::npos)
+        << n << ": " << r.out;
+  }
+}

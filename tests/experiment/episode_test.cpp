@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <algorithm>
 #include <filesystem>
 #include <unistd.h>
@@ -256,6 +257,88 @@ TEST(ExperimentCli, MessagesNameTheFlagOrTheConfigKey) {
       << both.out;
   EXPECT_FALSE(fs::exists(out / "results.jsonl"));
   fs::remove_all(out);
+}
+
+// A config file's values are checked once the flags have applied (precedence: defaults < --config < flags): a
+// flag replaces a bad file value (`jobs: 0` with --jobs 1), and the whole-plan bound is the plan that runs, not
+// the file's episodes times the built-in agents and densities. A bad value that stays names its file and key.
+TEST(ExperimentCli, FlagsOverrideAConfigsValuesBeforeTheyAreChecked) {
+  const fs::path out = fs::temp_directory_path() / ("lgl_exp_cli_merge_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const fs::path cfg = out / "c.yaml";
+  std::ofstream(cfg) << "episodes: 600000\njobs: 0\n";
+  const std::string run = "experiment table1 --config " + cfg.string() + " --out " + (out / "o").string() + " --quiet ";
+  const CliResult ok = run_cli(run + "--episodes 1 --jobs 1 --agents idm-mobil --densities 1.0 --duration 0.5");
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_NE(ok.out.find("1 episodes run"), std::string::npos) << ok.out;
+  const CliResult jobs = run_cli(run + "--episodes 1");
+  EXPECT_EQ(jobs.status, 2) << jobs.out;
+  EXPECT_NE(jobs.out.find("lgl: error: " + cfg.string() + ": jobs: must be in 1..64, got 0"), std::string::npos) << jobs.out;
+  const CliResult plan = run_cli(run + "--jobs 1");  // the built-in 3 agents x 2 densities stay
+  EXPECT_EQ(plan.status, 2) << plan.out;
+  EXPECT_NE(plan.out.find("lgl: error: " + cfg.string() + ": episodes: 600000 per group times 6 groups"), std::string::npos)
+      << plan.out;
+  fs::remove_all(out);
+}
+
+// --dqn-binary NAME without a slash is the file NAME in the working directory, checked and run alike: the check
+// found ./lgl-dqn, but the shell ran the lgl-dqn on PATH (here a decoy that fails and leaves a mark).
+TEST(ExperimentEpisodes, ADqnBinaryWithoutASlashIsTheFileCheckedAndRun) {
+  const fs::path dir = fs::temp_directory_path() / ("lgl_exp_dqn_name_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "on_path");
+  EpisodeRow row;
+  row.agent = "dqn";
+  row.density = 1.0;
+  row.seed = 5;
+  row.sim_time = 2.0;
+  row.frames = 30;
+  row.success = true;
+  row.lane_time_share = {0.0, 1.0, 0.0, 0.0};
+  row.mean_lane = 1.0;
+  {
+    std::ofstream f(dir / "lgl-dqn");  // lists --row-json in its help; prints the row
+    f << "#!/bin/sh\ncase \"$*\" in *--help*) echo '--row-json'; exit 0;; esac\nprintf '%s\\n' '" << to_json(row).dump() << "'\n";
+  }
+  std::ofstream(dir / "on_path" / "lgl-dqn") << "#!/bin/sh\ntouch '" << (dir / "decoy_ran").string() << "'\nexit 1\n";
+  std::ofstream(dir / "model.pt") << "a stand-in";
+  for (const fs::path& p : {dir / "lgl-dqn", dir / "on_path" / "lgl-dqn"}) fs::permissions(p, fs::perms::owner_all);
+  const fs::path cwd = fs::current_path();
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", ((dir / "on_path").string() + ":" + path).c_str(), 1);
+  fs::current_path(dir);
+  ExperimentConfig c;
+  c.agents = {"dqn"};
+  c.densities = {1.0};
+  c.dqn_binary = "lgl-dqn";
+  c.dqn_model = (dir / "model.pt").string();
+  std::string error;
+  EpisodeRow got;
+  try {
+    const EpisodeFn fn = make_episode_fn(c);
+    fs::current_path(cwd);  // the file is found where it was checked, whatever the working directory is now
+    got = fn({"dqn", "none", 1.0, 5, 2.0});
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  fs::current_path(cwd);
+  ::setenv("PATH", path.c_str(), 1);
+  EXPECT_EQ(error, "");
+  EXPECT_FALSE(fs::exists(dir / "decoy_ran"));
+  got.wall_time = row.wall_time;
+  EXPECT_EQ(to_json(got), to_json(row));
+  // a name that is no file here is named where it was looked for, with the reason PATH was not searched
+  c.dqn_binary = "no-such-lgl-dqn";
+  try {
+    (void)make_episode_fn(c);
+    ADD_FAILURE() << "a missing lgl-dqn passed";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not found at '" + (cwd / "no-such-lgl-dqn").string() +
+                                         "' (dqn_binary 'no-such-lgl-dqn' is a path, relative to the working "
+                                         "directory; PATH is not searched;"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 // A second YAML document in an experiment config is an error (its keys were dropped: `episodes: 5` ran 1).

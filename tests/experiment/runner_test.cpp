@@ -335,7 +335,7 @@ TEST(ExperimentConfigCheck, YamlConfigIsReadAndBadFilesAreNamed) {
   EXPECT_EQ(c.episodes, 3);
   EXPECT_EQ(c.first_seed, 9u);
   EXPECT_DOUBLE_EQ(c.duration, 4.5);
-  EXPECT_EQ(c.out_dir, "somewhere");
+  EXPECT_EQ(c.out_dir, (out / "somewhere").string());  // relative to the file's folder
   EXPECT_EQ(c.jobs, 2);
   EXPECT_EQ(c.horizon, 6);
   EXPECT_DOUBLE_EQ(c.w3, 0.5);
@@ -414,6 +414,36 @@ TEST(ExperimentConfigCheck, UnreadablePreferenceFileFailsBeforeAnythingIsWritten
     }
   }
   fs::remove_all(out);
+}
+
+// A relative path in a config file is relative to the file's folder, so that a config works from any working
+// directory: the shipped preference config's data/preferences worked only from the repository root. An absolute
+// path and an empty one (dqn_binary: next to lgl) stay as they are.
+TEST(ExperimentConfigCheck, RelativePathsInAConfigAreFromItsFolder) {
+  const fs::path dir = fresh_dir("config_paths");
+  fs::create_directories(dir / "cfg");
+  std::ofstream(dir / "cfg" / "x.yaml") << "out_dir: out\npreferences_dir: ../prefs\ndqn_binary: lgl-dqn\n"
+                                           "dqn_model: m/dqn_{density}.pt\n";
+  const ExperimentConfig c = load_config((dir / "cfg" / "x.yaml").string(), ExperimentConfig{});
+  EXPECT_EQ(c.out_dir, (dir / "cfg" / "out").string());
+  EXPECT_EQ(c.preferences_dir, (dir / "cfg" / "../prefs").string());
+  EXPECT_EQ(c.dqn_binary, (dir / "cfg" / "lgl-dqn").string());
+  EXPECT_EQ(c.dqn_model, (dir / "cfg" / "m/dqn_{density}.pt").string());
+  std::ofstream(dir / "cfg" / "abs.yaml") << "out_dir: /abs/out\ndqn_binary: \"\"\n";
+  const ExperimentConfig a = load_config((dir / "cfg" / "abs.yaml").string(), ExperimentConfig{});
+  EXPECT_EQ(a.out_dir, "/abs/out");
+  EXPECT_EQ(a.dqn_binary, "");
+  // The shipped configs name the repository's data, models and out/ wherever lgl runs: each preference file
+  // of the study is found and parses.
+  const std::string shipped = std::string(LGL_DATA_DIR) + "/../config/";
+  const ExperimentConfig p = load_config(shipped + "experiment_preferences.yaml", default_config(Study::kPreferences));
+  EXPECT_TRUE(fs::equivalent(p.preferences_dir, std::string(LGL_DATA_DIR) + "/preferences")) << p.preferences_dir;
+  EXPECT_NO_THROW((void)make_episode_fn(p));
+  EXPECT_EQ(fs::path(p.out_dir).lexically_normal(), (fs::path(LGL_DATA_DIR) / "../out/preferences").lexically_normal());
+  const ExperimentConfig t = load_config(shipped + "experiment_table1.yaml", ExperimentConfig{});
+  EXPECT_EQ(fs::path(t.dqn_model).lexically_normal(), (fs::path(LGL_DATA_DIR) / "../models/dqn_density{density}.pt").lexically_normal());
+  EXPECT_EQ(t.dqn_binary, "");
+  fs::remove_all(dir);
 }
 
 TEST(ExperimentConfigCheck, DqnNeedsTheProgram) {
@@ -845,6 +875,30 @@ TEST(ExperimentConfigCheck, MessagesNameTheSourceOfAValue) {
   (void)load_config((dir / "c.yaml").string(), ExperimentConfig{}, &names);
   EXPECT_EQ(names, (FieldNames{{"episodes", (dir / "c.yaml").string() + ": episodes"},
                                {"first_seed", (dir / "c.yaml").string() + ": first_seed"}}));
+  // With `names` the ranges are the caller's, checked once its flags apply: a flag replaces a bad file value,
+  // and a bad value that stays is named with its file and key.
+  std::ofstream(dir / "j.yaml") << "jobs: 0\nepisodes: 600000\n";
+  FieldNames j_names;
+  ExperimentConfig j = load_config((dir / "j.yaml").string(), ExperimentConfig{}, &j_names);
+  EXPECT_EQ(j.jobs, 0);
+  const auto validate_message = [&] {
+    try {
+      validate(j, j_names);
+    } catch (const lgl::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(validate_message(), (dir / "j.yaml").string() + ": jobs: must be in 1..64, got 0");
+  j.jobs = 1;
+  j_names["jobs"] = "--jobs";
+  EXPECT_EQ(validate_message(), (dir / "j.yaml").string() + ": episodes: 600000 per group times 6 groups (agents x "
+                                "densities) is more than 1000000 episodes");
+  j.agents = {"idm-mobil"};  // the flags' smaller plan
+  j.densities = {1.0};
+  EXPECT_EQ(validate_message(), "");
+  // without `names` (no flags to come) load_config checks the file's values itself
+  EXPECT_THROW((void)load_config((dir / "j.yaml").string(), ExperimentConfig{}), lgl::InputError);
   fs::remove_all(dir);
 }
 

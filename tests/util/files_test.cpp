@@ -86,6 +86,61 @@ TEST(Files, AReplacedFileKeepsItsMode) {
   EXPECT_EQ(slurp(p), "new\n");
 }
 
+// A read-only file is replaced with its mode, but its temporary stays the owner's to write by name until
+// commit(): ffmpeg opens the GIF's temporary by name and got EACCES when an old demo.gif was 0444. The other
+// bits are the old file's from the start (0440 gives 0640, never 0644).
+TEST(Files, AReadOnlyFileIsReplacedAndItsTemporaryWritableByNameUntilCommit) {
+  const fs::path d = fresh_dir("read_only_mode");
+  for (const auto& [old_mode, while_written] : {std::pair{0444u, 0644u}, std::pair{0440u, 0640u}, std::pair{0400u, 0600u}}) {
+    const std::string p = (d / "demo.gif").string();
+    lgl::write_file_atomically(p, "old\n");
+    ASSERT_EQ(::chmod(p.c_str(), old_mode), 0);
+    lgl::AtomicFile f(p, ".part");
+    struct stat temporary {};
+    ASSERT_EQ(::stat(f.write_path().c_str(), &temporary), 0);
+    EXPECT_EQ(temporary.st_mode & 07777, while_written) << std::oct << old_mode;
+    std::ofstream(f.write_path(), std::ios::binary) << "new\n";  // by name, as ffmpeg
+    f.commit();
+    struct stat committed {};
+    ASSERT_EQ(::stat(p.c_str(), &committed), 0);
+    EXPECT_EQ(committed.st_mode & 07777, old_mode);
+    EXPECT_EQ(slurp(p), "new\n");
+    fs::remove(p);
+  }
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 0);  // no temporary left
+}
+
+// The same as a user whom the modes bind (root ignores them): as root, in a child that has become nobody.
+TEST(Files, AReadOnlyFileIsReplacedByANonRootProducerWritingByName) {
+  const fs::path d = fresh_dir("read_only_by_name");
+  const uid_t nobody = 65534;
+  if (::geteuid() == 0 && ::chown(d.c_str(), nobody, nobody) != 0) GTEST_SKIP() << "cannot give the folder to nobody";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // exit status: 0 replaced, else the step that failed
+    if (::geteuid() == 0 && (::setgid(nobody) != 0 || ::setuid(nobody) != 0)) ::_exit(10);
+    const std::string p = (d / "demo.gif").string();
+    try {
+      lgl::write_file_atomically(p, "old\n");
+      if (::chmod(p.c_str(), 0444) != 0) ::_exit(11);
+      lgl::AtomicFile f(p, ".part");
+      const int fd = ::open(f.write_path().c_str(), O_WRONLY | O_TRUNC);
+      if (fd < 0) ::_exit(12);  // the EACCES ffmpeg got
+      if (::write(fd, "new\n", 4) != 4 || ::close(fd) != 0) ::_exit(13);
+      f.commit();
+    } catch (...) {
+      ::_exit(14);
+    }
+    struct stat st {};
+    if (::stat(p.c_str(), &st) != 0 || (st.st_mode & 07777) != 0444) ::_exit(15);
+    ::_exit(slurp(p) == "new\n" ? 0 : 16);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "failed step (see the test's child)";
+}
+
 TEST(Files, BadOutputPathsAreInputErrorsAndCreateNothing) {
   const fs::path d = fresh_dir("bad_out");
   fs::create_directories(d / "sub");
@@ -372,4 +427,25 @@ TEST(Files, CreatedDirectoriesAreRemovedUnlessKept) {
   std::ofstream(d / "file") << "x";
   const std::string e = input_error([&] { lgl::CreatedDirectories made((d / "file" / "z").string()); });
   EXPECT_NE(e.find("cannot create directory '" + (d / "file" / "z").string() + "'"), std::string::npos) << e;
+}
+
+// An input is read up to its limit (kMaxInputBytes, 64 MiB, by default): a longer file, or an endless one
+// (/dev/zero, which grew until std::bad_alloc), is an input error naming it; a file of the limit itself is read.
+TEST(Files, AnInputLongerThanTheLimitIsAnInputErrorNamingIt) {
+  const fs::path d = fresh_dir("limit");
+  const std::string p = (d / "in.json").string();
+  std::ofstream(p, std::ios::binary) << std::string(3u << 20, 'x');  // 3 MiB
+  EXPECT_EQ(lgl::read_file(p, 3u << 20).size(), 3u << 20);
+  EXPECT_EQ(input_error([&] { (void)lgl::read_file(p, 2u << 20); }), p + ": cannot read: larger than 2 MiB, the limit of an input");
+  EXPECT_EQ(input_error([&] { (void)lgl::read_input(p, 2u << 20); }), p + ": cannot read: larger than 2 MiB, the limit of an input");
+  EXPECT_EQ(input_error([] { (void)lgl::read_file("/dev/zero", 1u << 20); }),
+            "/dev/zero: cannot read: larger than 1 MiB, the limit of an input");
+  EXPECT_EQ(input_error([] { (void)lgl::read_file("/dev/zero"); }),  // the default
+            "/dev/zero: cannot read: larger than 64 MiB, the limit of an input");
+  EXPECT_EQ(lgl::kMaxInputBytes, std::size_t{64} << 20);
+  // what read_file reported before still is
+  EXPECT_EQ(input_error([&] { (void)lgl::read_file(d.string()); }), d.string() + ": cannot read: is a directory");
+  EXPECT_EQ(input_error([&] { (void)lgl::read_file((d / "none").string()); }),
+            (d / "none").string() + ": cannot read: No such file or directory");
+  EXPECT_EQ(lgl::read_file("/dev/null"), "");
 }

@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -128,6 +132,43 @@ TEST(Viz, GifWriterProducesAnimatedGif) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
   EXPECT_EQ(head_bytes(file, 6), "GIF89a");
   EXPECT_GT(fs::file_size(file), 500u);
+  fs::remove_all(dir);
+}
+
+// A read-only old GIF is replaced like any output, with its mode: ffmpeg opens the temporary by name and got
+// EACCES when the temporary had the old file's 0444 from its creation ("lgl run --out" failed). Modes bind no
+// root, so as root the writer runs in a child that has become nobody.
+TEST(Viz, AReadOnlyOldGifIsReplacedWithItsMode) {
+  if (!ffmpeg_available()) GTEST_SKIP() << "ffmpeg not on PATH";
+  const fs::path dir = temp_dir("read_only_gif");
+  const uid_t nobody = 65534;
+  if (::geteuid() == 0 && ::chown(dir.c_str(), nobody, nobody) != 0) GTEST_SKIP() << "cannot give the folder to nobody";
+  const fs::path file = dir / "demo.gif";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // exit status: 0 replaced, else the step that failed
+    if (::geteuid() == 0 && (::setgid(nobody) != 0 || ::setuid(nobody) != 0)) ::_exit(10);
+    { std::ofstream(file) << "old"; }
+    if (::chmod(file.c_str(), 0444) != 0) ::_exit(11);
+    try {
+      Camera cam;
+      cam.width = 120;
+      cam.height = 40;
+      VideoWriter w(file.string(), cam.width, cam.height, 15.0, VideoFormat::kGif);
+      for (int k = 0; k < 3; ++k) w.add(render(sample_scene(2.0 * k), cam));
+      w.close();
+    } catch (...) {
+      ::_exit(12);  // "ffmpeg stopped accepting frames"
+    }
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0 || (st.st_mode & 07777) != 0444) ::_exit(13);
+    ::_exit(head_bytes(file, 6) == "GIF89a" ? 0 : 14);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "failed step (see the test's child)";
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
   fs::remove_all(dir);
 }
 

@@ -93,11 +93,16 @@ std::string dqn_model_for(const ExperimentConfig& c, double density) {
   return replace_all(c.dqn_model, "{density}", density_text(density));
 }
 
+// Absolute, so that the program checked is the program run: a name without a slash ("lgl-dqn") was checked
+// as ./lgl-dqn by access() but looked up on PATH by the shell that ran it. PATH is never searched.
 fs::path dqn_binary_of(const ExperimentConfig& c) {
-  if (!c.dqn_binary.empty()) return c.dqn_binary;
   std::error_code ec;
+  if (!c.dqn_binary.empty()) {
+    const fs::path p = fs::absolute(c.dqn_binary, ec);
+    return ec ? fs::path(".") / c.dqn_binary : p;
+  }
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path("lgl-dqn") : self.parent_path() / "lgl-dqn";
+  return ec ? fs::path("./lgl-dqn") : self.parent_path() / "lgl-dqn";
 }
 
 }  // namespace
@@ -106,31 +111,41 @@ ExperimentConfig load_config(const std::string& path, ExperimentConfig c, FieldN
   const YAML::Node root = parse_yaml(read_file(path), path);
   if (root.IsNull()) return c;
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping of keys", path));
+  FieldNames file_names;
+  // A relative path in the file is relative to the file's folder, so that a config works from any working
+  // directory (config/experiment_preferences.yaml's data/preferences did only from the repository root). Not
+  // normalised: "config/../data" is where the kernel finds it also when "config" is a link. "" stays empty.
+  const fs::path folder = fs::path(path).parent_path();
+  const auto beside_config = [&folder](const std::string& p) {
+    return p.empty() || fs::path(p).is_absolute() ? p : (folder / p).string();
+  };
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     const std::string where = fmt::format("{}: {}", path, key);
-    if (names) (*names)[key] = where;
+    file_names[key] = where;
     if (key == "agents") c.agents = yaml_list<std::string>(v, where, "agent names");
     else if (key == "densities") c.densities = yaml_list<double>(v, where, "numbers");
     else if (key == "episodes") c.episodes = yaml_scalar<int>(v, where, "an integer");
     else if (key == "first_seed") c.first_seed = yaml_scalar<std::uint64_t>(v, where, "a non-negative integer");
     else if (key == "duration") c.duration = yaml_scalar<double>(v, where, "a number [s]");
-    else if (key == "out_dir") c.out_dir = yaml_scalar<std::string>(v, where, "a path");
+    else if (key == "out_dir") c.out_dir = beside_config(yaml_scalar<std::string>(v, where, "a path"));
     else if (key == "jobs") c.jobs = yaml_scalar<int>(v, where, "an integer");
     else if (key == "horizon") c.horizon = yaml_scalar<int>(v, where, "an integer");
     else if (key == "time_budget") c.time_budget = yaml_scalar<double>(v, where, "a number [s]");
     else if (key == "w3") c.w3 = yaml_scalar<double>(v, where, "a number");
     else if (key == "preferences") c.preferences = yaml_list<std::string>(v, where, "preference names");
-    else if (key == "preferences_dir") c.preferences_dir = yaml_scalar<std::string>(v, where, "a path");
-    else if (key == "dqn_binary") c.dqn_binary = yaml_scalar<std::string>(v, where, "a path");
-    else if (key == "dqn_model") c.dqn_model = yaml_scalar<std::string>(v, where, "a path");
+    else if (key == "preferences_dir") c.preferences_dir = beside_config(yaml_scalar<std::string>(v, where, "a path"));
+    else if (key == "dqn_binary") c.dqn_binary = beside_config(yaml_scalar<std::string>(v, where, "a path"));
+    else if (key == "dqn_model") c.dqn_model = beside_config(yaml_scalar<std::string>(v, where, "a path"));
     else throw InputError(fmt::format("{}: unknown key '{}'", path, key));
   }
-  try {  // a value out of range is named with its file (flags are checked again after they override it)
-    validate(c);
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: {}", path, e.what()));
+  // The ranges (and the whole-plan bound) are the merged config's: a caller with `names` applies its flags
+  // first and validates once, so a flag can replace a file's bad value (`jobs: 0` with --jobs 1).
+  if (names) {
+    for (auto& [key, where] : file_names) (*names)[key] = std::move(where);
+  } else {
+    validate(c, file_names);
   }
   return c;
 }
@@ -207,9 +222,9 @@ std::vector<EpisodeSpec> plan_episodes(const ExperimentConfig& c) {
 namespace {
 
 // The whole file; InputError naming what it is and its path if it cannot be read.
-std::string read_text(const fs::path& path, const char* what) {
+std::string read_text(const fs::path& path, const char* what, std::size_t max_bytes = kMaxInputBytes) {
   try {
-    return read_file(path.string());
+    return read_file(path.string(), max_bytes);
   } catch (const InputError& e) {
     throw InputError(fmt::format("{}: {}", what, e.what()));
   }
@@ -441,9 +456,14 @@ EpisodeFn make_episode_fn(const ExperimentConfig& config) {
   const bool want_dqn = std::find(config.agents.begin(), config.agents.end(), "dqn") != config.agents.end();
   const fs::path dqn_binary = dqn_binary_of(config);
   if (want_dqn) {
-    if (::access(dqn_binary.c_str(), X_OK) != 0)
-      throw InputError(fmt::format("agents: dqn needs the lgl-dqn program, not found at '{}' (build with "
-                                   "-DLGL_WITH_TORCH=ON or set dqn_binary)", dqn_binary.string()));
+    if (::access(dqn_binary.c_str(), X_OK) != 0) {
+      const std::string given = config.dqn_binary.empty() || config.dqn_binary == dqn_binary.string()
+                                    ? ""
+                                    : fmt::format("dqn_binary '{}' is a path, relative to the working directory; PATH "
+                                                  "is not searched; ", config.dqn_binary);
+      throw InputError(fmt::format("agents: dqn needs the lgl-dqn program, not found at '{}' ({}build with "
+                                   "-DLGL_WITH_TORCH=ON or set dqn_binary)", dqn_binary.string(), given));
+    }
     for (double d : config.densities)
       if (!fs::exists(dqn_model_for(config, d)))
         throw InputError(fmt::format("dqn_model: no model file '{}' for density {}", dqn_model_for(config, d), d));
@@ -526,7 +546,8 @@ ResultsFile read_results(const std::string& path) {
   ResultsFile out;
   std::error_code ec;
   if (!fs::exists(path, ec)) return out;
-  const std::string text = read_text(path, "results");
+  // a results file is ours and may hold a million rows (~0.7 GB): not an input of read_file's default limit
+  const std::string text = read_text(path, "results", std::numeric_limits<std::size_t>::max());
   std::size_t pos = 0;
   int line_no = 0;
   while (pos < text.size()) {
@@ -737,7 +758,8 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   } else if (const nlohmann::json merged = with_preference_sets(existing.header, fp); merged != existing.header) {
     // New preference sets extend the file: the header gains their texts (the whole file is replaced at once;
     // a torn last row is left out, as below).
-    const std::string text = read_file(path.string());
+    // a results file is ours and may hold a million rows: not an input of read_file's default limit
+    const std::string text = read_file(path.string(), std::numeric_limits<std::size_t>::max());
     const std::size_t rows_begin = text.find('\n') + 1;
     write_file_atomically(path.string(),  // which keeps the old file's mode (e.g. 0600)
                           nlohmann::json{{"header", merged}}.dump() + "\n" +

@@ -44,7 +44,7 @@ struct ExperimentConfig {
   std::vector<std::string> preferences{"none", "pf1", "pf2", "pf3", "pf4", "pf5"};
   std::string preferences_dir = data_dir() + "/preferences";
   // DQN rows: the lgl-dqn program is run once per episode (libtorch stays out of lgl).
-  std::string dqn_binary;  ///< path of lgl-dqn; empty: lgl-dqn next to the running program
+  std::string dqn_binary;  ///< path of lgl-dqn (never looked up on PATH); empty: lgl-dqn next to the running program
   /// DQN model file; "{density}" is replaced by the density in its shortest round-trip form, with ".0" on an
   /// integer (models/dqn_density1.0.pt, dqn_density0.5.pt, dqn_density0.25.pt).
   std::string dqn_model = "models/dqn_density{density}.pt";
@@ -59,9 +59,12 @@ ExperimentConfig default_config(Study study);
 /// ("exp.yaml: episodes").
 using FieldNames = std::map<std::string, std::string>;
 
-/// Reads a YAML config (keys as ExperimentConfig's fields; config/experiment_table1.yaml) over `base`.
-/// Throws lgl::InputError naming the file and key on an unreadable file, an unknown key or a bad value.
-/// `names`, if given, gets "<path>: <key>" for each key the file sets.
+/// Reads a YAML config (keys as ExperimentConfig's fields; config/experiment_table1.yaml) over `base`. A
+/// relative path in it (out_dir, preferences_dir, dqn_binary, dqn_model) is relative to the file's folder.
+/// Throws lgl::InputError naming the file and key on an unreadable file, an unknown key or a value of the
+/// wrong type. `names`, if given, gets "<path>: <key>" for each key the file sets, and the ranges are left to
+/// the caller's validate(config, names) once its overrides (flags) are applied; without `names` the config
+/// is validated here, each value named with the file and key that set it.
 ExperimentConfig load_config(const std::string& path, ExperimentConfig base, FieldNames* names = nullptr);
 
 /// Throws lgl::InputError naming the field if the config is unusable (unknown agent, density <= 0, ...).

@@ -25,33 +25,56 @@
 namespace lgl {
 namespace fs = std::filesystem;
 
-std::string read_file(const std::string& path) {
+namespace {
+
+// All of `fd` up to `max_bytes`; InputError "<name>: cannot read: ..." on a read error or a longer input.
+std::string read_all(int fd, const std::string& name, std::size_t max_bytes) {
+  const auto too_large = [&] {
+    return InputError(fmt::format("{}: cannot read: larger than {} MiB, the limit of an input", name, max_bytes >> 20));
+  };
+  std::string text;
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+    if (static_cast<std::uintmax_t>(st.st_size) > max_bytes) throw too_large();
+    text.reserve(static_cast<std::size_t>(st.st_size));
+  }
+  // read(2) rather than a stream: an istreambuf_iterator ends silently on a read error (EISDIR) and the input
+  // would look empty; and /dev/zero must end in this error, not in std::bad_alloc.
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n == 0) return text;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw InputError(fmt::format("{}: cannot read: {}", name, std::strerror(errno)));
+    }
+    if (text.size() + static_cast<std::size_t>(n) > max_bytes) throw too_large();
+    text.append(buffer, static_cast<std::size_t>(n));
+  }
+}
+
+}  // namespace
+
+std::string read_file(const std::string& path, std::size_t max_bytes) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: cannot read: is a directory", path));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
-  return text;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
+  try {
+    std::string text = read_all(fd, path, max_bytes);
+    ::close(fd);
+    return text;
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
 }
 
 std::string input_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
 
-std::string read_input(const std::string& path) {
-  if (path != "-") return read_file(path);
-  // read(2) rather than std::cin: an istreambuf_iterator ends silently on a read error (EISDIR) and
-  // the input would look empty.
-  std::string text;
-  char buffer[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(STDIN_FILENO, buffer, sizeof buffer);
-    if (n == 0) return text;
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw InputError(fmt::format("<stdin>: cannot read: {}", std::strerror(errno)));
-    }
-    text.append(buffer, static_cast<std::size_t>(n));
-  }
+std::string read_input(const std::string& path, std::size_t max_bytes) {
+  if (path != "-") return read_file(path, max_bytes);
+  return read_all(STDIN_FILENO, "<stdin>", max_bytes);
 }
 
 namespace {
@@ -244,9 +267,14 @@ AtomicFile::AtomicFile(std::string path, std::string_view temp_suffix)
     if (lock_fd_ < 0) throw_cannot_create(path_, errno);
     ::flock(lock_fd_, LOCK_EX | LOCK_NB);
     // A file replaced keeps its mode (a results file of 0600 stays private), from the first byte on: set
-    // after the rename by the caller, it was 0644 in between.
+    // after the rename by the caller, it was 0644 in between. Until commit() the owner may also read and
+    // write it: a producer that opens write_path() by name (ffmpeg) got EACCES on the temporary of a 0444
+    // file; adding the owner's bits gives no one else access.
     struct stat old {};
-    if (::stat(target_.c_str(), &old) == 0 && S_ISREG(old.st_mode)) ::fchmod(lock_fd_, old.st_mode & 07777);
+    if (::stat(target_.c_str(), &old) == 0 && S_ISREG(old.st_mode)) {
+      replaced_mode_ = static_cast<int>(old.st_mode & 07777);
+      ::fchmod(lock_fd_, static_cast<mode_t>(replaced_mode_) | S_IRUSR | S_IWUSR);
+    }
   }
 }
 
@@ -269,8 +297,11 @@ void AtomicFile::commit() {
   }
   // A write error that shows only at close (NFS write-back) must stop the rename; closing a duplicate
   // reports it and keeps the lock.
+  // The replaced file's exact mode, before the rename: a reader never sees the new file with other bits.
   const int dup_fd = ::dup(lock_fd_);
-  if (dup_fd < 0 || ::close(dup_fd) != 0 || std::rename(write_path_.c_str(), target_.c_str()) != 0) {
+  if (dup_fd < 0 || ::close(dup_fd) != 0 ||
+      (replaced_mode_ >= 0 && ::fchmod(lock_fd_, static_cast<mode_t>(replaced_mode_)) != 0) ||
+      std::rename(write_path_.c_str(), target_.c_str()) != 0) {
     const int err = errno;
     std::remove(write_path_.c_str());
     throw_io_error(path_, err);

@@ -1,6 +1,7 @@
 // Input files read whole and output files that appear complete or not at all, with errors naming the file.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -8,16 +9,20 @@
 
 namespace lgl {
 
+/// The most read_file and read_input read by default [bytes] (64 MiB): far above any config, scenario or
+/// preference file, and a mistaken input (/dev/zero, a huge file) is an input error, not std::bad_alloc.
+inline constexpr std::size_t kMaxInputBytes = std::size_t{64} << 20;
+
 /// The content of the file at `path`. Throws InputError "<path>: cannot read: <reason>" if it does not
-/// exist, is a directory or cannot be read.
-std::string read_file(const std::string& path);
+/// exist, is a directory, cannot be read or holds more than `max_bytes`.
+std::string read_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 
 /// How messages name an input path: "<stdin>" for "-", else the path itself.
 [[nodiscard]] std::string input_name(const std::string& path);
 
 /// Like read_file, but "-" reads standard input to its end ("<stdin>: cannot read: <reason>" if that fails,
-/// e.g. when standard input is a directory).
-std::string read_input(const std::string& path);
+/// e.g. when standard input is a directory, or it holds more than `max_bytes`).
+std::string read_input(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 
 /// Throws InputError naming `path` if it cannot become an output file: it is a directory, a folder on its
 /// way is missing or is no directory, or no file can be created in its folder (no permission, a read-only
@@ -44,7 +49,9 @@ class CreatedDirectories {
 
 /// An output file written under a temporary name (unique per process) and renamed into place by commit(),
 /// so a reader sees the old file or the complete new one, with the old one's mode (a new file gets 0644 less
-/// the umask). A symbolic link stays: its target is replaced (a
+/// the umask). Until commit() the temporary has that mode plus the owner's read and write bits, so that a
+/// producer can open write_path() by name (ffmpeg, when a read-only GIF is replaced); commit() sets the old
+/// mode exactly, before the rename. A symbolic link stays: its target is replaced (a
 /// dangling link's target, resolved relative to the link's folder, is created).
 /// A device or FIFO (/dev/null; /dev/stdout's /proc/self/fd/1) is written in place: renaming onto it would
 /// replace the device. Without commit(), the destructor removes the temporary file.
@@ -85,6 +92,7 @@ class AtomicFile {
   [[nodiscard]] int start_writing();
   int append_fd_ = -1;  ///< write_path() while append() writes to it
   int lock_fd_ = -1;  ///< an flock on the temporary while this object lives (see remove_stale_temporaries)
+  int replaced_mode_ = -1;  ///< the mode of the file replaced, set by commit(); -1: a new file
 };
 
 /// The descriptor (1 or 2) if `path` is this process's standard output or error (`--trace /dev/stdout`, also
