@@ -905,9 +905,9 @@ TEST(ExperimentConfigCheck, MessagesNameTheSourceOfAValue) {
 // A run refused because results.jsonl cannot be appended to changes nothing, byte for byte: it used to give the
 // file a new header first (a rename, which the folder allows) when a new preference set joined, and to cut a
 // torn last row with fs::resize_file, whose failure was an "internal error" (filesystem_error) instead of the
-// input error naming the file. Root passes every permission check: this needs a normal user.
+// input error naming the file. The refused runs are made by a user whom the file's mode binds (as root, a
+// child that has become nobody: lgl::test::in_unprivileged_child).
 TEST(ExperimentRunner, ARefusedRunChangesNothing) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root writes a read-only file";
   const fs::path out = fresh_dir("refused");
   const fs::path prefs = fresh_dir("refused_files");
   fs::create_directories(prefs);
@@ -918,22 +918,36 @@ TEST(ExperimentRunner, ARefusedRunChangesNothing) {
   const fs::path file = out / "results.jsonl";
   std::ofstream(file, std::ios::app) << R"({"agent":"lg)";  // a torn last row
   fs::permissions(file, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);  // 0444
+  // The folder is the child's (a rename into it, the header's rewrite, is allowed); the file is not writable.
+  if (::geteuid() == 0) {
+    for (const fs::path& dir : {out, prefs}) {
+      ASSERT_EQ(::chown(dir.c_str(), 65534, 65534), 0) << dir;
+      for (const fs::directory_entry& e : fs::directory_iterator(dir))  // e.g. the lock file
+        if (e.path() != file) {
+          ASSERT_EQ(::chown(e.path().c_str(), 65534, 65534), 0) << e.path();
+        }
+    }
+  }
   const std::string before = slurp(file);
   for (const std::vector<std::string>& sets : {std::vector<std::string>{"none", "left"},  // cut the torn row
                                                std::vector<std::string>{"none", "left", "right"}}) {  // new header
     c.preferences = sets;
     c.episodes = 3;
-    int calls = 0;
-    try {
-      run_experiment(c, [&](const EpisodeSpec& s) {
-        ++calls;
-        return fake_row(s);
-      });
-      ADD_FAILURE() << "appended to a read-only file";
-    } catch (const lgl::InputError& e) {
-      EXPECT_EQ(std::string(e.what()), file.string() + ": cannot append: Permission denied");
-    }
-    EXPECT_EQ(calls, 0);
+    const std::string failed = lgl::test::in_unprivileged_child([&]() -> std::string {
+      int calls = 0;
+      try {
+        run_experiment(c, [&](const EpisodeSpec& s) {
+          ++calls;
+          return fake_row(s);
+        });
+        return "appended to a read-only file";
+      } catch (const lgl::InputError& e) {
+        if (std::string(e.what()) != file.string() + ": cannot append: Permission denied")
+          return std::string("message: ") + e.what();
+      }
+      return calls == 0 ? "" : "episodes ran";
+    });
+    EXPECT_EQ(failed, "") << sets.size() << " sets";
     EXPECT_EQ(slurp(file), before) << sets.size() << " sets";
     EXPECT_EQ(fs::status(file).permissions() & fs::perms::all,
               fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
