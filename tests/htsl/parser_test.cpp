@@ -404,9 +404,11 @@ TEST(Formula, EqualDistinguishesNamesSortsAndShape) {
   EXPECT_STREQ(to_string(Sort::kAction), "action");
 }
 
-TEST(Formula, StateFormulaHasNoTemporalOperator) {
+// A state formula is true or false of one snapshot: no temporal operator, and no occurs (a step's action).
+TEST(Formula, StateFormulaHasNoTemporalOperatorNorOccurs) {
   EXPECT_TRUE(is_state_formula(*parse_formula("forall c: c != ego -> exists d: dist(c, ego, d) & d <= 0")));
-  EXPECT_TRUE(is_state_formula(*parse_formula("occurs(ego, keep) <-> !true")));
+  EXPECT_FALSE(is_state_formula(*parse_formula("occurs(ego, keep) <-> !true")));
+  EXPECT_FALSE(is_state_formula(*parse_formula("on(ego, 0) & exists a: occurs(ego, a)")));
   EXPECT_FALSE(is_state_formula(*parse_formula("forall c: X on(c, 1)")));
   EXPECT_FALSE(is_state_formula(*parse_formula("true & (true U false)")));
   EXPECT_FALSE(is_state_formula(*parse_formula("!G true")));

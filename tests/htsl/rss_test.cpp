@@ -20,8 +20,9 @@ Car car(const char* id, double s, double v, double length = 5.0, int lane = 0) {
   c.lane = lane;
   return c;
 }
-double up(double x) { return std::nextafter(x, std::numeric_limits<double>::infinity()); }
-double down(double x) { return std::nextafter(x, -std::numeric_limits<double>::infinity()); }
+// Just past a class boundary: beyond the 1 nm within which a position counts as on it (docs/htsl.md).
+double up(double x) { return x + 2e-9; }
+double down(double x) { return x - 2e-9; }
 }  // namespace
 
 TEST(Rss, EqualSpeeds25WithDefaults) {
@@ -91,6 +92,43 @@ TEST(DistanceClass, BoundariesAheadEqualSpeeds) {
   EXPECT_EQ(distance_class(car("f", len12 + rss, 25.0), rear, p), 1);       // exactly len12 + rss
   EXPECT_EQ(distance_class(car("f", up(len12 + rss), 25.0), rear, p), 2);   // just above
   EXPECT_EQ(distance_class(car("f", 500.0, 25.0), rear, p), 2);
+}
+
+// Cars placed at a boundary by decimal numbers, as a user writes them (the spec's boundaries are inclusive).
+// Eq. 7 subtracts two nearly equal squares: equal speeds of 20 m/s give 4.0499999999999972 for 2 + 0.025 +
+// 42.025 - 40 = 4.05, and loc12 = 8.3 - 3.3 = 5.0000000000000009; both fell into the higher class (review 26).
+TEST(DistanceClass, ACarExactlyOnABoundaryIsInTheLowerClass) {
+  const RssParams p;
+  EXPECT_EQ(distance_class(car("f", 9.05, 20.0), car("r", 0.0, 20.0), p), 1);    // 5 + 4.05
+  EXPECT_EQ(distance_class(car("f", 9.0500001, 20.0), car("r", 0.0, 20.0), p), 2);
+  EXPECT_EQ(distance_class(car("f", 8.3, 0.0), car("r", 3.3, 0.0), p), 0);        // loc12 = len12 = 5
+  EXPECT_EQ(distance_class(car("f", 4.7, 0.0, 4.3), car("r", 0.0, 0.0, 5.1), p), 0);  // len12 = 4.7
+  // v_r = 8, v_f = 0: 0.8 + 0.025 + 8.5^2 / 10 = 8.05, so 13.05 is the boundary; also from behind
+  EXPECT_EQ(distance_class(car("f", 13.05, 0.0), car("r", 0.0, 8.0), p), 1);
+  EXPECT_EQ(distance_class(car("r", 0.0, 8.0), car("f", 13.05, 0.0), p), -1);
+  // Every integer speed pair 0..40 m/s with rss > 0 (861 pairs), the front car at the boundary's decimal
+  // value: with the defaults each term of eq. 7 has at most 3 decimals (v 0.1, 0.025, (v + 0.5)^2 / 10,
+  // v^2 / 10), so rounding to 1e-3 m gives it exactly.
+  int pairs = 0, off = 0;
+  for (int vr = 0; vr <= 40; ++vr)
+    for (int vf = 0; vf <= 40; ++vf) {
+      const double rss = rss_distance(vf, vr, p);
+      if (rss <= 0.0) continue;
+      ++pairs;
+      const double bound = std::round((5.0 + rss) * 1e3) / 1e3;
+      off += distance_class(car("f", bound, vf), car("r", 0.0, vr), p) != 1;
+      off += distance_class(car("f", bound + 1e-6, vf), car("r", 0.0, vr), p) != 2;
+    }
+  EXPECT_EQ(pairs, 861);
+  EXPECT_EQ(off, 0);
+}
+
+// Eq. 7 assumes driving forward: a rear car reversing away at -20 m/s came out within the RSS distance of a
+// car 25 m ahead ((v_r + rho a)^2 = 19.5^2). The library refuses v < 0, as `lgl reason` does.
+TEST(DistanceClass, NegativeSpeedsAreRefused) {
+  EXPECT_THROW(select_cars({car("ego", 0.0, -20.0), car("f", 30.0, 0.0)}, 1), std::invalid_argument);
+  EXPECT_THROW(make_snapshot({car("ego", 0.0, 10.0), car("f", 30.0, -0.1)}, 1, RssParams{}), std::invalid_argument);
+  EXPECT_NO_THROW(select_cars({car("ego", 0.0, 0.0), car("f", 30.0, 100.0)}, 1));
 }
 
 TEST(DistanceClass, BoundariesBehindUseTheOtherCarAsFront) {

@@ -178,6 +178,15 @@ TEST(PaperCases, BadProblemsAreInputErrors) {
   EXPECT_THROW(r.solve(p), lgl::InputError);
   p.goal = lgl::htsl::parse_formula("F on(nobody, 0)");
   EXPECT_THROW(r.solve(p), lgl::InputError);
+  // occurs is a step's action, not a snapshot's: with it, two goals that agree on every snapshot gave
+  // different answers (review 26: 2 against 3 candidates).
+  p.goal = lgl::htsl::parse_formula("F (dist(f, ego, 1) <-> (exists a: occurs(f, a) & dist(f, ego, 1)))");
+  try {
+    r.solve(p);
+    ADD_FAILURE() << "a goal with occurs was accepted";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no X, F, G, U or occurs"), std::string::npos) << e.what();
+  }
   // A lane the road lacks: a typo the answer would hide (a silent fallback, a preference never earned).
   p.goal = lgl::htsl::parse_formula("F on(ego, 7)");
   EXPECT_THROW(r.solve(p), lgl::InputError);

@@ -1,5 +1,6 @@
 #include "lgl/agents/perception.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -14,7 +15,9 @@ std::string car_id(const sim::VehicleState& vehicle, bool is_ego) {
 
 namespace {
 htsl::Car to_car(const sim::VehicleState& v, bool is_ego) {
-  return htsl::Car{car_id(v, is_ego), v.lane, v.x, v.speed * std::cos(v.heading), v.length};
+  // A car creeping backwards (IDM at a standstill, as in HighwayEnv) counts as stopped: the RSS distance
+  // (eq. 7) is for driving forward, and select_cars refuses v < 0.
+  return htsl::Car{car_id(v, is_ego), v.lane, v.x, std::max(0.0, v.speed * std::cos(v.heading)), v.length};
 }
 }  // namespace
 

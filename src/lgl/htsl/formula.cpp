@@ -31,7 +31,8 @@ bool is_state_formula(const Formula& f) {
     case Formula::Op::kNext:
     case Formula::Op::kFinally:
     case Formula::Op::kGlobally:
-    case Formula::Op::kUntil: return false;
+    case Formula::Op::kUntil:
+    case Formula::Op::kOccurs: return false;  // an action is a step's, not a snapshot's
     default: break;
   }
   for (const FormulaPtr& c : f.children)

@@ -64,7 +64,10 @@ struct Formula {
 /// Structural equality (same tree, same names).
 bool equal(const Formula& a, const Formula& b);
 
-/// True if the formula contains no X, F, G or U (a state formula, as a goal's phi must be).
+/// True if the formula contains no X, F, G, U or occurs: a state formula, true or false of one snapshot, as a
+/// goal's phi must be. `occurs` names the action done at a step, which a snapshot does not have (on a trace
+/// it is false at the last step): in a goal it made two goals that agree on every snapshot answer
+/// differently (review 26).
 bool is_state_formula(const Formula& f);
 
 /// The car constants the formula names (each once, in order of first appearance), e.g. {"ego", "c2"}.

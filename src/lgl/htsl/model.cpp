@@ -31,12 +31,18 @@ double rss_distance(double v_front, double v_rear, const RssParams& p) {
 }
 
 namespace {
+// Positions within this of a class boundary count as on it [m]. Why: eq. 7 subtracts two nearly equal
+// squares and loc12 two positions, so a car placed exactly at a boundary by the spec's own numbers fell
+// either side by rounding (review 26: equal speeds of 20 m/s give rss 4.0499999999999972, not 4.05, and a
+// car at 9.05 m got class 2). 1 nm is far above that rounding for |s| <= 1e6 m and far below any real gap.
+constexpr double kBoundaryTolerance = 1e-9;
+
 // D for loc12 >= 0 (c1 not behind c2).
 int class_ahead(const Car& front, const Car& rear, const RssParams& p) {
   const double loc = front.s - rear.s;
   const double len = 0.5 * (front.length + rear.length);
-  if (loc <= len) return 0;
-  if (loc <= len + rss_distance(front.v, rear.v, p)) return 1;
+  if (loc <= len + kBoundaryTolerance) return 0;
+  if (loc <= len + rss_distance(front.v, rear.v, p) + kBoundaryTolerance) return 1;
   return 2;
 }
 }  // namespace
@@ -69,8 +75,9 @@ void validate_cars(const std::vector<Car>& cars, int num_lanes) {
           fmt::format("car '{}': lane {} outside 0..{}", c.id, c.lane, num_lanes - 1));
     if (!std::isfinite(c.s) || !std::isfinite(c.v) || !std::isfinite(c.length) || c.length <= 0.0)
       throw std::invalid_argument(fmt::format("car '{}': s, v must be finite and length positive", c.id));
-    if (std::abs(c.v) > kMaxCarSpeed)
-      throw std::invalid_argument(fmt::format("car '{}': |v| = {} m/s is above {} m/s", c.id, std::abs(c.v), kMaxCarSpeed));
+    // eq. 7 assumes driving forward: a rear car reversing away at -20 m/s counted as within the RSS distance
+    if (c.v < 0.0 || c.v > kMaxCarSpeed)
+      throw std::invalid_argument(fmt::format("car '{}': v = {} m/s outside 0..{} m/s", c.id, c.v, kMaxCarSpeed));
     has_ego = has_ego || c.id == kEgo;
   }
   if (!has_ego) throw std::invalid_argument("no car with id 'ego'");

@@ -47,8 +47,9 @@ struct SelectionParams {
   double rear_range = 30.0;    ///< nearest car behind on every lane, inclusive [m]
 };
 
-/// Largest |v| of a car [m/s] select_cars and make_snapshot take: beyond it the RSS distance loses its
-/// terms to rounding (at 1e150 m/s it cancels to 0); `lgl reason` takes 0..100 as well.
+/// Largest v of a car [m/s] select_cars and make_snapshot take (from 0: eq. 7 assumes driving forward):
+/// beyond it the RSS distance loses its terms to rounding (at 1e150 m/s it cancels to 0); `lgl reason`
+/// takes 0..100 as well.
 inline constexpr double kMaxCarSpeed = 100.0;
 
 /// True if `id` holds a control character (below 0x20, or 0x7f): not allowed in a car id (it would end a
@@ -59,7 +60,7 @@ bool has_control_characters(std::string_view id);
 /// ordered by lane then ahead-before-behind. Of two cars equally near, the earlier one in `cars` is kept
 /// (the spec leaves it open), so the choice depends on the input's order. Throws std::invalid_argument if
 /// there is no ego car, a duplicate id, a control character in an id, a lane outside 0..num_lanes-1, a
-/// non-finite s, v or length, a length <= 0 or |v| > kMaxCarSpeed.
+/// non-finite s, v or length, a length <= 0 or v outside 0..kMaxCarSpeed.
 std::vector<Car> select_cars(const std::vector<Car>& cars, int num_lanes, const SelectionParams& params = {});
 
 /// The five HTSL actions, in the fixed order used for deterministic enumeration.

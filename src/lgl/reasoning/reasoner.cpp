@@ -142,7 +142,7 @@ void validate(const ReasoningProblem& problem) {
     const htsl::Formula& g = *problem.goal;
     if (g.op != htsl::Formula::Op::kFinally || g.children.size() != 1 || !g.children[0] ||
         !htsl::is_state_formula(*g.children[0]))
-      throw InputError("goal: expected 'F phi' with phi a state formula (no X, F, G, U)");
+      throw InputError("goal: expected 'F phi' with phi a state formula (no X, F, G, U or occurs)");
     check_constants(g, sc, "goal");
   }
   for (std::size_t k = 0; k < problem.preferences.size(); ++k) {
