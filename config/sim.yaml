@@ -9,7 +9,8 @@ duration: 40.0                # episode length [s] (HighwayEnv default 40; the p
 road_length: 0                # lane length [m]; 0 = HighwayEnv's 10 km, longer if a car could reach the end within the duration
 simulation_frequency: 15.0    # integration rate [Hz] (dt = 1/15 s)
 policy_frequency: 1.0         # ego decision rate [Hz] (HighwayEnv default 1; the authors' LGL loop 15); a decision
-                              # lasts floor(simulation_frequency / policy_frequency) frames, as in HighwayEnv
+                              # lasts simulation_frequency // policy_frequency frames (Python's float floor
+                              # division), as in HighwayEnv
 traffic: idm                  # other vehicles: idm (HighwayEnv IDM + MOBIL) | nde (naturalistic)
 seed: 0                       # seed of reset() without argument [-]
 ego_initial_speed: 25.0       # ego speed at reset [m/s]

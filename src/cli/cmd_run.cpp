@@ -121,7 +121,8 @@ void run(const RunOptions& opt) {
     // Every file the run can write, now and not after the episode: the frames' steps are known in advance.
     check_output_path(trace_path);
     check_output_path(gif_path);
-    const int steps = static_cast<int>(std::lround(config.duration * config.policy_frequency));
+    // (one more than duration * f_pol: HighwayEnv's float sum of policy periods may need a last step, docs/sim.md)
+    const int steps = static_cast<int>(std::ceil(config.duration * config.policy_frequency)) + 1;
     for (int i = png_every; i < steps; i += png_every) check_output_path(png_path(i));
   }
   sim::Simulator simulator(config);

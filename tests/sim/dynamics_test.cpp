@@ -32,6 +32,26 @@ TEST(SimMath, WrapToPiUsesFlooredModulo) {
   EXPECT_DOUBLE_EQ(py_mod(0.25, -1.0), -0.75);
 }
 
+TEST(SimMath, PyFloorDivIsPythonsFloatFloorDivision) {
+  // Python 3: 15 // 0.1 == 149.0, although 15 / 0.1 rounds to 150.0: the double 0.1 is
+  // 0.1000000000000000055, fmod(15, 0.1) = 15 - 149 x 0.1 = 0.09999999999999917, (15 - that) / 0.1 = 149.
+  EXPECT_EQ(py_floordiv(15.0, 0.1), 149.0);
+  EXPECT_EQ(std::floor(15.0 / 0.1), 150.0);
+  EXPECT_EQ(py_floordiv(1.0, 0.1), 9.0);  // same reason (1 / 0.1 = 10.0)
+  EXPECT_EQ(py_floordiv(15.0, 1.0), 15.0);  // HighwayEnv's 1 Hz: 15 frames per step
+  EXPECT_EQ(py_floordiv(15.0, 15.0), 1.0);
+  EXPECT_EQ(py_floordiv(15.0, 2.0), 7.0);   // 15 = 7 x 2 + 1
+  EXPECT_EQ(py_floordiv(15.0, 4.0), 3.0);
+  EXPECT_EQ(py_floordiv(15.0, 7.5), 2.0);   // exact multiple
+  EXPECT_EQ(py_floordiv(15.0, 14.9), 1.0);
+  EXPECT_EQ(py_floordiv(1000.0, 0.001), 999999.0);  // Python; floor(1000 / 0.001) = 1e6
+  // floored towards -inf, signs as Python: -7 // 2 == -4, 7 // -2 == -4, -0.5 // 2 == -1.0
+  EXPECT_EQ(py_floordiv(-7.0, 2.0), -4.0);
+  EXPECT_EQ(py_floordiv(7.0, -2.0), -4.0);
+  EXPECT_EQ(py_floordiv(-0.5, 2.0), -1.0);
+  EXPECT_EQ(py_floordiv(0.5, 2.0), 0.0);
+}
+
 TEST(SimMath, NotZeroSignRule) {
   EXPECT_EQ(not_zero(0.5), 0.5);
   EXPECT_EQ(not_zero(0.0), 0.01);

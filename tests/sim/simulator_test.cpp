@@ -264,6 +264,120 @@ TEST(SimMetrics, LaneChangesAndLaneShare) {
   EXPECT_EQ(m.lane_changes_right, 1);
 }
 
+// highway_env.md §10: _simulate runs all int(f_sim // f_pol) frames of a policy step, with no termination
+// check inside, and the reward is scored on the state after the last one; §7.2: the crashed ego gets
+// steering 0 and acceleration -v, so v <- v (1 - dt) per frame. Review 25, probe (a).
+InitialState crash_within_a_step() {
+  InitialState s;
+  VehicleInit e;  // meta ego at its target speed 25 m/s in lane 1
+  e.id = 0; e.is_ego = true; e.x = 100; e.y = 4; e.speed = 25;
+  VehicleInit l;  // slow IDM car 18 m ahead: the ego hits it on frame 10 of the first 1 Hz step
+  l.id = 1; l.x = 118; l.y = 4; l.speed = 5; l.target_speed = 5; l.timer = 0.5;
+  s.vehicles = {e, l};
+  return s;
+}
+
+TEST(SimEpisode, CrashInsideAPolicyStepStillRunsEveryFrame) {
+  SimConfig cfg;
+  cfg.policy_frequency = 1.0;  // the DQN's rate: 15 frames per step
+  Simulator sim(cfg);
+  sim.reset(crash_within_a_step());
+  sim.step(EgoCommand::meta_action(MetaAction::Idle));
+  ASSERT_TRUE(sim.crashed());
+  EXPECT_EQ(sim.frame(), 15);  // not 10: the step is finished
+  // Frames 1..10 at 25 m/s exactly (IDLE at the target speed: a = KP_A (25 - 25) = 0); crashed on frame
+  // 10, then 5 frames of v <- v (1 - 1/15): 25 (14/15)^5 = 17.706139917695 m/s.
+  EXPECT_EQ(sim.metrics().frames, 10);  // the metrics end with the crash frame
+  EXPECT_NEAR(sim.observe().ego.speed, 25.0 * std::pow(14.0 / 15.0, 5), 1e-9);
+  // Reward after frame 15: (-1 crashed + 0.1 * target lane 1/3 + 0.4 * clip((17.7 - 20)/10) = 0, + 1) / 1.5
+  // = (0.1/3) / 1.5 = 1/45 = 0.022222 (stopping at frame 10 gave 0.155556: high_speed 0.5 at 25 m/s).
+  EXPECT_NEAR(sim.reward(), 1.0 / 45.0, 1e-12);
+  EXPECT_TRUE(sim.done());
+  const double x = sim.observe().ego.x;
+  sim.step(EgoCommand::meta_action(MetaAction::Idle));  // stepping after done() is a no-op
+  sim.step_frame(nullptr);                               // also frame by frame, at a step boundary
+  EXPECT_EQ(sim.frame(), 15);
+  EXPECT_EQ(sim.observe().ego.x, x);
+
+  // Frame by frame (as cmd_sim and agents driving frames do): 15 calls from a boundary are one step(),
+  // bit for bit, although done() is already true after the 10th.
+  Simulator frames(cfg);
+  frames.reset(crash_within_a_step());
+  const EgoCommand idle = EgoCommand::meta_action(MetaAction::Idle);
+  for (int k = 0; k < 15; ++k) frames.step_frame(k == 0 ? &idle : nullptr);
+  EXPECT_EQ(frames.frame(), 15);
+  const Observation a = sim.observe(), b = frames.observe();
+  EXPECT_EQ(a.ego.x, b.ego.x);
+  EXPECT_EQ(a.ego.speed, b.ego.speed);
+  EXPECT_EQ(a.others[0].x, b.others[0].x);
+  EXPECT_EQ(sim.reward(), frames.reward());
+}
+
+TEST(SimEpisode, TruncationCountsPolicyTimeAsHighwayEnv) {
+  // highway_env.md §10: time += 1/f_pol (float) per step before simulating, truncated when time >= duration,
+  // after a whole step of int(15 // f_pol) frames. Decisions = least n with the float sum of n x 1/f_pol
+  // reaching the duration (checked with python3):
+  struct Case {
+    double policy_frequency, duration;
+    int decisions, frames;
+  };
+  const Case cases[] = {
+      {15.0, 60.0, 900, 900},  // paper: 900 x (1/15) = 60.0000000000013 >= 60 (899: 59.93); 1 frame per step
+      {1.0, 60.0, 60, 900},    // the DQN's 1 Hz: 1.0 exact, 60 x 15 frames
+      {15.0, 40.0, 600, 600},  // 600 x (1/15) = 40.0000000000003
+      {1.0, 40.0, 40, 600},    // highway-v0
+      {2.0, 40.0, 80, 560},    // 0.5 exact: 80 steps x (15 // 2 = 7) frames (frame count gave 86 / 600)
+      {4.0, 40.0, 160, 480},   // 0.25 exact: 160 x 3 (gave 200 / 600)
+      {7.5, 40.0, 301, 602},   // 300 x 0.13333 = 39.9999999999999 < 40: 301 x 2 (gave 300 / 600)
+      {0.1, 40.0, 4, 596},     // 10 s steps of 15 // 0.1 = 149 frames
+      {1.0, 40.5, 41, 615},    // not a whole number of periods: the last step is still whole
+  };
+  for (const Case& c : cases) {
+    SimConfig cfg;
+    cfg.vehicles_count = 0;
+    cfg.policy_frequency = c.policy_frequency;
+    cfg.duration = c.duration;
+    Simulator sim(cfg);
+    int decisions = 0;
+    while (!sim.done()) {
+      sim.step(EgoCommand::meta_action(MetaAction::Idle));
+      ++decisions;
+    }
+    SCOPED_TRACE(testing::Message() << c.policy_frequency << " Hz, " << c.duration << " s");
+    EXPECT_EQ(decisions, c.decisions);
+    EXPECT_EQ(sim.frame(), c.frames);
+    EXPECT_EQ(sim.frame(), c.decisions * sim.frames_per_step());
+    EXPECT_TRUE(sim.truncated());
+    EXPECT_TRUE(sim.metrics().success);
+    EXPECT_EQ(sim.metrics().frames, c.frames);
+    EXPECT_GE(sim.policy_time(), c.duration);
+    // Driving frame by frame ends on the same frame: never in the middle of a step.
+    Simulator frames(cfg);
+    const EgoCommand idle = EgoCommand::meta_action(MetaAction::Idle);
+    while (!frames.done()) frames.step_frame(frames.frame() % frames.frames_per_step() == 0 ? &idle : nullptr);
+    EXPECT_EQ(frames.frame(), c.frames);
+  }
+}
+
+TEST(SimEpisode, TimeIsSimulatedTimePolicyTimeIsHighwayEnvs) {
+  // 4 Hz with 15 Hz frames: a decision holds 15 // 4 = 3 frames = 0.2 s of simulation, while HighwayEnv's
+  // env.time advances 0.25 s per decision (at the step's start).
+  SimConfig cfg;
+  cfg.vehicles_count = 0;
+  cfg.policy_frequency = 4.0;
+  Simulator sim(cfg);
+  sim.step(EgoCommand::meta_action(MetaAction::Idle));
+  EXPECT_NEAR(sim.time(), 0.2, 1e-12);
+  EXPECT_NEAR(sim.observe().time, 0.2, 1e-12);
+  EXPECT_EQ(sim.policy_time(), 0.25);
+  sim.step_frame(nullptr);  // first frame of the next step: env.time is already 0.5
+  EXPECT_EQ(sim.policy_time(), 0.5);
+  EXPECT_FALSE(sim.truncated());
+  // 15 // 0.1 = 149 frames per step (Python's float //), not floor(15 / 0.1) = 150.
+  cfg.policy_frequency = 0.1;
+  EXPECT_EQ(Simulator(cfg).frames_per_step(), 149);
+}
+
 TEST(SimMetrics, Sandwiched) {
   // Leader 20 m and follower 20 m away (bumper gaps 15 m < 1 s x 25 m/s): sandwiched.
   InitialState s;
@@ -308,15 +422,29 @@ TEST(SimNde, CalibratedToPublicStatistics) {
   SimConfig cfg;
   cfg.traffic = TrafficModel::Nde;
   cfg.duration = 60;
+  // Deterministic (seeded), so the bounds are not a flakiness margin; all but the speed s.d. also hold on
+  // the 8-episode sets from seeds 0 and 5000 (measured over the three: mean 29.90-30.49, s.d. 3.01-4.23,
+  // quartiles 0.82-0.84 / 1.13-1.22 / 1.74-1.93 s, LC 0.094-0.109 per veh-km, acceleration s.d.
+  // 0.307-0.326 m/s^2 and lag-1 correlation 0.934-0.941), while each of these fails on seed 1000 (review
+  // 25, section 6; only comfort_brake 2, lc_max_braking 4, lc_min_speed 0, lc_leader_range inf pass): noise off
+  // (acceleration s.d. 0.17), noise x2 (0.56), noise_tau 0.1 (correlation 0.61), lc_prob_max x2 (LC 0.159)
+  // or x0.4 (0.056), jam_gap 5 (p25 0.94), headway_median 0.65 (p25 0.91), v0_mean 35.3 (mean 30.61),
+  // acc_max 3 (LC 0.131), lc_politeness 0.5 (LC 0.122).
   const TrafficStats s = measure_traffic(cfg, 8, 1000);
   const TrafficTargets t;
-  EXPECT_NEAR(s.speed_mean, t.speed_mean, 0.75);
-  EXPECT_NEAR(s.speed_sd, t.speed_sd, 0.6);
-  EXPECT_NEAR(s.headway_p25, t.headway_p25, 0.12);
-  EXPECT_NEAR(s.headway_p50, t.headway_p50, 0.15);
-  EXPECT_NEAR(s.headway_p75, t.headway_p75, 0.25);
-  EXPECT_GE(s.lc_per_veh_km, 0.5 * t.lc_per_veh_km_lo);
-  EXPECT_LE(s.lc_per_veh_km, 1.5 * t.lc_per_veh_km_hi);
+  EXPECT_NEAR(s.speed_mean, t.speed_mean, 0.5);
+  EXPECT_NEAR(s.speed_sd, t.speed_sd, 0.6);  // driver draws: 8 episodes spread 3.0-4.2 m/s
+  EXPECT_NEAR(s.headway_p25, t.headway_p25, 0.06);
+  EXPECT_NEAR(s.headway_p50, t.headway_p50, 0.1);
+  EXPECT_NEAR(s.headway_p75, t.headway_p75, 0.2);
+  // the published range itself: NDE's 0.066 to highD's 0.12 per veh-km
+  EXPECT_GE(s.lc_per_veh_km, t.lc_per_veh_km_lo);
+  EXPECT_LE(s.lc_per_veh_km, t.lc_per_veh_km_hi);
+  // The executed acceleration is IDM + OU noise; the noise alone has s.d. noise_sd = 0.3 m/s^2 and
+  // frame-to-frame correlation exp(-dt / noise_tau) = exp(-1/15) = 0.9355; the smooth IDM part adds little.
+  EXPECT_NEAR(s.accel_sd, cfg.nde.noise_sd, 0.05);
+  EXPECT_NEAR(s.accel_lag1_corr, std::exp(-1.0 / 15.0 / cfg.nde.noise_tau), 0.02);
+  EXPECT_GT(s.accel_samples, 300000);
   EXPECT_LT(s.traffic_crash_share, 0.01);
   EXPECT_EQ(s.ego_crashes, 0);
   // The HighwayEnv IDM traffic is far from these statistics (it is the point of the NDE model).

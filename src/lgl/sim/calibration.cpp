@@ -27,16 +27,27 @@ TrafficStats measure_traffic(const SimConfig& config, int episodes, std::uint64_
   std::vector<double> headways;
   Observation obs;
   double crashed_share_sum = 0.0;
+  // executed accelerations: sums for the s.d. and for the lag-1 correlation of (previous, current) pairs
+  double a_sum = 0.0, a_sum2 = 0.0;
+  double p_sx = 0.0, p_sy = 0.0, p_sxx = 0.0, p_syy = 0.0, p_sxy = 0.0;
+  long pairs = 0;
+  std::vector<double> prev_speed, prev_acc;  // per vehicle; prev_acc NaN until one was measured
   for (int ep = 0; ep < episodes; ++ep) {
     sim.reset(seed0 + static_cast<std::uint64_t>(ep));
     sim.observe(obs);
+    prev_speed.resize(obs.others.size());
+    for (std::size_t i = 0; i < obs.others.size(); ++i) prev_speed[i] = obs.others[i].speed;
+    prev_acc.assign(obs.others.size(), std::nan(""));
     std::vector<double> x_at_warmup;
     std::vector<int> lane_prev;
     bool warm = false;
     while (!sim.done()) {
       sim.step(idm_lane_keeping_command(obs));
       sim.observe(obs);
-      if (obs.time < warmup) continue;
+      if (obs.time < warmup) {
+        for (std::size_t i = 0; i < obs.others.size(); ++i) prev_speed[i] = obs.others[i].speed;
+        continue;
+      }
       const std::size_t n = obs.others.size();
       if (!warm) {
         warm = true;
@@ -49,7 +60,24 @@ TrafficStats measure_traffic(const SimConfig& config, int episodes, std::uint64_
       }
       for (std::size_t i = 0; i < n; ++i) {
         const VehicleState& u = obs.others[i];
-        if (u.crashed) continue;
+        const double a = (u.speed - prev_speed[i]) * cfg.simulation_frequency;
+        prev_speed[i] = u.speed;
+        if (u.crashed) {
+          prev_acc[i] = std::nan("");
+          continue;
+        }
+        a_sum += a;
+        a_sum2 += a * a;
+        ++st.accel_samples;
+        if (!std::isnan(prev_acc[i])) {
+          p_sx += prev_acc[i];
+          p_sy += a;
+          p_sxx += prev_acc[i] * prev_acc[i];
+          p_syy += a * a;
+          p_sxy += prev_acc[i] * a;
+          ++pairs;
+        }
+        prev_acc[i] = a;
         sum += u.speed;
         sum2 += u.speed * u.speed;
         ++st.speed_samples;
@@ -82,6 +110,15 @@ TrafficStats measure_traffic(const SimConfig& config, int episodes, std::uint64_
   if (st.speed_samples > 0) {
     st.speed_mean = sum / static_cast<double>(st.speed_samples);
     st.speed_sd = std::sqrt(std::max(0.0, sum2 / static_cast<double>(st.speed_samples) - st.speed_mean * st.speed_mean));
+  }
+  if (st.accel_samples > 0) {
+    const double n = static_cast<double>(st.accel_samples), mean = a_sum / n;
+    st.accel_sd = std::sqrt(std::max(0.0, a_sum2 / n - mean * mean));
+  }
+  if (pairs > 0) {
+    const double n = static_cast<double>(pairs), mx = p_sx / n, my = p_sy / n;
+    const double var = (p_sxx / n - mx * mx) * (p_syy / n - my * my);
+    st.accel_lag1_corr = var > 0.0 ? (p_sxy / n - mx * my) / std::sqrt(var) : 0.0;
   }
   st.headway_samples = static_cast<long>(headways.size());
   st.headway_p25 = quantile(headways, 0.25);

@@ -33,6 +33,12 @@ struct TrafficStats {
   int episodes = 0;
   int ego_crashes = 0;
   double traffic_crash_share = 0.0;  ///< share of other vehicles crashed at episode end [-]
+  /// Executed acceleration of the measured vehicles, (v_k - v_{k-1}) * simulation_frequency (exact for the
+  /// Euler step), over frames after the warm-up: its s.d. [m/s^2] and the correlation of consecutive
+  /// frames' values [-] (the OU noise alone: noise_sd and exp(-dt / noise_tau)).
+  long accel_samples = 0;
+  double accel_sd = 0.0;
+  double accel_lag1_corr = 0.0;
 };
 
 /// Run `episodes` episodes (seeds seed0, seed0+1, ...) with the ego on idm_lane_keeping_command and

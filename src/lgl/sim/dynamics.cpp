@@ -12,6 +12,17 @@ double py_mod(double a, double b) {
   return m;
 }
 
+double py_floordiv(double a, double b) {
+  // CPython Objects/floatobject.c, float_floor_div via _float_div_mod (b != 0, finite)
+  double mod = std::fmod(a, b);
+  double div = (a - mod) / b;  // exact up to rounding: a - mod is a multiple of b
+  if (mod != 0.0 && ((b < 0.0) != (mod < 0.0))) div -= 1.0;
+  if (div == 0.0) return std::copysign(0.0, a / b);
+  double floordiv = std::floor(div);
+  if (div - floordiv > 0.5) floordiv += 1.0;  // div is within rounding of an integer: take the nearest
+  return floordiv;
+}
+
 double wrap_to_pi(double x) { return py_mod(x + kPi, 2.0 * kPi) - kPi; }
 
 double not_zero(double x, double eps) {

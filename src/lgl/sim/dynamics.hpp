@@ -15,6 +15,10 @@ double wrap_to_pi(double x);
 double not_zero(double x, double eps = 0.01);
 /// Python float `a % b` (floored modulo, result has the sign of b).
 double py_mod(double a, double b);
+/// Python float `a // b` (CPython float_floor_div: (a - fmod(a, b)) / b, corrected for the sign and rounded
+/// to the nearest integer), which is not floor(a / b): 15 // 0.1 = 149 while floor(15 / 0.1) = 150, since
+/// 0.1 is slightly above 1/10. HighwayEnv's frames per policy step are int(f_sim // f_pol). b != 0.
+double py_floordiv(double a, double b);
 /// cos and sin of `angle` [rad], with an exact fast path for the common 0 (cos 0 = 1, sin 0 = 0 bit for bit).
 inline void cos_sin(double angle, double& c, double& s) {
   if (angle == 0.0) {

@@ -39,7 +39,7 @@ struct VehicleState {
 
 /// Snapshot given to agents each policy step. Agents read only this, never simulator internals.
 struct Observation {
-  double time = 0.0;                 ///< simulated time since reset [s]
+  double time = 0.0;                 ///< simulated time since reset, frame / simulation_frequency [s] (not HighwayEnv's env.time)
   int frame = 0;                     ///< simulation frames since reset
   Road road;                         ///< road geometry
   VehicleState ego;                  ///< the controlled vehicle

@@ -87,7 +87,9 @@ struct Simulator::Impl {
   Road road;
   double dt = 1.0 / 15.0;  // frame length [s]
   int frames_per_step = 1;
-  int max_frames = 600;
+  // HighwayEnv's env.time: += 1/policy_frequency at the first frame of every policy step (float sum, as
+  // Python's), truncated once it reaches the duration at the end of a step [s]
+  double policy_time = 0.0;
   std::vector<Veh> v;
   int ego = 0;
   int frame = 0;
@@ -113,8 +115,8 @@ struct Simulator::Impl {
     road.lane_width = cfg.lane_width;
     road.speed_limit = cfg.speed_limit;
     dt = 1.0 / cfg.simulation_frequency;
-    frames_per_step = static_cast<int>(std::floor(cfg.simulation_frequency / cfg.policy_frequency));
-    max_frames = static_cast<int>(std::llround(cfg.duration * cfg.simulation_frequency));
+    // int(simulation_frequency // policy_frequency) as HighwayEnv's _simulate (>= 1 as f_pol <= f_sim)
+    frames_per_step = std::max(1, static_cast<int>(py_floordiv(cfg.simulation_frequency, cfg.policy_frequency)));
     nde_noise_phi = std::exp(-dt / cfg.nde.noise_tau);
     nde_noise_scale = cfg.nde.noise_sd * std::sqrt(1.0 - nde_noise_phi * nde_noise_phi);
     nde_two_sqrt_ab = 2.0 * std::sqrt(cfg.nde.acc_max * cfg.nde.comfort_brake);
@@ -407,7 +409,12 @@ struct Simulator::Impl {
   }
 
   // ---- one frame ----
+  [[nodiscard]] bool at_step_boundary() const { return frame % frames_per_step == 0; }
+  // HighwayEnv _is_truncated (time >= duration), checked after a whole policy step only
+  [[nodiscard]] bool truncated() const { return at_step_boundary() && policy_time >= cfg.duration; }
+
   void frame_step(const EgoCommand* command) {
+    if (at_step_boundary()) policy_time += 1.0 / cfg.policy_frequency;  // env.step: before simulating
     if (command) apply_command(*command);
     const int n = static_cast<int>(v.size());
     // road.act(): every vehicle in list order.
@@ -504,6 +511,7 @@ struct Simulator::Impl {
     fm = FrameMetrics{};
     speed_sum = 0.0;
     frame = 0;
+    policy_time = 0.0;
     const Veh& e = v[ego];
     start_x = e.x;
     prev_ego_lane = e.lane;
@@ -548,6 +556,9 @@ struct Simulator::Impl {
 
   void measure() {
     fill_frame_metrics();
+    // The episode's metrics end with the ego's crash frame: the frames that finish the policy step
+    // (HighwayEnv simulates them, the wreck braking) are not driving.
+    if (m.crashed) return;
     const Veh& e = v[ego];
     m.frames = frame;
     m.time = frame * dt;
@@ -582,7 +593,7 @@ struct Simulator::Impl {
       }
       ahead[static_cast<std::size_t>(j)] = now;
     }
-    m.success = !e.crashed && frame >= max_frames;
+    m.success = !e.crashed && truncated();
   }
 
   // ---- spawning ----
@@ -929,19 +940,23 @@ void Simulator::observe(Observation& out) const { impl_->observe(out); }
 
 void Simulator::step(const EgoCommand& command) {
   if (done()) return;
+  // Every frame, also after a crash (HighwayEnv's _simulate has no termination check inside); the
+  // truncation check only matters when step_frame() left the episode in the middle of a step.
   impl_->frame_step(&command);
-  for (int k = 1; k < impl_->frames_per_step && !done(); ++k) impl_->frame_step(nullptr);
+  for (int k = 1; k < impl_->frames_per_step && !impl_->truncated(); ++k) impl_->frame_step(nullptr);
 }
 
 void Simulator::step_frame(const EgoCommand* command) {
-  if (done()) return;
+  // A crash inside a policy step still lets the step finish, so frames_per_step() calls equal one step().
+  if (impl_->truncated() || (crashed() && impl_->at_step_boundary())) return;
   impl_->frame_step(command);
 }
 
 bool Simulator::done() const { return crashed() || truncated(); }
 bool Simulator::crashed() const { return impl_->v[impl_->ego].crashed; }
-bool Simulator::truncated() const { return impl_->frame >= impl_->max_frames; }
+bool Simulator::truncated() const { return impl_->truncated(); }
 double Simulator::time() const { return impl_->frame * impl_->dt; }
+double Simulator::policy_time() const { return impl_->policy_time; }
 int Simulator::frame() const { return impl_->frame; }
 int Simulator::frames_per_step() const { return impl_->frames_per_step; }
 

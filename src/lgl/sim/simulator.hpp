@@ -53,14 +53,15 @@ struct NdeParams {
   double v0_max = 40.0;           ///< desired speed truncation, upper [m/s]
   double headway_median = 0.55;   ///< median of the per-driver desired time headway T (lognormal) [s] (calibrated)
   double headway_sigma_ln = 0.35; ///< log-s.d. of T [-] (calibrated)
-  double headway_min = 0.3;       ///< lower truncation of T [s]
+  double headway_min = 0.3;       ///< lower clamp of T, max(headway_min, draw) [s]
   double jam_gap = 2.0;           ///< bumper-to-bumper jam distance s0 [m]
   double acc_max = 2.0;           ///< IDM maximum acceleration a [m/s^2] (NDE: 2)
   double comfort_brake = 4.0;     ///< IDM comfortable deceleration b [m/s^2] (NDE: 4)
   double acc_limit = 6.0;         ///< clip of the executed acceleration [m/s^2]
   double noise_sd = 0.3;          ///< stationary s.d. of the acceleration noise (NDE sigma) [m/s^2]
   double noise_tau = 1.0;         ///< correlation time of the Ornstein-Uhlenbeck acceleration noise [s]
-  double lc_decision_period = 1.0;  ///< time between lane-change decisions of a driver [s] (NDE: 1 Hz)
+  /// A driver decides when this < its timer (strict, float sum of dt): every 16 frames at 15 Hz [s] (NDE: 1 Hz)
+  double lc_decision_period = 1.0;
   double lc_politeness = 0.1;     ///< MOBIL politeness p (NDE D2RL: 0.1)
   double lc_min_gain = 0.2;       ///< MOBIL incentive threshold [m/s^2]
   double lc_max_braking = 3.0;    ///< MOBIL safety: max braking imposed on the new follower [m/s^2] (NDE: 3)
@@ -94,9 +95,10 @@ struct SimConfig {
   double density = 1.0;                ///< vehicles_density: spawn gaps scale with 1/density [-]
   double duration = 40.0;              ///< episode length [s] (paper's experiment: 60)
   double simulation_frequency = 15.0;  ///< integration rate [Hz]
-  /// Ego decision rate [Hz]. As in HighwayEnv, one decision lasts floor(simulation_frequency /
-  /// policy_frequency) frames, so a rate that does not divide is rounded up to one that does (4 Hz runs at
-  /// 5 Hz with 15 Hz frames).
+  /// Ego decision rate [Hz]. As in HighwayEnv, one decision lasts int(simulation_frequency //
+  /// policy_frequency) frames (Python's float //), but the episode counts 1/policy_frequency per decision:
+  /// at 4 Hz with 15 Hz frames a decision is held 3 frames (0.2 s) and a 40 s episode is 160 decisions,
+  /// 480 frames (32 s simulated).
   double policy_frequency = 1.0;
   TrafficModel traffic = TrafficModel::Idm;  ///< model of the other vehicles
   std::uint64_t seed = 0;              ///< seed used by reset() without argument
@@ -177,14 +179,14 @@ struct FrameMetrics {
 
 /// Per-episode ego metrics (exact definitions in docs/sim.md).
 struct EpisodeMetrics {
-  int frames = 0;               ///< simulated frames
-  double time = 0.0;            ///< simulated time [s]
+  int frames = 0;               ///< simulated frames, up to the ego's crash frame
+  double time = 0.0;            ///< simulated time frames / simulation_frequency [s]
   double mean_speed = 0.0;      ///< mean over frames of the ego speed after each frame [m/s]
   double distance = 0.0;        ///< ego x travelled [m]
   double min_ttc_front = std::numeric_limits<double>::infinity();  ///< [s]
   double min_ttc_rear = std::numeric_limits<double>::infinity();   ///< [s]
   bool crashed = false;         ///< ego crashed
-  bool success = false;         ///< reached the duration without crashing
+  bool success = false;         ///< truncated (policy time reached the duration) without crashing
   int rss_violation_frames = 0; ///< frames with R0 violated
   int lane_changes = 0;         ///< changes of the ego's lane index between frames
   int lane_changes_left = 0;    ///< of these, to a smaller lane index (lane 0 is the leftmost)
@@ -219,15 +221,24 @@ class Simulator {
   [[nodiscard]] Observation observe() const;
   void observe(Observation& out) const;
 
-  /// One policy step: 1 + (frames_per_step() - 1) simulation frames with the command applied at the first.
+  /// One policy step: frames_per_step() simulation frames with the command applied at the first, all of
+  /// them even when the ego crashes in between (HighwayEnv _simulate). A no-op once done().
   void step(const EgoCommand& command);
-  /// One simulation frame; `command` (if non-null) is applied first, else the previous one is held.
+  /// One simulation frame; `command` (if non-null) is applied first, else the previous one is held. A no-op
+  /// once truncated(), or crashed() at a policy-step boundary: a crash inside a step lets that step finish,
+  /// so frames_per_step() calls from a boundary give exactly one step().
   void step_frame(const EgoCommand* command);
 
   [[nodiscard]] bool done() const;       ///< crashed() || truncated()
-  [[nodiscard]] bool crashed() const;    ///< the ego has crashed
-  [[nodiscard]] bool truncated() const;  ///< time >= duration
-  [[nodiscard]] double time() const;     ///< simulated time [s]
+  [[nodiscard]] bool crashed() const;    ///< the ego has crashed (from its crash frame on)
+  /// HighwayEnv's truncation: policy_time() >= duration, at the end of a policy step only, i.e. after
+  /// the least number of whole steps whose float sum of 1/policy_frequency reaches the duration.
+  [[nodiscard]] bool truncated() const;
+  /// Simulated time of the current state, frame() / simulation_frequency [s] (what agents plan with).
+  [[nodiscard]] double time() const;
+  /// HighwayEnv's env.time: 1/policy_frequency summed once per started policy step [s]. Equals time()
+  /// at step boundaries (up to rounding) only when policy_frequency divides simulation_frequency.
+  [[nodiscard]] double policy_time() const;
   [[nodiscard]] int frame() const;       ///< frames since reset
   [[nodiscard]] int frames_per_step() const;
   /// HighwayEnv's normalised highway-v0 reward of the current state, in [0, 1].
