@@ -133,6 +133,49 @@ TEST(LaneChange, LglEgoCompletesALaneChangeAroundASlowCar) {
   EXPECT_GE(run.longest_commit, 10);
 }
 
+// Review 27 F2: during a committed lane change a car of the executing snapshot leaves the observation (as a
+// sensor range would drop it) for one cycle. act() threw "guidance: S1 car 'v1' is not among the observed
+// cars" from recomputing S1's area; now the commitment ends and the cycle re-reasons. A car outside the
+// snapshot (car 2, behind on lane 0 beyond the selection) leaves the commitment alone.
+TEST(LaneChange, ACarLeavingTheObservationMidChangeEndsTheCommitmentWithoutAThrow) {
+  for (const int drop_id : {1, 2, 3}) {
+    SCOPED_TRACE(::testing::Message() << "car " << drop_id << " leaves");
+    sim::Simulator simulator = highway(8.0, {vehicle(0, 100.0, 1, 28.0, /*is_ego=*/true), vehicle(1, 180.0, 1, 18.0),
+                                             vehicle(2, 60.0, 0, 31.0), vehicle(3, 140.0, 2, 24.0)});
+    agents::LglLatticeAgent agent = deterministic_lgl();
+    agent.reset();
+    sim::Observation obs;
+    bool dropped = false;
+    while (!simulator.done()) {
+      simulator.observe(obs);
+      const bool committed = agent.counters().committed_cycles > 0;
+      if (committed && !dropped) {
+        dropped = true;
+        const auto gone = std::find_if(obs.others.begin(), obs.others.end(),
+                                       [&](const sim::VehicleState& v) { return v.id == drop_id; });
+        ASSERT_NE(gone, obs.others.end());
+        obs.others.erase(gone);
+        const long committed_before = agent.counters().committed_cycles;
+        sim::EgoCommand command;
+        ASSERT_NO_THROW(command = agent.act(obs));
+        EXPECT_TRUE(std::isfinite(command.acceleration) && std::isfinite(command.steering));
+        if (drop_id == 2) {
+          EXPECT_FALSE(agent.last_step().reasoned) << "a car outside the snapshot ended the commitment";
+          EXPECT_EQ(agent.counters().committed_cycles, committed_before + 1);
+        } else {
+          EXPECT_TRUE(agent.last_step().reasoned) << "the commitment survived a car of its snapshot leaving";
+          EXPECT_EQ(agent.counters().committed_cycles, committed_before);
+        }
+        simulator.step(command);
+        continue;
+      }
+      simulator.step(agent.act(obs));
+    }
+    EXPECT_TRUE(dropped) << "the scene never reached a committed lane change";
+    EXPECT_FALSE(simulator.crashed());
+  }
+}
+
 // Two cars crashed into each other stand on the ego's lane (HighwayEnv stops crashed cars); lanes 0 and 2
 // are free. An ego that had to slow down behind them (10 m/s, 30 m behind) must leave the lane and go on.
 // Before the guidance area reached down to low speeds (GuidanceParams::low_speed_margin) every area was

@@ -37,15 +37,19 @@ enum PlanFailure : int {
 struct AgentCounters {
   long cycles = 0;            ///< act() calls
   long reasoning_calls = 0;   ///< Reasoner::solve calls
-  long reused_cycles = 0;     ///< cycles that kept the executing S1 (logical snapshot unchanged)
+  /// LGL: planned cycles that kept the executing S1 without reasoning: S0 unchanged, or (commit_lane_change)
+  /// a lane change under way although S0 changed; committed_cycles included. "cycles reused S1" in the summary.
+  long reused_cycles = 0;
   long planner_calls = 0;     ///< LatticePlanner::plan calls
   long empty_areas = 0;       ///< candidates skipped because their guidance area was empty
   long rss_rejected_plans = 0;  ///< LGL: planned trajectories rejected for breaking R0 on the way
   long lane_change_commands = 0;  ///< IDM+MOBIL: lane changes decided
-  long fallback_cycles = 0;   ///< cycles with no new plan (the emergency policy or a held trajectory)
-  long committed_cycles = 0;  ///< LGL: reused cycles that followed the trajectory of a lane change under way
+  long fallback_cycles = 0;   ///< cycles with no new plan, by reason in `fallbacks`: held_cycles + emergency-policy cycles
+  /// LGL: reused cycles that tracked the trajectory of a committed lane change under way without re-planning (the
+  /// hold test passed). Not fallbacks: a fallback cycle that holds a lane change under way is in held_cycles only.
+  long committed_cycles = 0;
   long shield_cycles = 0;     ///< LGL: cycles whose acceleration the R0 shield lowered
-  long held_cycles = 0;       ///< LGL: of those, cycles that kept tracking the last accepted trajectory
+  long held_cycles = 0;       ///< LGL: of fallback_cycles, those driven by the last accepted trajectory, not the emergency policy
   std::array<long, kFallbackReasonCount> fallbacks{};  ///< fallback_cycles by reason
   /// LGL: failed plan_in calls by cause (kPlanFailure*), for areas on the ego's lane [0] / another lane [1].
   std::array<std::array<long, 4>, 2> plan_failures{};
@@ -59,10 +63,12 @@ struct AgentCounters {
 /// What the last act() did, for traces and drawings. Pointers stay valid until the next act()/reset().
 struct StepInfo {
   bool reasoned = false;                         ///< the reasoner ran this cycle
-  bool fallback = false;                         ///< the emergency policy drove this cycle
+  /// No new plan this cycle (a fallback `reason` was counted). The emergency policy drove it, or, on a held cycle
+  /// (AgentCounters::held_cycles), the last accepted trajectory did: then `trajectory` is set, else it is null.
+  bool fallback = false;
   FallbackReason reason = FallbackReason::kUnsat;  ///< meaningful only if fallback
   int target_lane = -1;                          ///< lane aimed at (-1: unknown)
-  const planning::Trajectory* trajectory = nullptr;  ///< planned trajectory, if any
+  const planning::Trajectory* trajectory = nullptr;  ///< trajectory tracked this cycle (planned or held), if any
   const guidance::GuidanceArea* area = nullptr;      ///< guidance area in use, if any
 };
 

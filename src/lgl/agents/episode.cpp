@@ -161,7 +161,7 @@ void print_summary(std::ostream& out, const EpisodeResult& r, bool paper_setting
   for (int i = 0; i < kFallbackReasonCount; ++i)
     fmt::print(out, " {}={}", to_string(static_cast<FallbackReason>(i)), c.fallbacks[i]);
   if (c.held_cycles > 0) fmt::print(out, " (held last trajectory in {})", c.held_cycles);
-  if (c.committed_cycles > 0) fmt::print(out, "; {} cycles followed a lane change under way", c.committed_cycles);
+  if (c.committed_cycles > 0) fmt::print(out, "; not fallbacks: {} committed cycles tracked a lane change under way", c.committed_cycles);
   fmt::print(out, "\n");
   long failures = 0;
   for (const auto& by_lane : c.plan_failures)

@@ -57,6 +57,7 @@ bool IdmMobilAgent::mobil(const sim::Observation& obs, int lane) const {
 }
 
 sim::EgoCommand IdmMobilAgent::act(const sim::Observation& obs) {
+  check_observation(obs);
   const auto start = std::chrono::steady_clock::now();
   step_ = {};
   ++counters_.cycles;

@@ -40,6 +40,7 @@ void LatticeAgent::reset() {
 }
 
 sim::EgoCommand LatticeAgent::act(const sim::Observation& obs) {
+  check_observation(obs);
   const auto start = std::chrono::steady_clock::now();
   step_ = {};
   ++counters_.cycles;

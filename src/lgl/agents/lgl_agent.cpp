@@ -92,6 +92,17 @@ void LglLatticeAgent::forget_choice() {
   last_cons_ = 0.0;
 }
 
+namespace {
+// Whether every car of the executing snapshot is still observed. One that left (a sensor range, say) ends a
+// lane-change commitment: S1's area cannot be recomputed without it (compute_area throws), so the cycle
+// re-reasons from what is observed instead.
+bool all_observed(const std::vector<std::string>& ids, const std::vector<htsl::Car>& cars) {
+  return std::all_of(ids.begin(), ids.end(), [&](const std::string& id) {
+    return std::any_of(cars.begin(), cars.end(), [&](const htsl::Car& c) { return c.id == id; });
+  });
+}
+}  // namespace
+
 reasoning::ReasoningProblem LglLatticeAgent::make_problem(htsl::Scenario snapshot) const {
   reasoning::ReasoningProblem problem;  // the default goal (overtake all), no predictions
   problem.snapshot = std::move(snapshot);
@@ -202,6 +213,7 @@ bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Obs
 }
 
 sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
+  check_observation(obs);  // before anything reads it, the warm-up's lane count included
   if (params_.warm_up && warmed_lanes_ != obs.road.lanes) warm_up(obs.road.lanes);  // before the cycle is timed
   const auto cycle_start = std::chrono::steady_clock::now();
   step_ = {};
@@ -219,7 +231,8 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
       executing_ && snapshot.cars == exec_s0_.cars && snapshot.states[0] == exec_s0_.states[0];
   const bool changing_lane =
       executing_ && params_.commit_lane_change && area_ && area_->lane() != exec_start_lane_ &&
-      std::abs(obs.ego.y - obs.road.lane_center_y(area_->lane())) > params_.settle_offset;
+      std::abs(obs.ego.y - obs.road.lane_center_y(area_->lane())) > params_.settle_offset &&
+      all_observed(exec_s0_.cars, cars_);
   if (same_snapshot || changing_lane) {
     area_.emplace(guidance::compute_area(cars_, exec_s0_.cars, exec_s1_, obs.time, params_.rss, params_.guidance));
     if (changing_lane && can_hold(obs)) {

@@ -12,6 +12,14 @@
 
 namespace lgl::agents {
 
+/// Throws lgl::InputError if `observation` is ill-formed, naming the car and the field ("observation: car 7:
+/// speed is NaN"): a non-finite time, command period, road or ego command, a vehicle with a non-finite x, y,
+/// heading or speed, a length or width that is not positive and finite, a lane outside the road, or two other
+/// cars with one id. Every agent calls it first in act(): downstream, std::max(0.0, NaN) and std::min(best,
+/// NaN) drop a NaN silently (a NaN speed became 0, the R0 shield skipped the car) and a NaN x fails every
+/// "ahead of" comparison, so a car vanished or the command became NaN. Allocates nothing unless it throws.
+void check_observation(const sim::Observation& observation);
+
 /// HTSL id of a simulator vehicle: "ego" for the ego, "v<id>" for the others.
 std::string car_id(const sim::VehicleState& vehicle, bool is_ego);
 

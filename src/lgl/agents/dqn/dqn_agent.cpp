@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "lgl/agents/perception.hpp"
 #include "lgl/util/error.hpp"
 
 namespace lgl::agents::dqn {
@@ -19,6 +20,7 @@ void DqnAgent::reset() {
 }
 
 sim::EgoCommand DqnAgent::act(const sim::Observation& o) {
+  check_observation(o);
   const auto t0 = std::chrono::steady_clock::now();
   others_.resize(o.others.size());
   for (std::size_t i = 0; i < others_.size(); ++i) {
