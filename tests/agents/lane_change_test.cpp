@@ -9,6 +9,7 @@
 #include "lgl/agents/episode.hpp"
 #include "lgl/agents/lgl_agent.hpp"
 #include "lgl/sim/simulator.hpp"
+#include "../common/scenes.hpp"
 
 using namespace lgl;
 
@@ -30,18 +31,7 @@ sim::Simulator highway(double seconds, std::vector<sim::VehicleInit> vehicles, i
   return simulator;
 }
 
-// A vehicle at x [m] on the centre of `lane`, at `speed` [m/s], keeping that speed (IDM) unless it is the ego.
-sim::VehicleInit vehicle(int id, double x, int lane, double speed, bool is_ego = false) {
-  sim::VehicleInit v;
-  v.id = id;
-  v.is_ego = is_ego;
-  v.x = x;
-  v.y = 4.0 * lane;
-  v.lane = lane;
-  v.speed = speed;
-  if (!is_ego) v.target_speed = speed;
-  return v;
-}
+using lgl::test::vehicle;
 
 // LGL+Lattice as in `lgl run`, without a time budget (deterministic).
 agents::LglLatticeAgent deterministic_lgl() {

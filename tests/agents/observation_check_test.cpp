@@ -12,6 +12,7 @@
 #include "lgl/agents/perception.hpp"
 #include "lgl/sim/simulator.hpp"
 #include "lgl/util/error.hpp"
+#include "../common/scenes.hpp"
 
 using namespace lgl;
 
@@ -32,19 +33,9 @@ sim::Simulator probe_scene() {
   sim::Simulator simulator(config);
   sim::InitialState init;
   init.lanes = 3;
-  const auto car = [](int id, double x, int lane, double speed, bool is_ego) {
-    sim::VehicleInit v;
-    v.id = id;
-    v.is_ego = is_ego;
-    v.x = x;
-    v.y = 4.0 * lane;
-    v.lane = lane;
-    v.speed = speed;
-    if (!is_ego) v.target_speed = speed;
-    return v;
-  };
-  init.vehicles = {car(0, 100.0, 1, 25.0, true), car(1, 150.0, 1, 20.0, false), car(2, 130.0, 0, 25.0, false),
-                   car(3, 80.0, 2, 25.0, false)};
+  using lgl::test::vehicle;
+  init.vehicles = {vehicle(0, 100.0, 1, 25.0, true), vehicle(1, 150.0, 1, 20.0), vehicle(2, 130.0, 0, 25.0),
+                   vehicle(3, 80.0, 2, 25.0)};
   simulator.reset(init);
   return simulator;
 }
