@@ -150,10 +150,13 @@ void run(const RunOptions& opt) {
     if (gif && i % 3 == 0) gif->add(image);
     if (png) pngs.emplace_back(png_path(i), viz::encode_png(image, png_path(i)));
   };
+  const auto stop_if_interrupted = [] {
+    if (InterruptScope::requested()) throw Interrupted("interrupted; nothing written");
+  };
   // A failure while a signal is pending came most likely from that signal (Ctrl-C reaches ffmpeg, in this
   // process group, too, which then stops taking frames or finishing the GIF): the interruption, not an error.
-  const auto interrupted_or_rethrow = [] {
-    if (InterruptScope::requested()) throw Interrupted("interrupted; nothing written");
+  const auto interrupted_or_rethrow = [&] {
+    stop_if_interrupted();
     throw;
   };
   std::optional<agents::EpisodeResult> episode;
@@ -165,8 +168,7 @@ void run(const RunOptions& opt) {
     interrupted_or_rethrow();
   }
   const agents::EpisodeResult& result = *episode;
-  // A signal after the last step's check (the hook's) is honoured all the same: a run writes nothing then.
-  if (InterruptScope::requested()) throw Interrupted("interrupted; nothing written");
+  stop_if_interrupted();  // a signal after the last step's check (the hook's): a run writes nothing then
   agents::print_summary(std::cout, result, /*paper_setting=*/true);  // paper_sim_config above
   if (opt.out.empty()) return;
   // Every file is written under a temporary name first and renamed into place only once all are complete:
@@ -189,7 +191,7 @@ void run(const RunOptions& opt) {
   }
   // The last check before the renames: a signal during the writes (SIGTERM to lgl alone leaves ffmpeg to finish)
   // must not end in a complete set of files and exit 0.
-  if (InterruptScope::requested()) throw Interrupted("interrupted; nothing written");
+  stop_if_interrupted();
   // All complete: only renames are left.
   if (gif) gif->commit();
   for (const auto& file : files) file->commit();

@@ -542,12 +542,16 @@ void check_header_shape(const nlohmann::json& h, const std::string& where) {
 
 }  // namespace
 
+namespace {
+// A results file is ours and may hold a million rows (~0.7 GB): not an input of read_file's default limit.
+constexpr std::size_t kResultsReadLimit = std::numeric_limits<std::size_t>::max();
+}  // namespace
+
 ResultsFile read_results(const std::string& path) {
   ResultsFile out;
   std::error_code ec;
   if (!fs::exists(path, ec)) return out;
-  // a results file is ours and may hold a million rows (~0.7 GB): not an input of read_file's default limit
-  const std::string text = read_text(path, "results", std::numeric_limits<std::size_t>::max());
+  const std::string text = read_text(path, "results", kResultsReadLimit);
   std::size_t pos = 0;
   int line_no = 0;
   while (pos < text.size()) {
@@ -661,23 +665,6 @@ class ResultsLock {
   int fd_ = -1;
 };
 
-// An open descriptor, closed when replaced or destroyed (a refused run must not leak it).
-class Descriptor {
- public:
-  Descriptor() = default;
-  ~Descriptor() { reset(-1); }
-  Descriptor(const Descriptor&) = delete;
-  Descriptor& operator=(const Descriptor&) = delete;
-  void reset(int fd) {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = fd;
-  }
-  [[nodiscard]] int get() const { return fd_; }
-
- private:
-  int fd_ = -1;
-};
-
 // "<path>: cannot <what>: <reason>": the user's file or its permissions (exit 2), or the machine's failure
 // (a full disk, an I/O error: exit 1, not bad input).
 [[noreturn]] void throw_cannot(const fs::path& path, const char* what, int err) {
@@ -748,7 +735,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
     if (fd < 0) throw_cannot(path, "append", errno);
     return fd;
   };
-  Descriptor out;
+  FileDescriptor out;  // results.jsonl opened for appending
   if (fs::exists(path, ec)) out.reset(open_for_appending());
   if (existing.header.is_null()) {
     nlohmann::json header = fp;
@@ -758,8 +745,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
   } else if (const nlohmann::json merged = with_preference_sets(existing.header, fp); merged != existing.header) {
     // New preference sets extend the file: the header gains their texts (the whole file is replaced at once;
     // a torn last row is left out, as below).
-    // a results file is ours and may hold a million rows: not an input of read_file's default limit
-    const std::string text = read_file(path.string(), std::numeric_limits<std::size_t>::max());
+    const std::string text = read_file(path.string(), kResultsReadLimit);
     const std::size_t rows_begin = text.find('\n') + 1;
     write_file_atomically(path.string(),  // which keeps the old file's mode (e.g. 0600)
                           nlohmann::json{{"header", merged}}.dump() + "\n" +
@@ -839,7 +825,7 @@ RunReport run_experiment(const ExperimentConfig& config, const EpisodeFn& episod
     for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
     for (std::thread& t : threads) t.join();
   }
-  out.reset(-1);
+  out.reset();
   if (failure) std::rethrow_exception(failure);
   report.interrupted = interrupted.load() && report.ran < total;
   return report;

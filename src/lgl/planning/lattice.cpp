@@ -112,6 +112,9 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
   const double T = e.t;
   const LatticeParams& p = params_;
   const LatticeCostWeights& w = p.cost;
+  // A duration shorter than the sampling step has no sample inside the manoeuvre, so no limit could
+  // be checked (a 4 m lateral jump in 0.05 s sampled as two points at rest, review 24).
+  if (T < p.dt - 1e-9) return false;
   const Polynomial lon = e.has_s ? quintic(f0.s, f0.s_d, f0.s_dd, e.s, e.v, 0.0, T)
                                  : quartic(f0.s, f0.s_d, f0.s_dd, e.v, 0.0, T);
   const double sT = lon.value(T), sdT = lon.d1(T);
@@ -123,8 +126,9 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
   const bool low_speed = std::min(start.v0, e.v) <= p.curvature_min_speed;
   const double path_length = sT - f0.s;  // [m]
   if (low_speed && !(path_length > 1e-6) && std::abs(e.l - f0.l) > 1e-6) return false;  // sideways
+  const double path_span = std::max(path_length, 1e-6);  // the s-span of l(s) [m]
   const double slope0 = f0.s_d > 1e-3 ? f0.l_d / f0.s_d : 0.0;  // dl/ds now
-  const Polynomial lat = low_speed ? quintic(f0.l, slope0, 0.0, e.l, 0.0, 0.0, std::max(path_length, 1e-6))
+  const Polynomial lat = low_speed ? quintic(f0.l, slope0, 0.0, e.l, 0.0, 0.0, path_span)
                                    : quintic(f0.l, f0.l_d, f0.l_dd, e.l, 0.0, 0.0, T);
   const double lT = low_speed ? e.l : lat.value(T);
 
@@ -136,10 +140,6 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
   const auto speed_bound = [&](double t) {
     return std::max(p.speed_cap + p.speed_cap_tolerance, start.v0 - p.speed_cap_decel * t);
   };
-
-  // A duration shorter than the sampling step has no sample inside the manoeuvre, so no limit could
-  // be checked (a 4 m lateral jump in 0.05 s sampled as two points at rest, review 24).
-  if (T < p.dt - 1e-9) return false;
 
   double speed_num = 0.0, speed_den = 1e-6, lat_num = 0.0, lat_den = 1e-6;
   double cons_sum = 0.0;
@@ -195,7 +195,7 @@ bool LatticePlanner::build(const CycleStart& start, Candidate& cand, TrajectoryP
   const double c_lat = lat_num / lat_den;
   const double c_cons = cons_n > 0 ? cons_sum / cons_n : 0.0;
   cand.cost = w.speed * c_speed + w.progress * c_progress + w.lat_offset * c_lat +
-              w.jerk_lat * lat.squared_jerk_integral(low_speed ? std::max(path_length, 1e-6) : T) +
+              w.jerk_lat * lat.squared_jerk_integral(low_speed ? path_span : T) +
               w.jerk_lon * lon.squared_jerk_integral(T) +
               w.time * T + w.consistency * c_cons;
   return true;

@@ -87,6 +87,7 @@ struct Simulator::Impl {
   Road road;
   double dt = 1.0 / 15.0;  // frame length [s]
   int frames_per_step = 1;
+  double policy_period = 1.0;  // 1 / policy_frequency [s]
   // HighwayEnv's env.time: += 1/policy_frequency at the first frame of every policy step (float sum, as
   // Python's), truncated once it reaches the duration at the end of a step [s]
   double policy_time = 0.0;
@@ -117,6 +118,7 @@ struct Simulator::Impl {
     dt = 1.0 / cfg.simulation_frequency;
     // int(simulation_frequency // policy_frequency) as HighwayEnv's _simulate (>= 1 as f_pol <= f_sim)
     frames_per_step = std::max(1, static_cast<int>(py_floordiv(cfg.simulation_frequency, cfg.policy_frequency)));
+    policy_period = 1.0 / cfg.policy_frequency;
     nde_noise_phi = std::exp(-dt / cfg.nde.noise_tau);
     nde_noise_scale = cfg.nde.noise_sd * std::sqrt(1.0 - nde_noise_phi * nde_noise_phi);
     nde_two_sqrt_ab = 2.0 * std::sqrt(cfg.nde.acc_max * cfg.nde.comfort_brake);
@@ -414,7 +416,7 @@ struct Simulator::Impl {
   [[nodiscard]] bool truncated() const { return at_step_boundary() && policy_time >= cfg.duration; }
 
   void frame_step(const EgoCommand* command) {
-    if (at_step_boundary()) policy_time += 1.0 / cfg.policy_frequency;  // env.step: before simulating
+    if (at_step_boundary()) policy_time += policy_period;  // env.step: before simulating
     if (command) apply_command(*command);
     const int n = static_cast<int>(v.size());
     // road.act(): every vehicle in list order.

@@ -55,19 +55,17 @@ std::string read_all(int fd, const std::string& name, std::size_t max_bytes) {
 
 }  // namespace
 
+void FileDescriptor::reset(int fd) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = fd;
+}
+
 std::string read_file(const std::string& path, std::size_t max_bytes) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: cannot read: is a directory", path));
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
-  try {
-    std::string text = read_all(fd, path, max_bytes);
-    ::close(fd);
-    return text;
-  } catch (...) {
-    ::close(fd);
-    throw;
-  }
+  const FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
+  return read_all(fd.get(), path, max_bytes);
 }
 
 std::string input_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }

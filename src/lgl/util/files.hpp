@@ -13,6 +13,23 @@ namespace lgl {
 /// preference file, and a mistaken input (/dev/zero, a huge file) is an input error, not std::bad_alloc.
 inline constexpr std::size_t kMaxInputBytes = std::size_t{64} << 20;
 
+/// An open file descriptor, closed when replaced or destroyed, so that an early return or an exception leaks
+/// none (a refused run, a failed read).
+class FileDescriptor {
+ public:
+  FileDescriptor() = default;
+  explicit FileDescriptor(int fd) : fd_(fd) {}
+  ~FileDescriptor() { reset(); }
+  FileDescriptor(const FileDescriptor&) = delete;
+  FileDescriptor& operator=(const FileDescriptor&) = delete;
+  /// Closes the one held (if any) and holds `fd` (-1: none).
+  void reset(int fd = -1);
+  [[nodiscard]] int get() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
 /// The content of the file at `path`. Throws InputError "<path>: cannot read: <reason>" if it does not
 /// exist, is a directory, cannot be read or holds more than `max_bytes`.
 std::string read_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
