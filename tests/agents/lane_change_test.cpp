@@ -15,22 +15,7 @@ using namespace lgl;
 
 namespace {
 
-// A simulator on `lanes` lanes (IDM traffic, 15 Hz) started from `vehicles`, for `seconds`.
-sim::Simulator highway(double seconds, std::vector<sim::VehicleInit> vehicles, int lanes = 3) {
-  sim::SimConfig config;
-  config.lanes = lanes;
-  config.duration = seconds;
-  config.simulation_frequency = 15.0;
-  config.policy_frequency = 15.0;
-  config.traffic = sim::TrafficModel::Idm;
-  sim::Simulator simulator(config);
-  sim::InitialState init;
-  init.lanes = lanes;
-  init.vehicles = std::move(vehicles);
-  simulator.reset(init);
-  return simulator;
-}
-
+using lgl::test::highway;
 using lgl::test::vehicle;
 
 // LGL+Lattice as in `lgl run`, without a time budget (deterministic).

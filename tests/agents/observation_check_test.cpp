@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -24,20 +25,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Review 27's probe scene (3 lanes): the ego at 25 m/s on lane 1, a leader (car 1) 50 m ahead at 20 m/s, a car
 // on each other lane (car 2 on lane 0 ahead, car 3 on lane 2 behind).
 sim::Simulator probe_scene() {
-  sim::SimConfig config;
-  config.lanes = 3;
-  config.duration = 5.0;
-  config.simulation_frequency = 15.0;
-  config.policy_frequency = 15.0;
-  config.traffic = sim::TrafficModel::Idm;
-  sim::Simulator simulator(config);
-  sim::InitialState init;
-  init.lanes = 3;
   using lgl::test::vehicle;
-  init.vehicles = {vehicle(0, 100.0, 1, 25.0, true), vehicle(1, 150.0, 1, 20.0), vehicle(2, 130.0, 0, 25.0),
-                   vehicle(3, 80.0, 2, 25.0)};
-  simulator.reset(init);
-  return simulator;
+  return lgl::test::highway(5.0, {vehicle(0, 100.0, 1, 25.0, true), vehicle(1, 150.0, 1, 20.0),
+                                  vehicle(2, 130.0, 0, 25.0), vehicle(3, 80.0, 2, 25.0)});
 }
 
 sim::VehicleState& car(sim::Observation& obs, int id) {

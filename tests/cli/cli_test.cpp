@@ -193,8 +193,7 @@ TEST(RunCli, AFailedGifWriteIsAnErrorNotAnInternalOne) {
 TEST(RunCli, AnInterruptWhileTheGifIsEncodedWritesNothing) {
   const fs::path d = fresh_dir("gif_interrupt");
   for (const char* then : {"kill -INT \"$LGL_TEST_PID\"; exit 255", "kill -TERM \"$LGL_TEST_PID\"; exit 0"}) {
-    fs::remove_all(d / "bin");
-    const fs::path bin = fake_ffmpeg(d, then);
+    const fs::path bin = fake_ffmpeg(d, then);  // rewrites the script
     for (const char* command : {"run --agent idm-mobil --seed 1", "demo --horizon 1"}) {
       const fs::path out = d / "new" / "sub";
       const CliResult r = lgl_with_path(bin, std::string(command) + " --out " + out.string());
@@ -205,8 +204,9 @@ TEST(RunCli, AnInterruptWhileTheGifIsEncodedWritesNothing) {
       EXPECT_FALSE(fs::exists(d / "new")) << then << ", " << command << ": files or folders stayed";
     }
   }
-  // An existing --out folder keeps exactly what it held (an earlier run's GIF is not replaced).
-  const fs::path bin = fake_ffmpeg(d, "kill -TERM \"$LGL_TEST_PID\"; exit 0");
+  // An existing --out folder keeps exactly what it held (an earlier run's GIF is not replaced); the stand-in of
+  // the loop's last pass (SIGTERM to lgl alone) is still in d/bin.
+  const fs::path bin = d / "bin";
   fs::create_directories(d / "mine");
   std::ofstream(d / "mine" / "demo.gif") << "old";
   const CliResult r = lgl_with_path(bin, "run --agent idm-mobil --seed 1 --out " + (d / "mine").string());

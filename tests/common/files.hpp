@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -29,6 +30,31 @@ inline std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
+
+/// Puts `dir` first on PATH while alive, so that a stand-in program there is found before the real one, and
+/// restores PATH however the test leaves the scope (an unexpected exception too).
+class PathPrefix {
+ public:
+  explicit PathPrefix(const std::filesystem::path& dir) {
+    const char* old = std::getenv("PATH");
+    had_ = old != nullptr;
+    saved_ = old ? old : "";
+    ::setenv("PATH", (dir.string() + ":" + saved_).c_str(), 1);
+  }
+  ~PathPrefix() {
+    if (had_) {
+      ::setenv("PATH", saved_.c_str(), 1);
+    } else {
+      ::unsetenv("PATH");
+    }
+  }
+  PathPrefix(const PathPrefix&) = delete;
+  PathPrefix& operator=(const PathPrefix&) = delete;
+
+ private:
+  bool had_ = false;
+  std::string saved_;
+};
 
 /// Runs `body` in a forked child that, when the tests run as root (as CI does; root passes every permission
 /// check), has become nobody (uid and gid 65534) first. `body` returns "" or what failed; so does this

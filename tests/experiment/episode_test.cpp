@@ -305,8 +305,7 @@ TEST(ExperimentEpisodes, ADqnBinaryWithoutASlashIsTheFileCheckedAndRun) {
   std::ofstream(dir / "model.pt") << "a stand-in";
   for (const fs::path& p : {dir / "lgl-dqn", dir / "on_path" / "lgl-dqn"}) fs::permissions(p, fs::perms::owner_all);
   const fs::path cwd = fs::current_path();
-  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
-  ::setenv("PATH", ((dir / "on_path").string() + ":" + path).c_str(), 1);
+  const lgl::test::PathPrefix on_path(dir / "on_path");  // a decoy lgl-dqn first on PATH
   fs::current_path(dir);
   ExperimentConfig c;
   c.agents = {"dqn"};
@@ -323,7 +322,6 @@ TEST(ExperimentEpisodes, ADqnBinaryWithoutASlashIsTheFileCheckedAndRun) {
     error = e.what();
   }
   fs::current_path(cwd);
-  ::setenv("PATH", path.c_str(), 1);
   EXPECT_EQ(error, "");
   EXPECT_FALSE(fs::exists(dir / "decoy_ran"));
   got.wall_time = row.wall_time;

@@ -1,6 +1,7 @@
 // Independent oracles for the lattice planner: the cost of a returned candidate recomputed from
-// docs/planning.md ("Lattice algorithm", "Cost"), and one test per hard limit / the lateral margin,
-// each built so that this one rule alone decides the outcome.
+// docs/planning.md ("Lattice algorithm", "Cost"); a test each for the lateral-acceleration and curvature
+// limits, the road edge, the no-reverse rule and the lateral margin, built so that this one rule alone decides
+// the outcome; and the low-speed mode's l(s) from rest.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -211,8 +212,6 @@ TEST(LatticeOracle, LateralMarginAloneMakesANeighbourCollide) {
   EXPECT_EQ(plan_one(no_margin, ego, end, obs), PlanStatus::kOk);
 }
 
-namespace {
-
 // From rest (at or below curvature_min_speed) the lateral profile is a quintic in s, l = L(s - s0) from
 // (l0, 0, 0) to (l, 0, 0) over the path driven (docs/planning.md, step 2): every returned point lies on
 // that curve, its heading is the curve's, atan L', and its curvature L'' / (1 + L'^2)^1.5 stays within
@@ -251,4 +250,3 @@ TEST(LatticeOracle, FromRestTheLateralProfileIsAQuinticInS) {
   EXPECT_EQ(plan_one(params, ego, EndState{3.0, 10.0, 0.0, true, 1234.5}), PlanStatus::kAllInfeasible);
 }
 
-}  // namespace

@@ -115,30 +115,20 @@ TEST(Files, AReadOnlyFileIsReplacedByANonRootProducerWritingByName) {
   const fs::path d = fresh_dir("read_only_by_name");
   const uid_t nobody = 65534;
   if (::geteuid() == 0 && ::chown(d.c_str(), nobody, nobody) != 0) GTEST_SKIP() << "cannot give the folder to nobody";
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {  // exit status: 0 replaced, else the step that failed
-    if (::geteuid() == 0 && (::setgid(nobody) != 0 || ::setuid(nobody) != 0)) ::_exit(10);
+  const std::string failed = lgl::test::in_unprivileged_child([&]() -> std::string {
     const std::string p = (d / "demo.gif").string();
-    try {
-      lgl::write_file_atomically(p, "old\n");
-      if (::chmod(p.c_str(), 0444) != 0) ::_exit(11);
-      lgl::AtomicFile f(p, ".part");
-      const int fd = ::open(f.write_path().c_str(), O_WRONLY | O_TRUNC);
-      if (fd < 0) ::_exit(12);  // the EACCES ffmpeg got
-      if (::write(fd, "new\n", 4) != 4 || ::close(fd) != 0) ::_exit(13);
-      f.commit();
-    } catch (...) {
-      ::_exit(14);
-    }
+    lgl::write_file_atomically(p, "old\n");
+    if (::chmod(p.c_str(), 0444) != 0) return "chmod";
+    lgl::AtomicFile f(p, ".part");
+    const int fd = ::open(f.write_path().c_str(), O_WRONLY | O_TRUNC);
+    if (fd < 0) return "open the temporary by name";  // the EACCES ffmpeg got
+    if (::write(fd, "new\n", 4) != 4 || ::close(fd) != 0) return "write the temporary";
+    f.commit();
     struct stat st {};
-    if (::stat(p.c_str(), &st) != 0 || (st.st_mode & 07777) != 0444) ::_exit(15);
-    ::_exit(slurp(p) == "new\n" ? 0 : 16);
-  }
-  int status = 0;
-  ASSERT_EQ(::waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "failed step (see the test's child)";
+    if (::stat(p.c_str(), &st) != 0 || (st.st_mode & 07777) != 0444) return "the committed file's mode";
+    return slurp(p) == "new\n" ? "" : "the committed file's content";
+  });
+  EXPECT_EQ(failed, "");
 }
 
 TEST(Files, BadOutputPathsAreInputErrorsAndCreateNothing) {

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <string>
 
+#include "../common/files.hpp"
 #include "lgl/util/error.hpp"
 #include "lgl/viz/render.hpp"
 #include "lgl/viz/video.hpp"
@@ -19,12 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lgl_viz_test_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return lgl::test::fresh_dir("lgl_viz_test_", name); }
 
 Scene sample_scene(double ego_x) {
   Scene s;
@@ -144,30 +140,20 @@ TEST(Viz, AReadOnlyOldGifIsReplacedWithItsMode) {
   const uid_t nobody = 65534;
   if (::geteuid() == 0 && ::chown(dir.c_str(), nobody, nobody) != 0) GTEST_SKIP() << "cannot give the folder to nobody";
   const fs::path file = dir / "demo.gif";
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {  // exit status: 0 replaced, else the step that failed
-    if (::geteuid() == 0 && (::setgid(nobody) != 0 || ::setuid(nobody) != 0)) ::_exit(10);
+  const std::string failed = lgl::test::in_unprivileged_child([&]() -> std::string {
     { std::ofstream(file) << "old"; }
-    if (::chmod(file.c_str(), 0444) != 0) ::_exit(11);
-    try {
-      Camera cam;
-      cam.width = 120;
-      cam.height = 40;
-      VideoWriter w(file.string(), cam.width, cam.height, 15.0, VideoFormat::kGif);
-      for (int k = 0; k < 3; ++k) w.add(render(sample_scene(2.0 * k), cam));
-      w.close();
-    } catch (...) {
-      ::_exit(12);  // "ffmpeg stopped accepting frames"
-    }
+    if (::chmod(file.c_str(), 0444) != 0) return "chmod";
+    Camera cam;
+    cam.width = 120;
+    cam.height = 40;
+    VideoWriter w(file.string(), cam.width, cam.height, 15.0, VideoFormat::kGif);  // threw "ffmpeg stopped accepting frames"
+    for (int k = 0; k < 3; ++k) w.add(render(sample_scene(2.0 * k), cam));
+    w.close();
     struct stat st {};
-    if (::stat(file.c_str(), &st) != 0 || (st.st_mode & 07777) != 0444) ::_exit(13);
-    ::_exit(head_bytes(file, 6) == "GIF89a" ? 0 : 14);
-  }
-  int status = 0;
-  ASSERT_EQ(::waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "failed step (see the test's child)";
+    if (::stat(file.c_str(), &st) != 0 || (st.st_mode & 07777) != 0444) return "the committed file's mode";
+    return head_bytes(file, 6) == "GIF89a" ? "" : "the committed file is no GIF";
+  });
+  EXPECT_EQ(failed, "");
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
   fs::remove_all(dir);
 }
@@ -212,9 +198,7 @@ TEST(Viz, AFailedFfmpegIsAnIoErrorNamingTheFile) {
   fs::create_directories(dir / "bin");
   std::ofstream(dir / "bin" / "ffmpeg") << "#!/bin/sh\ncat > /dev/null\nexit 1\n";
   fs::permissions(dir / "bin" / "ffmpeg", fs::perms::owner_all);
-  const char* old = std::getenv("PATH");
-  const std::string saved = old ? old : "";
-  ::setenv("PATH", ((dir / "bin").string() + ":" + saved).c_str(), 1);
+  const lgl::test::PathPrefix on_path(dir / "bin");  // restored whatever the test throws
   const fs::path file = dir / "out.gif";
   try {
     VideoWriter w(file.string(), 300, 80, 15.0, VideoFormat::kGif);
@@ -227,7 +211,6 @@ TEST(Viz, AFailedFfmpegIsAnIoErrorNamingTheFile) {
   } catch (const lgl::IoError& e) {
     EXPECT_EQ(std::string(e.what()), file.string() + ": cannot write: ffmpeg failed (exit status 1)");
   }
-  ::setenv("PATH", saved.c_str(), 1);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // bin only: no temporary
   fs::remove_all(dir);
 }
