@@ -122,6 +122,41 @@ TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
   EXPECT_EQ(agents::emergency_command(moving).steering, sim::idm_lane_keeping_command(moving, 30.0).steering);
 }
 
+// Braking harder than RSS needs ahead is what gets an ego rear-ended (density 2.0, seed 65: the standoff made
+// IDM brake at -10 m/s^2 with a follower closing in). RSS's proper response of a rear car is braking at
+// a_brake_min, and a follower is only expected to cope with a leader braking at a_brake_max; so while the ego
+// keeps the RSS distance ahead and a follower is inside its own RSS distance behind the ego, the emergency
+// braking is capped at a_brake_min. By hand (rho 0.1 s, a_accel = a_brake_min = a_brake_max = 5 m/s^2, 5 m
+// cars): rss(front 2 m/s, rear 10 m/s) = 10 * 0.1 + 5 * 0.01 / 2 + 10.5^2 / 10 - 2^2 / 10 = 11.65 m;
+// rss(front = ego at 10 m/s, rear 15 m/s) = 1.5 + 0.025 + 15.5^2 / 10 - 10 = 15.55 m.
+TEST(Emergency, BrakesNoHarderThanRssNeedsWithAFollowerTooCloseBehind) {
+  const htsl::RssParams rss;
+  ASSERT_NEAR(htsl::rss_distance(2.0, 10.0, rss), 11.65, 1e-12);
+  ASSERT_NEAR(htsl::rss_distance(10.0, 15.0, rss), 15.55, 1e-12);
+  const sim::VehicleState leader = car(1, 25.0, 1, 2.0);  // bumper gap 20 m: front margin 8.35 m
+  const sim::VehicleState follower = car(2, -15.0, 1, 15.0);  // bumper gap 10 m: rear margin -5.55 m
+  const sim::Observation squeezed = road_with(0.0, 10.0, {leader, follower});
+  EXPECT_NEAR(agents::rss_front_margin_after(squeezed, 0.0, 0.0, rss), 20.0 - 11.65, 1e-9);
+  EXPECT_NEAR(agents::rss_rear_margin(squeezed, rss), 10.0 - 15.55, 1e-9);
+  // IDM with the standoff blend (s0 = 0.25 * 10 + 0.75 * 30 = 25 m): 3 (1 - (1/3)^4 - (50.33 / 25)^2) = -9.19.
+  const double idm = agents::emergency_command(squeezed).acceleration;
+  EXPECT_NEAR(idm, 3.0 * (1.0 - std::pow(10.0 / 30.0, 4) - std::pow((40.0 + 80.0 / (2.0 * std::sqrt(15.0))) / 25.0, 2)), 1e-9);
+  EXPECT_EQ(agents::rss_capped_braking(squeezed, idm, rss), -5.0);
+  // Milder braking and acceleration are left as they are.
+  EXPECT_EQ(agents::rss_capped_braking(squeezed, -3.0, rss), -3.0);
+  EXPECT_EQ(agents::rss_capped_braking(squeezed, 1.0, rss), 1.0);
+  // No follower, or one outside its RSS distance (bumper gap 20 m) or on the next lane: unchanged.
+  EXPECT_EQ(agents::rss_capped_braking(road_with(0.0, 10.0, {leader}), idm, rss), idm);
+  EXPECT_EQ(agents::rss_capped_braking(road_with(0.0, 10.0, {leader, car(2, -25.0, 1, 15.0)}), idm, rss), idm);
+  EXPECT_EQ(agents::rss_capped_braking(road_with(0.0, 10.0, {leader, car(2, -15.0, 2, 15.0)}), idm, rss), idm);
+  // Inside the RSS distance ahead (bumper gap 10 m < 11.65 m, a cut-in) the hard braking stays.
+  EXPECT_EQ(agents::rss_capped_braking(road_with(0.0, 10.0, {car(1, 15.0, 1, 2.0), follower}), -9.0, rss), -9.0);
+  // The cap is the configured a_brake_min.
+  htsl::RssParams soft = rss;
+  soft.a_brake_min = 4.0;
+  EXPECT_EQ(agents::rss_capped_braking(road_with(0.0, 10.0, {follower}), -9.0, soft), -4.0);
+}
+
 TEST(Emergency, BadParametersAreRejectedByName) {
   const auto message = [](const agents::EmergencyParams& p) { return validation_message(p); };
   EXPECT_EQ(message({}), "");

@@ -301,3 +301,23 @@ TEST(LaneChange, AStoppedEgoCloseBehindAStoppedCarDoesNotReverse) {
   // the shield's braking is bounded by the standstill, so it is not counted as braking here
   EXPECT_EQ(agent.counters().shield_cycles, 0);
 }
+
+// A soak's crash at density 2.0 (seed 65, outside the paper's densities): a pile-up blocks lanes 0 and 1,
+// the ego falls back to the emergency IDM behind the queue on lane 0, and IDM, keeping the standoff behind the
+// slow last car of the queue, brakes at up to -10 m/s^2 with a follower inside its RSS distance behind the ego:
+// rear-ended at t = 13 s. With braking capped at a_brake_min while the RSS distance ahead holds
+// (agents::rss_capped_braking) the ego stops behind the queue without a collision and without an R0 frame.
+TEST(LaneChange, AnEgoBrakingForAQueueIsNotRearEndedAtDensityTwo) {
+  auto run = [](bool cap) {
+    agents::LglAgentParams p;
+    p.reasoning.time_budget = 0.0;
+    p.rss_brake_cap = cap;
+    agents::LglLatticeAgent agent(p);
+    sim::Simulator simulator(agents::paper_sim_config(2.0, 65));
+    return agents::run_episode(simulator, agent, 65, {}).metrics;
+  };
+  const auto capped = run(true);
+  EXPECT_FALSE(capped.crashed);
+  EXPECT_EQ(capped.rss_violation_frames, 0);
+  EXPECT_TRUE(run(false).crashed) << "the scene no longer reproduces the rear-end collision it guards against";
+}

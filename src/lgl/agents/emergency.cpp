@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "lgl/agents/rss_check.hpp"
 #include "lgl/sim/controllers.hpp"
 #include "lgl/util/param_check.hpp"
 
@@ -31,6 +32,12 @@ sim::EgoCommand emergency_command(const sim::Observation& obs, const EmergencyPa
   if (e.speed < p.steering_speed_floor)
     command.steering = sim::lane_steering_control(e.y, e.heading, p.steering_speed_floor, obs.road.lane_center_y(e.lane), e.length);
   return command;
+}
+
+double rss_capped_braking(const sim::Observation& obs, double acceleration, const htsl::RssParams& rss) {
+  if (acceleration >= -rss.a_brake_min) return acceleration;
+  const bool capped = rss_rear_margin(obs, rss) < 0.0 && rss_front_margin_after(obs, 0.0, 0.0, rss) >= 0.0;
+  return capped ? -rss.a_brake_min : acceleration;
 }
 
 }  // namespace lgl::agents

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "lgl/guidance/area.hpp"
+#include "lgl/htsl/model.hpp"
 #include "lgl/sim/observation.hpp"
 #include "lgl/sim/simulator.hpp"
 
@@ -36,5 +37,16 @@ void validate(const EmergencyParams& params);
 
 /// The emergency command for this observation (held for its command_period).
 sim::EgoCommand emergency_command(const sim::Observation& observation, const EmergencyParams& params = {});
+
+/// `acceleration` [m/s^2], raised to -rss.a_brake_min while the ego keeps the RSS distance to every car ahead
+/// on a lane its body overlaps (R0 margin >= 0, rss_front_margin_after) and a car behind it is inside its own
+/// RSS distance to the ego (rss_rear_margin < 0). Why: RSS's proper response of a rear car is braking at
+/// a_brake_min, which avoids a leader braking at up to a_brake_max, while a follower is only expected to
+/// cope with a leader braking at a_brake_max; harder braking then buys no safety ahead and risks the car
+/// behind (density 2.0, seed 65: IDM braked at -10 m/s^2 for the standoff behind a slow car 18 m ahead and
+/// was rear-ended). Otherwise the command is unchanged: without a close follower IDM's harder braking keeps
+/// R0 better (capping it always gave more R0 frames over 200 episodes at density 2.0).
+[[nodiscard]] double rss_capped_braking(const sim::Observation& observation, double acceleration,
+                                        const htsl::RssParams& rss);
 
 }  // namespace lgl::agents

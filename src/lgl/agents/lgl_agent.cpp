@@ -325,6 +325,7 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
     area_.reset();
     step_.target_lane = obs.ego.lane;
     command = emergency_command(obs, params_.emergency);
+    if (params_.rss_brake_cap) command.acceleration = rss_capped_braking(obs, command.acceleration, params_.rss);
   }
   if (track_trajectory) {
     const planning::ControlCommand c =

@@ -76,6 +76,9 @@ struct LglAgentParams {
   /// Why: the plan's R0 check assumes exact tracking and leaders at constant speed.
   bool shield = true;
   double shield_margin = 1.0;  ///< [m]
+  /// The emergency policy brakes no harder than rss.a_brake_min while the ego keeps the RSS distance ahead
+  /// (rss_capped_braking, emergency.hpp).
+  bool rss_brake_cap = true;
   double clamp_factor = 0.9;  ///< [-]
   double hold_min_remaining = 1.0;  ///< [s]
   double hold_max_deviation = 1.0;  ///< the ego must be within this of the held trajectory's point [m]

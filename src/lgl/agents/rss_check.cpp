@@ -63,6 +63,17 @@ double rss_front_margin_after(const sim::Observation& obs, double accel, double 
   return best;
 }
 
+double rss_rear_margin(const sim::Observation& obs, const htsl::RssParams& rss) {
+  const sim::VehicleState& e = obs.ego;
+  double best = std::numeric_limits<double>::infinity();
+  for (const sim::VehicleState& o : obs.others) {
+    if (o.x >= e.x || !shares_lane(obs.road, e.y, e.width, o.y)) continue;
+    const double gap = e.x - o.x - 0.5 * (o.length + e.length);
+    best = std::min(best, gap - htsl::rss_distance(e.vx(), o.vx(), rss));
+  }
+  return best;
+}
+
 bool keeps_standoff(const planning::Trajectory& held, std::span<const planning::Obstacle> obstacles,
                     const sim::Observation& obs, const guidance::Standoff& standoff, double ego_length) {
   if (held.points.empty()) return true;

@@ -29,6 +29,11 @@ bool keeps_rss_front(const planning::Trajectory& trajectory, std::span<const pla
 /// cars at constant velocity; +inf if there is none. Used as a last-line shield on the command.
 double rss_front_margin_after(const sim::Observation& obs, double accel, double dt, const htsl::RssParams& rss);
 
+/// The smallest margin behind the ego, bumper gap - rss(front = ego, rear = car) [m], over the cars behind it
+/// on a lane its body overlaps, now; +inf if there is none. Negative: a follower that could not stop if the
+/// ego braked at a_brake_max.
+double rss_rear_margin(const sim::Observation& obs, const htsl::RssParams& rss);
+
 /// True unless `held` (times from now, the ego at its first point) ends, still moving (faster than
 /// standoff.stopped_speed), deeper inside the standoff behind a stopped car ahead on the lane it ends in
 /// than the ego is now (than the standoff itself, for a car not ahead on the ego's current lane). Why: the
