@@ -210,8 +210,8 @@ TEST(LglAgentParams, BadParametersAreRejectedByName) {
   const auto message = [](const agents::LglAgentParams& p) { return validation_message(p); };
   EXPECT_EQ(message({}), "");
   agents::LglAgentParams p;
-  p.rss_replans = -1;  // turned every cycle into a fallback, silently
-  EXPECT_EQ(message(p), "rss_replans: must be in 0..100, got -1");
+  p.rss_candidates = 0;  // would turn every cycle with the R0 check into a fallback, silently
+  EXPECT_EQ(message(p), "rss_candidates: must be >= 1, got 0");
   p = {};
   p.clamp_factor = 0.0;
   EXPECT_EQ(message(p), "clamp_factor: must be in (0, 1], got 0");
@@ -228,7 +228,7 @@ TEST(LglAgentParams, BadParametersAreRejectedByName) {
   p.rss.a_brake_max = 0.0;
   EXPECT_NE(message(p).find("rss.a_brake_max"), std::string::npos);
   p = {};
-  p.rss_replans = -1;
+  p.rss_candidates = -1;
   EXPECT_THROW(agents::LglLatticeAgent{p}, std::invalid_argument);
 }
 

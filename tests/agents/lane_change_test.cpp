@@ -321,3 +321,38 @@ TEST(LaneChange, AnEgoBrakingForAQueueIsNotRearEndedAtDensityTwo) {
   EXPECT_EQ(capped.rss_violation_frames, 0);
   EXPECT_TRUE(run(false).crashed) << "the scene no longer reproduces the rear-end collision it guards against";
 }
+
+// The lattice checks its cheapest collision-free candidates for R0 on the way (RssFrontValidator) and returns
+// the first that keeps it; if none of the rss_candidates cheapest does, the cycle falls back. One NDE episode
+// (density 1.0, seed 2, the one of seeds 1-10 with the most rejections): with the check on, candidates are
+// rejected, and the R0 shield has less to brake for than with the check off (then nothing is rejected); with
+// every candidate checked, fewer cycles fall back for want of a trajectory. No R0 frame in any.
+TEST(LaneChange, TheLatticeReturnsItsCheapestCandidateThatKeepsR0OnTheWay) {
+  struct Run {
+    long rejected, no_trajectory, shield, r0_frames;
+  };
+  auto run = [](bool check, int candidates) {
+    agents::LglAgentParams p;
+    p.reasoning.time_budget = 0.0;
+    p.check_rss_on_the_way = check;
+    p.rss_candidates = candidates;
+    agents::LglLatticeAgent agent(p);
+    sim::Simulator simulator(agents::paper_sim_config(1.0, 2));
+    const agents::EpisodeResult r = agents::run_episode(simulator, agent, 2, {});
+    EXPECT_FALSE(r.metrics.crashed);
+    return Run{agent.counters().rss_rejected_plans,
+               agent.counters().fallbacks[static_cast<int>(agents::FallbackReason::kNoTrajectory)],
+               agent.counters().shield_cycles, r.metrics.rss_violation_frames};
+  };
+  const Run on = run(true, agents::LglAgentParams{}.rss_candidates), off = run(false, 7), all = run(true, 1 << 30);
+  std::printf("rejected %ld / %ld / %ld, no_trajectory %ld / %ld / %ld, shield %ld / %ld / %ld, R0 frames %ld / %ld / %ld"
+              " (default / off / all)\n", on.rejected, off.rejected, all.rejected, on.no_trajectory, off.no_trajectory,
+              all.no_trajectory, on.shield, off.shield, all.shield, on.r0_frames, off.r0_frames, all.r0_frames);
+  EXPECT_GT(on.rejected, 0);
+  EXPECT_EQ(off.rejected, 0);
+  EXPECT_LT(on.shield, off.shield);
+  EXPECT_LT(all.no_trajectory, on.no_trajectory);
+  EXPECT_EQ(on.r0_frames, 0);
+  EXPECT_EQ(off.r0_frames, 0);
+  EXPECT_EQ(all.r0_frames, 0);
+}

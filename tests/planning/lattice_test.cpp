@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "lgl/planning/geometry.hpp"
@@ -329,6 +330,74 @@ TEST(Lattice, AllInfeasibleAndAllCollidingAreDistinguished) {
   EXPECT_EQ(r.status, PlanStatus::kAllColliding);
   EXPECT_EQ(r.stats.colliding, r.stats.candidates - r.stats.infeasible);
   EXPECT_GT(r.stats.colliding, 0);
+}
+
+// A validator that accepts from its (k+1)-th call on and records the end point of every candidate it sees.
+class RejectFirst final : public TrajectoryValidator {
+ public:
+  explicit RejectFirst(int k) : k_(k) {}
+  bool valid(std::span<const TrajectoryPoint> points) const override {
+    first_points.push_back(points.front());
+    ends.push_back(points.back());
+    return static_cast<int>(ends.size()) > k_;
+  }
+  mutable std::vector<TrajectoryPoint> first_points, ends;
+
+ private:
+  int k_;
+};
+
+// The planner returns the cheapest collision-free candidate the request's validator accepts: the validator sees
+// the collision-free candidates cheapest first, each starting at the plan's start state; rejecting the first k
+// gives the (k+1)-th; rejecting all gives kAllRejected and no trajectory; it never sees a colliding one; and
+// with max_validated = k it judges only the k cheapest.
+TEST(Lattice, AValidatorGetsTheCollisionFreeCandidatesCheapestFirst) {
+  LatticePlanner planner({}, kRoad);
+  const DefaultRegion def(DefaultRegionParams{kRoad});
+  const std::vector<Obstacle> obs{{60.0, 4.0, 0.0, 10.0, 5.0, 2.0}};  // a slower car ahead on the ego's lane
+  const CartesianState ego = ego_at(0.0, 1, 28.0);
+  Trajectory plain, out;
+  const PlanResult r0 = planner.plan({ego, &def, obs, nullptr, 0.0}, plain);
+  ASSERT_TRUE(r0.ok());
+  const RejectFirst all(1 << 30);
+  PlanRequest request{ego, &def, obs, nullptr, 0.0};
+  request.validator = &all;
+  const PlanResult none = planner.plan(request, out);
+  EXPECT_EQ(none.status, PlanStatus::kAllRejected);
+  EXPECT_STREQ(none.reason(), "all collision-free candidates rejected by the validator");
+  EXPECT_TRUE(out.points.empty());
+  EXPECT_GT(none.stats.colliding, 0);
+  EXPECT_EQ(none.stats.rejected, none.stats.candidates - none.stats.infeasible - none.stats.colliding);
+  ASSERT_EQ(static_cast<int>(all.ends.size()), none.stats.rejected);
+  // The first one it saw is the plain plan's; every one starts at the ego's state and none collides.
+  EXPECT_EQ(all.ends.front().x, plain.points.back().x);
+  EXPECT_EQ(all.ends.front().y, plain.points.back().y);
+  for (const TrajectoryPoint& p : all.first_points) {
+    EXPECT_EQ(p.t, 0.0);
+    EXPECT_NEAR(p.x, 0.0, 1e-9);
+    EXPECT_NEAR(p.y, 4.0, 1e-9);
+  }
+  for (int k : {1, 3, 10}) {
+    const RejectFirst some(k);
+    request.validator = &some;
+    const PlanResult r = planner.plan(request, out);
+    ASSERT_TRUE(r.ok()) << k;
+    EXPECT_EQ(r.stats.rejected, k);
+    EXPECT_EQ(out.points.back().x, all.ends[static_cast<std::size_t>(k)].x) << k;
+    EXPECT_EQ(out.points.back().y, all.ends[static_cast<std::size_t>(k)].y) << k;
+    EXPECT_GE(out.cost, plain.cost);
+    EXPECT_FALSE(oracle_collides(out, obs));
+    // With a budget of k judgements the same validator makes the plan fail: the (k+1)-th is never judged.
+    const RejectFirst budgeted(k);
+    request.validator = &budgeted;
+    request.max_validated = k;
+    const PlanResult failed = planner.plan(request, out);
+    EXPECT_EQ(failed.status, PlanStatus::kAllRejected) << k;
+    EXPECT_EQ(failed.stats.rejected, k);
+    EXPECT_EQ(static_cast<int>(budgeted.ends.size()), k);
+    EXPECT_TRUE(out.points.empty());
+    request.max_validated = std::numeric_limits<int>::max();
+  }
 }
 
 TEST(Lattice, TrajectoryCollidesPredictsObstaclesAlongTheTrajectory) {

@@ -30,7 +30,7 @@ enum PlanFailure : int {
   kPlanFailureNoCandidate = 0,  ///< the area proposed no end state (every cell too short / unreachable)
   kPlanFailureInfeasible,       ///< every end state broke a hard limit
   kPlanFailureColliding,        ///< every feasible end state collides with a predicted car
-  kPlanFailureRss,              ///< collision-free trajectories, all rejected by the R0 re-check
+  kPlanFailureRss,              ///< collision-free trajectories, all rejected by the R0 check on the way
 };
 
 /// Running counts of one agent since construction (reset() clears them too).
@@ -42,7 +42,8 @@ struct AgentCounters {
   long reused_cycles = 0;
   long planner_calls = 0;     ///< LatticePlanner::plan calls
   long empty_areas = 0;       ///< candidates skipped because their guidance area was empty
-  long rss_rejected_plans = 0;  ///< LGL: planned trajectories rejected for breaking R0 on the way
+  long rss_rejected_plans = 0;  ///< LGL: collision-free candidate trajectories the lattice rejected for breaking R0
+                                ///< on the way (every one cheaper than the trajectory it returned)
   long lane_change_commands = 0;  ///< IDM+MOBIL: lane changes decided
   long fallback_cycles = 0;   ///< cycles with no new plan, by reason in `fallbacks`: held_cycles + emergency-policy cycles
   /// LGL: reused cycles that tracked the trajectory of a committed lane change under way without re-planning (the

@@ -156,7 +156,7 @@ void print_summary(std::ostream& out, const EpisodeResult& r, bool paper_setting
     fmt::print(out, "LGL warm-up     {:.1f} ms grounding the reasoner before the first cycle; {} groundings while driving\n",
                c.warmup_ms, c.grounding_calls);
   if (c.shield_cycles > 0) fmt::print(out, "R0 shield       braked in {} cycles\n", c.shield_cycles);
-  if (c.rss_rejected_plans > 0) fmt::print(out, "R0-rejected     {} planned trajectories\n", c.rss_rejected_plans);
+  if (c.rss_rejected_plans > 0) fmt::print(out, "R0-rejected     {} candidate trajectories\n", c.rss_rejected_plans);
   fmt::print(out, "fallbacks       {} cycles:", c.fallback_cycles);
   for (int i = 0; i < kFallbackReasonCount; ++i)
     fmt::print(out, " {}={}", to_string(static_cast<FallbackReason>(i)), c.fallbacks[i]);

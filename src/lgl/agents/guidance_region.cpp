@@ -44,22 +44,10 @@ GuidanceRegion::GuidanceRegion(const guidance::GuidanceArea& area, const plannin
                                const GuidanceRegionParams& params)
     : box_(box_params(area, road, params)) {}
 
-bool GuidanceRegion::is_excluded(double t, double s, double l, double v) const {
-  for (const planning::EndState& e : excluded_)
-    if (e.t == t && e.s == s && e.l == l && e.v == v) return true;
-  return false;
-}
-
 void GuidanceRegion::sample(const planning::PlanningContext& ctx, std::vector<planning::EndStateSample>& out) const {
   box_.sample(ctx, out);
-  if (excluded_.empty()) return;
-  out.erase(std::remove_if(out.begin(), out.end(),
-                           [this](const planning::EndStateSample& e) { return is_excluded(e.t, e.s, e.l, e.v); }),
-            out.end());
 }
 
-bool GuidanceRegion::contains(double t, double s, double l, double v) const {
-  return box_.contains(t, s, l, v) && !is_excluded(t, s, l, v);
-}
+bool GuidanceRegion::contains(double t, double s, double l, double v) const { return box_.contains(t, s, l, v); }
 
 }  // namespace lgl::agents

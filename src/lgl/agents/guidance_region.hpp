@@ -33,14 +33,9 @@ class GuidanceRegion final : public planning::SamplingRegion {
                  const GuidanceRegionParams& params = {});
   void sample(const planning::PlanningContext& ctx, std::vector<planning::EndStateSample>& out) const override;
   [[nodiscard]] bool contains(double t, double s, double l, double v) const override;
-  /// Drops this exact end state from later samples (used to re-plan when the best trajectory to it
-  /// was rejected by a check the planner does not know, e.g. R0 on the way).
-  void exclude(const planning::EndState& end) { excluded_.push_back(end); }
 
  private:
-  [[nodiscard]] bool is_excluded(double t, double s, double l, double v) const;
   planning::SltvBoxRegion box_;
-  std::vector<planning::EndState> excluded_;
 };
 
 }  // namespace lgl::agents

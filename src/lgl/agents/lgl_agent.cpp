@@ -52,8 +52,8 @@ void validate(const LglAgentParams& p) {
   require_share(p.control_preview_share, "control_preview_share");
   require_non_negative(p.rss_check_extra_gap, "rss_check_extra_gap");
   require_positive(p.rss_recover_time, "rss_recover_time");
-  if (p.rss_replans < 0 || p.rss_replans > 100)
-    throw std::invalid_argument(fmt::format("rss_replans: must be in 0..100, got {}", p.rss_replans));
+  if (p.rss_candidates < 1)
+    throw std::invalid_argument(fmt::format("rss_candidates: must be >= 1, got {}", p.rss_candidates));
   require_positive(p.settle_offset, "settle_offset");
   require_non_negative(p.shield_margin, "shield_margin");
   require_positive_at_most(p.clamp_factor, 1.0, "clamp_factor");
@@ -183,33 +183,28 @@ bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Obs
   request.obstacles = obstacles_;
   request.previous = has_trajectory_ ? &trajectory_ : nullptr;
   request.t_now = obs.time;
-  ++counters_.plan_attempts[area.lane() == obs.ego.lane ? 0 : 1];
-  // The planner returns its cheapest trajectory; if that one breaks R0 on the way, its end state is
-  // excluded and the planner runs again, at most rss_replans more times.
-  for (int attempt = 0; attempt <= params_.rss_replans; ++attempt) {
-    ++counters_.planner_calls;
-    const planning::PlanResult result = planner_->plan(request, scratch_);
-    if (!result.ok()) {
-      auto& by_cause = counters_.plan_failures[area.lane() == obs.ego.lane ? 0 : 1];
-      // After an R0 rejection the cause is the R0 re-check, whatever the reduced region then gives.
-      if (attempt > 0) ++by_cause[kPlanFailureRss];
-      else if (result.status == planning::PlanStatus::kNoCandidate) ++by_cause[kPlanFailureNoCandidate];
-      else if (result.status == planning::PlanStatus::kAllInfeasible) ++by_cause[kPlanFailureInfeasible];
-      else ++by_cause[kPlanFailureColliding];
-      return false;
-    }
-    if (!params_.check_rss_on_the_way ||
-        keeps_rss_front(scratch_, obstacles_, obs.road, params_.rss, params_.lattice.ego_length,
-                        params_.lattice.ego_width, params_.rss_check_extra_gap, true, params_.rss_recover_time)) {
-      std::swap(scratch_, trajectory_);
-      has_trajectory_ = true;
-      return true;
-    }
-    ++counters_.rss_rejected_plans;
-    region.exclude(scratch_.end);
+  // The planner returns its cheapest trajectory that also keeps R0 on the way (the area bounds only the end
+  // state), among its rss_candidates cheapest collision-free ones.
+  const RssFrontValidator keeps_r0(obstacles_, obs.road, params_.rss, params_.lattice.ego_length,
+                                   params_.lattice.ego_width, params_.rss_check_extra_gap, params_.rss_recover_time);
+  if (params_.check_rss_on_the_way) request.validator = &keeps_r0;
+  request.max_validated = params_.rss_candidates;
+  const int side = area.lane() == obs.ego.lane ? 0 : 1;
+  ++counters_.plan_attempts[side];
+  ++counters_.planner_calls;
+  const planning::PlanResult result = planner_->plan(request, scratch_);
+  counters_.rss_rejected_plans += result.stats.rejected;
+  if (!result.ok()) {
+    auto& by_cause = counters_.plan_failures[side];
+    if (result.status == planning::PlanStatus::kNoCandidate) ++by_cause[kPlanFailureNoCandidate];
+    else if (result.status == planning::PlanStatus::kAllInfeasible) ++by_cause[kPlanFailureInfeasible];
+    else if (result.status == planning::PlanStatus::kAllColliding) ++by_cause[kPlanFailureColliding];
+    else ++by_cause[kPlanFailureRss];
+    return false;
   }
-  ++counters_.plan_failures[area.lane() == obs.ego.lane ? 0 : 1][kPlanFailureRss];
-  return false;
+  std::swap(scratch_, trajectory_);
+  has_trajectory_ = true;
+  return true;
 }
 
 sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {

@@ -48,14 +48,18 @@ struct LglAgentParams {
   /// middle is used. Tracking at the plan's first point would return its initial acceleration, which is
   /// the last command (the plan starts from it): a fixed point that holds the acceleration constant.
   double control_preview_share = 0.5;  ///< [-], in [0, 1]
-  /// Reject a planned trajectory that breaks R0 between now and its end (keeps_rss_front); the area
-  /// itself bounds only the end state.
+  /// The lattice accepts only trajectories that keep R0 between now and their end (RssFrontValidator:
+  /// keeps_rss_front); the area itself bounds only the end state.
   bool check_rss_on_the_way = true;
   double rss_check_extra_gap = 3.0;  ///< margin over the RSS distance in that check [m] (tracking error,
                                      ///< leaders braking below constant speed); 0 gave 1-7 R0 frames/episode
                                      ///< (historical, measured during development)
   double rss_recover_time = 2.0;  ///< a car already inside the margin must see it restored within this [s]
-  int rss_replans = 6;  ///< re-plans per candidate without the rejected end state(s)
+  /// How many of the lattice's cheapest collision-free candidates are checked for R0 on the way before the
+  /// cycle falls back (PlanRequest::max_validated). Why not all: over 200 episodes at density 2.0, checking
+  /// all gave 274 R0 frames against 72 (and halved the fallback cycles at densities 1.0 and 0.5, with 0 R0
+  /// frames either way; docs/agents.md).
+  int rss_candidates = 7;
   /// Commit to a lane change once started: while the executing S1's target lane differs from the lane
   /// the ego was in when it was chosen and the ego is not yet within `settle_offset` of the target
   /// lane's centre, the executing S1 is kept (its area recomputed from the fresh state, the lattice
@@ -87,8 +91,7 @@ struct LglAgentParams {
   bool warm_up = true;
 };
 
-/// Throws std::invalid_argument naming the first field out of its range (e.g. rss_replans < 0, which turned
-/// every cycle into a fallback). The lattice, pursuit and region parameters are checked where they are used.
+/// Throws std::invalid_argument naming the first field out of its range (e.g. rss_recover_time <= 0). The lattice, pursuit and region parameters are checked where they are used.
 void validate(const LglAgentParams& params);
 
 /// A valid logical snapshot of the ego plus `others` cars on `lanes` lanes, shaped as the agent's own

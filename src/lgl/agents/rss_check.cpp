@@ -15,11 +15,11 @@ bool shares_lane(const sim::Road& road, double y_ego, double ego_width, double y
 }
 }  // namespace
 
-bool keeps_rss_front(const planning::Trajectory& traj, std::span<const planning::Obstacle> obstacles,
+bool keeps_rss_front(std::span<const planning::TrajectoryPoint> points, std::span<const planning::Obstacle> obstacles,
                      const sim::Road& road, const htsl::RssParams& rss, double ego_length, double ego_width,
                      double extra_gap, bool exempt_cut_ins, double recover_time) {
-  if (traj.points.size() < 2) return true;
-  const planning::TrajectoryPoint& p0 = traj.points.front();
+  if (points.size() < 2) return true;
+  const planning::TrajectoryPoint& p0 = points.front();
   for (const planning::Obstacle& o : obstacles) {
     const double vx = o.speed * std::cos(o.heading);
     const double vy = o.speed * std::sin(o.heading);
@@ -34,12 +34,12 @@ bool keeps_rss_front(const planning::Trajectory& traj, std::span<const planning:
     const double m0 = margin_at(p0, relevant0);
     if (!exempt_cut_ins && relevant0 && m0 < 0.0) return false;
     const double m_start = exempt_cut_ins && relevant0 && m0 < 0.0 ? m0 : 0.0;
-    for (std::size_t i = 1; i < traj.points.size(); ++i) {
+    for (std::size_t i = 1; i < points.size(); ++i) {
       bool relevant = false;
-      const double m = margin_at(traj.points[i], relevant);
+      const double m = margin_at(points[i], relevant);
       // A car inside the margin at t = 0 must see the margin restored linearly within recover_time
       // (holding it at its initial value let the tracking error eat the rest: R0 frames in the sim).
-      const double floor = m_start + (0.0 - m_start) * std::min(1.0, (traj.points[i].t - p0.t) / recover_time);
+      const double floor = m_start + (0.0 - m_start) * std::min(1.0, (points[i].t - p0.t) / recover_time);
       if (relevant && m < floor - 1e-9) return false;
     }
   }

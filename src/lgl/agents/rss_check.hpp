@@ -6,6 +6,7 @@
 
 #include "lgl/guidance/area.hpp"
 #include "lgl/htsl/model.hpp"
+#include "lgl/planning/lattice.hpp"
 #include "lgl/planning/trajectory.hpp"
 #include "lgl/sim/observation.hpp"
 
@@ -20,9 +21,37 @@ namespace lgl::agents {
 /// leaving a lane behind a slower car. With `exempt_cut_ins` false no car is exempt and the first
 /// point is checked too (strict: used before holding an old trajectory). An exempt car's margin must
 /// grow back linearly to 0 within `recover_time` [s] (a large value: merely must not shrink).
-bool keeps_rss_front(const planning::Trajectory& trajectory, std::span<const planning::Obstacle> obstacles,
+bool keeps_rss_front(std::span<const planning::TrajectoryPoint> points, std::span<const planning::Obstacle> obstacles,
                      const sim::Road& road, const htsl::RssParams& rss, double ego_length, double ego_width,
                      double extra_gap = 0.0, bool exempt_cut_ins = true, double recover_time = 1e9);
+/// The same for a whole trajectory.
+inline bool keeps_rss_front(const planning::Trajectory& trajectory, std::span<const planning::Obstacle> obstacles,
+                            const sim::Road& road, const htsl::RssParams& rss, double ego_length, double ego_width,
+                            double extra_gap = 0.0, bool exempt_cut_ins = true, double recover_time = 1e9) {
+  return keeps_rss_front(std::span<const planning::TrajectoryPoint>(trajectory.points), obstacles, road, rss,
+                         ego_length, ego_width, extra_gap, exempt_cut_ins, recover_time);
+}
+
+/// keeps_rss_front (cut-ins exempt) as the lattice's validator, so that it returns its cheapest trajectory
+/// that keeps R0 on the way. Holds the obstacles' span: they must outlive the planning call.
+class RssFrontValidator final : public planning::TrajectoryValidator {
+ public:
+  RssFrontValidator(std::span<const planning::Obstacle> obstacles, const sim::Road& road, const htsl::RssParams& rss,
+                    double ego_length, double ego_width, double extra_gap, double recover_time)
+      : obstacles_(obstacles), road_(road), rss_(rss), ego_length_(ego_length), ego_width_(ego_width),
+        extra_gap_(extra_gap), recover_time_(recover_time) {}
+  [[nodiscard]] bool valid(std::span<const planning::TrajectoryPoint> points) const override {
+    return keeps_rss_front(points, obstacles_, road_, rss_, ego_length_, ego_width_, extra_gap_, true, recover_time_);
+  }
+
+ private:
+  std::span<const planning::Obstacle> obstacles_;
+  sim::Road road_;
+  htsl::RssParams rss_;
+  double ego_length_, ego_width_;  // [m]
+  double extra_gap_;               // [m]
+  double recover_time_;            // [s]
+};
 
 /// The smallest R0 margin, bumper gap - rss(front = car, rear = ego) [m], over the cars ahead on a lane
 /// the ego's body overlaps, after `dt` [s] with the ego at constant acceleration `accel` [m/s^2] and the

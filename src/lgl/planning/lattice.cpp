@@ -17,6 +17,7 @@ const char* to_string(PlanStatus status) {
     case PlanStatus::kNoCandidate: return "no candidate in region";
     case PlanStatus::kAllInfeasible: return "all candidates infeasible (speed/acceleration/curvature/road limits)";
     case PlanStatus::kAllColliding: return "all feasible candidates collide";
+    case PlanStatus::kAllRejected: return "all collision-free candidates rejected by the validator";
   }
   return "unknown";
 }
@@ -283,13 +284,17 @@ PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
       ++result.stats.colliding;
       continue;
     }
+    if (req.validator && !req.validator->valid(std::span<const TrajectoryPoint>(pts, static_cast<std::size_t>(c.n_points)))) {
+      if (++result.stats.rejected >= req.max_validated) break;
+      continue;
+    }
     out.points.assign(pts, pts + c.n_points);
     out.end = c.end;
     out.cost = c.cost;
     result.status = PlanStatus::kOk;
     return result;
   }
-  result.status = PlanStatus::kAllColliding;
+  result.status = result.stats.rejected > 0 ? PlanStatus::kAllRejected : PlanStatus::kAllColliding;
   return result;
 }
 

@@ -1,6 +1,7 @@
 // Frenet lattice planner (Werling et al. 2010 style; the paper's "Lattice") sampling end states in a region.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -71,6 +72,7 @@ enum class PlanStatus {
   kNoCandidate,    ///< the region proposed no end state
   kAllInfeasible,  ///< every candidate broke a hard limit (speed, acceleration, curvature, road)
   kAllColliding,   ///< every feasible candidate collides with a predicted obstacle
+  kAllRejected,    ///< every collision-free candidate was rejected by the request's validator
 };
 
 /// A short reason text for a status ("ok", "no candidate in region", ...).
@@ -82,6 +84,7 @@ struct PlanStats {
   int infeasible = 0;   ///< candidates rejected by a hard limit
   int collision_checked = 0;  ///< feasible candidates checked for collision (cheapest first)
   int colliding = 0;    ///< of those, the ones that collide
+  int rejected = 0;     ///< collision-free candidates the request's validator rejected (cheapest first)
 };
 
 struct PlanResult {
@@ -91,6 +94,18 @@ struct PlanResult {
   [[nodiscard]] const char* reason() const { return to_string(status); }
 };
 
+/// A caller's rule for a whole trajectory, beyond the planner's limits and its collision check (as OMPL's
+/// StateValidityChecker is for states): the planner returns the cheapest candidate it accepts. Why: a rule
+/// that depends on the whole way (e.g. keeping a distance at every point) cannot be a region of end states,
+/// and re-planning with a rejected end state removed re-builds every candidate each time.
+class TrajectoryValidator {
+ public:
+  virtual ~TrajectoryValidator() = default;
+  /// True if the trajectory is acceptable. `points` are a candidate's samples, the first at the plan's
+  /// start state (times from plan time [s]); the span is valid during the call only.
+  [[nodiscard]] virtual bool valid(std::span<const TrajectoryPoint> points) const = 0;
+};
+
 /// Inputs of one planning call.
 struct PlanRequest {
   CartesianState ego;                    ///< ego motion state at plan time (see motion_state())
@@ -98,6 +113,11 @@ struct PlanRequest {
   std::span<const Obstacle> obstacles;   ///< other cars, predicted at constant speed
   const Trajectory* previous = nullptr;  ///< last plan, for the consistency cost (optional)
   double t_now = 0.0;                    ///< absolute plan time; becomes Trajectory::t0 [s]
+  const TrajectoryValidator* validator = nullptr;  ///< extra rule for collision-free candidates (optional)
+  /// The validator judges at most this many candidates (the cheapest collision-free ones); if it rejects them
+  /// all the plan fails (kAllRejected). A budget on the validator's work, and a way to fall back rather than
+  /// accept an expensive plan.
+  int max_validated = std::numeric_limits<int>::max();
 };
 
 /// An obstacle prepared for constant-speed prediction: velocity and heading cos/sin precomputed.
