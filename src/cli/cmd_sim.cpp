@@ -110,6 +110,8 @@ nlohmann::json metrics_json(const sim::Simulator& s) {
   j["lane_changes_right"] = m.lane_changes_right;
   j["overtakes_left"] = m.overtakes_left;
   j["overtakes_right"] = m.overtakes_right;
+  j["pull_out_overtakes_left"] = m.pull_out_overtakes_left;
+  j["pull_out_overtakes_right"] = m.pull_out_overtakes_right;
   j["lane_time_share"] = m.lane_time_share;
   j["sandwiched_time"] = m.sandwiched_time;
   return j;

@@ -145,6 +145,8 @@ TEST(ExperimentEpisodes, DqnRowsAreReadFromLglDqnsRowJson) {
   given.lane_changes_right = 3;
   given.overtakes_left = 1;
   given.overtakes_right = 2;
+  given.pull_out_overtakes_left = 1;
+  given.pull_out_overtakes_right = 1;
   given.lane_time_share = {0.25, 0.5, 0.25, 0.0};
   given.mean_lane = 1.0;
   given.sandwiched_time = 0.4;
@@ -386,7 +388,7 @@ TEST(ExperimentCli, ADeeplyNestedHeaderIsAnInputErrorNotACrash) {
   fs::remove_all(out);
   fs::create_directories(out);
   const fs::path file = out / "results.jsonl";
-  const std::string text = R"({"header":{"study":"table1","row_format":2,"duration":60.0,"note":)" +
+  const std::string text = R"({"header":{"study":"table1","row_format":3,"duration":60.0,"note":)" +
                            std::string(300000, '[') + std::string(300000, ']') + "}}\n";
   std::ofstream(file, std::ios::binary) << text;
   for (const std::string& args : {"experiment summary " + out.string(),

@@ -814,7 +814,7 @@ TEST(ExperimentRunner, TheHeaderNamesTheLglThatWroteItAndOlderFilesResume) {
     std::ofstream(file, std::ios::trunc) << again.substr(0, at);
   }
   // a file without the key is merged with one that has it (results.jsonl has the other build's now)
-  std::ofstream(out / "old.jsonl") << R"({"header":{"study":"table1","row_format":2,"duration":2.0,"horizon":8,)"
+  std::ofstream(out / "old.jsonl") << R"({"header":{"study":"table1","row_format":3,"duration":2.0,"horizon":8,)"
                                    << R"("time_budget":0.0,"w3":0.0,"dqn_model":"models/dqn_density{density}.pt"}})" << "\n";
   EXPECT_NO_THROW((void)summarise_dir(out.string()));
   fs::remove_all(out);
@@ -1002,7 +1002,7 @@ TEST(ExperimentRunner, AHeaderOfTheWrongShapeIsNamedWithItsFileAndKey) {
   const std::string good = slurp(file);
   const std::string rows = good.substr(good.find('\n') + 1);
   const std::string deep = std::string(300000, '[') + std::string(300000, ']');
-  const std::string head = R"({"header":{"study":"table1","row_format":2,"duration":2.0,)";
+  const std::string head = R"({"header":{"study":"table1","row_format":3,"duration":2.0,)";
   const std::string where = file.string() + ":1: header: ";
   for (const auto& [value, message] : std::vector<std::pair<std::string, std::string>>{
            {R"("preferences":5)", "preferences: expected an object of preference texts, got number"},

@@ -32,6 +32,7 @@ EpisodeRow row(const std::string& agent, double density, std::uint64_t seed, dou
   r.success = success;
   r.crashed = !success;
   r.overtakes_right = overtakes_right;
+  r.pull_out_overtakes_right = overtakes_right / 2;  // a share of them, for the pull-out column
   r.lane_time_share = std::move(share);
   r.sandwiched_time = 0.5 * static_cast<double>(seed);
   return r;
@@ -85,6 +86,8 @@ TEST(ExperimentSummary, GroupsGiveTableOneColumns) {
   EXPECT_EQ(lgl.crashes, 1);
   EXPECT_DOUBLE_EQ(lgl.overtakes_right.mean, 1.0);
   EXPECT_DOUBLE_EQ(lgl.overtakes_right.sd, 1.0);
+  EXPECT_DOUBLE_EQ(lgl.pull_out_overtakes_right.mean, 1.0 / 3.0);  // (0 + 0 + 1) / 3
+  EXPECT_EQ(lgl.pull_out_overtakes_left.mean, 0.0);
   EXPECT_DOUBLE_EQ(lgl.rightmost_share.mean, 0.25);  // (0 + 0.75 + 0) / 3
   EXPECT_DOUBLE_EQ(lgl.leftmost_share.mean, 0.5);    // (0.5 + 0 + 1) / 3
   EXPECT_DOUBLE_EQ(lgl.sandwiched_time.mean, 1.0);   // (0.5 + 1.0 + 1.5) / 3
@@ -112,6 +115,7 @@ TEST(ExperimentSummary, PreferenceTableListsEachPreferenceInOrder) {
   EXPECT_EQ(g[3].preference, "pf10");
   const std::string md = preferences_markdown(g);
   EXPECT_NE(md.find("| High (1.0) | pf1 | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| pull-outs right (Pf1) | pull-outs left (Pf2) |"), std::string::npos) << md;
   EXPECT_NE(md.find("1.00 (–)"), std::string::npos) << md;  // rightmost share of 1
   // Table I shows only the preference-free group.
   const std::string t1 = table1_markdown(g);
@@ -126,7 +130,7 @@ TEST(ExperimentSummary, SummariseDirMergesResultFilesAndWritesJson) {
   EXPECT_THROW(summarise_dir(dir.string()), lgl::InputError);  // no results file
   auto write = [&](const std::string& name, const std::vector<EpisodeRow>& rows) {
     std::ofstream f(dir / name);
-    f << R"({"header":{"study":"table1","row_format":2,"duration":60.0}})" << "\n";
+    f << R"({"header":{"study":"table1","row_format":3,"duration":60.0}})" << "\n";
     for (const EpisodeRow& r : rows) f << to_json(r).dump() << "\n";
   };
   write("results.jsonl", {row("lgl", 1.0, 1, 20.0, 1.0, true, 0, {1, 0, 0, 0}),
@@ -153,7 +157,7 @@ TEST(ExperimentSummary, SummariseDirMergesResultFilesAndWritesJson) {
     }
     return std::string();
   };
-  std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"foo","row_format":2,"duration":60.0}})" << "\n";
+  std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"foo","row_format":3,"duration":60.0}})" << "\n";
   EXPECT_NE(message().find("dqn.jsonl:1: header"), std::string::npos) << message();
   std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"table1","duration":60.0}})" << "\n";
   EXPECT_NE(message().find("row_format"), std::string::npos) << message();
@@ -161,9 +165,14 @@ TEST(ExperimentSummary, SummariseDirMergesResultFilesAndWritesJson) {
   odd.density = -1.0;
   write("dqn.jsonl", {odd});
   EXPECT_NE(message().find("dqn.jsonl:2: field 'density': must be > 0"), std::string::npos) << message();
+  EpisodeRow more_pull_outs = row("dqn", 1.0, 1, 28.0, 0.5, false, 1, {});
+  more_pull_outs.pull_out_overtakes_right = 2;  // a pull-out is an overtake too
+  write("dqn.jsonl", {more_pull_outs});
+  EXPECT_NE(message().find("dqn.jsonl:2: field 'pull_out_overtakes_right': must be in 0..overtakes_right"), std::string::npos)
+      << message();
   nlohmann::json wrapped = to_json(row("dqn", 1.0, 1, 28.0, 0.5, false, 0, {}));
   wrapped["frames"] = 4294967297LL;  // get<int>() would read 1
-  std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"table1","row_format":2,"duration":60.0}})" << "\n"
+  std::ofstream(dir / "dqn.jsonl") << R"({"header":{"study":"table1","row_format":3,"duration":60.0}})" << "\n"
                                    << wrapped.dump() << "\n";
   EXPECT_NE(message().find("field 'frames': integer out of range"), std::string::npos) << message();
   fs::remove_all(dir);
@@ -180,7 +189,7 @@ TEST(ExperimentSummary, NoTableOneWithoutItsRows) {
   const fs::path dir = fs::temp_directory_path() / ("lgl_exp_summary_pf_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::ofstream(dir / "results.jsonl") << R"({"header":{"study":"preferences","row_format":2,"duration":60.0}})"
+  std::ofstream(dir / "results.jsonl") << R"({"header":{"study":"preferences","row_format":3,"duration":60.0}})"
                                        << "\n" << to_json(r).dump() << "\n";
   const std::string md = summarise_dir(dir.string());
   EXPECT_EQ(md.find("Method"), std::string::npos) << md;

@@ -242,6 +242,33 @@ TEST(SimMetrics, OvertakesOnTheLeftAndRight) {
   EXPECT_NEAR(right.metrics().lane_time_share[2], 1.0, 0);
 }
 
+// Pf1's / Pf2's pattern: a car the ego followed on its lane, then passed from the next lane on its right / left.
+// Passing a car the ego never followed, or from two lanes over, is an overtake but not a pull-out.
+TEST(SimMetrics, PullOutOvertakesAreCarsFollowedOnTheirLaneThenPassedFromTheNextLane) {
+  auto drive = [](int car_lane, std::vector<MetaAction> lane_changes) {
+    Simulator sim = two_car(1, 30, car_lane, 150, 20);  // the car 50 m ahead, 10 m/s slower
+    for (MetaAction a : lane_changes) sim.step(EgoCommand::meta_action(a));
+    while (sim.time() < 8) sim.step(EgoCommand::meta_action(MetaAction::Idle));
+    EXPECT_FALSE(sim.metrics().crashed);
+    EXPECT_GT(sim.observe().ego.x, sim.observe().others[0].x);
+    return sim.metrics();
+  };
+  const EpisodeMetrics right = drive(1, {MetaAction::LaneRight});  // followed on lane 1, passed from lane 2
+  EXPECT_EQ(right.overtakes_right, 1);
+  EXPECT_EQ(right.pull_out_overtakes_right, 1);
+  EXPECT_EQ(right.pull_out_overtakes_left, 0);
+  const EpisodeMetrics left = drive(1, {MetaAction::LaneLeft});  // passed from lane 0
+  EXPECT_EQ(left.overtakes_left, 1);
+  EXPECT_EQ(left.pull_out_overtakes_left, 1);
+  EXPECT_EQ(left.pull_out_overtakes_right, 0);
+  const EpisodeMetrics never_followed = drive(2, {});  // the car on lane 2, the ego stays on lane 1
+  EXPECT_EQ(never_followed.overtakes_left, 1);
+  EXPECT_EQ(never_followed.pull_out_overtakes_left, 0);
+  const EpisodeMetrics two_over = drive(1, {MetaAction::LaneRight, MetaAction::LaneRight});  // passed from lane 3
+  EXPECT_EQ(two_over.overtakes_right, 1);
+  EXPECT_EQ(two_over.pull_out_overtakes_right, 0);
+}
+
 TEST(SimMetrics, LaneChangesAndLaneShare) {
   Simulator sim = two_car(1, 25, 3, 1000, 25);
   sim.step(EgoCommand::meta_action(MetaAction::LaneRight));

@@ -144,8 +144,9 @@ void print_summary(std::ostream& out, const EpisodeResult& r, bool paper_setting
   fmt::print(out, "min TTC rear    {:.2f} s\n", m.min_ttc_rear);
   fmt::print(out, "success         {}  (crashed: {})\n", m.success ? "yes" : "no", m.crashed ? "yes" : "no");
   fmt::print(out, "lane changes    {}  (left {}, right {})\n", m.lane_changes, m.lane_changes_left, m.lane_changes_right);
-  fmt::print(out, "overtakes       {}  (left {}, right {})\n", m.overtakes_left + m.overtakes_right, m.overtakes_left,
-             m.overtakes_right);
+  fmt::print(out, "overtakes       {}  (left {}, right {}; pull-outs from behind: left {}, right {})\n",
+             m.overtakes_left + m.overtakes_right, m.overtakes_left, m.overtakes_right, m.pull_out_overtakes_left,
+             m.pull_out_overtakes_right);
   fmt::print(out, "R0 violation    {} frames\n", m.rss_violation_frames);
   fmt::print(out, "cycle latency   p50 {:.2f} ms  p99 {:.2f} ms  max {:.2f} ms  ({} cycles)\n", percentile(c.cycle_ms, 0.5),
              percentile(c.cycle_ms, 0.99), percentile(c.cycle_ms, 1.0), c.cycles);

@@ -233,13 +233,14 @@ std::string read_text(const fs::path& path, const char* what, std::size_t max_by
 }  // namespace
 
 // The row fields' version (see fingerprint).
-constexpr int kRowFormat = 2;
+constexpr int kRowFormat = 3;
 // The header key naming the lgl that started a results file (lgl::version_text), to trace a file to its code.
 constexpr const char* kVersionKey = "lgl_version";
 
 nlohmann::json fingerprint(const ExperimentConfig& c) {
   // row_format 2: every row's fields from the simulator's metrics (DQN rows from lgl-dqn --row-json; before,
-  // DQN rows lacked lane shares and directions): files of the older format are not resumed.
+  // DQN rows lacked lane shares and directions); 3: the pull-out overtakes added. Files of an older format are
+  // not resumed.
   nlohmann::json fp{{"study", to_string(c.study)}, {"row_format", kRowFormat}, {"duration", c.duration}, {"horizon", c.horizon},
                     {"time_budget", c.time_budget}, {"w3", c.w3}, {"dqn_model", c.dqn_model}};
   if (c.study == Study::kPreferences) {
@@ -274,6 +275,8 @@ EpisodeRow make_row(const agents::EpisodeResult& r, const EpisodeSpec& spec, dou
   row.lane_changes = m.lane_changes;
   row.overtakes_left = m.overtakes_left;
   row.overtakes_right = m.overtakes_right;
+  row.pull_out_overtakes_left = m.pull_out_overtakes_left;
+  row.pull_out_overtakes_right = m.pull_out_overtakes_right;
   row.lane_time_share = m.lane_time_share;
   row.sandwiched_time = m.sandwiched_time;
   row.rss_violation_frames = m.rss_violation_frames;
@@ -304,6 +307,8 @@ nlohmann::json to_json(const EpisodeRow& r) {
           {"lane_changes", r.lane_changes},
           {"overtakes_left", r.overtakes_left},
           {"overtakes_right", r.overtakes_right},
+          {"pull_out_overtakes_left", r.pull_out_overtakes_left},
+          {"pull_out_overtakes_right", r.pull_out_overtakes_right},
           {"lane_time_share", r.lane_time_share},
           {"sandwiched_time", opt(r.sandwiched_time)},
           {"rss_violation_frames", r.rss_violation_frames},
@@ -359,6 +364,8 @@ EpisodeRow row_from_json(const nlohmann::json& j, const std::string& where) {
   get("lane_changes", r.lane_changes, &nlohmann::json::is_number_integer, "an integer");
   get("overtakes_left", r.overtakes_left, &nlohmann::json::is_number_integer, "an integer");
   get("overtakes_right", r.overtakes_right, &nlohmann::json::is_number_integer, "an integer");
+  get("pull_out_overtakes_left", r.pull_out_overtakes_left, &nlohmann::json::is_number_integer, "an integer");
+  get("pull_out_overtakes_right", r.pull_out_overtakes_right, &nlohmann::json::is_number_integer, "an integer");
   const nlohmann::json& share = field("lane_time_share");
   if (!share.is_array()) throw InputError(fmt::format("{}: field 'lane_time_share': expected a list", where));
   for (const auto& s : share) {
@@ -384,6 +391,10 @@ EpisodeRow row_from_json(const nlohmann::json& j, const std::string& where) {
                                std::pair{"overtakes_right", r.overtakes_right},
                                std::pair{"rss_violation_frames", r.rss_violation_frames}})
     if (n < 0) bad(key, "must be >= 0");
+  if (r.pull_out_overtakes_left < 0 || r.pull_out_overtakes_left > r.overtakes_left)
+    bad("pull_out_overtakes_left", "must be in 0..overtakes_left");
+  if (r.pull_out_overtakes_right < 0 || r.pull_out_overtakes_right > r.overtakes_right)
+    bad("pull_out_overtakes_right", "must be in 0..overtakes_right");
   if (r.fallback_cycles < 0) bad("fallback_cycles", "must be >= 0");
   if (r.lane_changes_left < -1 || r.lane_changes_right < -1) bad("lane_changes_left/right", "must be >= -1");
   for (double s : r.lane_time_share)
@@ -953,6 +964,8 @@ std::vector<GroupSummary> summarise(const std::vector<EpisodeRow>& rows) {
     s.success_pct = 100.0 * successes / static_cast<double>(rs.size());
     s.overtakes_right = collect([](const EpisodeRow& r) { return O(r.overtakes_right); });
     s.overtakes_left = collect([](const EpisodeRow& r) { return O(r.overtakes_left); });
+    s.pull_out_overtakes_right = collect([](const EpisodeRow& r) { return O(r.pull_out_overtakes_right); });
+    s.pull_out_overtakes_left = collect([](const EpisodeRow& r) { return O(r.pull_out_overtakes_left); });
     s.lane_changes = collect([](const EpisodeRow& r) { return O(r.lane_changes); });
     s.lane_changes_left = collect([](const EpisodeRow& r) { return r.lane_changes_left < 0 ? O() : O(r.lane_changes_left); });
     s.lane_changes_right = collect([](const EpisodeRow& r) { return r.lane_changes_right < 0 ? O() : O(r.lane_changes_right); });
@@ -994,14 +1007,15 @@ std::string preferences_markdown(const std::vector<GroupSummary>& groups) {
   const bool any = std::any_of(groups.begin(), groups.end(), [](const GroupSummary& g) { return g.preference != "none"; });
   if (!any) return "";
   std::string md =
-      "| Dens. | Pref. | episodes | overtakes right | overtakes left | rightmost lane share | leftmost lane share | "
-      "mean lane | sandwiched [s] | lane changes (left/right) | Ave. Speed [m/s] | Succ.% |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| Dens. | Pref. | episodes | overtakes right | overtakes left | pull-outs right (Pf1) | pull-outs left (Pf2) | "
+      "rightmost lane share | leftmost lane share | mean lane | sandwiched [s] | lane changes (left/right) | "
+      "Ave. Speed [m/s] | Succ.% |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const GroupSummary& g : groups) {
     if (g.agent != "lgl") continue;
-    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1f} / {:.1f} | {} | {:.1f} |\n",
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1f} / {:.1f} | {} | {:.1f} |\n",
                       density_label(g.density), g.preference, g.episodes, cell(g.overtakes_right), cell(g.overtakes_left),
-                      cell(g.rightmost_share), cell(g.leftmost_share), cell(g.mean_lane), cell(g.sandwiched_time),
+                      cell(g.pull_out_overtakes_right), cell(g.pull_out_overtakes_left), cell(g.rightmost_share), cell(g.leftmost_share), cell(g.mean_lane), cell(g.sandwiched_time),
                       g.lane_changes_left.mean, g.lane_changes_right.mean, cell(g.speed), g.success_pct);
   }
   return md;
@@ -1020,6 +1034,8 @@ nlohmann::json summary_json(const std::vector<GroupSummary>& groups) {
                    {"crashes", g.crashes},
                    {"overtakes_right", stat_json(g.overtakes_right)},
                    {"overtakes_left", stat_json(g.overtakes_left)},
+                   {"pull_out_overtakes_right", stat_json(g.pull_out_overtakes_right)},
+                   {"pull_out_overtakes_left", stat_json(g.pull_out_overtakes_left)},
                    {"lane_changes", stat_json(g.lane_changes)},
                    {"lane_changes_left", stat_json(g.lane_changes_left)},
                    {"lane_changes_right", stat_json(g.lane_changes_right)},

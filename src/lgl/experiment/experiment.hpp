@@ -95,6 +95,8 @@ struct EpisodeRow {
   int lane_changes = 0;
   int overtakes_left = 0;             ///< cars passed with the ego on a lane left of theirs
   int overtakes_right = 0;            ///< cars passed with the ego on a lane right of theirs
+  int pull_out_overtakes_left = 0;    ///< of overtakes_left, cars followed on their lane first (Pf2's pattern)
+  int pull_out_overtakes_right = 0;   ///< of overtakes_right, cars followed on their lane first (Pf1's pattern)
   std::vector<double> lane_time_share;  ///< fraction of frames per lane, lane 0 = leftmost [-]
   std::optional<double> sandwiched_time;  ///< time with a close leader and close follower [s]
   int rss_violation_frames = 0;       ///< frames with R0 violated
@@ -184,6 +186,7 @@ struct GroupSummary {
   double success_pct = 0.0;  ///< Table I "Succ.%": episodes reaching the duration without a crash [%]
   int crashes = 0;
   Stat overtakes_right, overtakes_left, lane_changes, lane_changes_left, lane_changes_right;  ///< [-]
+  Stat pull_out_overtakes_right, pull_out_overtakes_left;  ///< [-]
   Stat rightmost_share, leftmost_share;  ///< fraction of time on the rightmost / leftmost lane [-]
   Stat mean_lane;                        ///< mean lane index (0 = leftmost) [-]
   Stat sandwiched_time;                  ///< [s]

@@ -102,6 +102,7 @@ struct Simulator::Impl {
   double start_x = 0.0;    // the ego's x at reset [m]
   int prev_ego_lane = 0;
   std::vector<signed char> ahead;  // per vehicle: +1 ahead of the ego, -1 behind, 0 level
+  std::vector<int> followed_lane;  // per vehicle: its lane when last ahead of the ego on the ego's lane, else -1
   std::vector<int> lane_frames;
   // NDE constants fixed per configuration (hoisted out of the per-vehicle, per-frame model).
   double nde_noise_phi = 0.0;    // OU decay per frame exp(-dt / noise_tau) [-]
@@ -518,7 +519,11 @@ struct Simulator::Impl {
     start_x = e.x;
     prev_ego_lane = e.lane;
     ahead.assign(v.size(), 0);
-    for (std::size_t j = 0; j < v.size(); ++j) ahead[j] = v[j].x > e.x ? 1 : (v[j].x < e.x ? -1 : 0);
+    followed_lane.assign(v.size(), -1);
+    for (std::size_t j = 0; j < v.size(); ++j) {
+      ahead[j] = v[j].x > e.x ? 1 : (v[j].x < e.x ? -1 : 0);
+      if (ahead[j] == 1 && v[j].lane == e.lane && static_cast<int>(j) != ego) followed_lane[j] = v[j].lane;
+    }
     fill_frame_metrics();
   }
 
@@ -589,11 +594,16 @@ struct Simulator::Impl {
       const Veh& u = v[j];
       const signed char now = u.x > e.x ? 1 : (u.x < e.x ? -1 : 0);
       if (now == 0) continue;  // level: keep the previous side
-      if (ahead[static_cast<std::size_t>(j)] == 1 && now == -1) {
+      const auto k = static_cast<std::size_t>(j);
+      if (ahead[k] == 1 && now == -1) {
         if (e.lane < u.lane) ++m.overtakes_left;
         if (e.lane > u.lane) ++m.overtakes_right;
+        if (followed_lane[k] == u.lane && e.lane == u.lane - 1) ++m.pull_out_overtakes_left;
+        if (followed_lane[k] == u.lane && e.lane == u.lane + 1) ++m.pull_out_overtakes_right;
       }
-      ahead[static_cast<std::size_t>(j)] = now;
+      if (now == -1) followed_lane[k] = -1;
+      else if (u.lane == e.lane) followed_lane[k] = u.lane;
+      ahead[k] = now;
     }
     m.success = !e.crashed && truncated();
   }
