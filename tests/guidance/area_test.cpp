@@ -307,6 +307,35 @@ TEST(GuidanceArea, BadInputIsRejectedWithANamedError) {
   EXPECT_THROW(compute_area(cars, no_ego, s1, 0.0, htsl::RssParams{}), std::invalid_argument);
   const std::vector<std::string> three{"ego", "a", "a"};
   EXPECT_THROW(compute_area(cars, three, s1, 0.0, htsl::RssParams{}), std::invalid_argument);
+  // Review 29: these were accepted (the test above threw only for the size mismatch).
+  const auto message = [&](const std::vector<Car>& cs, const std::vector<std::string>& ids, const htsl::LogicalState& s) {
+    try {
+      (void)compute_area(cs, ids, s, 0.0, htsl::RssParams{});
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  {
+    const std::vector<Car> two{{"ego", 1, 0.0, 25.0, 5.0}, {"a", 1, 40.0, 20.0, 5.0}};
+    htsl::LogicalState ok;
+    ok.lane = {1, 1};
+    ok.dist = {0, -2, 2, 0};  // D(a, ego) = 2
+    ASSERT_EQ(message(two, {"ego", "a"}, ok), "");
+    EXPECT_EQ(message(two, {"ego", "ego"}, ok), "guidance: S1 names car 'ego' twice");
+    std::vector<Car> twice = two;
+    twice.push_back({"a", 2, 60.0, 20.0, 5.0});
+    EXPECT_EQ(message(twice, {"ego", "a"}, ok), "guidance: two observed cars have the id 'a'");
+    htsl::LogicalState skew = ok;
+    skew.dist = {0, 2, 2, 0};
+    EXPECT_EQ(message(two, {"ego", "a"}, skew), "guidance: S1 has D(a, ego) = 2 but D(ego, a) = 2");
+    htsl::LogicalState off_road = ok;
+    off_road.lane = {1, -1};
+    EXPECT_EQ(message(two, {"ego", "a"}, off_road), "guidance: S1 puts car 'a' on lane -1");
+    std::vector<Car> backwards = two;
+    backwards[1].v = -1.0;
+    EXPECT_NE(message(backwards, {"ego", "a"}, ok).find("car 'a': s must be finite, v finite and >= 0"), std::string::npos);
+  }
   GuidanceParams bad;
   bad.t_max = 0.5;
   const auto ids = ids_of(cars);

@@ -19,8 +19,8 @@ GuidanceArea area_of(const std::vector<Car>& cars, const std::vector<int>& d, in
   return guidance_test::area_from_classes(cars, d, ego_lane, origin, p);
 }
 
-// Independent oracle: midpoint rule in absolute time with many steps, the same trapezoid nodes in v,
-// using only GuidanceArea::interval.
+// Oracle of the time integral: midpoint rule in absolute time with many steps, on the speed nodes and weights of
+// for_each_speed_node, using only GuidanceArea::interval.
 double brute_measure(const GuidanceArea& a, const GuidanceArea& b, int t_steps = 20000) {
   const double l = std::min(a.l_max(), b.l_max()) - std::max(a.l_min(), b.l_min());
   if (l <= 0.0) return 0.0;
@@ -29,20 +29,37 @@ double brute_measure(const GuidanceArea& a, const GuidanceArea& b, int t_steps =
   if (t1 <= t0) return 0.0;
   const double v0 = std::max(a.params().v_min, b.params().v_min);
   const double v1 = std::min(a.params().v_max, b.params().v_max);
-  const int nv = std::max(a.params().measure_v_samples, b.params().measure_v_samples);
-  const double dv = (v1 - v0) / (nv - 1), dt = (t1 - t0) / t_steps;
+  const double dt = (t1 - t0) / t_steps;
   double total = 0.0;
-  for (int k = 0; k < nv; ++k) {
-    const double v = k == nv - 1 ? v1 : v0 + k * dv;
+  for_each_speed_node(v0, v1, std::min(a.params().measure_dv, b.params().measure_dv), [&](double v, double weight) {
     double inner = 0.0;
     for (int i = 0; i < t_steps; ++i) {
       const double t = t0 + (i + 0.5) * dt;
       const SInterval ia = a.interval(t - a.origin_time(), v), ib = b.interval(t - b.origin_time(), v);
       inner += std::max(0.0, std::min(ia.hi, ib.hi) - std::max(ia.lo, ib.lo)) * dt;
     }
-    total += (k == 0 || k == nv - 1 ? 0.5 : 1.0) * dv * inner;
-  }
+    total += weight * inner;
+  });
   return l * total;
+}
+
+// Independent oracle of the whole volume: midpoint rule in absolute time and in speed.
+double dense_measure(const GuidanceArea& a, const GuidanceArea& b, int t_steps, int v_steps) {
+  const double l = std::min(a.l_max(), b.l_max()) - std::max(a.l_min(), b.l_min());
+  const double t0 = std::max(a.origin_time() + a.params().t_min, b.origin_time() + b.params().t_min);
+  const double t1 = std::min(a.origin_time() + a.params().t_max, b.origin_time() + b.params().t_max);
+  const double v0 = std::max(a.params().v_min, b.params().v_min);
+  const double v1 = std::min(a.params().v_max, b.params().v_max);
+  if (l <= 0.0 || t1 <= t0 || v1 <= v0) return 0.0;
+  const double dt = (t1 - t0) / t_steps, dv = (v1 - v0) / v_steps;
+  double total = 0.0;
+  for (int j = 0; j < v_steps; ++j)
+    for (int i = 0; i < t_steps; ++i) {
+      const double v = v0 + (j + 0.5) * dv, t = t0 + (i + 0.5) * dt;
+      const SInterval ia = a.interval(t - a.origin_time(), v), ib = b.interval(t - b.origin_time(), v);
+      total += std::max(0.0, std::min(ia.hi, ib.hi) - std::max(ia.lo, ib.lo));
+    }
+  return l * total * dt * dv;
 }
 
 const Car kEgo{"ego", 1, 0.0, 25.0, 5.0};
@@ -82,7 +99,7 @@ TEST(GuidanceMeasure, ClassTwoAheadMatchesAHandIntegral) {
   p.v_min = 29.0;
   p.v_max = 30.0;
   p.extend_to_slow_ego = false;  // the ego (25 m/s) is below 29 + 5
-  p.measure_v_samples = 2;
+  p.measure_dv = 1.0;  // nodes 29 and 30
   p.reach_speed_max = 200.0;
   const Car a{"a", 1, 100.0, 20.0, 5.0};
   const GuidanceArea g = area_of({kEgo, a}, {2}, 1, 0.0, p);
@@ -108,6 +125,59 @@ TEST(GuidanceMeasure, MatchesBruteForceOnRandomAreas) {
       EXPECT_NEAR(exact, brute, 1e-3 * std::max(1.0, brute)) << "trial " << trial;
       if (exact > 0.0) ++nonzero;
     }
+  }
+  EXPECT_GT(nonzero, 10);
+}
+
+// Review 29: with speed nodes spread over each pair's own speed range, the same set measured differently with
+// different partners. The same S1 over the same cars, once with a slow ego (speeds from 0) and once with a fast
+// one (15..30 m/s): the second is the first above 15 m/s, and the first has room only for v in about
+// (15.5, 18.5). Before, mu(fast) = 7.47 > mu(slow) = 2.44 (the dense integral: 6.15 for both), and with the car
+// ahead 2 m closer the slow ego's area was empty and the fast one's not.
+TEST(GuidanceMeasure, OneSpeedGridForEveryArea) {
+  const htsl::RssParams rss;
+  auto area = [&](double ego_v, double front_s) {
+    const std::vector<Car> cars{{"ego", 1, 0.0, ego_v, 5.0}, {"front", 0, front_s, 18.0, 5.0}, {"rear", 2, 0.0, 16.0, 5.0}};
+    htsl::LogicalState s1;
+    s1.lane = {1, 0, 2};
+    s1.dist.assign(9, 0);
+    s1.set_d(1, 0, 2);
+    s1.set_d(2, 0, -2);
+    const std::vector<std::string> ids{"ego", "front", "rear"};
+    return compute_area(cars, ids, s1, 0.0, rss, GuidanceParams{});
+  };
+  for (double front_s : {7.0, 5.0}) {
+    const GuidanceArea slow = area(3.0, front_s), fast = area(25.0, front_s);
+    ASSERT_EQ(slow.params().v_min, 0.0);
+    ASSERT_EQ(fast.params().v_min, 15.0);
+    const double dense = dense_measure(slow, slow, 600, 6000);
+    EXPECT_GT(dense, 1.0);
+    EXPECT_EQ(slow.empty(), fast.empty()) << front_s;
+    EXPECT_FALSE(slow.empty()) << front_s;
+    EXPECT_NEAR(measure(slow), measure(fast), 1e-9 * measure(slow)) << front_s;  // no room below 15 m/s
+    EXPECT_NEAR(measure(slow, fast), measure(fast), 1e-9 * measure(fast)) << front_s;
+    EXPECT_LE(measure(slow, fast), measure(slow) * (1.0 + 1e-12)) << front_s;
+    // On a band this narrow the trapezoid on 1 m/s nodes overestimates the tent-shaped integrand: 7.47 / 2.25
+    // against the dense 6.15 / 1.35; the same for every area, which is what U_cons compares.
+    EXPECT_GT(measure(slow), dense) << front_s;
+  }
+  // Random pairs of a slow and a fast ego's areas: against the dense integral in time and speed, and bounded.
+  std::mt19937_64 rng(17);
+  int nonzero = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<int> da, db;
+    auto cars_a = random_cars(rng, 1 + trial % 4, da);
+    const auto cars_b = random_cars(rng, 1 + trial % 3, db);
+    cars_a[0].v = static_cast<double>(trial % 8);  // 0..7 m/s: speeds from 0 (integer ends: on the grid)
+    const GuidanceArea a = area_of(cars_a, da, 1), b = area_of(cars_b, db, 1, 0.3);
+    ASSERT_LT(a.params().v_min, 15.0);
+    for (const auto& [x, y] : {std::pair{&a, &a}, std::pair{&a, &b}, std::pair{&b, &b}}) {
+      const double exact = measure(*x, *y), dense = dense_measure(*x, *y, 300, 600);
+      EXPECT_NEAR(exact, dense, 0.05 * dense + 0.5) << "trial " << trial;
+      EXPECT_NEAR(exact, brute_measure(*x, *y, 4000), 1e-3 * std::max(1.0, exact)) << "trial " << trial;
+      if (exact > 0.0) ++nonzero;
+    }
+    EXPECT_LE(measure(a, b), std::min(measure(a), measure(b)) * (1.0 + 1e-12) + 1e-9) << "trial " << trial;
   }
   EXPECT_GT(nonzero, 10);
 }

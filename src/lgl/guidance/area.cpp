@@ -35,8 +35,10 @@ void validate(const GuidanceParams& p) {
   validate(p.standoff, "guidance.standoff");
   require_non_negative(p.min_class_window, "guidance.min_class_window");
   if (p.min_width < 0.0) throw std::invalid_argument(fmt::format("guidance.min_width must be >= 0, got {}", p.min_width));
-  if (p.measure_v_samples < 2)
-    throw std::invalid_argument(fmt::format("guidance.measure_v_samples must be >= 2, got {}", p.measure_v_samples));
+  require_finite(p.measure_dv, "guidance.", "measure_dv");
+  if (!(p.measure_dv > 0.0) || (p.v_max - p.v_min) / p.measure_dv > 10000.0)
+    throw std::invalid_argument(fmt::format("guidance.measure_dv must be > 0 with at most 10000 nodes over [v_min, v_max], got {}",
+                                            p.measure_dv));
 }
 
 void validate(const Standoff& s, std::string_view where) {
@@ -77,12 +79,10 @@ GuidanceArea::GuidanceArea(int target_lane, double origin_time, std::vector<SBou
   const double centre = target_lane * params_.lane_width;
   l_min_ = centre - params_.lane_band_half_width;
   l_max_ = centre + params_.lane_band_half_width;
-  const int n = params_.measure_v_samples;
   empty_ = true;
-  for (int k = 0; k < n && empty_; ++k) {
-    const double v = params_.v_min + (params_.v_max - params_.v_min) * k / (n - 1);
-    if (feasible_times(v)) empty_ = false;
-  }
+  for_each_speed_node(params_.v_min, params_.v_max, params_.measure_dv, [&](double v, double) {
+    if (empty_ && feasible_times(v)) empty_ = false;
+  });
 }
 
 SInterval GuidanceArea::interval(double tau, double v) const {
@@ -152,15 +152,24 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
                                             s1.dist.size(), n));
   std::vector<const htsl::Car*> state(n, nullptr);
   for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < i; ++j)
+      if (car_ids[j] == car_ids[i]) throw std::invalid_argument(fmt::format("guidance: S1 names car '{}' twice", car_ids[i]));
     for (const htsl::Car& c : cars)
       if (c.id == car_ids[i]) {
+        if (state[i]) throw std::invalid_argument(fmt::format("guidance: two observed cars have the id '{}'", c.id));
         state[i] = &c;
-        break;
       }
     if (!state[i]) throw std::invalid_argument(fmt::format("guidance: S1 car '{}' is not among the observed cars", car_ids[i]));
     const htsl::Car& c = *state[i];
-    if (!std::isfinite(c.s) || !std::isfinite(c.v) || !std::isfinite(c.length) || c.length <= 0.0)
-      throw std::invalid_argument(fmt::format("guidance: car '{}': s, v must be finite and length positive", c.id));
+    if (!std::isfinite(c.s) || !std::isfinite(c.v) || !std::isfinite(c.length) || c.length <= 0.0 || c.v < 0.0)
+      throw std::invalid_argument(
+          fmt::format("guidance: car '{}': s must be finite, v finite and >= 0, length positive", c.id));
+    if (s1.lane[i] < 0)
+      throw std::invalid_argument(fmt::format("guidance: S1 puts car '{}' on lane {}", c.id, s1.lane[i]));
+    for (std::size_t j = 0; j < i; ++j)
+      if (s1.d(i, j) != -s1.d(j, i))
+        throw std::invalid_argument(fmt::format("guidance: S1 has D({}, {}) = {} but D({}, {}) = {}", car_ids[i], car_ids[j],
+                                                s1.d(i, j), car_ids[j], car_ids[i], s1.d(j, i)));
   }
   const htsl::Car& ego = *state[0];
   std::vector<SBound> bounds;

@@ -1,6 +1,8 @@
 // The S-L-T-V guidance area (paper IV-C): where the ego may be when it realises a next logical snapshot S1.
 #pragma once
 
+#include <cmath>
+
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -69,15 +71,38 @@ struct GuidanceParams {
   double reach_speed_max = 40.0;   ///< the ego's s at time t is <= s_ego + reach_speed_max * t [m/s]
   double min_width = 1e-6;         ///< an s-interval counts as non-empty only if longer than this [m]
   LaneScope lane_scope = LaneScope::kAllLanes;  ///< which cars constrain (docs/guidance.md)
-  int measure_v_samples = 16;      ///< speed nodes (uniform over [v_min, v_max]) for the measure and
-                                   ///< the emptiness test; the time axis is integrated exactly
+  /// Spacing of the speed nodes of the measure and the emptiness test [m/s]: every multiple of it in the
+  /// speed range, plus the range's ends (for_each_speed_node); the time axis is integrated exactly. One grid
+  /// for every area: nodes spread over each pair's own range made the measure of one set depend on the area
+  /// it was measured with (review 29: a subset measured 7.47 against its superset's 2.44).
+  double measure_dv = 1.0;
 };
+
+/// Calls fn(v, w) for the speed nodes over [v_lo, v_hi] (v_lo < v_hi) and their trapezoid weights w [m/s]:
+/// v_lo, every multiple of dv strictly between, and v_hi. For the paper's 15..30 m/s and dv = 1: 15, 16, .., 30.
+template <class Fn>
+void for_each_speed_node(double v_lo, double v_hi, double dv, Fn&& fn) {
+  double prev = v_lo, cur = v_lo;
+  auto next_after = [&](double v) {
+    double k = std::floor(v / dv) + 1.0;
+    while (k * dv <= v) k += 1.0;  // rounding
+    const double n = k * dv;
+    return n < v_hi ? n : v_hi;
+  };
+  for (;;) {
+    const double next = cur < v_hi ? next_after(cur) : cur;
+    fn(cur, 0.5 * ((cur - prev) + (next - cur)));
+    if (!(cur < v_hi)) return;
+    prev = cur;
+    cur = next;
+  }
+}
 
 /// Throws std::invalid_argument naming the field when a parameter is not finite or out of range
 /// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, low_speed_margin and min_class_window >= 0, the
 /// standoff (validate(Standoff)), lane_width > 0,
 /// 0 < lane_band_half_width <= lane_width / 2, reach_speed_min <= reach_speed_max, min_width >= 0,
-/// measure_v_samples >= 2).
+/// measure_dv > 0 with at most 10,000 nodes over [v_min, v_max]).
 void validate(const GuidanceParams& params);
 
 /// A closed interval of the ego's longitudinal position [m]; empty when lo > hi.

@@ -61,8 +61,6 @@ double measure(const GuidanceArea& a, const GuidanceArea& b) {
   const double v_hi = std::min(pa.v_max, pb.v_max);
   if (!(t_end > t_start) || !(v_hi > v_lo)) return 0.0;
   const double width = t_end - t_start;
-  const int nodes = std::max(pa.measure_v_samples, pb.measure_v_samples);
-  const double dv = (v_hi - v_lo) / (nodes - 1);
 
   std::vector<Line> upper, lower, neg_lower;
   std::vector<double> points;
@@ -70,8 +68,7 @@ double measure(const GuidanceArea& a, const GuidanceArea& b) {
   lower.reserve(upper.capacity());
   neg_lower.reserve(upper.capacity());
   double total = 0.0;
-  for (int k = 0; k < nodes; ++k) {
-    const double v = k == nodes - 1 ? v_hi : v_lo + dv * k;
+  for_each_speed_node(v_lo, v_hi, std::min(pa.measure_dv, pb.measure_dv), [&](double v, double weight) {
     upper.clear();
     lower.clear();
     // Put both areas on the common clock u = T - t_start: tau_area = u + (t_start - origin).
@@ -106,9 +103,8 @@ double measure(const GuidanceArea& a, const GuidanceArea& b) {
       integral += positive_part_integral(w_prev, w, h);
       w_prev = w;
     }
-    const double weight = (k == 0 || k == nodes - 1) ? 0.5 * dv : dv;
     total += weight * integral;
-  }
+  });
   return l_overlap * total;
 }
 
