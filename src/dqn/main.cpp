@@ -13,6 +13,7 @@
 #include <optional>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -37,8 +38,9 @@ namespace {
 
 struct EnvOptions {
   std::string env;          // "highway-v0" | "paper"
+  bool env_given = false;   // --env was on the command line (an error beside --config)
   std::string config;       // optional SimConfig YAML (replaces the env's base config)
-  double density = 1.0;
+  std::optional<double> density;  // default: the config file's, else 1.0
   std::optional<double> duration;
   std::optional<std::string> traffic;
 };
@@ -47,24 +49,33 @@ void add_env_options(CLI::App* cmd, EnvOptions& o, const std::string& default_en
   o.env = default_env;
   cmd->add_option("--env", o.env,
                   "highway-v0 (40 s, IDM, 1 Hz) | paper (the paper's experiment: 60 s, NDE traffic; DQN decides at 1 Hz)")
-      ->capture_default_str();
-  cmd->add_option("--config", o.config, "Simulator config YAML (replaces the --env base config)");
-  cmd->add_option("--density", o.density, "Traffic density (HighwayEnv vehicles_density)")->capture_default_str();
+      ->capture_default_str()
+      ->each([&o](const std::string&) { o.env_given = true; });
+  cmd->add_option("--config", o.config,
+                  "Simulator config YAML (instead of --env; --density, --duration and --traffic override its values; "
+                  "the decision rate is 1 Hz)");
+  cmd->add_option("--density", o.density, "Traffic density (HighwayEnv vehicles_density) [default: 1, or the --config file's]");
   cmd->add_option("--duration", o.duration, "Episode length [s] (default: the env's)");
   cmd->add_option("--traffic", o.traffic, "Traffic model idm | nde (default: the env's)");
 }
 
 lgl::sim::SimConfig make_config(const EnvOptions& o, std::uint64_t seed) {
-  if (!(o.density > 0.0) || !std::isfinite(o.density)) throw lgl::InputError("--density: must be a positive number");
+  if (o.density && (!(*o.density > 0.0) || !std::isfinite(*o.density)))
+    throw lgl::InputError("--density: must be a positive number");
+  if (!o.config.empty() && o.env_given)
+    throw lgl::InputError("--env: not with --config (the file replaces the env's base config)");
+  const double density = o.density.value_or(1.0);
   lgl::sim::SimConfig c;
   if (!o.config.empty()) {
     c = lgl::sim::load_sim_config(o.config);
+    if (o.density) c.density = *o.density;  // else the file's (it was replaced by 1.0: review 30)
   } else if (o.env == "paper") {
-    c = lgl::agents::paper_sim_config(o.density, seed);
+    c = lgl::agents::paper_sim_config(density, seed);
   } else if (o.env != "highway-v0") {
     throw lgl::InputError("--env: '" + o.env + "' is not highway-v0 or paper");
+  } else {
+    c.density = density;
   }
-  c.density = o.density;
   c.policy_frequency = 1.0;  // the DQN's decision rate (DiscreteMetaAction at 1 Hz, as trained)
   if (o.duration) {
     if (!(*o.duration > 0.0)) throw lgl::InputError("--duration: must be > 0");
@@ -127,16 +138,8 @@ int train(const TrainArgs& a) {
   if (a.out.empty()) throw lgl::InputError("--out: required");
   // Before hours of training: the outputs must not be directories (their folders are created on saving).
   const std::string checkpoint = a.checkpoint.empty() ? a.out + ".ckpt" : a.checkpoint;
-  for (const auto& [option, path] : {std::pair{"--out", a.out}, std::pair{"--checkpoint", checkpoint}}) {
-    std::error_code ec;  // its folder, now rather than when the model is saved
-    if (const fs::path folder = fs::path(path).parent_path(); !folder.empty() && !fs::create_directories(folder, ec) && ec)
-      throw lgl::InputError(fmt::format("{}: cannot create the folder of '{}': {}", option, path, ec.message()));
-    try {
-      lgl::check_output_path(path);
-    } catch (const lgl::InputError& e) {
-      throw lgl::InputError(fmt::format("{}: {}", option, e.what()));
-    }
-  }
+  // Every flag and the --resume file are checked before a folder is created, so that a refused run leaves
+  // nothing behind (review 30: 13 empty folders from bad flags).
   HighwayDqnEnv env(make_config(a.env, a.seed));
   TrainOptions o;
   o.total_timesteps = a.steps;
@@ -144,11 +147,22 @@ int train(const TrainArgs& a) {
   o.checkpoint_path = checkpoint;
   o.checkpoint_every = a.checkpoint_every;
   DqnTrainer trainer(env, DqnParams{}, o);
-  if (!a.resume.empty()) {
-    trainer.resume(a.resume);
+  if (!a.resume.empty()) trainer.resume(a.resume);
+  // Before hours of training: the outputs must be writable files (their folders are created now, and removed
+  // again if a check fails).
+  std::vector<std::unique_ptr<lgl::CreatedDirectories>> folders;
+  for (const auto& [option, path] : {std::pair{"--out", a.out}, std::pair{"--checkpoint", checkpoint}}) {
+    try {
+      if (const fs::path folder = fs::path(path).parent_path(); !folder.empty())
+        folders.push_back(std::make_unique<lgl::CreatedDirectories>(folder.string()));
+      lgl::check_output_path(path);
+    } catch (const lgl::InputError& e) {
+      throw lgl::InputError(fmt::format("{}: {}", option, e.what()));
+    }
+  }
+  if (!a.resume.empty())
     std::cerr << fmt::format("lgl-dqn: resumed {} at step {} (replay buffer refilled from empty)\n", a.resume,
                              trainer.state().num_timesteps);
-  }
   ProgressBar bar;
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t first = trainer.state().num_timesteps;
@@ -158,6 +172,7 @@ int train(const TrainArgs& a) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   trainer.save_checkpoint(o.checkpoint_path);
   trainer.learner().save_model(a.out);
+  for (const auto& f : folders) f->keep();
   const auto& s = trainer.state();
   double mean = NAN;
   if (!s.recent_rewards.empty()) {
@@ -190,7 +205,7 @@ lgl::agents::EpisodeResult run_shared_episode(const RunArgs& a, const lgl::sim::
   DqnAgent agent(std::move(q));
   lgl::agents::EpisodeResult r = lgl::agents::run_episode(sim, agent, a.seed);
   r.agent = a.agent;
-  r.density = a.env.density;
+  r.density = config.density;
   return r;
 }
 
@@ -216,7 +231,7 @@ int run(const RunArgs& a) {
   if (a.row_json) {  // the episode as one `lgl experiment` result row: what the experiment reads for DQN rows
     const auto start = std::chrono::steady_clock::now();
     const lgl::agents::EpisodeResult r = run_shared_episode(a, config, q);
-    const lgl::experiment::EpisodeSpec spec{a.agent, "none", a.env.density, a.seed, config.duration};
+    const lgl::experiment::EpisodeSpec spec{a.agent, "none", config.density, a.seed, config.duration};
     std::cout << lgl::experiment::to_json(lgl::experiment::make_row(r, spec, lgl::ms_since(start) / 1000.0)).dump() << "\n";
     return 0;
   }
@@ -251,7 +266,7 @@ int run(const RunArgs& a) {
   std::cout << fmt::format(
       "summary agent={} env={} episodes={} density={} success_rate={:.4f} crash_rate={:.4f} mean_speed_mps={:.3f} "
       "mean_reward={:.4f} mean_distance_m={:.1f} lane_changes_per_episode={:.2f} rss_violation_share={:.4f}\n",
-      a.agent, a.env.config.empty() ? a.env.env : a.env.config, a.episodes, a.env.density, successes / n, crashes / n, sum_speed / n, sum_reward / n,
+      a.agent, a.env.config.empty() ? a.env.env : a.env.config, a.episodes, config.density, successes / n, crashes / n, sum_speed / n, sum_reward / n,
       sum_distance / n, lane_changes / n, frames ? static_cast<double>(rss_frames) / static_cast<double>(frames) : 0.0);
   return 0;
 }

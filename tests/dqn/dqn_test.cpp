@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <iterator>
+
+#include <fstream>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -76,6 +80,15 @@ DqnParams small_params() {
 fs::path temp_file(const char* name) { return fs::temp_directory_path() / (std::string("lgl_dqn_test_") + name); }
 
 }  // namespace
+
+// Whether a temporary of `path` is left in its folder: write_file_atomically's are "<name>.tmp.<pid>.<hex>" (review
+// 30: the tests looked for "<name>.tmp", a name never used, so they could not fail).
+bool has_temporaries(const fs::path& path) {
+  const std::string prefix = path.filename().string() + ".tmp";
+  for (const auto& e : fs::directory_iterator(path.parent_path()))
+    if (e.path().filename().string().rfind(prefix, 0) == 0) return true;
+  return false;
+}
 
 TEST(ReplayBuffer, WrapsAroundOverwritingTheOldest) {
   ReplayBuffer buf(3, 2);
@@ -200,12 +213,30 @@ TEST(QLearner, SaveLoadRoundTripGivesIdenticalActions) {
   const fs::path path = temp_file("model.pt");
   q.save_model(path);
   const QLearner r = QLearner::load_model(path);
-  EXPECT_FALSE(fs::exists(fs::path(path.string() + ".tmp")));
+  EXPECT_FALSE(has_temporaries(path));
   for (std::size_t i = 0; i < 32; ++i) {
     const std::span<const float> o(b.obs.data() + i * 25, 25);
     EXPECT_EQ(q.greedy_action(o), r.greedy_action(o));
     EXPECT_EQ(q.q_values(o), r.q_values(o));  // bit-identical
   }
+  // Bytes flipped inside a weight tensor (the 256 x 256 layer is most of the file): libtorch reads it without a
+  // complaint, the checksum does not match (review 30: such a model drove and crashed in every episode).
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(bytes.size(), 200000u);
+  for (std::size_t i = 0; i < 64; ++i) bytes[bytes.size() * 6 / 10 + i] ^= 0x5a;
+  const fs::path damaged = temp_file("damaged.pt");
+  std::ofstream(damaged, std::ios::binary) << bytes;
+  try {
+    (void)QLearner::load_model(damaged);
+    ADD_FAILURE() << "a damaged model loaded";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("damaged"), std::string::npos) << e.what();
+  }
+  fs::remove(damaged);
   fs::remove(path);
   EXPECT_THROW(QLearner::load_model(path), lgl::InputError);
 }
@@ -301,7 +332,7 @@ TEST(DqnTrainer, PeriodicCheckpointsAreWrittenAtomically) {
   DqnTrainer t(env, small_params(), o);
   t.learn({}, 60);
   ASSERT_TRUE(fs::exists(o.checkpoint_path));
-  EXPECT_FALSE(fs::exists(fs::path(o.checkpoint_path.string() + ".tmp")));
+  EXPECT_FALSE(has_temporaries(o.checkpoint_path));
   DqnTrainer r(env, small_params(), o);
   r.resume(o.checkpoint_path);
   EXPECT_EQ(r.state().num_timesteps, 50);

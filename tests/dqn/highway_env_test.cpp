@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -115,6 +117,24 @@ TEST(LglDqnCli, TrainThenRunPrintsMetricsAndBadInputExitsTwo) {
   EXPECT_NE(out.find("missing.pt"), std::string::npos) << out;
   EXPECT_EQ(run_cli("run --agent dqn --model " + model + " --density -1", &out), 2) << out;
   EXPECT_EQ(run_cli("run --agent lattice", &out), 2) << out;
+  // Review 30: a --config file's density was replaced by --density's default 1.0, and --env beside --config
+  // was accepted and ignored.
+  const std::string cfg = (dir / "d05.yaml").string();
+  std::ofstream(cfg) << "density: 0.5\nduration: 10\n";
+  ASSERT_EQ(run_cli("run --agent dqn --model " + model + " --episodes 2 --seed 3 --quiet --config " + cfg, &out), 0) << out;
+  EXPECT_NE(out.find("episodes=2 density=0.5 "), std::string::npos) << out;
+  ASSERT_EQ(run_cli("run --agent dqn --model " + model + " --episodes 2 --seed 3 --quiet --config " + cfg + " --density 0.7", &out), 0) << out;
+  EXPECT_NE(out.find("episodes=2 density=0.7 "), std::string::npos) << out;
+  EXPECT_EQ(run_cli("run --agent dqn --model " + model + " --episodes 2 --config " + cfg + " --env paper", &out), 2) << out;
+  EXPECT_NE(out.find("--env: not with --config"), std::string::npos) << out;
+  // A refused training leaves no folder behind (it created those of --out and --checkpoint first).
+  for (const std::string& flags : std::vector<std::string>{"--steps 0", "--density -1", "--env foo",
+                                                           "--resume " + (dir / "missing.ckpt").string()}) {
+    EXPECT_EQ(run_cli("train-dqn --quiet " + flags + " --out " + (dir / "new" / "m.pt").string() + " --checkpoint " +
+                          (dir / "ck" / "c.pt").string(), &out), 2) << flags << ": " << out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "new")) << flags;
+    EXPECT_FALSE(std::filesystem::exists(dir / "ck")) << flags;
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -22,7 +22,8 @@ struct DqnParams {
   int train_freq = 1;                   ///< train every this many env steps (HE)
   int gradient_steps = 1;               ///< gradient steps per training round (HE)
   int target_update_interval = 50;      ///< env steps between target updates (HE)
-  double exploration_fraction = 0.7;    ///< share of total steps over which epsilon decays (HE)
+  double exploration_fraction = 0.7;    ///< share of total steps over which epsilon decays (HighwayEnv's
+                                        ///< DQN notebook; the authors' configuration sets none: SB3's 0.1)
   double exploration_initial_eps = 1.0; ///< epsilon at step 0 (SB3)
   double exploration_final_eps = 0.05;  ///< epsilon after the decay (SB3)
   double max_grad_norm = 10.0;          ///< global gradient-norm clip (SB3)

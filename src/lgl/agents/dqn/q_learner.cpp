@@ -152,6 +152,32 @@ void QLearner::update_target() { impl_->copy_to_target(impl_->params.tau); }
 
 namespace {
 
+// FNV-1a (64 bit) over the raw bytes of every parameter of `net`, in registration order. Why: libtorch's reader
+// does not check the archive's CRCs, so a model with flipped bytes inside a weight loaded and drove (review 30:
+// every episode crashed, exit 0).
+std::int64_t weights_checksum(const torch::nn::Sequential& net) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const torch::Tensor& p : net->parameters()) {
+    const torch::Tensor c = p.detach().to(torch::kCPU).contiguous();
+    const auto* bytes = static_cast<const unsigned char*>(c.data_ptr());
+    const std::size_t n = static_cast<std::size_t>(c.numel()) * c.element_size();
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ bytes[i]) * 1099511628211ULL;
+  }
+  return static_cast<std::int64_t>(h);
+}
+
+// The loaded weights are the ones saved: the checksum matches (files written before it are checked for finite
+// weights only) and every weight is finite.
+void check_weights(torch::serialize::InputArchive& ar, const torch::nn::Sequential& net, const std::string& key,
+                   const std::filesystem::path& path) {
+  for (const torch::Tensor& p : net->parameters())
+    if (!torch::isfinite(p).all().item<bool>())
+      throw InputError(path.string() + ": the model has non-finite weights (a damaged file?)");
+  c10::IValue stored;
+  if (ar.try_read(key, stored) && (!stored.isInt() || stored.toInt() != weights_checksum(net)))
+    throw InputError(path.string() + ": the weights do not match their checksum (a damaged file)");
+}
+
 void write_header(torch::serialize::OutputArchive& ar, std::size_t obs_dim, int n_actions,
                   const std::vector<int>& arch) {
   ar.write("format", c10::IValue(std::string("lgl-dqn-1")));
@@ -190,6 +216,7 @@ void QLearner::save_model(const std::filesystem::path& path) const {
   torch::serialize::OutputArchive net;
   impl_->q->save(net);
   ar.write("q_net", net);
+  ar.write("q_net_checksum", c10::IValue(weights_checksum(impl_->q)));
   atomic_save(ar, path);
 }
 
@@ -213,6 +240,7 @@ QLearner QLearner::load_model(const std::filesystem::path& path, const DqnParams
     torch::serialize::InputArchive net;
     ar.read("q_net", net);
     learner.impl_->q->load(net);
+    check_weights(ar, learner.impl_->q, "q_net_checksum", path);
     learner.impl_->copy_to_target(1.0);
     return learner;
   } catch (const c10::Error& e) {
@@ -230,6 +258,8 @@ void QLearner::save_checkpoint(const std::filesystem::path& path, const TrainerS
   ar.write("q_net", net);
   ar.write("target_net", target);
   ar.write("optimizer", opt);
+  ar.write("q_net_checksum", c10::IValue(weights_checksum(impl_->q)));
+  ar.write("target_net_checksum", c10::IValue(weights_checksum(impl_->target)));
   ar.write("num_timesteps", c10::IValue(s.num_timesteps));
   ar.write("total_timesteps", c10::IValue(s.total_timesteps));
   ar.write("n_updates", c10::IValue(s.n_updates));
@@ -247,6 +277,9 @@ TrainerState QLearner::load_checkpoint(const std::filesystem::path& path) {
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path.string());
+    c10::IValue format;
+    if (!ar.try_read("format", format) || !format.isString() || format.toStringRef() != "lgl-dqn-1")
+      throw InputError(path.string() + ": not an lgl DQN checkpoint");
     if (read_int(ar, "obs_dim") != static_cast<std::int64_t>(impl_->obs_dim) ||
         read_int(ar, "n_actions") != impl_->n_actions)
       throw InputError(path.string() + ": checkpoint dimensions do not match the environment");
@@ -256,6 +289,8 @@ TrainerState QLearner::load_checkpoint(const std::filesystem::path& path) {
     ar.read("optimizer", opt);
     impl_->q->load(net);
     impl_->target->load(target);
+    check_weights(ar, impl_->q, "q_net_checksum", path);
+    check_weights(ar, impl_->target, "target_net_checksum", path);
     impl_->opt->load(opt);
     TrainerState s;
     s.num_timesteps = read_int(ar, "num_timesteps");

@@ -54,7 +54,8 @@ class QLearner {
   /// Loads a file from save_model or save_checkpoint; the optimizer is fresh. Throws lgl::InputError.
   static QLearner load_model(const std::filesystem::path& path, const DqnParams& p = {});
 
-  /// Networks, optimizer and `state`, written to path + ".tmp" and renamed over `path`.
+  /// Networks, optimizer and `state`, written atomically (lgl::write_file_atomically: a temporary
+  /// path + ".tmp.<pid>.<tag>", fsync'd, renamed over `path`).
   void save_checkpoint(const std::filesystem::path& path, const TrainerState& state) const;
   /// Restores networks and optimizer in place and returns the state. Throws lgl::InputError.
   TrainerState load_checkpoint(const std::filesystem::path& path);
