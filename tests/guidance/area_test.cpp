@@ -382,4 +382,14 @@ TEST(GuidanceArea, NearbyLaneScopeDropsCarsFarFromTheCurrentAndTargetLanes) {
   // Cutting to lane 2 brings lane 3 within one lane of the target: a constrains again.
   const GuidanceArea cut = area_of(cars, {1, 2}, 2, nearby);
   EXPECT_EQ(cut.bounds().size(), 5u);
+  // A car observed three lanes away but on lane 1 in S1 (a predicted cut_left) is nearby (review 29: it was dropped).
+  const std::vector<Car> two{kEgo, {"a", 3, 50.0, 20.0, 5.0}};
+  htsl::LogicalState s1;
+  s1.lane = {0, 1};
+  s1.dist.assign(4, 0);
+  s1.set_d(1, 0, 2);
+  const std::vector<std::string> ids{"ego", "a"};
+  EXPECT_EQ(compute_area(two, ids, s1, 0.0, htsl::RssParams{}, nearby).bounds().size(), 3u);  // reach x2, a x1
+  s1.lane = {0, 3};
+  EXPECT_EQ(compute_area(two, ids, s1, 0.0, htsl::RssParams{}, nearby).bounds().size(), 2u);  // still far: dropped
 }

@@ -184,9 +184,9 @@ GuidanceArea compute_area(std::span<const htsl::Car> cars, std::span<const std::
     const htsl::Car& c = *state[i];
     const int d = s1.d(i, 0);  // D(c, ego) in S1
     if (d < -2 || d > 2) throw std::invalid_argument(fmt::format("guidance: D({}, ego) = {} is outside -2..2", c.id, d));
-    if (params.lane_scope == LaneScope::kNearbyLanes && std::abs(c.lane - ego.lane) > 1 &&
-        std::abs(c.lane - target_lane) > 1)
-      continue;
+    // A car counts as nearby on its observed lane or on its lane in S1 (a predicted cut: review 29).
+    auto far = [&](int lane) { return std::abs(lane - ego.lane) > 1 && std::abs(lane - target_lane) > 1; };
+    if (params.lane_scope == LaneScope::kNearbyLanes && far(c.lane) && far(s1.lane[i])) continue;
     const double len12 = 0.5 * (c.length + ego.length);
     auto add = [&](Side side, double offset, Term term, double sign) {
       bounds.push_back({side, c.s + offset, c.v, term, sign, c.v, c.id, d});

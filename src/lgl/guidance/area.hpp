@@ -124,7 +124,8 @@ struct SBound {
   double s_at_origin = 0.0;  ///< bound at tau = 0 without the RSS term [m]
   double speed = 0.0;        ///< slope in tau: the constraining car's speed (or the reach speed) [m/s]
   RssTerm rss = RssTerm::kNone;
-  double rss_sign = 0.0;     ///< -1 (upper bound behind a car) or +1 (lower bound ahead of a car)
+  double rss_sign = 0.0;     ///< -1 for bounds behind a car, +1 for bounds ahead of it (e.g. the class 1
+                             ///< window's lower bound has -1)
   double car_speed = 0.0;    ///< the constraining car's speed used in the RSS term [m/s]
   std::string car;           ///< id of the constraining car, "ego" for the reach bounds
   int cls = 0;               ///< D(car, ego) in S1 (0 for the reach bounds)
