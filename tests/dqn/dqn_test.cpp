@@ -339,6 +339,79 @@ TEST(DqnTrainer, PeriodicCheckpointsAreWrittenAtomically) {
   fs::remove(o.checkpoint_path);
 }
 
+// An env that ends episodes both ways: action 0 terminates (a "crash"), the 6th decision truncates (the time
+// limit); it records the reset seeds, the actions and how each step ended. Its observation is the step index and
+// the episode's seed, so a stored transition can be matched to the step that made it.
+class EndsBothWaysEnv : public Env {
+ public:
+  std::size_t observation_size() const override { return 2; }
+  int action_count() const override { return 5; }
+  void reset(std::uint64_t seed, std::span<float> obs) override {
+    seeds.push_back(seed);
+    t_ = 0;
+    write(obs);
+  }
+  EnvStep step(int action, std::span<float> obs) override {
+    EnvStep s;
+    actions.push_back(action);
+    ++t_;
+    s.terminated = action == 0;
+    s.truncated = !s.terminated && t_ >= 6;
+    s.reward = s.terminated ? -1.0 : 0.1;
+    ends.push_back(s.terminated ? 'T' : (s.truncated ? 't' : '-'));
+    write(obs);
+    return s;
+  }
+  std::vector<std::uint64_t> seeds;
+  std::vector<int> actions;
+  std::vector<char> ends;
+
+ private:
+  void write(std::span<float> obs) {
+    obs[0] = static_cast<float>(t_);
+    obs[1] = static_cast<float>(seeds.back() % 1000);
+  }
+  int t_ = 0;
+};
+
+// Review 30: storing time-limit ends as terminal, dropping the uniform warm-up, or resetting every episode with one
+// seed passed every test. SB3 stores done = terminated only (a time limit is bootstrapped), acts uniformly at
+// random before learning_starts whatever epsilon is, and each episode gets its own seed.
+TEST(DqnTrainer, StoresOnlyCrashesAsTerminalWarmsUpUniformlyAndSeedsEachEpisode) {
+  EndsBothWaysEnv env;
+  DqnParams p = small_params();
+  p.learning_starts = 200;
+  p.buffer_size = 1000;
+  p.exploration_initial_eps = 0.0;  // greedy from the start: only the warm-up may act at random
+  p.exploration_final_eps = 0.0;
+  TrainOptions o;
+  o.total_timesteps = 400;
+  o.seed = 4;
+  DqnTrainer t(env, p, o);
+  t.learn();
+  ASSERT_EQ(env.ends.size(), 400u);
+  const ReplayBuffer& b = t.buffer();
+  ASSERT_EQ(b.size(), 400u);
+  int terminated = 0, truncated = 0;
+  for (std::size_t i = 0; i < 400; ++i) {
+    EXPECT_EQ(b.done_at(i), env.ends[i] == 'T' ? 1.0f : 0.0f) << "slot " << i << " ended '" << env.ends[i] << "'";
+    EXPECT_EQ(b.action_at(i), env.actions[i]);
+    terminated += env.ends[i] == 'T';
+    truncated += env.ends[i] == 't';
+  }
+  EXPECT_GT(terminated, 10);
+  EXPECT_GT(truncated, 3);
+  // The warm-up: every action about equally often (200 draws, 40 expected each), not the greedy one alone.
+  std::vector<int> count(5, 0);
+  for (int i = 0; i < 200; ++i) ++count[static_cast<std::size_t>(env.actions[static_cast<std::size_t>(i)])];
+  for (int k = 0; k < 5; ++k) EXPECT_GT(count[static_cast<std::size_t>(k)], 20) << "action " << k;
+  // Every episode its own seed.
+  std::vector<std::uint64_t> seeds = env.seeds;
+  std::sort(seeds.begin(), seeds.end());
+  EXPECT_EQ(std::unique(seeds.begin(), seeds.end()) - seeds.begin(), static_cast<long>(env.seeds.size()));
+  EXPECT_GT(env.seeds.size(), 20u);
+}
+
 // The whole pipeline learns something: on the matching game, greedy play after 3000 steps beats
 // the uniform-random policy (expected return 2 of 10) by a wide margin.
 TEST(DqnTrainer, LearnsTheMatchingGame) {

@@ -41,6 +41,8 @@ class ReplayBuffer {
   std::span<const float> obs_at(std::size_t slot) const { return {obs_.data() + slot * obs_dim_, obs_dim_}; }
   int action_at(std::size_t slot) const { return static_cast<int>(actions_[slot]); }
   float reward_at(std::size_t slot) const { return rewards_[slot]; }
+  std::span<const float> next_obs_at(std::size_t slot) const { return {next_obs_.data() + slot * obs_dim_, obs_dim_}; }
+  float done_at(std::size_t slot) const { return dones_[slot]; }
 
  private:
   std::size_t capacity_, obs_dim_;
