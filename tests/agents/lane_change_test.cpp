@@ -8,6 +8,7 @@
 
 #include "lgl/agents/episode.hpp"
 #include "lgl/agents/lgl_agent.hpp"
+#include "lgl/guidance/measure.hpp"
 #include "lgl/sim/simulator.hpp"
 #include "../common/scenes.hpp"
 
@@ -355,4 +356,36 @@ TEST(LaneChange, TheLatticeReturnsItsCheapestCandidateThatKeepsR0OnTheWay) {
   EXPECT_EQ(on.r0_frames, 0);
   EXPECT_EQ(off.r0_frames, 0);
   EXPECT_EQ(all.r0_frames, 0);
+}
+
+// U_cons as the agent computes it (review 29: no test covered the wiring): on every cycle that reasoned and
+// planned, the chosen candidate's U_cons is mu(its area ∩ the area of the last planned cycle), 0 on an episode's
+// first plan, also after reset(). Recomputed here with guidance::measure from the areas the agent reports.
+TEST(LaneChange, UConsIsTheMeasureAgainstTheLastPlannedArea) {
+  agents::LglAgentParams p;
+  p.reasoning.time_budget = 0.0;
+  p.reasoning.w3 = 1e-3;  // so that U_cons also ranks (docs/guidance.md: about 1e-3 competes with one step)
+  agents::LglLatticeAgent agent(p);
+  for (int episode = 0; episode < 2; ++episode) {  // the second after the runner's reset()
+    std::optional<guidance::GuidanceArea> last_planned;
+    int checked = 0, positive = 0;
+    bool first = true;
+    sim::Simulator simulator(agents::paper_sim_config(1.0, 3));
+    (void)agents::run_episode(simulator, agent, 3, [&](const sim::Simulator&, const sim::Observation&,
+                                                        const agents::Agent& a) {
+      const agents::StepInfo& step = a.last_step();
+      const bool planned = !step.fallback && step.area != nullptr;
+      if (step.reasoned && planned) {
+        const double expected = last_planned ? guidance::measure(*step.area, *last_planned) : 0.0;
+        EXPECT_EQ(agent.last_consistency(), expected) << "episode " << episode << ", check " << checked;
+        if (first) EXPECT_EQ(agent.last_consistency(), 0.0);
+        ++checked;
+        positive += expected > 0.0;
+        first = false;
+      }
+      if (planned) last_planned = *step.area;
+    });
+    EXPECT_GT(checked, 5) << episode;
+    EXPECT_GT(positive, 2) << episode;
+  }
 }
