@@ -140,8 +140,13 @@ int train(const TrainArgs& a) {
   const std::string checkpoint = a.checkpoint.empty() ? a.out + ".ckpt" : a.checkpoint;
   // Every flag and the --resume file are checked before a folder is created, so that a refused run leaves
   // nothing behind (review 30: 13 empty folders from bad flags).
-  HighwayDqnEnv env(make_config(a.env, a.seed));
+  const lgl::sim::SimConfig config = make_config(a.env, a.seed);
+  HighwayDqnEnv env(config);
   TrainOptions o;
+  // What the checkpoint must have been trained on to be resumed (the settings that change the episodes).
+  o.env = fmt::format("lanes {}, vehicles {}, density {}, duration {} s, {} traffic, {} Hz frames, {} Hz decisions",
+                      config.lanes, config.vehicles_count, config.density, config.duration,
+                      lgl::sim::to_string(config.traffic), config.simulation_frequency, config.policy_frequency);
   o.total_timesteps = a.steps;
   o.seed = a.seed;
   o.checkpoint_path = checkpoint;

@@ -111,8 +111,14 @@ TEST(LglDqnCli, TrainThenRunPrintsMetricsAndBadInputExitsTwo) {
     EXPECT_EQ(out.find("(paper"), std::string::npos) << other << ": " << out;
   }
   // Resume to a larger total from the checkpoint.
-  ASSERT_EQ(run_cli("train-dqn --steps 400 --quiet --out " + model + " --resume " + model + ".ckpt", &out), 0) << out;
+  ASSERT_EQ(run_cli("train-dqn --steps 400 --seed 1 --quiet --out " + model + " --resume " + model + ".ckpt", &out), 0) << out;
   EXPECT_NE(out.find("trained 400 steps (100 this run)"), std::string::npos) << out;
+  // Another seed or environment than the checkpoint's is refused (review 30: it was taken silently).
+  EXPECT_EQ(run_cli("train-dqn --steps 500 --seed 2 --quiet --out " + model + " --resume " + model + ".ckpt", &out), 2) << out;
+  EXPECT_NE(out.find("trained with --seed 1, not 2"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("train-dqn --steps 500 --seed 1 --density 0.5 --quiet --out " + model + " --resume " + model + ".ckpt", &out), 2)
+      << out;
+  EXPECT_NE(out.find("the checkpoint was trained on 'lanes 4, vehicles 50, density 1,"), std::string::npos) << out;
   EXPECT_EQ(run_cli("run --agent dqn --model " + (dir / "missing.pt").string(), &out), 2) << out;
   EXPECT_NE(out.find("missing.pt"), std::string::npos) << out;
   EXPECT_EQ(run_cli("run --agent dqn --model " + model + " --density -1", &out), 2) << out;

@@ -266,6 +266,7 @@ void QLearner::save_checkpoint(const std::filesystem::path& path, const TrainerS
   ar.write("target_updates", c10::IValue(s.target_updates));
   ar.write("episodes", c10::IValue(s.episodes));
   ar.write("seed", c10::IValue(static_cast<std::int64_t>(s.seed)));
+  ar.write("env", c10::IValue(s.env));
   ar.write("rng_state", c10::IValue(s.rng_state));
   ar.write("recent_rewards", torch::tensor(s.recent_rewards.empty() ? std::vector<double>{} : s.recent_rewards,
                                            torch::kFloat64));
@@ -299,6 +300,7 @@ TrainerState QLearner::load_checkpoint(const std::filesystem::path& path) {
     s.target_updates = read_int(ar, "target_updates");
     s.episodes = read_int(ar, "episodes");
     s.seed = static_cast<std::uint64_t>(read_int(ar, "seed"));
+    if (c10::IValue env; ar.try_read("env", env) && env.isString()) s.env = env.toStringRef();  // "" before session 15
     c10::IValue rng;
     ar.read("rng_state", rng);
     s.rng_state = rng.toStringRef();

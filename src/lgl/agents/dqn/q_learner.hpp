@@ -24,6 +24,7 @@ struct TrainerState {
   std::uint64_t seed = 0;              ///< training seed
   std::string rng_state;               ///< std::mt19937_64 state (operator<<)
   std::vector<double> recent_rewards;  ///< returns of the last <= 100 episodes
+  std::string env;                     ///< the environment trained on (TrainOptions::env); "" if unknown
 };
 
 class QLearner {

@@ -6,6 +6,8 @@
 #include <numeric>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "lgl/util/error.hpp"
 
 namespace lgl::agents::dqn {
@@ -38,10 +40,18 @@ DqnTrainer::DqnTrainer(Env& env, const DqnParams& p, const TrainOptions& o)
   if (o.checkpoint_every < 1) throw InputError("DQN training: checkpoint interval must be >= 1");
   state_.total_timesteps = o.total_timesteps;
   state_.seed = o.seed;
+  state_.env = o.env;
 }
 
 void DqnTrainer::resume(const std::filesystem::path& checkpoint) {
   TrainerState s = learner_.load_checkpoint(checkpoint);
+  if (s.seed != opts_.seed)
+    throw InputError(fmt::format("{}: the checkpoint was trained with --seed {}, not {}", checkpoint.string(), s.seed,
+                                 opts_.seed));
+  if (!s.env.empty() && s.env != opts_.env)
+    throw InputError(fmt::format("{}: the checkpoint was trained on '{}', not on '{}'", checkpoint.string(), s.env,
+                                 opts_.env));
+  s.env = opts_.env;
   std::istringstream is(s.rng_state);
   is >> rng_;
   if (!is) throw InputError(checkpoint.string() + ": bad generator state");

@@ -40,6 +40,9 @@ struct TrainOptions {
   std::filesystem::path checkpoint_path;          ///< empty = no checkpoints
   std::int64_t checkpoint_every = 10000;          ///< env steps between checkpoints
   std::int64_t progress_every = 500;              ///< env steps between progress callbacks
+  /// A description of the environment (its settings), stored in checkpoints: resume() refuses a checkpoint
+  /// trained on another one, and one with another seed (review 30: both were taken silently).
+  std::string env;
 };
 
 struct TrainProgress {
