@@ -146,3 +146,15 @@ TEST(ParseYaml, ASecondDocumentIsAnErrorNamingItsLine) {
   EXPECT_TRUE(lgl::parse_yaml("# nothing\n", "in.yaml").IsNull());
   EXPECT_EQ(lgl::parse_yaml("---\nlanes: 4\n", "in.yaml")["lanes"].as<int>(), 4);
 }
+
+// yaml-cpp's LoadAll never returned on a ',' outside a flow collection (the config fuzzer, fuzz/config_inputs.cpp:
+// `lgl sim --config` hung on a file holding ","). Now it is an error naming the place; before, this test hung.
+TEST(ParseYaml, AStrayCommaIsAnErrorNotAHang) {
+  EXPECT_EQ(yaml_error(","), "in.yaml:1:1: bad YAML: unexpected ',' (a second document without '---')");
+  EXPECT_EQ(yaml_error(", lanes: 4"), "in.yaml:1:1: bad YAML: unexpected ',' (a second document without '---')");
+  EXPECT_EQ(yaml_error("# c\n  ,\n"), "in.yaml:2:3: bad YAML: unexpected ',' (a second document without '---')");
+  EXPECT_NE(yaml_error("a: 1\n,\n"), "");  // yaml-cpp's own error: end of map not found
+  // The fuzzer's next find: yaml-cpp's line and column past the end of the text's line (an out_of_range escaped).
+  const char bytes[] = "\"\0\0\0\0\n\n0{\"eQ\"\0\0\0\0\n\n0\xd3XX-XXH";
+  EXPECT_EQ(yaml_error(std::string(bytes, sizeof bytes - 1)), "in.yaml:1:11: bad YAML: unexpected text (a second document without '---')");
+}

@@ -2,7 +2,10 @@
 #include <set>
 #include <vector>
 
+#include <sstream>
+
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 
 #include "lgl/util/json.hpp"
 #include "lgl/util/yaml.hpp"
@@ -115,17 +118,58 @@ int document_start_line(std::string_view text, int node_line) {
   return start;
 }
 
+// Where the documents of a YAML stream start, without building them. Why not YAML::LoadAll: yaml-cpp 0.7's LoadAll
+// never returns on a ',' outside a flow collection (it reads null documents from it forever; the config fuzzer
+// found it, and `lgl sim --config` hung on a file holding ","), so the caller stops after two.
+class DocumentStarts final : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+std::string_view line_of(std::string_view text, int line) {  // 1-based
+  std::size_t pos = 0;
+  for (int l = 1; l < line && pos != std::string_view::npos; ++l) {
+    pos = text.find('\n', pos);
+    if (pos != std::string_view::npos) ++pos;
+  }
+  if (pos == std::string_view::npos) return {};
+  return text.substr(pos, text.find('\n', pos) - pos);
+}
+
 }  // namespace
 
 YAML::Node parse_yaml(std::string_view text, const std::string& source) {
   YAML::Node root;
   try {
-    // All documents: YAML::Load reads the first one and drops the rest without a word.
-    const std::vector<YAML::Node> docs = YAML::LoadAll(std::string(text));
-    if (docs.size() > 1)
-      throw InputError(fmt::format("{}:{}:1: a second YAML document ('---'); a file holds one", source,
-                                   document_start_line(text, docs[1].Mark().line)));
-    if (!docs.empty()) root = docs.front();
+    // A second document is an error: YAML::Load reads the first one and drops the rest without a word.
+    std::istringstream in{std::string(text)};
+    YAML::Parser parser(in);
+    DocumentStarts docs;
+    while (docs.starts.size() < 2 && parser.HandleNextDocument(docs)) {
+    }
+    if (docs.starts.size() > 1) {
+      const YAML::Mark& second = docs.starts[1];
+      const int line = document_start_line(text, second.line);
+      if (!line_of(text, line).starts_with("---")) {  // no '---': a token yaml-cpp cannot place, e.g. a stray ','
+        // yaml-cpp's lines and columns need not be ours (it also breaks lines at '\r'): name the token if it is there
+        const std::string_view at = line_of(text, second.line + 1);
+        const auto column = static_cast<std::size_t>(std::max(second.column, 0));
+        const std::string token = column < at.size() ? fmt::format("'{}'", at.substr(column, 1)) : "text";
+        throw InputError(fmt::format("{}:{}:{}: bad YAML: unexpected {} (a second document without '---')", source,
+                                     second.line + 1, second.column + 1, token));
+      }
+      throw InputError(fmt::format("{}:{}:1: a second YAML document ('---'); a file holds one", source, line));
+    }
+    root = YAML::Load(std::string(text));
   } catch (const YAML::DeepRecursion& e) {  // its message is yaml-cpp's "bad file"
     throw InputError(fmt::format("{}:{}:{}: bad YAML: nested too deeply (yaml-cpp's recursion limit)", source,
                                  e.mark.line + 1, e.mark.column + 1));
