@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -180,6 +181,39 @@ TEST(GuidanceMeasure, OneSpeedGridForEveryArea) {
     EXPECT_LE(measure(a, b), std::min(measure(a), measure(b)) * (1.0 + 1e-12) + 1e-9) << "trial " << trial;
   }
   EXPECT_GT(nonzero, 10);
+}
+
+// The speed nodes by hand: both ends and every multiple of dv between, trapezoid weights summing to the range.
+TEST(GuidanceMeasure, SpeedNodesAreTheEndsAndTheMultiplesBetween) {
+  auto nodes = [](double lo, double hi, double dv) {
+    std::vector<std::pair<double, double>> out;
+    for_each_speed_node(lo, hi, dv, [&](double v, double w) { out.emplace_back(v, w); });
+    return out;
+  };
+  const auto paper = nodes(15.0, 30.0, 1.0);
+  ASSERT_EQ(paper.size(), 16u);
+  for (std::size_t i = 0; i < 16; ++i) {
+    EXPECT_EQ(paper[i].first, 15.0 + static_cast<double>(i));
+    EXPECT_EQ(paper[i].second, i == 0 || i == 15 ? 0.5 : 1.0);
+  }
+  const auto odd = nodes(0.3, 2.7, 1.0);
+  ASSERT_EQ(odd.size(), 4u);
+  EXPECT_EQ(odd[1].first, 1.0);
+  EXPECT_EQ(odd[2].first, 2.0);
+  EXPECT_NEAR(odd[0].second + odd[1].second + odd[2].second + odd[3].second, 2.4, 1e-12);
+  EXPECT_NEAR(odd[0].second, 0.35, 1e-12);  // (1 - 0.3) / 2
+  // No usable step: the two ends. Speeds past where multiples of dv are representable: it ends (review 31: hung).
+  EXPECT_EQ(nodes(15.0, 30.0, 0.0).size(), 2u);
+  EXPECT_EQ(nodes(15.0, 30.0, std::nan("")).size(), 2u);
+  EXPECT_EQ(nodes(15.0, 30.0, -1.0).size(), 2u);
+  EXPECT_LE(nodes(1e16, 1e16 + 100.0, 1.0).size(), 102u);
+  // validate counts the nodes over [0, v_max], where a slow ego's area reaches: 0.0015 m/s gives 20,000 there
+  // (review 31: valid for 15..30 m/s, it made compute_area throw at 10 m/s).
+  GuidanceParams fine;
+  fine.measure_dv = 0.0015;
+  EXPECT_THROW(validate(fine), std::invalid_argument);
+  fine.measure_dv = 0.003;
+  EXPECT_NO_THROW(validate(fine));
 }
 
 TEST(GuidanceMeasure, SelfIntersectionIsTheMeasureAndEmptyAreasHaveNone) {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <random>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "lgl/planning/geometry.hpp"
@@ -398,6 +399,8 @@ TEST(Lattice, AValidatorGetsTheCollisionFreeCandidatesCheapestFirst) {
     EXPECT_TRUE(out.points.empty());
     request.max_validated = std::numeric_limits<int>::max();
   }
+  request.max_validated = 0;  // would judge one candidate all the same (review 31)
+  EXPECT_THROW(planner.plan(request, out), std::invalid_argument);
 }
 
 TEST(Lattice, TrajectoryCollidesPredictsObstaclesAlongTheTrajectory) {

@@ -1,6 +1,8 @@
 // Simulator behaviour: spawning statistics, determinism, metrics definitions, NDE calibration.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <vector>
 
@@ -267,6 +269,27 @@ TEST(SimMetrics, PullOutOvertakesAreCarsFollowedOnTheirLaneThenPassedFromTheNext
   const EpisodeMetrics two_over = drive(1, {MetaAction::LaneRight, MetaAction::LaneRight});  // passed from lane 3
   EXPECT_EQ(two_over.overtakes_right, 1);
   EXPECT_EQ(two_over.pull_out_overtakes_right, 0);
+  // Only the leader is followed (review 31: any car ahead on the lane counted): two cars ahead on lane 1, the ego
+  // pulls out right and passes both; the second was never its leader.
+  InitialState s;
+  s.lanes = 4;
+  VehicleInit e;
+  e.id = 0; e.is_ego = true; e.x = 100; e.y = 4.0; e.speed = 30;
+  VehicleInit lead, far;
+  lead.id = 1; lead.x = 150; lead.y = 4.0; lead.speed = lead.target_speed = 20; lead.timer = 0.0;
+  // 200 m ahead of the leader and faster: too far for MOBIL to move the leader to another lane
+  far.id = 2; far.x = 350; far.y = 4.0; far.speed = far.target_speed = 22; far.timer = 0.0;
+  s.vehicles = {e, lead, far};
+  SimConfig cfg;
+  cfg.policy_frequency = 15;
+  Simulator sim(cfg);
+  sim.reset(s);
+  sim.step(EgoCommand::meta_action(MetaAction::LaneRight));
+  while (sim.time() < 35) sim.step(EgoCommand::meta_action(MetaAction::Idle));
+  ASSERT_FALSE(sim.metrics().crashed);
+  for (const VehicleState& o : sim.observe().others) ASSERT_EQ(o.lane, 1) << "car " << o.id << " changed lanes";
+  EXPECT_EQ(sim.metrics().overtakes_right, 2);
+  EXPECT_EQ(sim.metrics().pull_out_overtakes_right, 1);
 }
 
 TEST(SimMetrics, LaneChangesAndLaneShare) {

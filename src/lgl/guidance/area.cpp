@@ -36,8 +36,10 @@ void validate(const GuidanceParams& p) {
   require_non_negative(p.min_class_window, "guidance.min_class_window");
   if (p.min_width < 0.0) throw std::invalid_argument(fmt::format("guidance.min_width must be >= 0, got {}", p.min_width));
   require_finite(p.measure_dv, "guidance.", "measure_dv");
-  if (!(p.measure_dv > 0.0) || (p.v_max - p.v_min) / p.measure_dv > 10000.0)
-    throw std::invalid_argument(fmt::format("guidance.measure_dv must be > 0 with at most 10000 nodes over [v_min, v_max], got {}",
+  // Over [0, v_max], not [v_min, v_max]: compute_area lowers v_min to 0 for a slow ego (review 31: a measure_dv
+  // valid for 15..30 m/s made compute_area throw at 10 m/s).
+  if (!(p.measure_dv > 0.0) || p.v_max / p.measure_dv > 10000.0)
+    throw std::invalid_argument(fmt::format("guidance.measure_dv must be > 0 with at most 10000 nodes over [0, v_max], got {}",
                                             p.measure_dv));
 }
 

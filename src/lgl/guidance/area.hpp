@@ -80,14 +80,17 @@ struct GuidanceParams {
 
 /// Calls fn(v, w) for the speed nodes over [v_lo, v_hi] (v_lo < v_hi) and their trapezoid weights w [m/s]:
 /// v_lo, every multiple of dv strictly between, and v_hi. For the paper's 15..30 m/s and dv = 1: 15, 16, .., 30.
+/// Without a usable dv (not finite and > 0) only the two ends; past the range where multiples of dv are
+/// representable (v / dv beyond 2^52) the next multiple is skipped to v_hi, so that it always ends.
 template <class Fn>
 void for_each_speed_node(double v_lo, double v_hi, double dv, Fn&& fn) {
   double prev = v_lo, cur = v_lo;
+  const bool grid = dv > 0.0 && std::isfinite(dv);
   auto next_after = [&](double v) {
-    double k = std::floor(v / dv) + 1.0;
-    while (k * dv <= v) k += 1.0;  // rounding
-    const double n = k * dv;
-    return n < v_hi ? n : v_hi;
+    if (!grid) return v_hi;
+    double n = (std::floor(v / dv) + 1.0) * dv;
+    if (!(n > v)) n = (std::floor(v / dv) + 2.0) * dv;  // rounding
+    return n > v && n < v_hi ? n : v_hi;
   };
   for (;;) {
     const double next = cur < v_hi ? next_after(cur) : cur;
@@ -102,7 +105,7 @@ void for_each_speed_node(double v_lo, double v_hi, double dv, Fn&& fn) {
 /// (t_min >= 0, t_min < t_max, 0 <= v_min < v_max, low_speed_margin and min_class_window >= 0, the
 /// standoff (validate(Standoff)), lane_width > 0,
 /// 0 < lane_band_half_width <= lane_width / 2, reach_speed_min <= reach_speed_max, min_width >= 0,
-/// measure_dv > 0 with at most 10,000 nodes over [v_min, v_max]).
+/// measure_dv > 0 with at most 10,000 nodes over [0, v_max]: a slow ego's areas reach down to 0).
 void validate(const GuidanceParams& params);
 
 /// A closed interval of the ego's longitudinal position [m]; empty when lo > hi.

@@ -1,5 +1,7 @@
 #include "lgl/planning/lattice.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -212,6 +214,8 @@ PlanResult LatticePlanner::plan(const PlanRequest& req, Trajectory& out) {
   if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.heading) ||
       !std::isfinite(e.speed) || !std::isfinite(e.acceleration) || !std::isfinite(e.curvature))
     throw std::invalid_argument("LatticePlanner::plan: ego state has a non-finite field");
+  if (req.max_validated < 1)
+    throw std::invalid_argument(fmt::format("LatticePlanner::plan: max_validated must be >= 1, got {}", req.max_validated));
   out.points.clear();
   out.t0 = req.t_now;
   PlanResult result;

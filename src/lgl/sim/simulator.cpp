@@ -102,7 +102,8 @@ struct Simulator::Impl {
   double start_x = 0.0;    // the ego's x at reset [m]
   int prev_ego_lane = 0;
   std::vector<signed char> ahead;  // per vehicle: +1 ahead of the ego, -1 behind, 0 level
-  std::vector<int> followed_lane;  // per vehicle: its lane when last ahead of the ego on the ego's lane, else -1
+  std::vector<int> followed_lane;  // per vehicle: its lane when last the ego's leader (still ahead since), else -1
+  int frame_leader = -1;           // the ego's same-lane leader in the last fill_frame_metrics(), -1: none
   std::vector<int> lane_frames;
   // NDE constants fixed per configuration (hoisted out of the per-vehicle, per-frame model).
   double nde_noise_phi = 0.0;    // OU decay per frame exp(-dt / noise_tau) [-]
@@ -520,11 +521,10 @@ struct Simulator::Impl {
     prev_ego_lane = e.lane;
     ahead.assign(v.size(), 0);
     followed_lane.assign(v.size(), -1);
-    for (std::size_t j = 0; j < v.size(); ++j) {
-      ahead[j] = v[j].x > e.x ? 1 : (v[j].x < e.x ? -1 : 0);
-      if (ahead[j] == 1 && v[j].lane == e.lane && static_cast<int>(j) != ego) followed_lane[j] = v[j].lane;
-    }
+    for (std::size_t j = 0; j < v.size(); ++j) ahead[j] = v[j].x > e.x ? 1 : (v[j].x < e.x ? -1 : 0);
     fill_frame_metrics();
+    if (frame_leader >= 0 && ahead[static_cast<std::size_t>(frame_leader)] == 1)
+      followed_lane[static_cast<std::size_t>(frame_leader)] = v[static_cast<std::size_t>(frame_leader)].lane;
   }
 
   void fill_frame_metrics() {
@@ -542,6 +542,7 @@ struct Simulator::Impl {
         rear = j;
       }
     }
+    frame_leader = front;
     const double evx = e.speed * std::cos(e.heading);
     if (front >= 0) {
       const Veh& f = v[front];
@@ -602,7 +603,7 @@ struct Simulator::Impl {
         if (followed_lane[k] == u.lane && e.lane == u.lane + 1) ++m.pull_out_overtakes_right;
       }
       if (now == -1) followed_lane[k] = -1;
-      else if (u.lane == e.lane) followed_lane[k] = u.lane;
+      else if (j == frame_leader) followed_lane[k] = u.lane;  // the ego follows it now
       ahead[k] = now;
     }
     m.success = !e.crashed && truncated();

@@ -193,9 +193,10 @@ struct EpisodeMetrics {
   int lane_changes_right = 0;   ///< of these, to a larger lane index
   int overtakes_left = 0;       ///< vehicles passed while the ego was in a lane left of theirs
   int overtakes_right = 0;      ///< vehicles passed while the ego was in a lane right of theirs
-  /// Of those, the pull-outs: vehicles the ego followed on their lane (ahead of it, on the ego's lane) and then
-  /// passed from the lane next to theirs, on the left / right of it, the vehicle still on the lane it was
-  /// followed on: the pattern of Pf2 / Pf1 (data/preferences/pf2.pref, pf1.pref).
+  /// Of those, the pull-outs: vehicles the ego followed (at some frame its leader: the nearest vehicle ahead on
+  /// the ego's lane) and then passed from the lane next to theirs, on the left / right of it, the vehicle still
+  /// on the lane it was followed on: the pattern of Pf2 / Pf1 (data/preferences/pf2.pref, pf1.pref) with the
+  /// leader, as the reasoning sees it (it selects the nearest car ahead per lane).
   int pull_out_overtakes_left = 0;
   int pull_out_overtakes_right = 0;  ///< see pull_out_overtakes_left
   std::vector<double> lane_time_share;  ///< fraction of frames in each lane (size = lanes)
