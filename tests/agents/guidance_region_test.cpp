@@ -43,7 +43,7 @@ TEST(GuidanceRegion, EverySampleLiesInTheGuidanceAreaOnTheTargetLaneCentre) {
   const planning::RoadGeometry road;
   const auto area = make_area(1, 2, {{"a", 2, 160.0, 22.0, 5.0}, {"b", 1, 80.0, 28.0, 5.0}}, {2, -2});
   ASSERT_FALSE(area.empty());
-  const agents::GuidanceRegion region(area, road);
+  const planning::SltvBoxRegion region = agents::guidance_region(area, road);
   const auto samples = region.candidates(context());
   ASSERT_FALSE(samples.empty());
   for (const auto& e : samples) {
@@ -71,7 +71,7 @@ TEST(GuidanceRegion, TheSpeedGridReachesDownOnlyForASlowEgo) {
     planning::PlanningContext ctx = context();
     ctx.ego.s_d = ego_v;
     std::vector<double> v;
-    for (const auto& e : agents::GuidanceRegion(area, road, p).candidates(ctx)) v.push_back(e.v);
+    for (const auto& e : agents::guidance_region(area, road, p).candidates(ctx)) v.push_back(e.v);
     return v;
   };
   auto has = [](const std::vector<double>& v, double x) {
@@ -102,7 +102,7 @@ TEST(GuidanceRegion, AnEmptyAreaProposesNothing) {
   // Squeezed between a slow car ahead at class 2 and a fast one behind at -2 (see area_test).
   const auto area = make_area(0, 0, {{"a", 0, 130.0, 20.0, 5.0}, {"b", 1, 90.0, 30.0, 5.0}}, {2, -2});
   ASSERT_TRUE(area.empty());
-  const agents::GuidanceRegion region(area, road);
+  const planning::SltvBoxRegion region = agents::guidance_region(area, road);
   EXPECT_TRUE(region.candidates(context()).empty());
 }
 

@@ -32,7 +32,7 @@ TEST(LatticeAllocation, WarmCallsDoNotAllocate) {
   SltvBoxParams gp;
   gp.l_band = {4.0, 8.0};
   gp.s_interval = [](double t, double) { return Interval{0.0, 40.0 + 20.0 * t}; };
-  gp.velocity_keeping_sample = true;  // as LGL's GuidanceRegion
+  gp.velocity_keeping_sample = true;  // as LGL's guidance_region
   const SltvBoxRegion guided(gp);
   std::vector<Obstacle> obs;
   std::mt19937_64 rng(1);

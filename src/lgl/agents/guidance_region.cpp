@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace lgl::agents {
 
-namespace {
-planning::SltvBoxParams box_params(const guidance::GuidanceArea& area, const planning::RoadGeometry& road,
-                                   const GuidanceRegionParams& p) {
+planning::SltvBoxRegion guidance_region(const guidance::GuidanceArea& area, const planning::RoadGeometry& road,
+                                        const GuidanceRegionParams& p) {
   planning::SltvBoxParams box;
   // The area's l is the road's y (lane k centre at k * lane_width); the planner's l is y + w/2.
   const double shift = road.lane_center_l(area.lane()) - area.l_center();
@@ -36,18 +36,7 @@ planning::SltvBoxParams box_params(const guidance::GuidanceArea& area, const pla
     if (iv.empty()) return planning::Interval{1.0, 0.0};
     return planning::Interval{iv.lo, iv.hi};
   };
-  return box;
+  return planning::SltvBoxRegion(std::move(box));
 }
-}  // namespace
-
-GuidanceRegion::GuidanceRegion(const guidance::GuidanceArea& area, const planning::RoadGeometry& road,
-                               const GuidanceRegionParams& params)
-    : box_(box_params(area, road, params)) {}
-
-void GuidanceRegion::sample(const planning::PlanningContext& ctx, std::vector<planning::EndStateSample>& out) const {
-  box_.sample(ctx, out);
-}
-
-bool GuidanceRegion::contains(double t, double s, double l, double v) const { return box_.contains(t, s, l, v); }
 
 }  // namespace lgl::agents

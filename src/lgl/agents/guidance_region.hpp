@@ -26,16 +26,10 @@ struct GuidanceRegionParams {
 /// The planner's view of a guidance area: the target lane's L band (converted from the road's
 /// y to the planner's Frenet l = y + lane_width/2), and s-intervals from GuidanceArea::interval
 /// (the area's tau = the manoeuvre duration: the area must have been computed at plan time).
-/// Holds a reference to `area`, which must outlive the region.
-class GuidanceRegion final : public planning::SamplingRegion {
- public:
-  GuidanceRegion(const guidance::GuidanceArea& area, const planning::RoadGeometry& road,
-                 const GuidanceRegionParams& params = {});
-  void sample(const planning::PlanningContext& ctx, std::vector<planning::EndStateSample>& out) const override;
-  [[nodiscard]] bool contains(double t, double s, double l, double v) const override;
-
- private:
-  planning::SltvBoxRegion box_;
-};
+/// The region holds a reference to `area`, which must outlive it. (An S-L-T-V box: the planner's own
+/// SltvBoxRegion with the area's intervals as its callback, so planning stays free of guidance.)
+[[nodiscard]] planning::SltvBoxRegion guidance_region(const guidance::GuidanceArea& area,
+                                                      const planning::RoadGeometry& road,
+                                                      const GuidanceRegionParams& params = {});
 
 }  // namespace lgl::agents

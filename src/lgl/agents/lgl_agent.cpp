@@ -163,7 +163,7 @@ bool LglLatticeAgent::can_hold(const sim::Observation& obs) {
 }
 
 bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Observation& obs) {
-  GuidanceRegion region(area, planner_->road(), params_.region);
+  const planning::SltvBoxRegion region = guidance_region(area, planner_->road(), params_.region);
   planning::PlanRequest request;
   request.ego = planning::motion_state(ego_bicycle(obs), params_.lattice.ego_length);
   if (params_.clamp_initial_state) {
