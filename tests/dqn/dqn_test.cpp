@@ -321,6 +321,52 @@ TEST(DqnTrainer, CheckpointResumeRestoresCountersNetsAndOptimizer) {
   fs::remove(ckpt);
 }
 
+// Review 31: a checkpoint refused after its networks were read (here: another seed) had already replaced the
+// trainer's weights; a caller that caught the error went on with them. Now nothing changes.
+TEST(DqnTrainer, ARefusedCheckpointLeavesTheTrainerAsItWas) {
+  MatchEnv env;
+  TrainOptions o;
+  o.total_timesteps = 400;
+  o.seed = 9;
+  const fs::path ckpt = temp_file("refused.pt");
+  DqnTrainer a(env, small_params(), o);
+  a.learn({}, 150);
+  a.save_checkpoint(ckpt);
+
+  MatchEnv env2;
+  TrainOptions other = o;
+  other.seed = 10;
+  DqnTrainer b(env2, small_params(), other);
+  b.learn({}, 60);
+  const std::vector<float> probe{0, 1, 0, 0, 0};
+  const auto q_before = b.learner().q_values(probe), target_before = b.learner().target_q_values(probe);
+  ASSERT_NE(q_before, a.learner().q_values(probe));
+  try {
+    b.resume(ckpt);
+    ADD_FAILURE() << "a checkpoint of another seed was accepted";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--seed 9"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(b.learner().q_values(probe), q_before);
+  EXPECT_EQ(b.learner().target_q_values(probe), target_before);
+  EXPECT_EQ(b.state().num_timesteps, 60);
+  // and it trains on as if nothing had happened: like a twin that never saw the file
+  MatchEnv env3;
+  DqnTrainer c(env3, small_params(), other);
+  c.learn({}, 60);
+  try {
+    c.resume(ckpt);
+  } catch (const lgl::InputError&) {
+  }
+  c.learn({}, 40);
+  MatchEnv env4;
+  DqnTrainer d(env4, small_params(), other);
+  d.learn({}, 60);
+  d.learn({}, 40);
+  EXPECT_EQ(c.learner().q_values(probe), d.learner().q_values(probe));
+  fs::remove(ckpt);
+}
+
 TEST(DqnTrainer, PeriodicCheckpointsAreWrittenAtomically) {
   MatchEnv env;
   TrainOptions o;

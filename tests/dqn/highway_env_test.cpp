@@ -133,6 +133,17 @@ TEST(LglDqnCli, TrainThenRunPrintsMetricsAndBadInputExitsTwo) {
   EXPECT_NE(out.find("episodes=2 density=0.7 "), std::string::npos) << out;
   EXPECT_EQ(run_cli("run --agent dqn --model " + model + " --episodes 2 --config " + cfg + " --env paper", &out), 2) << out;
   EXPECT_NE(out.find("--env: not with --config"), std::string::npos) << out;
+  // Review 31: a checkpoint trained on a config file is resumed only on that file: another IDM constant, which the
+  // settings above do not name, is another environment.
+  const std::string cfg_model = (dir / "cfg.pt").string();
+  ASSERT_EQ(run_cli("train-dqn --steps 120 --seed 1 --quiet --checkpoint-every 60 --config " + cfg + " --out " + cfg_model, &out), 0)
+      << out;
+  ASSERT_EQ(run_cli("train-dqn --steps 140 --seed 1 --quiet --config " + cfg + " --out " + cfg_model + " --resume " + cfg_model +
+                        ".ckpt", &out), 0) << out;
+  std::ofstream(cfg) << "density: 0.5\nduration: 10\nidm:\n  comfort_acc_max: 2.5  # [m/s^2]\n";
+  EXPECT_EQ(run_cli("train-dqn --steps 160 --seed 1 --quiet --config " + cfg + " --out " + cfg_model + " --resume " + cfg_model +
+                        ".ckpt", &out), 2) << out;
+  EXPECT_NE(out.find("config file fnv1a"), std::string::npos) << out;
   // A refused training leaves no folder behind (it created those of --out and --checkpoint first).
   for (const std::string& flags : std::vector<std::string>{"--steps 0", "--density -1", "--env foo",
                                                            "--resume " + (dir / "missing.ckpt").string()}) {

@@ -10,6 +10,7 @@
 #include "lgl/agents/dqn/rng.hpp"
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
+#include "lgl/util/hash.hpp"
 
 namespace lgl::agents::dqn {
 namespace {
@@ -108,6 +109,7 @@ struct QLearner::Impl {
 
 QLearner::QLearner(std::size_t obs_dim, int n_actions, const DqnParams& p, std::uint64_t init_seed)
     : impl_(std::make_unique<Impl>(obs_dim, n_actions, p, init_seed)) {}
+QLearner::QLearner(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 QLearner::~QLearner() = default;
 QLearner::QLearner(QLearner&&) noexcept = default;
 QLearner& QLearner::operator=(QLearner&&) noexcept = default;
@@ -156,12 +158,11 @@ namespace {
 // does not check the archive's CRCs, so a model with flipped bytes inside a weight loaded and drove (review 30:
 // every episode crashed, exit 0).
 std::int64_t weights_checksum(const torch::nn::Sequential& net) {
-  std::uint64_t h = 1469598103934665603ULL;
+  std::uint64_t h = kFnv1aBasis;
   for (const torch::Tensor& p : net->parameters()) {
     const torch::Tensor c = p.detach().to(torch::kCPU).contiguous();
     const auto* bytes = static_cast<const unsigned char*>(c.data_ptr());
-    const std::size_t n = static_cast<std::size_t>(c.numel()) * c.element_size();
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ bytes[i]) * 1099511628211ULL;
+    h = fnv1a({bytes, static_cast<std::size_t>(c.numel()) * c.element_size()}, h);
   }
   return static_cast<std::int64_t>(h);
 }
@@ -274,6 +275,12 @@ void QLearner::save_checkpoint(const std::filesystem::path& path, const TrainerS
 }
 
 TrainerState QLearner::load_checkpoint(const std::filesystem::path& path) {
+  auto [loaded, state] = read_checkpoint(path);
+  impl_ = std::move(loaded.impl_);
+  return state;
+}
+
+std::pair<QLearner, TrainerState> QLearner::read_checkpoint(const std::filesystem::path& path) const {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path.string() + ": no such checkpoint file");
   try {
     torch::serialize::InputArchive ar;
@@ -288,11 +295,14 @@ TrainerState QLearner::load_checkpoint(const std::filesystem::path& path) {
     ar.read("q_net", net);
     ar.read("target_net", target);
     ar.read("optimizer", opt);
-    impl_->q->load(net);
-    impl_->target->load(target);
-    check_weights(ar, impl_->q, "q_net_checksum", path);
-    check_weights(ar, impl_->target, "target_net_checksum", path);
-    impl_->opt->load(opt);
+    // into a fresh learner, so that a file refused half-way changes nothing (the seed only draws the
+    // initial weights, which the file's replace)
+    auto fresh = std::make_unique<Impl>(impl_->obs_dim, impl_->n_actions, impl_->params, 0);
+    fresh->q->load(net);
+    fresh->target->load(target);
+    check_weights(ar, fresh->q, "q_net_checksum", path);
+    check_weights(ar, fresh->target, "target_net_checksum", path);
+    fresh->opt->load(opt);
     TrainerState s;
     s.num_timesteps = read_int(ar, "num_timesteps");
     s.total_timesteps = read_int(ar, "total_timesteps");
@@ -309,7 +319,7 @@ TrainerState QLearner::load_checkpoint(const std::filesystem::path& path) {
     rr = rr.contiguous();
     const double* d = rr.data_ptr<double>();
     s.recent_rewards.assign(d, d + rr.numel());
-    return s;
+    return {QLearner(std::move(fresh)), std::move(s)};
   } catch (const c10::Error& e) {
     throw InputError(path.string() + ": cannot read DQN checkpoint: " + e.what_without_backtrace());
   }

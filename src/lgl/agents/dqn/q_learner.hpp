@@ -7,6 +7,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lgl/agents/dqn/params.hpp"
@@ -58,11 +59,16 @@ class QLearner {
   /// Networks, optimizer and `state`, written atomically (lgl::write_file_atomically: a temporary
   /// path + ".tmp.<pid>.<tag>", fsync'd, renamed over `path`).
   void save_checkpoint(const std::filesystem::path& path, const TrainerState& state) const;
-  /// Restores networks and optimizer in place and returns the state. Throws lgl::InputError.
+  /// A new learner with this one's dimensions and parameters holding the networks and optimizer of a
+  /// save_checkpoint file, and the file's state; this learner is unchanged. Throws lgl::InputError.
+  std::pair<QLearner, TrainerState> read_checkpoint(const std::filesystem::path& path) const;
+  /// read_checkpoint(), then this learner takes the loaded networks and optimizer: all or nothing (a
+  /// refused file leaves it as it was). Returns the state.
   TrainerState load_checkpoint(const std::filesystem::path& path);
 
  private:
   struct Impl;
+  explicit QLearner(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 

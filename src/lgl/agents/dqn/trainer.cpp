@@ -44,7 +44,8 @@ DqnTrainer::DqnTrainer(Env& env, const DqnParams& p, const TrainOptions& o)
 }
 
 void DqnTrainer::resume(const std::filesystem::path& checkpoint) {
-  TrainerState s = learner_.load_checkpoint(checkpoint);
+  // every check before anything changes: a refused checkpoint leaves the trainer as it was
+  auto [loaded, s] = learner_.read_checkpoint(checkpoint);
   if (s.seed != opts_.seed)
     throw InputError(fmt::format("{}: the checkpoint was trained with --seed {}, not {}", checkpoint.string(), s.seed,
                                  opts_.seed));
@@ -53,8 +54,11 @@ void DqnTrainer::resume(const std::filesystem::path& checkpoint) {
                                  opts_.env));
   s.env = opts_.env;
   std::istringstream is(s.rng_state);
-  is >> rng_;
+  auto rng = rng_;
+  is >> rng;
   if (!is) throw InputError(checkpoint.string() + ": bad generator state");
+  learner_ = std::move(loaded);
+  rng_ = rng;
   s.total_timesteps = opts_.total_timesteps;  // the command line may extend the run
   state_ = s;
   epsilon_ = exploration_rate(state_.num_timesteps, state_.total_timesteps, params_);
