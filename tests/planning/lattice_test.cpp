@@ -365,7 +365,7 @@ TEST(Lattice, AValidatorGetsTheCollisionFreeCandidatesCheapestFirst) {
   request.validator = &all;
   const PlanResult none = planner.plan(request, out);
   EXPECT_EQ(none.status, PlanStatus::kAllRejected);
-  EXPECT_STREQ(none.reason(), "all collision-free candidates rejected by the validator");
+  EXPECT_STREQ(none.reason(), "the validator rejected every collision-free candidate it judged (all, or its budget max_validated)");
   EXPECT_TRUE(out.points.empty());
   EXPECT_GT(none.stats.colliding, 0);
   EXPECT_EQ(none.stats.rejected, none.stats.candidates - none.stats.infeasible - none.stats.colliding);

@@ -19,7 +19,7 @@ const char* to_string(PlanStatus status) {
     case PlanStatus::kNoCandidate: return "no candidate in region";
     case PlanStatus::kAllInfeasible: return "all candidates infeasible (speed/acceleration/curvature/road limits)";
     case PlanStatus::kAllColliding: return "all feasible candidates collide";
-    case PlanStatus::kAllRejected: return "all collision-free candidates rejected by the validator";
+    case PlanStatus::kAllRejected: return "the validator rejected every collision-free candidate it judged (all, or its budget max_validated)";
   }
   return "unknown";
 }

@@ -72,7 +72,7 @@ enum class PlanStatus {
   kNoCandidate,    ///< the region proposed no end state
   kAllInfeasible,  ///< every candidate broke a hard limit (speed, acceleration, curvature, road)
   kAllColliding,   ///< every feasible candidate collides with a predicted obstacle
-  kAllRejected,    ///< every collision-free candidate was rejected by the request's validator
+  kAllRejected,    ///< the validator rejected every collision-free candidate, or max_validated of them
 };
 
 /// A short reason text for a status ("ok", "no candidate in region", ...).
