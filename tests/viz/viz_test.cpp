@@ -4,6 +4,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -212,5 +215,37 @@ TEST(Viz, AFailedFfmpegIsAnIoErrorNamingTheFile) {
     EXPECT_EQ(std::string(e.what()), file.string() + ": cannot write: ffmpeg failed (exit status 1)");
   }
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // bin only: no temporary
+  fs::remove_all(dir);
+}
+
+// Review 23: a terminal's Ctrl-C reached ffmpeg too, which printed "Error writing trailer ..." beside lgl's own
+// "interrupted; nothing written". ffmpeg now runs in a process group of its own, and a writer abandoned without
+// close() (an interrupted run) kills it instead of waiting for it. Here a stand-in ffmpeg reports its pid and
+// process group and would sleep for a minute.
+TEST(Viz, FfmpegRunsInItsOwnProcessGroupAndAnAbandonedWriterStopsIt) {
+  const fs::path dir = temp_dir("ffmpeg_group");
+  fs::create_directories(dir / "bin");
+  const fs::path info = dir / "info";
+  std::ofstream(dir / "bin" / "ffmpeg") << "#!/bin/sh\necho \"$$ $(cut -d' ' -f5 /proc/$$/stat)\" > " << info.string()
+                                        << ".tmp\nmv " << info.string() << ".tmp " << info.string() << "\nexec sleep 60\n";
+  fs::permissions(dir / "bin" / "ffmpeg", fs::perms::owner_all);
+  const lgl::test::PathPrefix on_path(dir / "bin");
+  const fs::path file = dir / "out.gif";
+  const auto start = std::chrono::steady_clock::now();
+  long pid = 0, group = 0;
+  {
+    VideoWriter w(file.string(), 300, 80, 15.0, VideoFormat::kGif);
+    while (!fs::exists(info) && std::chrono::steady_clock::now() - start < std::chrono::seconds(20)) usleep(10000);
+    ASSERT_TRUE(fs::exists(info));
+    std::ifstream(info) >> pid >> group;
+  }  // destroyed without close()
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_GT(pid, 0);
+  EXPECT_EQ(group, pid);  // the leader of its own group
+  EXPECT_NE(group, static_cast<long>(getpgrp()));
+  EXPECT_LT(seconds, 30.0);  // not the stand-in's minute
+  EXPECT_EQ(kill(static_cast<pid_t>(pid), 0), -1);
+  EXPECT_EQ(errno, ESRCH);
+  EXPECT_FALSE(fs::exists(file));
   fs::remove_all(dir);
 }

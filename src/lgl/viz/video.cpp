@@ -1,7 +1,10 @@
 #include "lgl/viz/video.hpp"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/prctl.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -48,6 +51,61 @@ bool write_all(std::FILE* pipe, const void* data, std::size_t n) {
   return ok;
 }
 
+// Closes the pipe with SIGPIPE blocked (the flush of a dead reader's pipe gives EPIPE, not a signal).
+void close_pipe(std::FILE* pipe) {
+  sigset_t block, old;
+  sigemptyset(&block);
+  sigaddset(&block, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &block, &old);
+  std::fclose(pipe);
+  const timespec zero{0, 0};
+  while (sigtimedwait(&block, nullptr, &zero) > 0) {
+  }
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+}
+
+// The exit status of child `pid` (waitpid's), -1 if it cannot be waited for.
+int wait_for(int pid) {
+  int status = 0;
+  while (waitpid(pid, &status, 0) == -1)
+    if (errno != EINTR) return -1;
+  return status;
+}
+
+// Starts `/bin/sh -c command` with a pipe to its standard input, in a process group of its own, so that a
+// terminal's Ctrl-C reaches lgl only: lgl stops at its next safe point and removes the partial file, where
+// ffmpeg, interrupted too, printed its own "Error writing trailer" beside lgl's message (review 23). The child
+// is killed if lgl dies first. Returns the pipe; `pid` receives the child's.
+std::FILE* start_shell(const std::string& command, int& pid) {
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) return nullptr;
+  const pid_t parent = getpid();
+  const pid_t child = fork();
+  if (child == 0) {  // only async-signal-safe calls until exec (lgl has threads)
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);  // lgl died before prctl
+    if (dup2(fds[0], STDIN_FILENO) == -1) _exit(127);
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ::close(fds[0]);
+  if (child == -1) {
+    ::close(fds[1]);
+    return nullptr;
+  }
+  setpgid(child, child);  // as the child does: whichever runs first
+  std::FILE* pipe = fdopen(fds[1], "w");
+  if (!pipe) {
+    ::close(fds[1]);
+    kill(child, SIGKILL);
+    wait_for(child);
+    return nullptr;
+  }
+  pid = child;
+  return pipe;
+}
+
 }  // namespace
 
 bool ffmpeg_available() {
@@ -77,13 +135,19 @@ VideoWriter::VideoWriter(std::string path, int width, int height, double fps, Vi
     cmd += "-vf \"pad=ceil(iw/2)*2:ceil(ih/2)*2\" -c:v libx264 -pix_fmt yuv420p -movflags +faststart -f mp4 ";
   }
   cmd += shell_quote(file_->write_path());
-  pipe_ = popen(cmd.c_str(), "w");
+  // exec, so that killing the shell's pid kills ffmpeg itself
+  pipe_ = start_shell("exec " + cmd, pid_);
   if (!pipe_) throw std::runtime_error("viz::VideoWriter: " + path_ + ": cannot start ffmpeg");
 }
 
 VideoWriter::~VideoWriter() {
-  // Not close(): a writer destroyed without it (e.g. an episode that threw) leaves no partial file.
-  if (pipe_) pclose(pipe_);
+  // Not close(): a writer destroyed without it (e.g. an episode that threw, or an interrupted run) leaves no
+  // partial file, and ffmpeg is stopped, not left to encode the frames it has.
+  if (pipe_) {
+    kill(pid_, SIGKILL);
+    close_pipe(pipe_);
+    wait_for(pid_);
+  }
   file_.reset();
 }
 
@@ -96,7 +160,8 @@ void VideoWriter::add(const Image& frame) {
                                 std::to_string(frame.height) + ", expected " + std::to_string(width_) +
                                 "x" + std::to_string(height_));
   if (!write_all(pipe_, frame.rgb.data(), frame.rgb.size())) {
-    pclose(pipe_);
+    close_pipe(pipe_);
+    wait_for(pid_);
     pipe_ = nullptr;
     file_.reset();  // removes the partial file
     // ffmpeg died writing the file (a full disk) or of a signal: the machine's failure, not an internal one
@@ -116,7 +181,8 @@ void VideoWriter::commit() {
 
 void VideoWriter::finish() {
   if (!pipe_) return;
-  const int status = pclose(pipe_);
+  close_pipe(pipe_);  // ffmpeg sees the end of its input and completes the file
+  const int status = wait_for(pid_);
   pipe_ = nullptr;
   if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     file_.reset();  // removes the partial file

@@ -50,7 +50,8 @@ class VideoWriter {
   int width_;
   int height_;
   int frames_ = 0;
-  std::FILE* pipe_ = nullptr;
+  std::FILE* pipe_ = nullptr;  // ffmpeg's standard input
+  int pid_ = -1;               // ffmpeg's shell (the leader of its own process group)
 };
 
 /// Format from the file extension (.gif or .mp4); throws std::invalid_argument otherwise.
