@@ -13,6 +13,7 @@
 #include "lgl/agents/dqn/highway_env.hpp"
 #include "lgl/agents/episode.hpp"
 #include "lgl/agents/dqn/rng.hpp"
+#include "lgl/agents/dqn/trainer.hpp"
 #include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
 
@@ -59,6 +60,35 @@ TEST(HighwayDqnEnv, SameSeedSameObservations) {
     b.step(t % 5, ob);
     EXPECT_EQ(oa, ob);
   }
+}
+
+// Review 30 (T4): the same seed trains the same network on the highway environment too (DqnTrainer's own
+// same-seed test uses a toy environment): traffic, exploration, replay sampling and initial weights all come
+// from the seed.
+TEST(DqnTrainer, SameSeedSameNetworkOnTheHighway) {
+  lgl::sim::SimConfig c;
+  c.duration = 8.0;  // several episodes within the run
+  auto train = [&](std::uint64_t seed) {
+    HighwayDqnEnv env(c);
+    DqnParams p;
+    p.net_arch = {32, 32};
+    p.learning_starts = 20;
+    p.buffer_size = 500;
+    p.target_update_interval = 7;
+    TrainOptions o;
+    o.total_timesteps = 120;
+    o.seed = seed;
+    DqnTrainer t(env, p, o);
+    t.learn();
+    EXPECT_GT(t.state().episodes, 2);
+    EXPECT_GT(t.state().n_updates, 50);
+    std::vector<float> obs(env.observation_size());
+    env.reset(99, obs);
+    return t.learner().q_values(obs);
+  };
+  const std::vector<float> a = train(3);
+  EXPECT_EQ(a, train(3));  // bit for bit
+  EXPECT_NE(a, train(4));
 }
 
 // The DqnAgent (lgl::agents::Agent, for the shared episode runner) drives exactly like the training
