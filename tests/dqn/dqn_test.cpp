@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "lgl/agents/dqn/params.hpp"
+#include "small_params.hpp"
 #include "lgl/agents/dqn/q_learner.hpp"
 #include "lgl/agents/dqn/replay_buffer.hpp"
 #include "lgl/agents/dqn/trainer.hpp"
@@ -68,14 +69,7 @@ ReplayBatch fixed_batch(std::size_t n, std::size_t dim) {
   return b;
 }
 
-DqnParams small_params() {
-  DqnParams p;
-  p.net_arch = {32, 32};
-  p.learning_starts = 20;
-  p.buffer_size = 500;
-  p.target_update_interval = 7;
-  return p;
-}
+using test::small_params;
 
 fs::path temp_file(const char* name) { return fs::temp_directory_path() / (std::string("lgl_dqn_test_") + name); }
 

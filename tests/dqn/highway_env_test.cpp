@@ -16,6 +16,7 @@
 #include "lgl/agents/dqn/trainer.hpp"
 #include "lgl/util/command.hpp"
 #include "lgl/util/error.hpp"
+#include "small_params.hpp"
 
 using namespace lgl::agents::dqn;
 
@@ -70,11 +71,7 @@ TEST(DqnTrainer, SameSeedSameNetworkOnTheHighway) {
   c.duration = 8.0;  // several episodes within the run
   auto train = [&](std::uint64_t seed) {
     HighwayDqnEnv env(c);
-    DqnParams p;
-    p.net_arch = {32, 32};
-    p.learning_starts = 20;
-    p.buffer_size = 500;
-    p.target_update_interval = 7;
+    const DqnParams p = test::small_params();
     TrainOptions o;
     o.total_timesteps = 120;
     o.seed = seed;
