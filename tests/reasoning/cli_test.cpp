@@ -88,7 +88,7 @@ TEST(ReasonCli, BadInputNamesTheField) {
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "prediction": {"zz": ["keep"]}})", "prediction.zz"},
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "horizons": 3})", "horizons: unknown key"},
       {"{not json", "bad JSON"},
-      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 1e999, "length": 5}]})", "bad_8.json: bad JSON"},
+      {R"({"lanes": 2, "cars": [{"id": "ego", "lane": 0, "s": 0, "v": 1e999, "length": 5}]})", "bad_8.json: bad JSON at cars[0].v: "},  // names where (review 32)
       // a repeated key would silently replace the first (nlohmann keeps the last)
       {R"({"lanes": 2, "snapshot": {"lanes": {"ego": 0}, "dist": []}, "horizon": 3, "horizon": 30})", "bad_9.json: horizon: duplicate key"},
       // numbers that overflow inside: a budget past the clock's range, utilities past double or int

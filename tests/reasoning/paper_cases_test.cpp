@@ -484,3 +484,84 @@ TEST(ReasoningInput, ParametersAndUtilitiesOutsideTheirRangeAreInputErrors) {
   for (int i = 0; i < 1001; ++i) p.preferences.push_back(lgl::htsl::parse_preferences("1000000 : true", "t").at(0));
   EXPECT_NE(error_of(ok).find("preferences: the utilities' magnitudes add up to 1001000000"), std::string::npos);
 }
+
+// Review 32 (D1): each car variable multiplies a rule's instances by the number of cars, and the time budget does
+// not cover grounding: 4 car variables under one quantifier over 33 cars took 86 s and 2.75 GB. Such a formula is
+// refused, naming it, before anything is grounded; the largest snapshot (33 cars on 16 lanes) with the paper's
+// five preferences and the default goal is not.
+TEST(ReasoningInput, AFormulaTooLargeToGroundIsRefusedButThePapersAreNot) {
+  std::vector<lgl::htsl::Car> cars{{"ego", 0, 0.0, 25.0, 5.0}};
+  for (int i = 1; i < 33; ++i) cars.push_back({fmt::format("c{}", i), i % 16, 12.0 * i - 200.0, 25.0, 5.0});
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = lgl::htsl::make_snapshot(cars, 16, lgl::htsl::RssParams{});
+  for (int k = 1; k <= 5; ++k)
+    for (auto& pref : testutil::paper_preference(k)) p.preferences.push_back(pref);
+  lgl::reasoning::Reasoner r;
+  EXPECT_NO_THROW((void)r.program_text(p));
+  p.preferences = lgl::htsl::parse_preferences(
+      "1 : exists v0, v1, v2, v3: on(v0, 0) & on(v1, 0) & on(v2, 0) & on(v3, 0) & (v0 != v1 | v1 != v2 | v2 != v3)",
+      "blow.pref");
+  for (bool solve : {false, true}) {
+    try {
+      if (solve) (void)r.solve(p);
+      else (void)r.program_text(p);
+      ADD_FAILURE() << "a formula of 33^4 instances per step was accepted";
+    } catch (const lgl::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("blow.pref:1: too large to ground"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Review 32 (D2): with preferences the goal search comes first; when it proved that no scenario reaches the goal
+// and the budget then cut the one-step search, the answer was "timeout" with goal-free one-step successors that
+// looked like goal-reaching candidates of length 1. `goal_free` now says which they are. The budgets sweep over
+// the time the two solves take (where the cut falls depends on the machine), and every answer must say the truth:
+// nothing here reaches the goal (`F false`).
+TEST(PaperCases, GoalFreeCandidatesAreMarkedAsSuchEvenWhenTheBudgetCutsThem) {
+  std::vector<lgl::htsl::Car> cars{{"ego", 1, 0.0, 25.0, 5.0}};
+  for (int i = 0; i < 8; ++i) cars.push_back({fmt::format("c{}", i), i % 4, -25.0 + 13.0 * i, 22.0 + i, 5.0});
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = lgl::htsl::make_snapshot(cars, 4, lgl::htsl::RssParams{});
+  ASSERT_EQ(p.snapshot.cars.size(), 9u);
+  p.goal = lgl::htsl::parse_formula("F false");
+  for (int k = 1; k <= 5; ++k)
+    for (auto& pref : testutil::paper_preference(k)) p.preferences.push_back(pref);
+  lgl::reasoning::ReasoningParams params;
+  params.time_budget = 0.0;
+  lgl::reasoning::Reasoner full_reasoner(params);
+  const auto full = full_reasoner.solve(p);
+  ASSERT_EQ(full.status, ReasoningStatus::kFallback);
+  EXPECT_TRUE(full.goal_free);
+  ASSERT_GT(full.candidates.size(), 1u);
+  int goal_free_timeouts = 0;
+  for (int i = 1; i <= 40; ++i) {
+    params.time_budget = 2e-4 * i;  // 0.2 .. 8 ms
+    lgl::reasoning::Reasoner r(params);  // fresh: no cached answer
+    r.prepare(p);
+    const auto res = r.solve(p);
+    ASSERT_TRUE(res.status == ReasoningStatus::kTimeout || res.status == ReasoningStatus::kFallback) << i;
+    if (!res.candidates.empty()) EXPECT_TRUE(res.goal_free) << "budget " << params.time_budget << " s";
+    for (const auto& c : res.candidates) EXPECT_EQ(c.length, 1);
+    if (res.status == ReasoningStatus::kFallback) EXPECT_EQ(res.candidates.size(), full.candidates.size());
+    goal_free_timeouts += res.status == ReasoningStatus::kTimeout && res.goal_free;
+  }
+  RecordProperty("goal_free_timeouts", goal_free_timeouts);
+  // and a goal-reaching answer is not goal-free
+  p.goal = nullptr;
+  params.time_budget = 0.0;
+  EXPECT_FALSE(lgl::reasoning::Reasoner(params).solve(p).goal_free);
+}
+
+// Review 32 (N3): w1 = 0 and w2 * U_pref = -0.0 gave a utility of -0.0, written "-0.0" in the JSON answer.
+TEST(PaperCases, AZeroUtilityIsPositiveZero) {
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = snapshot(3, {{"ego", 1}, {"f", 1}}, {{0, 1, -2}});
+  for (const auto& [w1, w2] : {std::pair{0.0, -1.0}, std::pair{0.0, 0.0}}) {
+    const auto res = lgl::reasoning::Reasoner({6, 0.0, w1, w2, 0.0}).solve(p);
+    ASSERT_FALSE(res.candidates.empty());
+    for (const auto& c : res.candidates) {
+      EXPECT_EQ(c.utility, 0.0);
+      EXPECT_FALSE(std::signbit(c.utility)) << w1 << " " << w2;
+    }
+  }
+}

@@ -60,6 +60,8 @@ TEST(ParseJson, EqualKeysInDifferentObjectsAreNoRepeat) {
 TEST(ParseJson, SyntaxErrorsNameTheSource) {
   EXPECT_EQ(json_error(R"({"a": 1,})").rfind("in.json: bad JSON: ", 0), 0u);
   EXPECT_EQ(json_error("1e999").rfind("in.json: bad JSON: ", 0), 0u);  // too large for a double
+  // ... and where it is (review 32: nlohmann's message names no place)
+  EXPECT_EQ(json_error(R"({"a": {"b": [[1], [2, 1e999]]}})").rfind("in.json: bad JSON at a.b[1][1]: ", 0), 0u);
   EXPECT_NE(json_error("").find("in.json: bad JSON"), std::string::npos);
 }
 

@@ -254,11 +254,20 @@ class Compiler {
  public:
   Compiler(const htsl::Scenario& sc, std::string where) : sc_(sc), where_(std::move(where)) {}
 
-  // Compiles a closed formula; returns its node.
+  // Compiles a closed formula; returns its node. Refuses a formula whose rules would ground to more than
+  // kMaxFormulaRulesPerStep instances per step: each rule has an instance per combination of its variables,
+  // so k car variables under one quantifier, joined by a disjunction, make cars^k (review 32: 5 of them over
+  // 13 cars took 46 s and 1.2 GB to ground, and the time budget does not cover grounding).
   Node compile_closed(const Formula& f) {
     std::map<std::string, Var> env;
+    const double before = rule_instances_;
     Node n = compile(f, env);
     if (!n.free.empty()) throw InputError(fmt::format("{}: formula has free variables", where_));
+    if (const double per_step = rule_instances_ - before; per_step > kMaxFormulaRulesPerStep)
+      throw InputError(fmt::format(
+          "{}: too large to ground: its rules have about {:.3g} instances per step ({} cars, {} lanes), more than "
+          "{:.0f}; use fewer variables under one quantifier (each car variable multiplies them by the number of cars)",
+          where_, per_step, sc_.cars.size(), sc_.num_lanes, kMaxFormulaRulesPerStep));
     return n;
   }
   void set_where(std::string where) { where_ = std::move(where); }
@@ -355,7 +364,16 @@ class Compiler {
     return out;
   }
 
+  // The combinations of `vars` over their domains: the instances of a rule over them.
+  double combinations(const std::vector<Var>& vars) const {
+    double n = 1.0;
+    for (const Var& v : vars)
+      n *= v.sort == Sort::kCar ? static_cast<double>(sc_.cars.size()) : v.sort == Sort::kLane ? sc_.num_lanes : 5.0;
+    return n;
+  }
+
   void line(const std::string& head, std::vector<std::string> body, const std::vector<Var>& dom_vars) {
+    rule_instances_ += combinations(dom_vars);
     for (auto& d : domains(dom_vars)) body.push_back(std::move(d));
     std::string rule = head;
     if (!body.empty()) rule += (head.empty() ? ":- " : " :- ") + fmt::format("{}", fmt::join(body, ", "));
@@ -515,6 +533,7 @@ class Compiler {
       std::vector<std::string> body{"query(T)"};
       for (auto& l : lits_at(phi, "T")) body.push_back(std::move(l));
       for (auto& d : domains(phi.free)) body.push_back(std::move(d));
+      rule_instances_ += combinations(phi.free);
       last_rules += fmt::format("{} :- {}.\n", atom, fmt::join(body, ", "));
       return inline_node(phi.free, {atom}, "not " + atom);
     }
@@ -569,6 +588,7 @@ class Compiler {
 
   const htsl::Scenario& sc_;
   std::string where_;
+  double rule_instances_ = 0.0;  // of the rules written so far, per step
   int counter_ = 0;
   int var_counter_ = 0;
 };
@@ -576,7 +596,10 @@ class Compiler {
 }  // namespace
 
 std::string AspProgram::full_text() const {
-  return "#program base.\n" + legend + base + "\n% ---- this call's snapshot S0 (assigned to the externals)\n" + snapshot +
+  return "#program base.\n" + legend + base + "\n% ---- this call's snapshot S0 (assigned to the externals)\n" +
+         "% Also set per solve call, not shown as facts: goal_on true for the goal search (false for the goal-free\n"
+         "% one-step successors), shortest_best true iff w1 >= 0. To solve this text as the goal search with w1 >= 0,\n"
+         "% add the facts `goal_on.` and `shortest_best.`\n" + snapshot +
          "\n#program state(t).  % t = 0..H\n" + state + "\n#program step(t).  % t = 1..H\n" + step +
          "\n#program check.\n" + check;
 }

@@ -250,6 +250,7 @@ json ego_view(const htsl::Scenario& sc, const htsl::LogicalState& s) {
 json result_to_json(const ReasoningResult& r) {
   json out;
   out["status"] = to_string(r.status);
+  out["goal_free"] = r.goal_free;
   json cands = json::array();
   for (const Candidate& c : r.candidates) {
     json jc;

@@ -447,8 +447,8 @@ struct Collector {
     return out;
   }
 
-  double utility(int length, int u_pref) const {
-    return params->w1 * -static_cast<double>(length) + params->w2 * static_cast<double>(u_pref);
+  double utility(int length, int u_pref) const {  // + 0.0: w1 = 0 and w2 * u_pref = -0.0 wrote "-0.0" (review 32)
+    return params->w1 * -static_cast<double>(length) + params->w2 * static_cast<double>(u_pref) + 0.0;
   }
   // U(length, u_pref) - U(c's witness), exactly 0 on a tie (utility_difference).
   double gain_over(int length, int u_pref, const Candidate& c) const {
@@ -752,6 +752,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
       // No scenario reaches the goal within H: the goal-free safe one-step successors.
       if (!sh.one_step) solve_one_step();
       res.candidates = one_step.take_in_key_order();
+      res.goal_free = true;
       if (!one_step_done) res.status = ReasoningStatus::kTimeout;
       else res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
     }

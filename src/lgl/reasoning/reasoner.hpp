@@ -91,6 +91,10 @@ struct ReasoningStats {
 struct ReasoningResult {
   ReasoningStatus status = ReasoningStatus::kUnsat;
   std::vector<Candidate> candidates;
+  /// The candidates are goal-free safe one-step successors, not goal-reaching ones: status kFallback, or a
+  /// kTimeout that came after the goal search had proven that no scenario reaches the goal within H (then the
+  /// list may be incomplete; review 32: such a timeout looked like goal-reaching candidates of length 1).
+  bool goal_free = false;
   /// Index of the candidate with the highest utility (ties: shorter witness, more progress, then earlier in `candidates`);
   /// -1 if there is none. The evaluation layer may re-rank with consistency.
   int selected = -1;
@@ -151,6 +155,11 @@ inline constexpr long long kMaxUtilityMagnitude = 1'000'000'000;
 /// atom per sum and length, so 12 preferences of utilities 1, 2, 4, .., 2048 took 50 s to ground (and the
 /// time budget does not cover grounding). Pf1..Pf5 give 6.
 inline constexpr std::size_t kMaxPreferenceLevels = 1000;
+
+/// Most rule instances per step that one formula (the goal or a preference) may ground to (the product of its
+/// rules' variable domains, summed over its rules): 33 cars give Pf5 ~5,000, and 5 car variables over 13 cars
+/// under one quantifier ~400,000, which took 46 s and 1.2 GB to ground (the time budget does not cover it).
+inline constexpr double kMaxFormulaRulesPerStep = 50'000;
 
 /// Throws lgl::InputError if the preferences' |u| add up to more than kMaxUtilityMagnitude or their
 /// utilities have more than kMaxPreferenceLevels distinct subset sums.

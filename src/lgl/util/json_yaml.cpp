@@ -35,6 +35,16 @@ std::string path_of(const std::vector<Frame>& frames, const std::string& key) {
   return out + key;
 }
 
+// The path of the value being read (empty at the top level).
+std::string current_path(const std::vector<Frame>& frames) {
+  if (frames.empty()) return {};
+  const Frame& f = frames.back();
+  if (!f.array) return path_of(frames, f.key);
+  std::string base = path_of(frames, "");
+  if (!base.empty() && base.back() == '.') base.pop_back();
+  return base + fmt::format("[{}]", f.index);
+}
+
 // `seen`: where the collections already checked start in the text (two collections never start at the same
 // place, and an alias is the node it names, with its mark). Without it a self-referencing alias (`a: &x [*x]`)
 // would recurse forever and nested aliases would be walked once per reference.
@@ -97,7 +107,11 @@ nlohmann::json parse_json(std::string_view text, const std::string& source) {
   };
   try {
     return nlohmann::json::parse(text, track);
-  } catch (const nlohmann::json::exception& e) {  // syntax, or e.g. a number too large for a double
+  } catch (const nlohmann::json::out_of_range& e) {  // a number too large for a double: the value being read
+    // nlohmann's "number overflow parsing '1e400'" names no place (review 32); a syntax error's line and column do
+    const std::string at = current_path(frames);
+    throw InputError(fmt::format("{}: bad JSON{}: {}", source, at.empty() ? "" : " at " + at, e.what()));
+  } catch (const nlohmann::json::exception& e) {  // syntax
     throw InputError(fmt::format("{}: bad JSON: {}", source, e.what()));
   }
 }
