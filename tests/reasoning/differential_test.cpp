@@ -8,6 +8,7 @@
 #include "lgl/htsl/evaluator.hpp"
 #include "lgl/htsl/parser.hpp"
 #include "lgl/reasoning/reasoner.hpp"
+#include "lgl/util/error.hpp"
 #include "oracle.hpp"
 #include "oracle_check.hpp"
 #include "test_util.hpp"
@@ -154,6 +155,84 @@ TEST_P(DifferentialOperators, MatchesOracle) {
 }
 
 INSTANTIATE_TEST_SUITE_P(XUOccursG, DifferentialOperators, ::testing::Range(0, 6));
+
+// Review 32 (T1, T2): goals other than the default, among them goals true at S0, unreachable ones and
+// non-monotone ones (the "not before the last step" rule matters), on roads of 1 to 4 lanes, with and without a
+// preference. 7 goals x 24 instances.
+const char* const kOtherGoals[] = {
+    "on(ego, leftmost)",
+    "on(ego, rightmost) & (forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 1))",
+    "true",
+    "false",
+    "exists c: c != ego & dist(c, ego, -2)",
+    "!(exists c: c != ego & on(c, leftmost) & dist(c, ego, 0))",
+    "(forall c: c != ego -> (exists d: dist(c, ego, d) & d <= 0)) <-> on(ego, leftmost)",
+};
+
+class DifferentialGoals : public ::testing::TestWithParam<int> {};
+
+TEST_P(DifferentialGoals, MatchesOracle) {
+  const int k = GetParam();
+  std::size_t total = 0;
+  int one_lane = 0;
+  for (int i = 0; i < 24 && !HasFailure(); ++i) {
+    const std::uint64_t seed = 7000003ULL * (k + 1) + static_cast<std::uint64_t>(i);
+    std::mt19937_64 rng(seed);
+    const Config cfg{i % 3 == 1 ? 3 : i % 3 == 2 ? 5 : 0, i % 2 == 0 ? 1.0 : 3.0};
+    oracle::Problem p;
+    p.s0 = testutil::random_snapshot(rng, 4, /*min_lanes=*/1);
+    one_lane += p.s0.num_lanes == 1;
+    p.goal_phi = lgl::htsl::parse_formula(kOtherGoals[k], "goal");
+    if (cfg.pref > 0) p.prefs = testutil::paper_preference(cfg.pref);
+    p.horizon = std::uniform_int_distribution<int>(1, 6)(rng);
+    total += check_instance(seed, cfg, p);
+  }
+  EXPECT_GT(one_lane, 0);  // the case under test occurs
+  EXPECT_GT(total, 0u);    // for "false" the fallbacks' candidates
+}
+
+INSTANTIATE_TEST_SUITE_P(OtherGoalsOneToFourLanes, DifferentialGoals, ::testing::Range(0, 7));
+
+// Review 32 (T3): logical snapshots the car selection never makes (the JSON `snapshot` input allows them):
+// several cars on one lane on one side of the ego, and other cars overlapping (D = 0) on one lane, with
+// predictions on some. Cars are placed close together without select_cars. 60 instances.
+TEST(DifferentialUnselectedSnapshots, MatchesOracle) {
+  std::size_t total = 0;
+  int stacked = 0, checked = 0;
+  for (int i = 0; i < 60 && !HasFailure(); ++i) {
+    const std::uint64_t seed = 8000009ULL + static_cast<std::uint64_t>(i);
+    std::mt19937_64 rng(seed);
+    const int lanes = std::uniform_int_distribution<int>(1, 3)(rng);
+    std::uniform_int_distribution<int> lane_d(0, lanes - 1);
+    std::vector<lgl::htsl::Car> cars{{"ego", lane_d(rng), 0.0, 25.0, 5.0}};
+    const int others = std::uniform_int_distribution<int>(1, 4)(rng);
+    for (int k = 0; k < others; ++k)
+      cars.push_back({fmt::format("o{}", k), lane_d(rng), std::uniform_real_distribution<double>(-30.0, 40.0)(rng),
+                      std::uniform_real_distribution<double>(18.0, 32.0)(rng), 5.0});
+    oracle::Problem p;
+    p.s0 = lgl::htsl::make_snapshot(cars, lanes, lgl::htsl::RssParams{});
+    for (std::size_t a = 1; a < cars.size(); ++a)
+      for (std::size_t b = a + 1; b < cars.size(); ++b)
+        stacked += p.s0.states[0].lane[a] == p.s0.states[0].lane[b] &&
+                   (p.s0.states[0].d(a, b) == 0 || (p.s0.states[0].d(a, 0) > 0) == (p.s0.states[0].d(b, 0) > 0));
+    p.goal_phi = testutil::default_phi();
+    const Config cfg{i % 2 == 0 ? 0 : 5, 1.0};
+    if (cfg.pref > 0) p.prefs = testutil::paper_preference(cfg.pref);
+    p.horizon = std::uniform_int_distribution<int>(1, 6)(rng);
+    if (i % 3 == 0) p.pred[p.s0.cars[1]] = {Action::kDecDist, Action::kKeep, Action::kCutRight};
+    lgl::reasoning::ReasoningProblem rp = testutil::to_problem(p);
+    try {
+      lgl::reasoning::validate(rp);
+    } catch (const lgl::InputError&) {
+      continue;  // e.g. a predicted cut off the road, or an order the sign rule refuses
+    }
+    total += check_instance(seed, cfg, p);
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_GT(stacked, 10);  // the case under test occurs
+  EXPECT_GT(total, 0u);
+}
 
 // Without preferences and predictions the reasoner skips scenarios that repeat a snapshot (a keep after
 // step 0, a cut undone at once) as long as shorter is better (w1 >= 0). With w1 < 0 longer scenarios are
