@@ -153,8 +153,9 @@ void run(const RunOptions& opt) {
   const auto stop_if_interrupted = [] {
     if (InterruptScope::requested()) throw Interrupted("interrupted; nothing written");
   };
-  // A failure while a signal is pending came most likely from that signal (Ctrl-C reaches ffmpeg, in this
-  // process group, too, which then stops taking frames or finishing the GIF): the interruption, not an error.
+  // A failure while a signal is pending came most likely from that signal (e.g. a SIGTERM or SIGINT sent to
+  // ffmpeg's process group too, which then stops taking frames or finishing the GIF): the interruption, not an
+  // error. A terminal's Ctrl-C reaches lgl only (ffmpeg has a process group of its own).
   const auto interrupted_or_rethrow = [&] {
     stop_if_interrupted();
     throw;
@@ -189,7 +190,7 @@ void run(const RunOptions& opt) {
       interrupted_or_rethrow();
     }
   }
-  // The last check before the renames: a signal during the writes (SIGTERM to lgl alone leaves ffmpeg to finish)
+  // The last check before the renames: a signal during the writes (ffmpeg, in its own process group, finishes)
   // must not end in a complete set of files and exit 0.
   stop_if_interrupted();
   // All complete: only renames are left.

@@ -486,30 +486,53 @@ TEST(ReasoningInput, ParametersAndUtilitiesOutsideTheirRangeAreInputErrors) {
 }
 
 // Review 32 (D1): each car variable multiplies a rule's instances by the number of cars, and the time budget does
-// not cover grounding: 4 car variables under one quantifier over 33 cars took 86 s and 2.75 GB. Such a formula is
-// refused, naming it, before anything is grounded; the largest snapshot (33 cars on 16 lanes) with the paper's
-// five preferences and the default goal is not.
-TEST(ReasoningInput, AFormulaTooLargeToGroundIsRefusedButThePapersAreNot) {
+// not cover grounding: 4 car variables under one quantifier over 33 cars took 86 s and 2.75 GB. Review 33: the cap
+// counts every formula and every step (15 formulas each under a per-formula cap took 42 s at H = 64). Such a
+// problem is refused, naming the largest formula, before anything is grounded; the largest snapshot (33 cars on
+// 16 lanes) with the paper's five preferences and the default goal is not.
+lgl::htsl::Scenario spread_snapshot(int cars_count, int lanes) {
   std::vector<lgl::htsl::Car> cars{{"ego", 0, 0.0, 25.0, 5.0}};
-  for (int i = 1; i < 33; ++i) cars.push_back({fmt::format("c{}", i), i % 16, 12.0 * i - 200.0, 25.0, 5.0});
+  for (int i = 1; i < cars_count; ++i) cars.push_back({fmt::format("c{}", i), i % lanes, 12.0 * i - 200.0, 25.0, 5.0});
+  return lgl::htsl::make_snapshot(cars, lanes, lgl::htsl::RssParams{});
+}
+
+TEST(ReasoningInput, AProblemTooLargeToGroundIsRefusedButThePapersIsNot) {
   lgl::reasoning::ReasoningProblem p;
-  p.snapshot = lgl::htsl::make_snapshot(cars, 16, lgl::htsl::RssParams{});
+  p.snapshot = spread_snapshot(33, 16);
   for (int k = 1; k <= 5; ++k)
     for (auto& pref : testutil::paper_preference(k)) p.preferences.push_back(pref);
-  lgl::reasoning::Reasoner r;
-  EXPECT_NO_THROW((void)r.program_text(p));
+  const auto goal = lgl::reasoning::overtake_all_goal();
+  const double papers = lgl::reasoning::compile_program(p, *goal, 12).rule_instances;
+  EXPECT_GT(papers, 1e5);
+  EXPECT_LT(papers, lgl::reasoning::kMaxRuleInstances / 3);
+  // The estimate counts every step: H + 1 of them.
+  EXPECT_DOUBLE_EQ(lgl::reasoning::compile_program(p, *goal, 25).rule_instances, papers * 26 / 13);
+
+  // 4 car variables: the estimate grows with cars^4 (doubling the cars gives about 16 times as much).
   p.preferences = lgl::htsl::parse_preferences(
       "1 : exists v0, v1, v2, v3: on(v0, 0) & on(v1, 0) & on(v2, 0) & on(v3, 0) & (v0 != v1 | v1 != v2 | v2 != v3)",
       "blow.pref");
-  for (bool solve : {false, true}) {
-    try {
-      if (solve) (void)r.solve(p);
-      else (void)r.program_text(p);
-      ADD_FAILURE() << "a formula of 33^4 instances per step was accepted";
-    } catch (const lgl::InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("blow.pref:1: too large to ground"), std::string::npos) << e.what();
-    }
+  p.snapshot = spread_snapshot(10, 4);
+  const double ten = lgl::reasoning::compile_program(p, *goal, 1).rule_instances;
+  p.snapshot = spread_snapshot(20, 4);
+  const double twenty = lgl::reasoning::compile_program(p, *goal, 1).rule_instances;
+  EXPECT_GT(twenty / ten, 14.0);
+  EXPECT_LT(twenty / ten, 16.5);
+  // The cap: the longest horizon under it is accepted, one step more is refused, naming the formula.
+  const int longest = static_cast<int>(lgl::reasoning::kMaxRuleInstances / (twenty / 2)) - 1;
+  ASSERT_GE(longest, 1);
+  ASSERT_LT(longest, lgl::reasoning::kMaxHorizon);
+  EXPECT_NO_THROW((void)lgl::reasoning::compile_program(p, *goal, longest));
+  try {
+    (void)lgl::reasoning::compile_program(p, *goal, longest + 1);
+    ADD_FAILURE() << "over the cap";
+  } catch (const lgl::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("blow.pref:1: too large to ground"), std::string::npos) << e.what();
   }
+  // and a Reasoner refuses it before grounding, as `lgl reason` does
+  p.snapshot = spread_snapshot(33, 16);
+  lgl::reasoning::Reasoner r;
+  EXPECT_THROW((void)r.solve(p), lgl::InputError);
 }
 
 // Review 32 (D2): with preferences the goal search comes first; when it proved that no scenario reaches the goal
@@ -533,9 +556,13 @@ TEST(PaperCases, GoalFreeCandidatesAreMarkedAsSuchEvenWhenTheBudgetCutsThem) {
   ASSERT_EQ(full.status, ReasoningStatus::kFallback);
   EXPECT_TRUE(full.goal_free);
   ASSERT_GT(full.candidates.size(), 1u);
+  // Budgets inside the window where the cut falls: after the goal search (which ends at once: `false` never
+  // holds), within the one-step search. The window comes from the full answer's own timings, so that a faster or
+  // slower machine lands in it too (review 33: fixed budgets might never hit it).
+  const double goal_s = full.stats.goal_solve_ms / 1000.0, one_step_s = full.stats.one_step_ms / 1000.0;
   int goal_free_timeouts = 0;
-  for (int i = 1; i <= 40; ++i) {
-    params.time_budget = 2e-4 * i;  // 0.2 .. 8 ms
+  for (int i = 0; i < 120 && goal_free_timeouts < 3; ++i) {
+    params.time_budget = goal_s + one_step_s * (0.05 + 0.9 * ((i * 7) % 20) / 19.0);
     lgl::reasoning::Reasoner r(params);  // fresh: no cached answer
     r.prepare(p);
     const auto res = r.solve(p);
@@ -543,9 +570,10 @@ TEST(PaperCases, GoalFreeCandidatesAreMarkedAsSuchEvenWhenTheBudgetCutsThem) {
     if (!res.candidates.empty()) EXPECT_TRUE(res.goal_free) << "budget " << params.time_budget << " s";
     for (const auto& c : res.candidates) EXPECT_EQ(c.length, 1);
     if (res.status == ReasoningStatus::kFallback) EXPECT_EQ(res.candidates.size(), full.candidates.size());
-    goal_free_timeouts += res.status == ReasoningStatus::kTimeout && res.goal_free;
+    goal_free_timeouts += res.status == ReasoningStatus::kTimeout && res.goal_free && !res.candidates.empty();
   }
   RecordProperty("goal_free_timeouts", goal_free_timeouts);
+  EXPECT_GE(goal_free_timeouts, 1);  // the case under test occurred
   // and a goal-reaching answer is not goal-free
   p.goal = nullptr;
   params.time_budget = 0.0;

@@ -254,22 +254,19 @@ class Compiler {
  public:
   Compiler(const htsl::Scenario& sc, std::string where) : sc_(sc), where_(std::move(where)) {}
 
-  // Compiles a closed formula; returns its node. Refuses a formula whose rules would ground to more than
-  // kMaxFormulaRulesPerStep instances per step: each rule has an instance per combination of its variables,
-  // so k car variables under one quantifier, joined by a disjunction, make cars^k (review 32: 5 of them over
-  // 13 cars took 46 s and 1.2 GB to ground, and the time budget does not cover grounding).
+  // Compiles a closed formula; returns its node. Records its rules' instances per step (per_formula).
   Node compile_closed(const Formula& f) {
     std::map<std::string, Var> env;
     const double before = rule_instances_;
     Node n = compile(f, env);
     if (!n.free.empty()) throw InputError(fmt::format("{}: formula has free variables", where_));
-    if (const double per_step = rule_instances_ - before; per_step > kMaxFormulaRulesPerStep)
-      throw InputError(fmt::format(
-          "{}: too large to ground: its rules have about {:.3g} instances per step ({} cars, {} lanes), more than "
-          "{:.0f}; use fewer variables under one quantifier (each car variable multiplies them by the number of cars)",
-          where_, per_step, sc_.cars.size(), sc_.num_lanes, kMaxFormulaRulesPerStep));
+    per_formula.emplace_back(where_, rule_instances_ - before);
     return n;
   }
+  // The formulas compiled so far, with the instances per step of their rules (an upper bound on what the
+  // grounder instantiates: the product of each rule's variable domains, summed over the rules).
+  std::vector<std::pair<std::string, double>> per_formula;
+  double rule_instances() const { return rule_instances_; }
   void set_where(std::string where) { where_ = std::move(where); }
 
   // The node as one atom (defining it by a rule if it is inline).
@@ -700,6 +697,21 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     p.check += body.empty() ? fmt::format("psat({}).\n", k) : fmt::format("psat({}) :- {}.\n", k, fmt::join(body, ", "));
     p.check += fmt::format("putil({},{}).\n", k, pref.utility);
     p.pref_utility.push_back(pref.utility);
+  }
+  // Each rule has an instance per combination of its variables, so k car variables under one quantifier, joined
+  // by a disjunction, make cars^k, and the time budget does not cover grounding (review 32: 4 of them over 33
+  // cars took 86 s and 2.75 GB; review 33: 15 formulas each under a per-formula cap took 42 s at H = 64).
+  p.rule_instances = comp.rule_instances() * (horizon + 1);
+  if (p.rule_instances > kMaxRuleInstances) {
+    const auto largest = std::max_element(comp.per_formula.begin(), comp.per_formula.end(),
+                                          [](const auto& a, const auto& b) { return a.second < b.second; });
+    throw InputError(fmt::format(
+        "{}: too large to ground: the goal's and preferences' rules have about {:.3g} instances over the {} steps "
+        "({} cars, {} lanes), more than {:.0f}, and this formula has the most ({:.3g} per step); use fewer "
+        "variables under one quantifier (each car variable multiplies them by the number of cars), fewer "
+        "formulas or a shorter horizon",
+        largest->first, p.rule_instances, horizon + 1, sc.cars.size(), sc.num_lanes, kMaxRuleInstances,
+        largest->second));
   }
   p.state += comp.state_rules + goal_rules;
   if (!comp.last_rules.empty()) p.check += "% ---- F G phi / G F phi: phi at the last step\n" + comp.last_rules;

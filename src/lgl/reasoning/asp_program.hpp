@@ -30,6 +30,9 @@ struct AspProgram {
   /// lane_moves[i] != 0: car i may change lanes (the ego, or a predicted cut); acts[i] != 0: car i may do
   /// anything but keep (the ego, or any prediction). The others' lanes and actions are S0's and keep.
   std::vector<char> lane_moves, acts;
+  /// Upper bound on the rule instances of the goal and the preferences over all H + 1 steps (the product of
+  /// each rule's variable domains: cars, lanes, 5 classes, 5 actions), <= kMaxRuleInstances.
+  double rule_instances = 0.0;
   /// Highest domain-heuristic level of the search order (<= kMaxHeuristicLevel).
   long long top_level = 0;
   /// Every scenario atom has a level of its own. False without the fixed order, or where the levels would

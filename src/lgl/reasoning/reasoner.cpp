@@ -752,9 +752,9 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
       // No scenario reaches the goal within H: the goal-free safe one-step successors.
       if (!sh.one_step) solve_one_step();
       res.candidates = one_step.take_in_key_order();
-      res.goal_free = true;
       if (!one_step_done) res.status = ReasoningStatus::kTimeout;
       else res.status = res.candidates.empty() ? ReasoningStatus::kUnsat : ReasoningStatus::kFallback;
+      res.goal_free = res.status != ReasoningStatus::kUnsat;  // unsat has no candidates, with or without preferences
     }
   }
   res.stats.one_step_ms = one_step.solve_ms;

@@ -93,7 +93,8 @@ struct ReasoningResult {
   std::vector<Candidate> candidates;
   /// The candidates are goal-free safe one-step successors, not goal-reaching ones: status kFallback, or a
   /// kTimeout that came after the goal search had proven that no scenario reaches the goal within H (then the
-  /// list may be incomplete; review 32: such a timeout looked like goal-reaching candidates of length 1).
+  /// list may be incomplete; review 32: such a timeout looked like goal-reaching candidates of length 1). False
+  /// for kGoal and kUnsat.
   bool goal_free = false;
   /// Index of the candidate with the highest utility (ties: shorter witness, more progress, then earlier in `candidates`);
   /// -1 if there is none. The evaluation layer may re-rank with consistency.
@@ -156,10 +157,12 @@ inline constexpr long long kMaxUtilityMagnitude = 1'000'000'000;
 /// time budget does not cover grounding). Pf1..Pf5 give 6.
 inline constexpr std::size_t kMaxPreferenceLevels = 1000;
 
-/// Most rule instances per step that one formula (the goal or a preference) may ground to (the product of its
-/// rules' variable domains, summed over its rules): 33 cars give Pf5 ~5,000, and 5 car variables over 13 cars
-/// under one quantifier ~400,000, which took 46 s and 1.2 GB to ground (the time budget does not cover it).
-inline constexpr double kMaxFormulaRulesPerStep = 50'000;
+/// Most rule instances that the goal and the preferences may ground to over the H + 1 steps, estimated as the
+/// product of each rule's variable domains (AspProgram::rule_instances). The estimate bounds the grounder's
+/// instantiation; what it costs varies tenfold between formulas (a lane bound through on(c, l) counts all
+/// lanes). Pf1..Pf5 and the default goal at H = 12: ~730,000 on the largest snapshot (33 cars, 16 lanes;
+/// ~2 s to ground), ~25,000 on 9 cars and 4 lanes. 4 car variables under one quantifier over 33 cars: 4.8e7.
+inline constexpr double kMaxRuleInstances = 3'000'000;
 
 /// Throws lgl::InputError if the preferences' |u| add up to more than kMaxUtilityMagnitude or their
 /// utilities have more than kMaxPreferenceLevels distinct subset sums.

@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -74,17 +73,16 @@ int wait_for(int pid) {
 
 // Starts `/bin/sh -c command` with a pipe to its standard input, in a process group of its own, so that a
 // terminal's Ctrl-C reaches lgl only: lgl stops at its next safe point and removes the partial file, where
-// ffmpeg, interrupted too, printed its own "Error writing trailer" beside lgl's message (review 23). The child
-// is killed if lgl dies first. Returns the pipe; `pid` receives the child's.
+// ffmpeg, interrupted too, printed its own "Error writing trailer" beside lgl's message (review 23). If lgl dies
+// first, the child sees the end of its input and ends (no PR_SET_PDEATHSIG: it follows the thread that forked,
+// so a writer made on a worker thread lost ffmpeg when that thread ended, review 33). Returns the pipe; `pid`
+// receives the child's.
 std::FILE* start_shell(const std::string& command, int& pid) {
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) return nullptr;
-  const pid_t parent = getpid();
   const pid_t child = fork();
   if (child == 0) {  // only async-signal-safe calls until exec (lgl has threads)
     setpgid(0, 0);
-    prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (getppid() != parent) _exit(127);  // lgl died before prctl
     if (dup2(fds[0], STDIN_FILENO) == -1) _exit(127);
     execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     _exit(127);
