@@ -561,8 +561,9 @@ TEST(PaperCases, GoalFreeCandidatesAreMarkedAsSuchEvenWhenTheBudgetCutsThem) {
   // slower machine lands in it too (review 33: fixed budgets might never hit it).
   const double goal_s = full.stats.goal_solve_ms / 1000.0, one_step_s = full.stats.one_step_ms / 1000.0;
   int goal_free_timeouts = 0;
-  for (int i = 0; i < 120 && goal_free_timeouts < 3; ++i) {
-    params.time_budget = goal_s + one_step_s * (0.05 + 0.9 * ((i * 7) % 20) / 19.0);
+  for (int i = 0; i < 200 && goal_free_timeouts < 3; ++i) {
+    // spread over the window and a little past both ends, against timing noise between the calls
+    params.time_budget = goal_s * (1.0 + 0.5 * (i % 3)) + one_step_s * (0.02 + 1.1 * ((i * 7) % 20) / 19.0);
     lgl::reasoning::Reasoner r(params);  // fresh: no cached answer
     r.prepare(p);
     const auto res = r.solve(p);
