@@ -249,3 +249,31 @@ TEST(Viz, FfmpegRunsInItsOwnProcessGroupAndAnAbandonedWriterStopsIt) {
   EXPECT_FALSE(fs::exists(file));
   fs::remove_all(dir);
 }
+
+// Review 33 (T3): when lgl dies without a word (SIGKILL, or _exit here), ffmpeg is not left running: it sees the end
+// of its input and ends. A child process makes the writer and dies; the stand-in ffmpeg reads its input to the end
+// and then says so.
+TEST(Viz, FfmpegEndsWhenLglDies) {
+  const fs::path dir = temp_dir("ffmpeg_orphan");
+  fs::create_directories(dir / "bin");
+  const fs::path ended = dir / "ended";
+  // (its output not on the test's, and its wait bounded: a regression must fail the test, not hang the run)
+  std::ofstream(dir / "bin" / "ffmpeg") << "#!/bin/sh\nexec > /dev/null 2>&1\ntimeout 30 cat > /dev/null\necho $$ > "
+                                        << ended.string() << ".tmp\nmv " << ended.string() << ".tmp " << ended.string()
+                                        << "\n";
+  fs::permissions(dir / "bin" / "ffmpeg", fs::perms::owner_all);
+  const lgl::test::PathPrefix on_path(dir / "bin");
+  const pid_t child = fork();
+  ASSERT_NE(child, -1);
+  if (child == 0) {
+    VideoWriter* w = new VideoWriter((dir / "out.gif").string(), 300, 80, 15.0, VideoFormat::kGif);
+    (void)w;
+    _exit(0);  // as if killed: no destructor, no close()
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  const auto start = std::chrono::steady_clock::now();
+  while (!fs::exists(ended) && std::chrono::steady_clock::now() - start < std::chrono::seconds(20)) usleep(10000);
+  EXPECT_TRUE(fs::exists(ended)) << "ffmpeg did not see the end of its input";
+  fs::remove_all(dir);
+}
