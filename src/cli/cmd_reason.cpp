@@ -45,17 +45,15 @@ void run_reason(const ReasonOptions& opt) {
   reasoning::ReasoningResult res = reasoner.solve(in.problem);
   res.selected = evaluation::select_best(res.candidates, evaluation::evaluation_params(in.params));
   std::cout << reasoning::result_to_json(res).dump(2) << "\n";
-  if (res.status == reasoning::ReasoningStatus::kTimeout && res.goal_free)
-    throw IncompleteResult(fmt::format("{}: the time budget of {} s ran out: status \"timeout\" with \"goal_free\": no "
-                                       "scenario reaches the goal within H, and the {} goal-free one-step successor(s) "
-                                       "found so far may not be all; a larger --time-budget or 0 (none) gives the full "
-                                       "fallback answer",
-                                       source, in.params.time_budget, res.candidates.size()));
   if (res.status == reasoning::ReasoningStatus::kTimeout)
-    throw IncompleteResult(fmt::format("{}: the time budget of {} s ran out: status \"timeout\", the {} candidate(s) found "
-                                       "so far (lengths and utilities not proven best); a larger --time-budget or 0 "
-                                       "(none) gives the full answer",
-                                       source, in.params.time_budget, res.candidates.size()));
+    throw IncompleteResult(fmt::format(
+        "{}: the time budget of {} s ran out: status \"timeout\"{}; a larger --time-budget or 0 (none) gives the full {}",
+        source, in.params.time_budget,
+        res.goal_free ? fmt::format(" with \"goal_free\": no scenario reaches the goal within H, and the {} goal-free "
+                                    "one-step successor(s) found so far may not be all", res.candidates.size())
+                      : fmt::format(", the {} candidate(s) found so far (lengths and utilities not proven best)",
+                                    res.candidates.size()),
+        res.goal_free ? "fallback answer" : "answer"));
 }
 
 }  // namespace

@@ -16,8 +16,7 @@ inline std::uint64_t fnv1a(std::span<const unsigned char> bytes, std::uint64_t h
 }
 
 inline std::uint64_t fnv1a(std::string_view text, std::uint64_t h = kFnv1aBasis) {
-  for (char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
-  return h;
+  return fnv1a({reinterpret_cast<const unsigned char*>(text.data()), text.size()}, h);
 }
 
 }  // namespace lgl

@@ -21,9 +21,10 @@ struct Frame {
   std::set<std::string> keys;   // object: the keys seen so far
 };
 
-std::string path_of(const std::vector<Frame>& frames, const std::string& key) {
+// The path through the current elements of the first `n` frames, e.g. "cars[2].v".
+std::string path_through(const std::vector<Frame>& frames, std::size_t n) {
   std::string out;
-  for (std::size_t i = 0; i + 1 < frames.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (frames[i].array) {
       out += fmt::format("[{}]", frames[i].index);
     } else {
@@ -31,19 +32,18 @@ std::string path_of(const std::vector<Frame>& frames, const std::string& key) {
       out += frames[i].key;
     }
   }
+  return out;
+}
+
+// The path of member `key` of the innermost (object) frame.
+std::string path_of(const std::vector<Frame>& frames, const std::string& key) {
+  std::string out = path_through(frames, frames.empty() ? 0 : frames.size() - 1);
   if (!out.empty()) out += '.';
   return out + key;
 }
 
 // The path of the value being read (empty at the top level).
-std::string current_path(const std::vector<Frame>& frames) {
-  if (frames.empty()) return {};
-  const Frame& f = frames.back();
-  if (!f.array) return path_of(frames, f.key);
-  std::string base = path_of(frames, "");
-  if (!base.empty() && base.back() == '.') base.pop_back();
-  return base + fmt::format("[{}]", f.index);
-}
+std::string current_path(const std::vector<Frame>& frames) { return path_through(frames, frames.size()); }
 
 // `seen`: where the collections already checked start in the text (two collections never start at the same
 // place, and an alias is the node it names, with its mark). Without it a self-referencing alias (`a: &x [*x]`)

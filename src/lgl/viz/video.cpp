@@ -32,35 +32,29 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// Writes to the pipe with SIGPIPE blocked for this thread, so a dead ffmpeg gives EPIPE instead of
-// killing the process; a pending SIGPIPE is consumed before the mask is restored.
-bool write_all(std::FILE* pipe, const void* data, std::size_t n) {
+// Runs fn() with SIGPIPE blocked for this thread, so that writing to (or flushing into) a dead ffmpeg gives EPIPE
+// instead of killing the process; a SIGPIPE raised meanwhile is consumed before the mask is restored.
+template <class Fn>
+auto with_sigpipe_blocked(Fn&& fn) {
   sigset_t block, old;
   sigemptyset(&block);
   sigaddset(&block, SIGPIPE);
   pthread_sigmask(SIG_BLOCK, &block, &old);
-  const std::size_t written = std::fwrite(data, 1, n, pipe);
-  const bool ok = written == n && std::fflush(pipe) == 0;
-  if (!ok) {
-    const timespec zero{0, 0};
-    while (sigtimedwait(&block, nullptr, &zero) > 0) {
+  struct Restore {
+    sigset_t& block;
+    sigset_t& old;
+    ~Restore() {
+      const timespec zero{0, 0};
+      while (sigtimedwait(&block, nullptr, &zero) > 0) {
+      }
+      pthread_sigmask(SIG_SETMASK, &old, nullptr);
     }
-  }
-  pthread_sigmask(SIG_SETMASK, &old, nullptr);
-  return ok;
+  } restore{block, old};
+  return fn();
 }
 
-// Closes the pipe with SIGPIPE blocked (the flush of a dead reader's pipe gives EPIPE, not a signal).
-void close_pipe(std::FILE* pipe) {
-  sigset_t block, old;
-  sigemptyset(&block);
-  sigaddset(&block, SIGPIPE);
-  pthread_sigmask(SIG_BLOCK, &block, &old);
-  std::fclose(pipe);
-  const timespec zero{0, 0};
-  while (sigtimedwait(&block, nullptr, &zero) > 0) {
-  }
-  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+bool write_all(std::FILE* pipe, const void* data, std::size_t n) {
+  return with_sigpipe_blocked([&] { return std::fwrite(data, 1, n, pipe) == n && std::fflush(pipe) == 0; });
 }
 
 // The exit status of child `pid` (waitpid's), -1 if it cannot be waited for.
@@ -141,12 +135,15 @@ VideoWriter::VideoWriter(std::string path, int width, int height, double fps, Vi
 VideoWriter::~VideoWriter() {
   // Not close(): a writer destroyed without it (e.g. an episode that threw, or an interrupted run) leaves no
   // partial file, and ffmpeg is stopped, not left to encode the frames it has.
-  if (pipe_) {
-    kill(pid_, SIGKILL);
-    close_pipe(pipe_);
-    wait_for(pid_);
-  }
+  if (pipe_) end_encoder(/*kill_it=*/true);
   file_.reset();
+}
+
+int VideoWriter::end_encoder(bool kill_it) {
+  if (kill_it) kill(pid_, SIGKILL);
+  with_sigpipe_blocked([this] { return std::fclose(pipe_); });  // ffmpeg sees the end of its input
+  pipe_ = nullptr;
+  return wait_for(pid_);
 }
 
 void VideoWriter::add(const Image& frame) {
@@ -158,9 +155,7 @@ void VideoWriter::add(const Image& frame) {
                                 std::to_string(frame.height) + ", expected " + std::to_string(width_) +
                                 "x" + std::to_string(height_));
   if (!write_all(pipe_, frame.rgb.data(), frame.rgb.size())) {
-    close_pipe(pipe_);
-    wait_for(pid_);
-    pipe_ = nullptr;
+    end_encoder(/*kill_it=*/false);
     file_.reset();  // removes the partial file
     // ffmpeg died writing the file (a full disk) or of a signal: the machine's failure, not an internal one
     throw IoError(path_ + ": cannot write: ffmpeg stopped accepting frames");
@@ -179,9 +174,7 @@ void VideoWriter::commit() {
 
 void VideoWriter::finish() {
   if (!pipe_) return;
-  close_pipe(pipe_);  // ffmpeg sees the end of its input and completes the file
-  const int status = wait_for(pid_);
-  pipe_ = nullptr;
+  const int status = end_encoder(/*kill_it=*/false);  // ffmpeg completes the file
   if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     file_.reset();  // removes the partial file
     // Most likely a failed write (a full disk; ffmpeg's own message is above it) or a signal: "lgl: error: ...",

@@ -50,6 +50,8 @@ class VideoWriter {
   int width_;
   int height_;
   int frames_ = 0;
+  /// Closes ffmpeg's input (killing it first if asked) and waits for it; returns its waitpid status (-1: none).
+  int end_encoder(bool kill_it);
   std::FILE* pipe_ = nullptr;  // ffmpeg's standard input
   int pid_ = -1;               // ffmpeg's shell (the leader of its own process group)
 };

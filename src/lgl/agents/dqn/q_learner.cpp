@@ -179,9 +179,13 @@ void check_weights(torch::serialize::InputArchive& ar, const torch::nn::Sequenti
     throw InputError(path.string() + ": the weights do not match their checksum (a damaged file)");
 }
 
+// The "format" entry of every model and checkpoint file.
+constexpr const char* kFormat = "lgl-dqn-1";
+bool is_our_format(const c10::IValue& format) { return format.isString() && format.toStringRef() == kFormat; }
+
 void write_header(torch::serialize::OutputArchive& ar, std::size_t obs_dim, int n_actions,
                   const std::vector<int>& arch) {
-  ar.write("format", c10::IValue(std::string("lgl-dqn-1")));
+  ar.write("format", c10::IValue(std::string(kFormat)));
   ar.write("obs_dim", c10::IValue(static_cast<std::int64_t>(obs_dim)));
   ar.write("n_actions", c10::IValue(static_cast<std::int64_t>(n_actions)));
   std::vector<std::int64_t> a(arch.begin(), arch.end());
@@ -228,8 +232,7 @@ QLearner QLearner::load_model(const std::filesystem::path& path, const DqnParams
     ar.load_from(path.string());
     c10::IValue format;
     ar.read("format", format);
-    if (!format.isString() || format.toStringRef() != "lgl-dqn-1")
-      throw InputError(path.string() + ": not an lgl DQN model");
+    if (!is_our_format(format)) throw InputError(path.string() + ": not an lgl DQN model");
     const auto obs_dim = read_int(ar, "obs_dim");
     const auto n_actions = read_int(ar, "n_actions");
     torch::Tensor arch_t;
@@ -274,19 +277,13 @@ void QLearner::save_checkpoint(const std::filesystem::path& path, const TrainerS
   atomic_save(ar, path);
 }
 
-TrainerState QLearner::load_checkpoint(const std::filesystem::path& path) {
-  auto [loaded, state] = read_checkpoint(path);
-  impl_ = std::move(loaded.impl_);
-  return state;
-}
-
 std::pair<QLearner, TrainerState> QLearner::read_checkpoint(const std::filesystem::path& path) const {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path.string() + ": no such checkpoint file");
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path.string());
     c10::IValue format;
-    if (!ar.try_read("format", format) || !format.isString() || format.toStringRef() != "lgl-dqn-1")
+    if (!ar.try_read("format", format) || !is_our_format(format))
       throw InputError(path.string() + ": not an lgl DQN checkpoint");
     if (read_int(ar, "obs_dim") != static_cast<std::int64_t>(impl_->obs_dim) ||
         read_int(ar, "n_actions") != impl_->n_actions)

@@ -60,11 +60,9 @@ class QLearner {
   /// path + ".tmp.<pid>.<tag>", fsync'd, renamed over `path`).
   void save_checkpoint(const std::filesystem::path& path, const TrainerState& state) const;
   /// A new learner with this one's dimensions and parameters holding the networks and optimizer of a
-  /// save_checkpoint file, and the file's state; this learner is unchanged. Throws lgl::InputError.
+  /// save_checkpoint file, and the file's state; this learner is unchanged, so that a caller takes the result
+  /// only once its own checks passed (DqnTrainer::resume). Throws lgl::InputError.
   std::pair<QLearner, TrainerState> read_checkpoint(const std::filesystem::path& path) const;
-  /// read_checkpoint(), then this learner takes the loaded networks and optimizer: all or nothing (a
-  /// refused file leaves it as it was). Returns the state.
-  TrainerState load_checkpoint(const std::filesystem::path& path);
 
  private:
   struct Impl;
