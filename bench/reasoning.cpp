@@ -102,10 +102,20 @@ double pct(std::vector<double> v, double q) {
   return v[i];
 }
 
-void run(benchmark::State& state, bool prefs, double budget, const char* name, bool fixed_order = true) {
+// The preferences of a variant: none, Pf1..Pf5 together, or Pf<k> alone (k = 1..5: a user picks one, as in
+// the paper's preference study).
+constexpr int kAllPrefs = -1;
+std::vector<lgl::htsl::Preference> prefs_of(int which) {
+  if (which == 0) return {};
+  auto all = all_prefs();
+  if (which == kAllPrefs) return all;
+  return {all.at(static_cast<std::size_t>(which - 1))};
+}
+
+void run(benchmark::State& state, int which_prefs, double budget, const char* name, bool fixed_order = true) {
   const char* env = std::getenv("LGL_BENCH_SCENES");  // fewer scenes for quick profiling
   const auto sc = scenes(env ? std::atoi(env) : 500, 20261213);
-  const auto pf = prefs ? all_prefs() : std::vector<lgl::htsl::Preference>{};
+  const auto pf = prefs_of(which_prefs);
   lgl::reasoning::ReasoningParams params;
   params.time_budget = budget;
   params.fixed_witness_order = fixed_order;
@@ -219,13 +229,18 @@ void run(benchmark::State& state, bool prefs, double budget, const char* name, b
   state.counters["cold_ground_max_ms"] = cold.empty() ? 0.0 : pct(cold, 1.0);
 }
 
-void BM_Reason_NoPrefs(benchmark::State& s) { run(s, false, 0.0, "NoPrefs"); }
-void BM_Reason_Pf1to5(benchmark::State& s) { run(s, true, 0.0, "Pf1to5"); }
-void BM_Reason_NoPrefs_Budget20ms(benchmark::State& s) { run(s, false, 0.020, "NoPrefs_Budget20ms"); }
-void BM_Reason_Pf1to5_Budget20ms(benchmark::State& s) { run(s, true, 0.020, "Pf1to5_Budget20ms"); }
+void BM_Reason_NoPrefs(benchmark::State& s) { run(s, 0, 0.0, "NoPrefs"); }
+void BM_Reason_Pf1to5(benchmark::State& s) { run(s, kAllPrefs, 0.0, "Pf1to5"); }
+void BM_Reason_NoPrefs_Budget20ms(benchmark::State& s) { run(s, 0, 0.020, "NoPrefs_Budget20ms"); }
+void BM_Reason_Pf1to5_Budget20ms(benchmark::State& s) { run(s, kAllPrefs, 0.020, "Pf1to5_Budget20ms"); }
+// One preference at a time (arg k: Pf<k>), as a user of the paper's study chooses one.
+void BM_Reason_OnePref(benchmark::State& s) {
+  const int k = static_cast<int>(s.range(0));
+  run(s, k, 0.0, ("Pf" + std::to_string(k)).c_str());
+}
 // The solver's own search order with preferences (ReasoningParams::fixed_witness_order false, as the LGL
 // agent runs): faster, but the witness may depend on earlier calls.
-void BM_Reason_Pf1to5_SolverOrder(benchmark::State& s) { run(s, true, 0.0, "Pf1to5_SolverOrder", false); }
+void BM_Reason_Pf1to5_SolverOrder(benchmark::State& s) { run(s, kAllPrefs, 0.0, "Pf1to5_SolverOrder", false); }
 
 // What a call pays to find its shape: compiling the ASP text (what every call did before the compile-input
 // key), against Reasoner::prepare on a shape that is already kept (validation, the key, the lookup), per
@@ -267,6 +282,7 @@ BENCHMARK(BM_Reason_Pf1to5)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reason_NoPrefs_Budget20ms)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reason_Pf1to5_Budget20ms)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reason_Pf1to5_SolverOrder)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reason_OnePref)->DenseRange(1, 5)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -43,8 +43,10 @@ oracle::Problem random_problem(std::mt19937_64& rng, const Config& cfg) {
 }
 
 // Runs one instance; returns the number of candidates checked. `early_stops` (optional) counts the calls
-// whose goal search stopped early (stats.early_stop).
-std::size_t check_instance(std::uint64_t seed, const Config& cfg, const oracle::Problem& p, int* early_stops = nullptr) {
+// whose goal search stopped early (stats.early_stop), `ruled_out` those that stopped early or ruled out
+// lengths (stats.lengths_ruled_out).
+std::size_t check_instance(std::uint64_t seed, const Config& cfg, const oracle::Problem& p, int* early_stops = nullptr,
+                           int* ruled_out = nullptr) {
   lgl::reasoning::ReasoningParams params;
   params.horizon = p.horizon;
   params.time_budget = 0.0;  // no budget: exact answers
@@ -58,12 +60,13 @@ std::size_t check_instance(std::uint64_t seed, const Config& cfg, const oracle::
 
   testutil::expect_matches_oracle(p, res, params.w1, params.w2);
   if (early_stops != nullptr && res.stats.early_stop) ++*early_stops;
+  if (ruled_out != nullptr && (res.stats.early_stop || res.stats.lengths_ruled_out > 0)) ++*ruled_out;
   return res.candidates.size();
 }
 
-std::size_t run_instance(std::uint64_t seed, const Config& cfg, int* early_stops = nullptr) {
+std::size_t run_instance(std::uint64_t seed, const Config& cfg, int* early_stops = nullptr, int* ruled_out = nullptr) {
   std::mt19937_64 rng(seed);
-  return check_instance(seed, cfg, random_problem(rng, cfg), early_stops);
+  return check_instance(seed, cfg, random_problem(rng, cfg), early_stops, ruled_out);
 }
 
 // 6 configurations (no preference, Pf1..Pf5) x 60 seeds = 360 instances; w2 alternates 1 and 3 so that
@@ -258,6 +261,22 @@ TEST(DifferentialEarlyStop, StoppedSearchesMatchOracle) {
   EXPECT_GT(total, 0u);
   EXPECT_GE(stopped, 20) << "too few instances exercise the early stop";
   std::cout << "early stops " << stopped << " of 80\n";
+}
+
+// With one preference of utility +-1 and w1 = w2 = 1 a class can improve only at its minimal length, so once
+// every one-step class is found the search stops (when no class can improve any more) or rules out the lengths
+// past the last at which one could (Collector::rule_out_longer); without that rule 2 of these 40 Pf3 and 0 of the Pf4 instances skip any.
+// Ruling out one length too many makes the differential tests with preferences fail (checked by mutation).
+TEST(DifferentialEarlyStop, LengthsRuledOutWithOnePreferenceMatchOracle) {
+  for (int pref : {3, 4}) {  // the oracle is slow on some of these instances with the quantified Pf1, Pf2, Pf5
+    int skipped = 0;
+    std::size_t total = 0;
+    for (int i = 0; i < 40 && !HasFailure(); ++i)
+      total += run_instance(7100003ULL + static_cast<std::uint64_t>(i), Config{pref, 1.0}, nullptr, &skipped);
+    EXPECT_GT(total, 0u);
+    EXPECT_GE(skipped, 8) << "Pf" << pref << ": too few instances skip lengths";
+    std::cout << "Pf" << pref << ": stopped early or ruled out lengths in " << skipped << " of 40\n";
+  }
 }
 
 }  // namespace

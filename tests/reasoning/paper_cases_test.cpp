@@ -433,12 +433,19 @@ TEST(PaperCases, StatsSplitTheSolveTime) {
   EXPECT_NEAR(r.stats.one_step_ms + r.stats.goal_solve_ms, r.stats.solve_ms, 1e-9);
   EXPECT_GT(r.stats.last_model_ms, 0.0);
   EXPECT_LE(r.stats.last_model_ms, r.stats.goal_solve_ms);
-  // With a preference the one-step successors are only solved for when no goal is reachable.
+  // With a preference, too, in the fixed order (the default); in the solver's order the one-step successors
+  // are only solved for when no goal is reachable.
   lgl::reasoning::ReasoningProblem p;
   p.snapshot = sc;
   p.preferences = lgl::htsl::parse_preferences("1 : F on(ego, 0)", "test");
   lgl::reasoning::ReasoningParams params;
   params.time_budget = 0.0;
+  const auto fixed = lgl::reasoning::Reasoner(params).solve(p);
+  ASSERT_EQ(fixed.status, ReasoningStatus::kGoal);
+  EXPECT_EQ(fixed.stats.solves, 2);
+  EXPECT_GT(fixed.stats.one_step_ms, 0.0);
+  EXPECT_NEAR(fixed.stats.one_step_ms + fixed.stats.goal_solve_ms, fixed.stats.solve_ms, 1e-9);
+  params.fixed_witness_order = false;
   lgl::reasoning::Reasoner reasoner(params);
   const auto pr = reasoner.solve(p);
   ASSERT_EQ(pr.status, ReasoningStatus::kGoal);
@@ -535,11 +542,11 @@ TEST(ReasoningInput, AProblemTooLargeToGroundIsRefusedButThePapersIsNot) {
   EXPECT_THROW((void)r.solve(p), lgl::InputError);
 }
 
-// Review 32 (D2): with preferences the goal search comes first; when it proved that no scenario reaches the goal
-// and the budget then cut the one-step search, the answer was "timeout" with goal-free one-step successors that
-// looked like goal-reaching candidates of length 1. `goal_free` now says which they are. The budgets sweep over
-// the time the two solves take (where the cut falls depends on the machine), and every answer must say the truth:
-// nothing here reaches the goal (`F false`).
+// Review 32 (D2): with preferences in the solver's order the goal search comes first (in the fixed order it did
+// then too); when it proved that no scenario reaches the goal and the budget then cut the one-step search, the
+// answer was "timeout" with goal-free one-step successors that looked like goal-reaching candidates of length 1.
+// `goal_free` now says which they are. The budgets sweep over the time the two solves take (where the cut falls
+// depends on the machine), and every answer must say the truth: nothing here reaches the goal (`F false`).
 TEST(PaperCases, GoalFreeCandidatesAreMarkedAsSuchEvenWhenTheBudgetCutsThem) {
   std::vector<lgl::htsl::Car> cars{{"ego", 1, 0.0, 25.0, 5.0}};
   for (int i = 0; i < 8; ++i) cars.push_back({fmt::format("c{}", i), i % 4, -25.0 + 13.0 * i, 22.0 + i, 5.0});
@@ -551,6 +558,7 @@ TEST(PaperCases, GoalFreeCandidatesAreMarkedAsSuchEvenWhenTheBudgetCutsThem) {
     for (auto& pref : testutil::paper_preference(k)) p.preferences.push_back(pref);
   lgl::reasoning::ReasoningParams params;
   params.time_budget = 0.0;
+  params.fixed_witness_order = false;  // the order in which the goal search comes first
   lgl::reasoning::Reasoner full_reasoner(params);
   const auto full = full_reasoner.solve(p);
   ASSERT_EQ(full.status, ReasoningStatus::kFallback);

@@ -135,6 +135,19 @@ constexpr const char* kShortestBest = R"(% ---- no preferences, no predictions: 
 :- do(0,cut_right,T-1), do(0,cut_left,T), T >= 2, shortest_best.
 )";
 
+// With preferences that cannot tell a repeated snapshot from one (no X, no occurs: stutter-invariant), a keep
+// after step 0 can be dropped all the same; an undone cut cannot (its middle snapshot may be what a
+// preference sees).
+constexpr const char* kNoKeepAfterStepZero = R"(% ---- no predictions, stutter-invariant preferences: no keep after step 0
+#external shortest_best.
+:- do(0,keep,T), T >= 1, shortest_best.
+)";
+
+bool stutter_invariant(const htsl::Formula& f) {
+  if (f.op == htsl::Formula::Op::kNext || f.op == htsl::Formula::Op::kOccurs) return false;
+  return std::all_of(f.children.begin(), f.children.end(), [](const auto& c) { return stutter_invariant(*c); });
+}
+
 constexpr const char* kStateRules = R"(% ---- snapshot t (0..H). D(I,J) of a varying pair is d(I,J,D,t) with I < J (no view for the other
 % orientation: rules match d/4 both ways)
 % sign-order consistency: c1 strictly ahead of c2 (both not ego) => sign D(c1,ego) >= sign D(c2,ego)
@@ -676,7 +689,14 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   // order").
   add_search_order(p, static_cast<int>(n), horizon, predicted_pairs, positive_preferences,
                    fixed_order || problem.preferences.empty());
-  if (problem.preferences.empty() && problem.predictions.empty()) b += kShortestBest;
+  // With preferences only in the fixed order: in the solver's order the rule measured slower (reasoning.md).
+  if (problem.predictions.empty() && problem.preferences.empty()) {
+    b += kShortestBest;
+  } else if (problem.predictions.empty() && fixed_order &&
+             std::all_of(problem.preferences.begin(), problem.preferences.end(),
+                         [](const htsl::Preference& pf) { return stutter_invariant(*pf.formula); })) {
+    b += kNoKeepAfterStepZero;
+  }
 
   Compiler comp(sc, "goal");
   p.state = kStateRules;

@@ -274,7 +274,8 @@ json result_to_json(const ReasoningResult& r) {
   out["stats"] = {{"ground_ms", r.stats.ground_ms}, {"solve_ms", r.stats.solve_ms}, {"one_step_ms", r.stats.one_step_ms},
                   {"goal_solve_ms", r.stats.goal_solve_ms}, {"last_model_ms", r.stats.last_model_ms}, {"models", r.stats.models},
                   {"solves", r.stats.solves}, {"conflicts", r.stats.conflicts}, {"choices", r.stats.choices},
-                  {"early_stop", r.stats.early_stop}, {"cache_hit", r.stats.cache_hit}};
+                  {"early_stop", r.stats.early_stop},
+                  {"lengths_ruled_out", r.stats.lengths_ruled_out}, {"cache_hit", r.stats.cache_hit}};
   return out;
 }
 

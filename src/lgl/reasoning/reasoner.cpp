@@ -234,8 +234,9 @@ struct Shape {
   int cars = 0, lanes = 0, horizon = 0;
   std::vector<char> moves, lane_moves, acts;
   std::vector<int> pref_utility;
-  // Without preferences: the same problem with H = 1, for the safe one-step successors (a far smaller
-  // program than this one with the length fixed to 1); null with preferences or if H = 1.
+  // The same problem with H = 1, for the safe one-step successors (a far smaller program than this one with
+  // the length fixed to 1), solved before the goal search; null if H = 1, and with preferences in the
+  // solver's order (fixed_witness_order false), where solving it first measured slower.
   std::unique_ptr<Shape> one_step;
   // S0 externals: on0[c*M + l]; d0 / sd[(i*N + j)*5 + D + 2] (i < j)
   std::vector<Clingo::literal_t> on0, d0, sd;
@@ -426,6 +427,8 @@ struct Collector {
   const std::map<std::vector<int>, std::size_t>* expected = nullptr;
   std::vector<int> improvable_upto;
   int last_length = 0;
+  int ruled_out_above = 0;  // lengths above it are ruled out (rule_out_longer); set to H by the solve
+  int lengths_ruled_out = 0;
   double solve_ms = 0.0, last_model_ms = 0.0;  // wall time of the solve call, and of its last model [ms]
 
   // True when no further model can change the answer: every expected class has been found, and none can
@@ -489,6 +492,20 @@ struct Collector {
       }
     }
     improvable_upto[it->second] = exclude_unless_better(m, candidates[it->second]);
+    if (expected != nullptr && candidates.size() >= expected->size() && !complete()) rule_out_longer(m);
+  }
+
+  // Every expected class has been found, so every further model is of one of them, and none can improve
+  // past the longest length in improvable_upto: the lengths beyond it are ruled out at once (clauses for this
+  // solve call), instead of being proven empty one by one. With preferences a class can improve later than its
+  // first model, and the search goes on up to that length.
+  void rule_out_longer(const Clingo::Model& m) {
+    const int upto = improvable_upto.empty() ? 0 : *std::max_element(improvable_upto.begin(), improvable_upto.end());
+    for (; ruled_out_above > std::max(upto, 1); --ruled_out_above) {
+      const Clingo::literal_t no = -shape->end.at(static_cast<std::size_t>(ruled_out_above));
+      m.context().add_clause(Clingo::LiteralSpan{&no, 1});
+      ++lengths_ruled_out;
+    }
   }
 
   // Returns the longest length at which the class could still improve (0: none).
@@ -607,7 +624,7 @@ struct Reasoner::Impl {
     Shape* sh = kept(key);
     if (sh == nullptr) {
       *grounded = true;
-      sh = &ground(prog, key, problem, goal);
+      sh = &ground(prog, key, problem, goal, fixed_order);
     }
     if (shape_key_of.size() >= 16 * kShapeCacheSize) shape_key_of.clear();  // bounded; refilled as calls come
     shape_key_of[std::move(inputs)] = std::move(key);
@@ -615,16 +632,18 @@ struct Reasoner::Impl {
   }
 
   // Grounds `prog` (shape `key`), the program of `problem` with `goal`, evicting the least recently used
-  // shape if the cache is full; a shape without preferences also grounds the problem with H = 1 for its
-  // one-step successors.
-  Shape& ground(const AspProgram& prog, const std::string& key, const ReasoningProblem& problem, const htsl::Formula& goal) {
+  // shape if the cache is full; most shapes also ground the problem with H = 1 for its one-step successors
+  // (Shape::one_step).
+  Shape& ground(const AspProgram& prog, const std::string& key, const ReasoningProblem& problem, const htsl::Formula& goal,
+               bool fixed_order) {
     if (shapes.size() >= kShapeCacheSize) {
       shapes.erase(shape_order.front());
       shape_order.pop_front();
     }
     const int cars = static_cast<int>(problem.snapshot.cars.size()), lanes = problem.snapshot.num_lanes;
     auto sh = ground_shape(prog, cars, lanes);
-    if (prog.horizon > 1 && prog.pref_utility.empty()) sh->one_step = ground_shape(compile_program(problem, goal, 1), cars, lanes);
+    if (prog.horizon > 1 && (prog.pref_utility.empty() || fixed_order))
+      sh->one_step = ground_shape(compile_program(problem, goal, 1), cars, lanes);
     Shape& ref = *sh;
     shapes.emplace(key, std::move(sh));
     shape_order.push_back(key);
@@ -685,6 +704,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     assume.insert(assume.end(), extra.begin(), extra.end());
     col.params = &params_;
     col.shape = &shape;
+    col.ruled_out_above = shape.horizon;
     col.s0 = &problem.snapshot;
     const auto ts = Clock::now();
     if (deadline) impl_->watchdog.arm(shape.ctl->to_c(), *deadline);
@@ -724,10 +744,11 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
   };
 
   // The goal-free safe one-step successors: the fallback answer, and a superset of the goal-reaching
-  // classes. Without preferences they are computed first, on the shape's small H = 1 program, so that the
-  // goal-reaching search stops once it has found them all (then none can improve): the proof that nothing
-  // else exists within H is otherwise a large part of the slow calls. With preferences a class may improve
-  // up to H, so they are only computed if no scenario reaches the goal.
+  // classes. They are computed first, on the shape's small H = 1 program, so that once the goal-reaching
+  // search has found them all it can skip the lengths at which none can improve (Collector::rule_out_longer;
+  // without preferences that is every length, and the search stops): the proof that nothing else exists
+  // within H is otherwise a large part of the slow calls. Without Shape::one_step (preferences in the
+  // solver's order, or H = 1) they are only computed if no scenario reaches the goal.
   Collector one_step;
   bool one_step_done = false;
   auto solve_one_step = [&] {
@@ -742,6 +763,7 @@ ReasoningResult Reasoner::solve(const ReasoningProblem& problem) {
     if (one_step_done) goal_col.expected = &one_step.index;
     const bool complete = solve_into(sh, goal_col, {sh.goal_on});
     res.stats.goal_solve_ms = goal_col.solve_ms;
+    res.stats.lengths_ruled_out = goal_col.lengths_ruled_out;
     res.stats.last_model_ms = goal_col.last_model_ms;
     if (!goal_col.candidates.empty()) {
       res.candidates = goal_col.take_in_key_order();

@@ -84,8 +84,11 @@ struct ReasoningStats {
   long choices = 0;        ///< clasp decisions in those solve calls
   bool cache_hit = false;  ///< the result was reused from an earlier call with the same problem
   /// The goal search stopped as soon as every safe one-step successor had a scenario that no longer one
-  /// could improve (without preferences): the proof that nothing else exists within H was not needed.
+  /// could improve (always so without preferences): the proof that nothing else exists within H was not needed.
   bool early_stop = false;
+  /// Lengths the goal search skipped once every safe one-step successor had been found: those past the
+  /// longest at which a class could still improve (with preferences; without them the search stops instead).
+  int lengths_ruled_out = 0;
 };
 
 struct ReasoningResult {
@@ -176,7 +179,7 @@ void validate(const ReasoningProblem& problem);
 
 /// Reusable reasoner. Keeps a watchdog thread, the groundings of the last 16 problem shapes (a new shape
 /// costs one grounding, 5-60 ms for ego + 8 cars at H = 12, plus a small H = 1 one for the one-step
-/// successors when it has no preferences; prepare() can pay it ahead) and, per shape,
+/// successors, except with preferences in the solver's order; prepare() can pay it ahead) and, per shape,
 /// the results of the last 32 snapshots (timeouts are not kept), so an unchanged snapshot costs only the
 /// compilation to text. Results do not depend on earlier calls, except timeouts (whether the budget runs out,
 /// and the best so far) and, with fixed_witness_order false and preferences or on shapes whose search order
