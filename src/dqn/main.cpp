@@ -31,6 +31,7 @@
 #include "lgl/util/error.hpp"
 #include "lgl/util/files.hpp"
 #include "lgl/util/hash.hpp"
+#include "lgl/util/yaml.hpp"
 
 namespace fs = std::filesystem;
 using namespace lgl::agents::dqn;
@@ -148,9 +149,11 @@ int train(const TrainArgs& a) {
   o.env = fmt::format("lanes {}, vehicles {}, density {}, duration {} s, {} traffic, {} Hz frames, {} Hz decisions",
                       config.lanes, config.vehicles_count, config.density, config.duration,
                       lgl::sim::to_string(config.traffic), config.simulation_frequency, config.policy_frequency);
-  // A config file sets many more parameters (IDM, NDE, rewards...): its checksum stands for them all (review 31),
-  // so an edited file is another environment.
-  if (!a.env.config.empty()) o.env += fmt::format(", config file fnv1a {:016x}", lgl::fnv1a(lgl::read_file(a.env.config)));
+  // A config file sets many more parameters (IDM, NDE, rewards...): a checksum of what it says stands for them
+  // all (review 31), so an edited value is another environment, and an edited comment or layout is not (review 33).
+  if (!a.env.config.empty())
+    o.env += fmt::format(", config file fnv1a {:016x}",
+                         lgl::fnv1a(lgl::canonical_yaml(lgl::parse_yaml(lgl::read_file(a.env.config), a.env.config))));
   o.total_timesteps = a.steps;
   o.seed = a.seed;
   o.checkpoint_path = checkpoint;

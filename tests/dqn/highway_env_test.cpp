@@ -167,8 +167,12 @@ TEST(LglDqnCli, TrainThenRunPrintsMetricsAndBadInputExitsTwo) {
       << out;
   ASSERT_EQ(run_cli("train-dqn --steps 140 --seed 1 --quiet --config " + cfg + " --out " + cfg_model + " --resume " + cfg_model +
                         ".ckpt", &out), 0) << out;
+  // What the file says counts, not how (review 33, N2): another comment and layout resume.
+  std::ofstream(cfg) << "# the same environment\nduration: 10   # [s]\ndensity: 0.5\n";
+  ASSERT_EQ(run_cli("train-dqn --steps 160 --seed 1 --quiet --config " + cfg + " --out " + cfg_model + " --resume " + cfg_model +
+                        ".ckpt", &out), 0) << out;
   std::ofstream(cfg) << "density: 0.5\nduration: 10\nidm:\n  comfort_acc_max: 2.5  # [m/s^2]\n";
-  EXPECT_EQ(run_cli("train-dqn --steps 160 --seed 1 --quiet --config " + cfg + " --out " + cfg_model + " --resume " + cfg_model +
+  EXPECT_EQ(run_cli("train-dqn --steps 180 --seed 1 --quiet --config " + cfg + " --out " + cfg_model + " --resume " + cfg_model +
                         ".ckpt", &out), 2) << out;
   EXPECT_NE(out.find("config file fnv1a"), std::string::npos) << out;
   // A refused training leaves no folder behind (it created those of --out and --checkpoint first).

@@ -113,6 +113,21 @@ TEST(ParseYaml, SyntaxErrorsNameTheSourceAndLine) {
 
 }  // namespace
 
+// What a file says, not how: comments, layout, quoting and key order do not change it; a value, a key or an
+// element's position does.
+TEST(CanonicalYaml, IgnoresCommentsLayoutAndKeyOrderButNotValues) {
+  const auto canon = [](const std::string& text) { return lgl::canonical_yaml(lgl::parse_yaml(text, "t")); };
+  const std::string base = canon("density: 0.5\nidm:\n  comfort_acc_max: 3.0\nlist: [a, b]\n");
+  EXPECT_EQ(base, R"({"density":"0.5","idm":{"comfort_acc_max":"3.0"},"list":["a","b"]})");
+  EXPECT_EQ(canon("# a comment\nlist:\n  - a\n  - 'b'\nidm: {comfort_acc_max: \"3.0\"}  # [m/s^2]\ndensity:   0.5\n"), base);
+  EXPECT_NE(canon("density: 0.5\nidm:\n  comfort_acc_max: 2.5\nlist: [a, b]\n"), base);
+  EXPECT_NE(canon("density: 0.5\nidm:\n  comfort_acc_max: 3.0\nlist: [b, a]\n"), base);
+  EXPECT_NE(canon("density: 0.5\nidm:\n  comfort_acc_min: 3.0\nlist: [a, b]\n"), base);
+  EXPECT_EQ(canon(""), "~");
+  // a scalar that looks like structure stays a scalar
+  EXPECT_NE(canon("a: \"{b: 1}\"\n"), canon("a: {b: 1}\n"));
+}
+
 TEST(YamlScalar, IntegersAreDecimalAndMustFit) {
   const YAML::Node doc = lgl::parse_yaml("a: 010\nb: 0x10\nc: 1e3\nd: -3\ne: 4294967296\nf: +7\ng: [1]\nh: 2.5\n", "t.yaml");
   EXPECT_EQ(lgl::yaml_scalar<int>(doc["a"], "a", "an integer"), 10);  // yaml-cpp alone: 8

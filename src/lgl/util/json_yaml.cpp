@@ -195,6 +195,28 @@ YAML::Node parse_yaml(std::string_view text, const std::string& source) {
   return root;
 }
 
+std::string canonical_yaml(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar:
+      return nlohmann::json(node.Scalar()).dump();  // quoted and escaped
+    case YAML::NodeType::Sequence: {
+      std::string out = "[";
+      for (std::size_t i = 0; i < node.size(); ++i) out += (i ? "," : "") + canonical_yaml(node[i]);
+      return out + "]";
+    }
+    case YAML::NodeType::Map: {
+      std::vector<std::pair<std::string, std::string>> entries;
+      for (const auto& kv : node) entries.emplace_back(canonical_yaml(kv.first), canonical_yaml(kv.second));
+      std::sort(entries.begin(), entries.end());
+      std::string out = "{";
+      for (std::size_t i = 0; i < entries.size(); ++i) out += (i ? "," : "") + entries[i].first + ":" + entries[i].second;
+      return out + "}";
+    }
+    default:
+      return "~";  // null or undefined
+  }
+}
+
 void throw_yaml_scalar_error(const YAML::Node& node, const std::string& where, const char* what) {
   if (!node.IsScalar()) throw InputError(fmt::format("{}: expected {}", where, what));
   throw InputError(fmt::format("{}: expected {}, got '{}'", where, what, node.Scalar()));

@@ -17,6 +17,11 @@ namespace lgl {
 /// "<source>:<line>:<column>: [<path>: ]a key must be a name, got null|a sequence|a mapping" for any other key.
 YAML::Node parse_yaml(std::string_view text, const std::string& source);
 
+/// The node's content as one line of text that ignores comments, layout, quoting style and the order of
+/// mapping keys (sorted), e.g. `{a:"1",b:["x","y"]}`: a fingerprint of what a file says, not of how it is
+/// written. Aliases are expanded, so call it on a node whose shape was checked (e.g. a loaded config).
+std::string canonical_yaml(const YAML::Node& node);
+
 /// A scalar of type T; throws InputError "<where>: expected <what>, got '<text>'" otherwise. Integers must be
 /// decimal and fit T: yaml-cpp alone reads "010" as 8 and "0x10" as 16.
 template <class T>
