@@ -303,6 +303,18 @@ TEST(LaneChange, AStoppedEgoCloseBehindAStoppedCarDoesNotReverse) {
   EXPECT_EQ(agent.counters().shield_cycles, 0);
 }
 
+namespace {
+// One episode at density 2.0 (outside the paper's densities) of LGL+Lattice with `p` and no time budget (the same
+// on every machine): the metrics and the agent's counters.
+std::pair<sim::EpisodeMetrics, agents::AgentCounters> dense_episode(std::uint64_t seed, agents::LglAgentParams p) {
+  p.reasoning.time_budget = 0.0;
+  agents::LglLatticeAgent agent(p);
+  sim::Simulator simulator(agents::paper_sim_config(2.0, seed));
+  const auto result = agents::run_episode(simulator, agent, seed, {});
+  return {result.metrics, agent.counters()};
+}
+}  // namespace
+
 // A soak's crash at density 2.0 (seed 65, outside the paper's densities): a pile-up blocks lanes 0 and 1,
 // the ego falls back to the emergency IDM behind the queue on lane 0, and IDM, keeping the standoff behind the
 // slow last car of the queue, brakes at up to -10 m/s^2 with a follower inside its RSS distance behind the ego:
@@ -311,16 +323,35 @@ TEST(LaneChange, AStoppedEgoCloseBehindAStoppedCarDoesNotReverse) {
 TEST(LaneChange, AnEgoBrakingForAQueueIsNotRearEndedAtDensityTwo) {
   auto run = [](bool cap) {
     agents::LglAgentParams p;
-    p.reasoning.time_budget = 0.0;
     p.rss_brake_cap = cap;
-    agents::LglLatticeAgent agent(p);
-    sim::Simulator simulator(agents::paper_sim_config(2.0, 65));
-    return agents::run_episode(simulator, agent, 65, {}).metrics;
+    return dense_episode(65, p).first;
   };
   const auto capped = run(true);
   EXPECT_FALSE(capped.crashed);
   EXPECT_EQ(capped.rss_violation_frames, 0);
   EXPECT_TRUE(run(false).crashed) << "the scene no longer reproduces the rear-end collision it guards against";
+}
+
+// When no goal-reaching next snapshot admits a trajectory, the agent tries the other safe next snapshots before
+// falling back (LglAgentParams::rescue_with_successors). Seed 75 at density 2.0: a queue of stopped cars ahead,
+// which the goal-reaching candidates (overtake all within H) all run into; without the rescue the ego stops
+// behind it and stays (2.8 m/s over the episode), with it the ego pulls out.
+TEST(LaneChange, AnEgoWhoseGoalCandidatesAllFailTriesTheOtherSuccessors) {
+  auto run = [](bool rescue) {
+    agents::LglAgentParams p;
+    p.rescue_with_successors = rescue;
+    return dense_episode(75, p);
+  };
+  const auto [rescued, rescued_counters] = run(true);
+  const auto [stuck, stuck_counters] = run(false);
+  EXPECT_FALSE(rescued.crashed);
+  EXPECT_LE(rescued.rss_violation_frames, 1);  // frame 1: the ego is spawned inside the RSS distance, either way
+  EXPECT_EQ(stuck.rss_violation_frames, 1);
+  EXPECT_GT(rescued_counters.rescued_cycles, 0);
+  EXPECT_GT(rescued.mean_speed, 20.0);
+  EXPECT_EQ(stuck_counters.rescued_cycles, 0);
+  EXPECT_LT(stuck.mean_speed, 5.0) << "the scene no longer traps an ego without the rescue";
+  EXPECT_LT(rescued_counters.fallback_cycles, stuck_counters.fallback_cycles);
 }
 
 // The lattice checks its cheapest collision-free candidates for R0 on the way (RssFrontValidator) and returns

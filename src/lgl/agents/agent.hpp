@@ -49,6 +49,9 @@ struct AgentCounters {
   /// LGL: reused cycles that tracked the trajectory of a committed lane change under way without re-planning (the
   /// hold test passed). Not fallbacks: a fallback cycle that holds a lane change under way is in held_cycles only.
   long committed_cycles = 0;
+  /// LGL: reasoning cycles planned in a goal-free safe next snapshot because no goal-reaching one admitted a
+  /// trajectory (LglAgentParams::rescue_with_successors). Not fallbacks.
+  long rescued_cycles = 0;
   long shield_cycles = 0;     ///< LGL: cycles whose acceleration the R0 shield lowered
   long held_cycles = 0;       ///< LGL: of fallback_cycles, those driven by the last accepted trajectory, not the emergency policy
   std::array<long, kFallbackReasonCount> fallbacks{};  ///< fallback_cycles by reason

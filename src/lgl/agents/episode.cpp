@@ -37,6 +37,7 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const AgentOptions& opt
     p.guidance.lane_scope = options.lane_scope;
     p.commit_lane_change = options.commit_lane_change;
     p.hold_last_trajectory = options.hold_last_trajectory;
+    p.rescue_with_successors = options.rescue_with_successors;
     p.reasoning.w3 = options.w3;
     p.preferences = options.preferences;
     return std::make_unique<LglLatticeAgent>(p);
@@ -163,6 +164,9 @@ void print_summary(std::ostream& out, const EpisodeResult& r, bool paper_setting
     fmt::print(out, " {}={}", to_string(static_cast<FallbackReason>(i)), c.fallbacks[i]);
   if (c.held_cycles > 0) fmt::print(out, " (held last trajectory in {})", c.held_cycles);
   if (c.committed_cycles > 0) fmt::print(out, "; not fallbacks: {} committed cycles tracked a lane change under way", c.committed_cycles);
+  if (c.rescued_cycles > 0)
+    fmt::print(out, "{} {} cycles planned in a goal-free next snapshot", c.committed_cycles > 0 ? "," : "; not fallbacks:",
+               c.rescued_cycles);
   fmt::print(out, "\n");
   long failures = 0;
   for (const auto& by_lane : c.plan_failures)

@@ -14,8 +14,16 @@
 #include "lgl/agents/rss_check.hpp"
 #include "lgl/evaluation/evaluator.hpp"
 #include "lgl/guidance/measure.hpp"
+#include "lgl/htsl/parser.hpp"
 
 namespace lgl::agents {
+namespace {
+// The rescue reasoner's: one step (the goal `true` holds after any safe step), otherwise the agent's.
+reasoning::ReasoningParams rescue_params(reasoning::ReasoningParams p) {
+  p.horizon = 1;
+  return p;
+}
+}  // namespace
 
 htsl::Scenario warm_up_snapshot(int others, int lanes, const htsl::SelectionParams& selection,
                                 const htsl::RssParams& rss) {
@@ -62,7 +70,9 @@ void validate(const LglAgentParams& p) {
 }
 
 LglLatticeAgent::LglLatticeAgent(LglAgentParams params)
-    : params_(std::move(params)), reasoner_(std::make_unique<reasoning::Reasoner>(params_.reasoning)) {
+    : params_(std::move(params)),
+      reasoner_(std::make_unique<reasoning::Reasoner>(params_.reasoning)) {
+  if (params_.rescue_with_successors) rescue_reasoner_ = std::make_unique<reasoning::Reasoner>(rescue_params(params_.reasoning));
   validate(params_);
 }
 
@@ -74,6 +84,7 @@ void LglLatticeAgent::reset() {
   // returns depends on the calls it served (and so would its result cache), so an episode could depend on
   // the episodes before it.
   reasoner_ = std::make_unique<reasoning::Reasoner>(params_.reasoning);
+  if (params_.rescue_with_successors) rescue_reasoner_ = std::make_unique<reasoning::Reasoner>(rescue_params(params_.reasoning));
   warmed_lanes_ = -1;
   counters_ = {};
   step_ = {};
@@ -101,7 +112,14 @@ bool all_observed(const std::vector<std::string>& ids, const std::vector<htsl::C
     return std::any_of(cars.begin(), cars.end(), [&](const htsl::Car& c) { return c.id == id; });
   });
 }
+
 }  // namespace
+
+reasoning::ReasoningProblem LglLatticeAgent::make_rescue_problem(const htsl::Scenario& snapshot) const {
+  reasoning::ReasoningProblem problem = make_problem(snapshot);
+  problem.goal = htsl::parse_formula("F true");
+  return problem;
+}
 
 reasoning::ReasoningProblem LglLatticeAgent::make_problem(htsl::Scenario snapshot) const {
   reasoning::ReasoningProblem problem;  // the default goal (overtake all), no predictions
@@ -114,7 +132,9 @@ void LglLatticeAgent::warm_up(int lanes) {
   const auto start = std::chrono::steady_clock::now();
   for (int k = 0; k <= 2 * lanes; ++k) {
     try {
-      reasoner_->prepare(make_problem(warm_up_snapshot(k, lanes, params_.selection, params_.rss)));
+      const htsl::Scenario snapshot = warm_up_snapshot(k, lanes, params_.selection, params_.rss);
+      reasoner_->prepare(make_problem(snapshot));
+      if (params_.rescue_with_successors) rescue_reasoner_->prepare(make_rescue_problem(snapshot));
     } catch (const std::exception&) {
       // E.g. a preference that names a real car id, unknown to the synthetic snapshot: that shape is
       // grounded on first use instead, and a real error shows there as a counted reasoner fallback.
@@ -207,6 +227,39 @@ bool LglLatticeAgent::plan_in(const guidance::GuidanceArea& area, const sim::Obs
   return true;
 }
 
+bool LglLatticeAgent::rank_candidates(const reasoning::ReasoningResult& result, const htsl::Scenario& snapshot,
+                                      const sim::Observation& obs) {
+  // Areas and ranking (evaluation layer): utility + w3 * U_cons; an empty area is not admissible.
+  candidate_areas_.clear();
+  for (const reasoning::Candidate& c : result.candidates)
+    candidate_areas_.push_back(guidance::compute_area(cars_, snapshot.cars, c.next, obs.time, params_.rss, params_.guidance));
+  const auto consistency = [this](const reasoning::Candidate&, std::size_t i) -> std::optional<double> {
+    const guidance::GuidanceArea& area = candidate_areas_[i];
+    if (area.empty()) return std::nullopt;
+    return prev_area_ ? guidance::measure(area, *prev_area_) : 0.0;
+  };
+  ranked_ = evaluation::rank(result.candidates, evaluation::evaluation_params(params_.reasoning), consistency);
+  counters_.empty_areas += static_cast<long>(result.candidates.size() - ranked_.size());
+  return !ranked_.empty();
+}
+
+bool LglLatticeAgent::plan_ranked(const reasoning::ReasoningResult& result, htsl::Scenario& snapshot,
+                                  const sim::Observation& obs) {
+  for (const evaluation::RankedCandidate& rc : ranked_) {
+    const std::size_t idx = rc.index;
+    guidance::GuidanceArea& area = candidate_areas_[idx];
+    if (!plan_in(area, obs)) continue;
+    executing_ = true;
+    exec_s0_ = std::move(snapshot);
+    exec_s1_ = result.candidates[idx].next;
+    exec_start_lane_ = obs.ego.lane;
+    area_.emplace(std::move(area));  // candidate_areas_ is refilled on the next reasoning cycle
+    last_cons_ = rc.u_cons;
+    return true;
+  }
+  return false;
+}
+
 sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
   check_observation(obs);  // before anything reads it, the warm-up's lane count included
   if (params_.warm_up && warmed_lanes_ != obs.road.lanes) warm_up(obs.road.lanes);  // before the cycle is timed
@@ -264,34 +317,25 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
       record_fallback(reasoning_.status == reasoning::ReasoningStatus::kTimeout ? FallbackReason::kTimeout
                                                                                 : FallbackReason::kUnsat);
     } else {
-      // Areas and ranking (evaluation layer): utility + w3 * U_cons; an empty area is not admissible.
-      const auto& cands = reasoning_.candidates;
-      candidate_areas_.clear();
-      for (const reasoning::Candidate& c : cands)
-        candidate_areas_.push_back(
-            guidance::compute_area(cars_, snapshot.cars, c.next, obs.time, params_.rss, params_.guidance));
-      const auto consistency = [this](const reasoning::Candidate&, std::size_t i) -> std::optional<double> {
-        const guidance::GuidanceArea& area = candidate_areas_[i];
-        if (area.empty()) return std::nullopt;
-        return prev_area_ ? guidance::measure(area, *prev_area_) : 0.0;
-      };
-      ranked_ = evaluation::rank(cands, evaluation::evaluation_params(params_.reasoning), consistency);
-      counters_.empty_areas += static_cast<long>(cands.size() - ranked_.size());
-      counters_.lgl_ms.push_back(ms_since(lgl_start));
-      const bool any_nonempty = !ranked_.empty();
-      for (const evaluation::RankedCandidate& rc : ranked_) {
-        const std::size_t idx = rc.index;
-        guidance::GuidanceArea& area = candidate_areas_[idx];
-        if (!plan_in(area, obs)) continue;
-        planned = true;
-        executing_ = true;
-        exec_s0_ = std::move(snapshot);
-        exec_s1_ = cands[idx].next;
-        exec_start_lane_ = obs.ego.lane;
-        area_.emplace(std::move(area));  // candidate_areas_ is refilled on the next reasoning cycle
-        last_cons_ = rc.u_cons;
-        break;
+      bool any_nonempty = rank_candidates(reasoning_, snapshot, obs);
+      double lgl_ms = ms_since(lgl_start);  // reasoning, areas and ranking; not the planning
+      planned = plan_ranked(reasoning_, snapshot, obs);
+      // Every goal-reaching next snapshot failed in the continuous world (e.g. all lead into a queue of
+      // stopped cars whose standoff the ego is already inside): try the other safe next snapshots, which
+      // the goal search leaves out, before falling back (rescue_with_successors).
+      if (!planned && params_.rescue_with_successors && !reasoning_.goal_free) {
+        const auto rescue_start = std::chrono::steady_clock::now();
+        try {
+          const reasoning::ReasoningResult successors = rescue_reasoner_->solve(make_rescue_problem(snapshot));
+          any_nonempty = rank_candidates(successors, snapshot, obs) || any_nonempty;
+          lgl_ms += ms_since(rescue_start);
+          planned = plan_ranked(successors, snapshot, obs);
+          if (planned) ++counters_.rescued_cycles;
+        } catch (const std::exception&) {
+          lgl_ms += ms_since(rescue_start);  // counted below as the goal candidates' failure
+        }
       }
+      counters_.lgl_ms.push_back(lgl_ms);
       if (!planned) record_fallback(any_nonempty ? FallbackReason::kNoTrajectory : FallbackReason::kEmptyArea);
     }
   }

@@ -89,6 +89,11 @@ struct LglAgentParams {
   /// Ground every problem shape the episode can meet (ego + k cars, k = 0..2 x lanes) on the first
   /// act() after reset(), before that cycle is timed (see warm_up()).
   bool warm_up = true;
+  /// When no goal-reaching candidate admits a trajectory, try the other safe next snapshots (the goal-free
+  /// one-step successors) before a fallback, so that a goal that only a queue of stopped cars leads to does
+  /// not park the ego behind it. Off by default: over soaks it cut fallbacks but not clearly for the better
+  /// (docs/agents.md, "Rescue with the other successors").
+  bool rescue_with_successors = false;
 };
 
 /// Throws std::invalid_argument naming the first field out of its range (e.g. rss_recover_time <= 0). The lattice, pursuit and region parameters are checked where they are used.
@@ -149,9 +154,18 @@ class LglLatticeAgent final : public Agent {
   void ensure_planner(const sim::Road& road);
   /// The reasoning problem of a snapshot, the same for act() and warm_up() (so they share shapes).
   reasoning::ReasoningProblem make_problem(htsl::Scenario snapshot) const;
+  /// The same with the goal `true`, for rescue_reasoner_: every safe next snapshot.
+  reasoning::ReasoningProblem make_rescue_problem(const htsl::Scenario& snapshot) const;
+  /// The areas of `result`'s candidates (from this cycle's cars) into candidate_areas_ and their ranking into
+  /// ranked_; false if every area is empty.
+  bool rank_candidates(const reasoning::ReasoningResult& result, const htsl::Scenario& snapshot, const sim::Observation& obs);
+  /// Plans in the first ranked area that admits a trajectory; that candidate becomes the executing one
+  /// (`snapshot` is moved into exec_s0_). False if none does.
+  bool plan_ranked(const reasoning::ReasoningResult& result, htsl::Scenario& snapshot, const sim::Observation& obs);
 
   LglAgentParams params_;
   std::unique_ptr<reasoning::Reasoner> reasoner_;
+  std::unique_ptr<reasoning::Reasoner> rescue_reasoner_;  ///< H = 1, goal `true`; only with rescue_with_successors
   std::optional<planning::LatticePlanner> planner_;
   sim::Road planner_road_;
   // The executing choice.
