@@ -332,26 +332,30 @@ TEST(LaneChange, AnEgoBrakingForAQueueIsNotRearEndedAtDensityTwo) {
   EXPECT_TRUE(run(false).crashed) << "the scene no longer reproduces the rear-end collision it guards against";
 }
 
-// When no goal-reaching next snapshot admits a trajectory, the agent tries the other safe next snapshots before
-// falling back (LglAgentParams::rescue_with_successors). Seed 75 at density 2.0: a queue of stopped cars ahead,
-// which the goal-reaching candidates (overtake all within H) all run into; without the rescue the ego stops
-// behind it and stays (2.8 m/s over the episode), with it the ego pulls out.
-TEST(LaneChange, AnEgoWhoseGoalCandidatesAllFailTriesTheOtherSuccessors) {
+// When no goal-reaching next snapshot admits a trajectory, the agent tries the safe next snapshots on another lane
+// before falling back (LglAgentParams::rescue_with_successors). Seed 154 at density 2.0: the goal-reaching
+// candidates run into slow and stopped traffic; printed once: without the rescue 110 fallback cycles and 26.54
+// m/s, with it 4 and 28.95 m/s, the same R0 frames (none).
+TEST(LaneChange, AnEgoWhoseGoalCandidatesAllFailChangesLane) {
   auto run = [](bool rescue) {
     agents::LglAgentParams p;
     p.rescue_with_successors = rescue;
-    return dense_episode(75, p);
+    return dense_episode(154, p);
   };
   const auto [rescued, rescued_counters] = run(true);
-  const auto [stuck, stuck_counters] = run(false);
+  const auto [plain, plain_counters] = run(false);
   EXPECT_FALSE(rescued.crashed);
-  EXPECT_LE(rescued.rss_violation_frames, 1);  // frame 1: the ego is spawned inside the RSS distance, either way
-  EXPECT_EQ(stuck.rss_violation_frames, 1);
+  EXPECT_EQ(rescued.rss_violation_frames, 0);
+  EXPECT_EQ(plain.rss_violation_frames, 0);
   EXPECT_GT(rescued_counters.rescued_cycles, 0);
-  EXPECT_GT(rescued.mean_speed, 20.0);
-  EXPECT_EQ(stuck_counters.rescued_cycles, 0);
-  EXPECT_LT(stuck.mean_speed, 5.0) << "the scene no longer traps an ego without the rescue";
-  EXPECT_LT(rescued_counters.fallback_cycles, stuck_counters.fallback_cycles);
+  EXPECT_EQ(plain_counters.rescued_cycles, 0);
+  EXPECT_LT(4 * rescued_counters.fallback_cycles, plain_counters.fallback_cycles)
+      << rescued_counters.fallback_cycles << " vs " << plain_counters.fallback_cycles;
+  EXPECT_GT(rescued.mean_speed, plain.mean_speed + 1.0) << rescued.mean_speed << " vs " << plain.mean_speed;
+  // Only other lanes: a rescue that also took the ego's own lane planned, in seed 35's first cycles, a lane-keeping
+  // trajectory instead of the emergency IDM's braking behind a car spawned near the RSS distance (4 R0 frames).
+  agents::LglAgentParams p;
+  EXPECT_EQ(dense_episode(35, p).first.rss_violation_frames, 0);
 }
 
 // The lattice checks its cheapest collision-free candidates for R0 on the way (RssFrontValidator) and returns

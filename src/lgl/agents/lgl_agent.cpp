@@ -326,7 +326,9 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
       if (!planned && params_.rescue_with_successors && !reasoning_.goal_free) {
         const auto rescue_start = std::chrono::steady_clock::now();
         try {
-          const reasoning::ReasoningResult successors = rescue_reasoner_->solve(make_rescue_problem(snapshot));
+          reasoning::ReasoningResult successors = rescue_reasoner_->solve(make_rescue_problem(snapshot));
+          // Only a lane change leads out: the ego's own lane is what the goal candidates already tried.
+          std::erase_if(successors.candidates, [&](const reasoning::Candidate& c) { return c.next.lane[0] == snapshot.states[0].lane[0]; });
           any_nonempty = rank_candidates(successors, snapshot, obs) || any_nonempty;
           lgl_ms += ms_since(rescue_start);
           planned = plan_ranked(successors, snapshot, obs);
