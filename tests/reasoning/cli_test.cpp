@@ -1,9 +1,11 @@
 // `lgl reason` end to end: example scenes, --print-program, and bad input (exit 2 naming the field).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -55,6 +57,18 @@ TEST(ReasonCli, ExampleScenesRun) {
   const CliRun p = run("reason " + scene("preferences.json") + " --time-budget 0");
   ASSERT_EQ(p.code, 0) << p.out;
   EXPECT_EQ(nlohmann::json::parse(p.out)["status"], "goal");
+  // The answer's stats have the documented keys (docs/reasoning.md; review 34, N4: lengths_ruled_out was added
+  // untested). With preferences in the fixed order (the default) the one-step solve comes first.
+  const auto stats = nlohmann::json::parse(p.out)["stats"];
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : stats.items()) keys.push_back(key);
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys, (std::vector<std::string>{"cache_hit", "choices", "conflicts", "early_stop", "goal_solve_ms", "ground_ms",
+                                            "last_model_ms", "lengths_ruled_out", "models", "one_step_ms", "solve_ms",
+                                            "solves"}));
+  EXPECT_EQ(stats["solves"], 2);
+  EXPECT_GT(stats["one_step_ms"].get<double>(), 0.0);
+  EXPECT_GE(stats["lengths_ruled_out"].get<int>(), 0);
   const CliRun q = run("reason " + scene("prediction.json") + " --time-budget 0");
   ASSERT_EQ(q.code, 0) << q.out;
   EXPECT_EQ(nlohmann::json::parse(q.out)["status"], "goal");

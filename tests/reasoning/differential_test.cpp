@@ -250,6 +250,19 @@ TEST(DifferentialEfficiencyWeight, NonPositiveW1MatchesOracle) {
   EXPECT_GT(total, 0u);
 }
 
+// The same with a stutter-invariant preference (Pf3, Pf4), whose shapes in the fixed order have the "no keep after
+// step 0" rule: it holds only when shorter is better, so it fails if shortest_best is assumed whatever w1 is
+// (review 34, T1: a utility 0.1 below the oracle's with w1 = -1, w2 = 0.1).
+TEST(DifferentialEfficiencyWeight, NonPositiveW1WithAStutterInvariantPreferenceMatchesOracle) {
+  std::size_t total = 0;
+  for (int i = 0; i < 60 && !HasFailure(); ++i) {
+    Config cfg{3 + i % 2, i % 3 == 0 ? 0.1 : 1.0};
+    cfg.w1 = i % 4 < 2 ? -1.0 : 0.0;
+    total += run_instance(9100037ULL + static_cast<std::uint64_t>(i), cfg);
+  }
+  EXPECT_GT(total, 0u);
+}
+
 // Without preferences the goal search stops once every safe one-step successor has its shortest
 // scenario, without proving that nothing else exists within H. Instances where that happens, against the
 // oracle: a stop before every class or its minimal length was found shows as a missing candidate or a

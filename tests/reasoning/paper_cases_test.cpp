@@ -583,10 +583,94 @@ TEST(PaperCases, GoalFreeCandidatesAreMarkedAsSuchEvenWhenTheBudgetCutsThem) {
   }
   RecordProperty("goal_free_timeouts", goal_free_timeouts);
   EXPECT_GE(goal_free_timeouts, 1);  // the case under test occurred
+  // In the fixed order the one-step successors come first (review 34, T4): a cut there leaves no candidate, and the
+  // goal search after them ends at once, so an answer is either the whole fallback or a timeout with nothing.
+  params.fixed_witness_order = true;
+  params.time_budget = 0.0;
+  const double fixed_one_step_s = lgl::reasoning::Reasoner(params).solve(p).stats.one_step_ms / 1000.0;
+  int empty_timeouts = 0;
+  for (int i = 0; i < 60; ++i) {
+    params.time_budget = fixed_one_step_s * (0.02 + 1.5 * (i % 20) / 19.0);
+    lgl::reasoning::Reasoner r(params);
+    r.prepare(p);
+    const auto res = r.solve(p);
+    ASSERT_TRUE(res.status == ReasoningStatus::kTimeout || res.status == ReasoningStatus::kFallback) << i;
+    if (res.status == ReasoningStatus::kTimeout) {
+      EXPECT_TRUE(res.candidates.empty()) << "budget " << params.time_budget << " s";
+      EXPECT_FALSE(res.goal_free);
+      ++empty_timeouts;
+    } else {
+      EXPECT_TRUE(res.goal_free);
+      EXPECT_EQ(res.candidates.size(), full.candidates.size());
+    }
+  }
+  EXPECT_GE(empty_timeouts, 1);  // the cut occurred
   // and a goal-reaching answer is not goal-free
   p.goal = nullptr;
   params.time_budget = 0.0;
   EXPECT_FALSE(lgl::reasoning::Reasoner(params).solve(p).goal_free);
+}
+
+// The "no keep after step 0" rule with preferences (kNoKeepAfterStepZero) needs each of its guards; each case
+// below is answered wrongly without one of them (review 34, T2 and T3), checked against the oracle for w1 = 0, 1, 2.
+// - No predictions: the ego must wait (keep) beside a car that is predicted to cut away; the keep repeats no
+//   snapshot then.
+// - No X: a preference that wants two snapshots in a row at class -1, which only a keep after step 0 gives.
+// - No occurs: a preference on the keep itself, rewarded with w2 < 0.
+TEST(PaperCases, TheNoKeepRuleHoldsOnlyForStutterInvariantPreferencesWithoutPredictions) {
+  struct Case {
+    const char* what;
+    int lanes;
+    std::vector<int> lanes_of;  // ego, b
+    const char* goal;
+    const char* preference;
+    std::vector<Action> b_prediction;
+    int horizon;
+    double w2;
+  };
+  const std::vector<Case> cases{
+      {"prediction", 3, {2, 1}, "on(ego, 1)", "1 : G (exists c: c != ego & dist(c, ego, 0))", {Action::kKeep, Action::kCutLeft}, 3, 1.0},
+      {"X", 2, {1, 0}, "dist(b, ego, -2)", "3 : F (dist(b, ego, -1) & X dist(b, ego, -1))", {}, 4, 1.0},
+      {"occurs", 2, {1, 0}, "dist(b, ego, -2)", "-2 : F occurs(ego, keep)", {}, 4, -1.0},
+  };
+  for (const Case& k : cases) {
+    oracle::Problem p;
+    p.s0.num_lanes = k.lanes;
+    p.s0.cars = {"ego", "b"};
+    lgl::htsl::LogicalState s;
+    s.lane = k.lanes_of;
+    s.dist.assign(4, 0);
+    p.s0.states.push_back(s);
+    p.goal_phi = lgl::htsl::parse_formula(k.goal, "goal");
+    p.prefs = lgl::htsl::parse_preferences(k.preference, "pref");
+    if (!k.b_prediction.empty()) p.pred["b"] = k.b_prediction;
+    p.horizon = k.horizon;
+    bool keep_after_step_zero_wins = false;  // the case needs what the rule would forbid
+    for (double w1 : {1.0, 0.0, 2.0}) {
+      SCOPED_TRACE(::testing::Message() << k.what << ", w1 " << w1);
+      lgl::reasoning::ReasoningParams params;
+      params.horizon = k.horizon;
+      params.time_budget = 0.0;
+      params.w1 = w1;
+      params.w2 = k.w2;
+      const auto res = lgl::reasoning::Reasoner(params).solve(testutil::to_problem(p));
+      ASSERT_EQ(res.status, ReasoningStatus::kGoal);
+      testutil::expect_matches_oracle(p, res, params.w1, params.w2);
+      for (const auto& c : res.candidates)
+        for (std::size_t t = 1; t < c.witness.actions.size(); ++t)
+          keep_after_step_zero_wins = keep_after_step_zero_wins || c.witness.actions[t][0] == Action::kKeep;
+    }
+    EXPECT_TRUE(keep_after_step_zero_wins) << k.what << ": no witness keeps after step 0, so the case tests nothing";
+  }
+}
+
+// compile_program refuses a preference without a formula (it reads the formulas for the keep rule first).
+TEST(PaperCases, APreferenceWithoutAFormulaIsAnInputErrorInCompileProgram) {
+  lgl::reasoning::ReasoningProblem p;
+  p.snapshot = snapshot(2, {{"ego", 0}}, {});
+  p.preferences.push_back(lgl::htsl::Preference{1, nullptr, "null"});
+  for (bool fixed : {true, false})
+    EXPECT_THROW((void)lgl::reasoning::compile_program(p, *lgl::reasoning::overtake_all_goal(), 3, fixed), lgl::InputError);
 }
 
 // Review 32 (N3): w1 = 0 and w2 * U_pref = -0.0 gave a utility of -0.0, written "-0.0" in the JSON answer.

@@ -694,7 +694,7 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
     b += kShortestBest;
   } else if (problem.predictions.empty() && fixed_order &&
              std::all_of(problem.preferences.begin(), problem.preferences.end(),
-                         [](const htsl::Preference& pf) { return stutter_invariant(*pf.formula); })) {
+                         [](const htsl::Preference& pf) { return pf.formula && stutter_invariant(*pf.formula); })) {
     b += kNoKeepAfterStepZero;
   }
 

@@ -84,10 +84,12 @@ struct ReasoningStats {
   long choices = 0;        ///< clasp decisions in those solve calls
   bool cache_hit = false;  ///< the result was reused from an earlier call with the same problem
   /// The goal search stopped as soon as every safe one-step successor had a scenario that no longer one
-  /// could improve (always so without preferences): the proof that nothing else exists within H was not needed.
+  /// could improve (always so without preferences and w1 >= 0): the proof that nothing else exists within H was not
+  /// needed.
   bool early_stop = false;
   /// Lengths the goal search skipped once every safe one-step successor had been found: those past the
-  /// longest at which a class could still improve (with preferences; without them the search stops instead).
+  /// longest at which a class could still improve (with preferences; without them and w1 >= 0 the search stops
+  /// instead).
   int lengths_ruled_out = 0;
 };
 
