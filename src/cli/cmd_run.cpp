@@ -36,7 +36,7 @@ struct RunOptions {
   std::string lane_scope = "all";
   bool no_commit = false;  // LGL: re-reason on every snapshot change, even mid-lane-change
   bool no_hold = false;    // LGL: IDM fallback only (no tracking of the last trajectory)
-  bool no_rescue = false;  // LGL: no rescue with a lane change (LglAgentParams::rescue_with_successors)
+  bool rescue = false;     // LGL: rescue with a lane change (LglAgentParams::rescue_with_successors)
   double w3 = 0.0;         // LGL: consistency weight
   std::string model;       // dqn: model file (forwarded to lgl-dqn)
   int episodes = 1;        // dqn: episodes (forwarded to lgl-dqn)
@@ -97,7 +97,7 @@ void run(const RunOptions& opt) {
   agent_options.horizon = opt.horizon;
   agent_options.commit_lane_change = !opt.no_commit;
   agent_options.hold_last_trajectory = !opt.no_hold;
-  agent_options.rescue_with_successors = !opt.no_rescue;
+  agent_options.rescue_with_successors = opt.rescue;
   agent_options.w3 = opt.w3;
   if (opt.lane_scope == "all") agent_options.lane_scope = guidance::LaneScope::kAllLanes;
   else if (opt.lane_scope == "nearby") agent_options.lane_scope = guidance::LaneScope::kNearbyLanes;
@@ -228,8 +228,8 @@ void add_run_commands(CLI::App& app) {
       ->capture_default_str();
   run_cmd->add_flag("--no-commit", opt->no_commit, "LGL: do not commit to a started lane change (re-reason on any snapshot change)");
   run_cmd->add_flag("--no-hold", opt->no_hold, "LGL: on fallback use IDM lane keeping only, not the last trajectory");
-  run_cmd->add_flag("--no-rescue", opt->no_rescue,
-                    "LGL: when no goal-reaching next snapshot admits a trajectory, fall back at once (no lane change to another safe one)");
+  run_cmd->add_flag("--rescue", opt->rescue,
+                    "LGL: when no goal-reaching next snapshot admits a trajectory, try a lane change to another safe one before a fallback");
   run_cmd->add_option("--w3", opt->w3, "LGL: weight of U_cons (consistency) in the ranking")
       ->capture_default_str();
   constexpr const char* kNoTimingHelp =
@@ -243,7 +243,7 @@ void add_run_commands(CLI::App& app) {
   run_cmd->callback([opt, run_cmd, out, episodes, no_timing] {
     // Options that no other agent reads are refused, not silently ignored.
     if (opt->agent != "lgl")
-      for (const char* lgl_only : {"--horizon", "--time-budget", "--w3", "--lane-scope", "--no-commit", "--no-hold", "--no-rescue"})
+      for (const char* lgl_only : {"--horizon", "--time-budget", "--w3", "--lane-scope", "--no-commit", "--no-hold", "--rescue"})
         if (run_cmd->get_option(lgl_only)->count() > 0)
           throw InputError(fmt::format("{}: only for --agent lgl, not {}", lgl_only, opt->agent));
     if (opt->agent == "dqn") {

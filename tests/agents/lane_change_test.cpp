@@ -337,10 +337,10 @@ TEST(LaneChange, AnEgoBrakingForAQueueIsNotRearEndedAtDensityTwo) {
 // candidates run into slow and stopped traffic; printed once: without the rescue 110 fallback cycles and 26.54
 // m/s, with it 4 and 28.95 m/s, the same R0 frames (none).
 TEST(LaneChange, AnEgoWhoseGoalCandidatesAllFailChangesLane) {
-  auto run = [](bool rescue) {
+  auto run = [](bool rescue, std::uint64_t seed = 154) {
     agents::LglAgentParams p;
     p.rescue_with_successors = rescue;
-    return dense_episode(154, p);
+    return dense_episode(seed, p);
   };
   const auto [rescued, rescued_counters] = run(true);
   const auto [plain, plain_counters] = run(false);
@@ -354,8 +354,7 @@ TEST(LaneChange, AnEgoWhoseGoalCandidatesAllFailChangesLane) {
   EXPECT_GT(rescued.mean_speed, plain.mean_speed + 1.0) << rescued.mean_speed << " vs " << plain.mean_speed;
   // Only other lanes: a rescue that also took the ego's own lane planned, in seed 35's first cycles, a lane-keeping
   // trajectory instead of the emergency IDM's braking behind a car spawned near the RSS distance (4 R0 frames).
-  agents::LglAgentParams p;
-  EXPECT_EQ(dense_episode(35, p).first.rss_violation_frames, 0);
+  EXPECT_EQ(run(true, 35).first.rss_violation_frames, 0);
 }
 
 // The lattice checks its cheapest collision-free candidates for R0 on the way (RssFrontValidator) and returns

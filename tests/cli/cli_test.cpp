@@ -239,7 +239,7 @@ TEST(RunCli, TracesOfTwoRunsWithoutTimingAreIdentical) {
 // The LGL-only options mean nothing to the other agents: refused, as for dqn (they were silently ignored).
 TEST(RunCli, OtherAgentsRefuseTheLglOptions) {
   for (const char* agent : {"idm-mobil", "lattice"})
-    for (const char* opt : {"--horizon 12", "--time-budget 3", "--w3 5", "--lane-scope nearby", "--no-commit", "--no-hold", "--no-rescue"}) {
+    for (const char* opt : {"--horizon 12", "--time-budget 3", "--w3 5", "--lane-scope nearby", "--no-commit", "--no-hold", "--rescue"}) {
       const CliResult r = lgl_cli(std::string("run --agent ") + agent + " " + opt);
       EXPECT_EQ(r.status, 2) << agent << " " << opt << ": " << r.out;
       const std::string option = std::string(opt).substr(0, std::string(opt).find(' '));
@@ -247,13 +247,13 @@ TEST(RunCli, OtherAgentsRefuseTheLglOptions) {
     }
 }
 
-// --no-rescue reaches the agent: seed 154 at density 2.0 has cycles planned in a goal-free next snapshot by default
-// and none with it (LaneChange.AnEgoWhoseGoalCandidatesAllFailChangesLane has the behaviour).
-TEST(RunCli, NoRescueReachesTheAgent) {
-  const CliResult with = lgl_cli("run --agent lgl --density 2.0 --seed 154");
+// --rescue reaches the agent: seed 154 at density 2.0 has cycles planned in a goal-free next snapshot with it and
+// none by default (LaneChange.AnEgoWhoseGoalCandidatesAllFailChangesLane has the behaviour).
+TEST(RunCli, RescueReachesTheAgent) {
+  const CliResult with = lgl_cli("run --agent lgl --density 2.0 --seed 154 --rescue");
   ASSERT_EQ(with.status, 0) << with.out;
   EXPECT_NE(with.out.find("cycles planned in a goal-free next snapshot"), std::string::npos) << with.out;
-  const CliResult without = lgl_cli("run --agent lgl --density 2.0 --seed 154 --no-rescue");
+  const CliResult without = lgl_cli("run --agent lgl --density 2.0 --seed 154");
   ASSERT_EQ(without.status, 0) << without.out;
   EXPECT_EQ(without.out.find("goal-free"), std::string::npos) << without.out;
 }

@@ -28,7 +28,7 @@ struct AgentOptions {
   guidance::LaneScope lane_scope = guidance::LaneScope::kAllLanes;  ///< LGL: which cars bound the area
   bool commit_lane_change = true;    ///< LGL: LglAgentParams::commit_lane_change
   bool hold_last_trajectory = true;  ///< LGL: LglAgentParams::hold_last_trajectory
-  bool rescue_with_successors = true;  ///< LGL: LglAgentParams::rescue_with_successors
+  bool rescue_with_successors = false;  ///< LGL: LglAgentParams::rescue_with_successors
   double w3 = 0.0;                   ///< LGL: weight of U_cons in the ranking [-]
   std::vector<htsl::Preference> preferences;  ///< LGL: user preferences (LglAgentParams::preferences)
 };

@@ -323,22 +323,33 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
       // Every goal-reaching next snapshot failed in the continuous world (e.g. all lead into a queue of
       // stopped cars whose standoff the ego is already inside): try the other safe next snapshots, which
       // the goal search leaves out, before falling back (rescue_with_successors).
+      bool rescue_failed = false;  // the rescue's reasoner threw
       if (!planned && params_.rescue_with_successors && !reasoning_.goal_free) {
         const auto rescue_start = std::chrono::steady_clock::now();
+        reasoning::ReasoningResult successors;
         try {
-          reasoning::ReasoningResult successors = rescue_reasoner_->solve(make_rescue_problem(snapshot));
-          // Only a lane change leads out: the ego's own lane is what the goal candidates already tried.
-          std::erase_if(successors.candidates, [&](const reasoning::Candidate& c) { return c.next.lane[0] == snapshot.states[0].lane[0]; });
-          any_nonempty = rank_candidates(successors, snapshot, obs) || any_nonempty;
-          lgl_ms += ms_since(rescue_start);
-          planned = plan_ranked(successors, snapshot, obs);
-          if (planned) ++counters_.rescued_cycles;
+          successors = rescue_reasoner_->solve(make_rescue_problem(snapshot));
+          if (successors.stats.ground_ms > 0.0) ++counters_.grounding_calls;
         } catch (const std::exception&) {
-          lgl_ms += ms_since(rescue_start);  // counted below as the goal candidates' failure
+          rescue_failed = true;
         }
+        // Only a lane change leads out: the ego's own lane is what the goal candidates already tried, and so
+        // is every next snapshot among them (review 35: 96 % of the other-lane successors were).
+        std::erase_if(successors.candidates, [&](const reasoning::Candidate& c) {
+          return c.next.lane[0] == snapshot.states[0].lane[0] ||
+                 std::any_of(reasoning_.candidates.begin(), reasoning_.candidates.end(),
+                             [&](const reasoning::Candidate& g) { return g.action == c.action && g.next == c.next; });
+        });
+        any_nonempty = rank_candidates(successors, snapshot, obs) || any_nonempty;
+        lgl_ms += ms_since(rescue_start);
+        planned = plan_ranked(successors, snapshot, obs);
+        if (planned) ++counters_.rescued_cycles;
       }
       counters_.lgl_ms.push_back(lgl_ms);
-      if (!planned) record_fallback(any_nonempty ? FallbackReason::kNoTrajectory : FallbackReason::kEmptyArea);
+      if (!planned)
+        record_fallback(rescue_failed   ? FallbackReason::kReasonerError
+                        : any_nonempty ? FallbackReason::kNoTrajectory
+                                       : FallbackReason::kEmptyArea);
     }
   }
 

@@ -89,10 +89,11 @@ struct LglAgentParams {
   /// Ground every problem shape the episode can meet (ego + k cars, k = 0..2 x lanes) on the first
   /// act() after reset(), before that cycle is timed (see warm_up()).
   bool warm_up = true;
-  /// When no goal-reaching candidate admits a trajectory, try the safe next snapshots on another lane (goal-free
-  /// one-step successors) before a fallback, so that a goal that only a queue of stopped cars leads to does
-  /// not park the ego behind it (docs/agents.md, "Rescue with a lane change").
-  bool rescue_with_successors = true;
+  /// When no goal-reaching candidate admits a trajectory, try the other safe next snapshots on another lane
+  /// (goal-free one-step successors) before a fallback, so that a goal that only a queue of stopped cars leads
+  /// to does not park the ego behind it. Off by default: soaks gained at densities 1.0 and 2.0 and lost at 1.5
+  /// (docs/agents.md, "Rescue with a lane change").
+  bool rescue_with_successors = false;
 };
 
 /// Throws std::invalid_argument naming the first field out of its range (e.g. rss_recover_time <= 0). The lattice, pursuit and region parameters are checked where they are used.
