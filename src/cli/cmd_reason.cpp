@@ -45,15 +45,16 @@ void run_reason(const ReasonOptions& opt) {
   reasoning::ReasoningResult res = reasoner.solve(in.problem);
   res.selected = evaluation::select_best(res.candidates, evaluation::evaluation_params(in.params));
   std::cout << reasoning::result_to_json(res).dump(2) << "\n";
-  if (res.status == reasoning::ReasoningStatus::kTimeout)
+  if (res.status == reasoning::ReasoningStatus::kTimeout) {
+    const std::size_t n = res.candidates.size();
+    const std::string what =
+        res.goal_free ? fmt::format(" with \"goal_free\": no scenario reaches the goal within H, and the {} goal-free "
+                                    "one-step successor(s) found so far may not be all", n)
+                      : fmt::format(", the {} candidate(s) found so far (lengths and utilities not proven best)", n);
     throw IncompleteResult(fmt::format(
         "{}: the time budget of {} s ran out: status \"timeout\"{}; a larger --time-budget or 0 (none) gives the full {}",
-        source, in.params.time_budget,
-        res.goal_free ? fmt::format(" with \"goal_free\": no scenario reaches the goal within H, and the {} goal-free "
-                                    "one-step successor(s) found so far may not be all", res.candidates.size())
-                      : fmt::format(", the {} candidate(s) found so far (lengths and utilities not proven best)",
-                                    res.candidates.size()),
-        res.goal_free ? "fallback answer" : "answer"));
+        source, in.params.time_budget, what, res.goal_free ? "fallback answer" : "answer"));
+  }
 }
 
 }  // namespace

@@ -568,13 +568,17 @@ TEST(PaperCases, GoalFreeCandidatesAreMarkedAsSuchEvenWhenTheBudgetCutsThem) {
   // holds), within the one-step search. The window comes from the full answer's own timings, so that a faster or
   // slower machine lands in it too (review 33: fixed budgets might never hit it).
   const double goal_s = full.stats.goal_solve_ms / 1000.0, one_step_s = full.stats.one_step_ms / 1000.0;
+  // The answer of a fresh Reasoner (no cached answer) with the shape grounded and `budget` [s].
+  const auto answer_within = [&](double budget) {
+    params.time_budget = budget;
+    lgl::reasoning::Reasoner r(params);
+    r.prepare(p);
+    return r.solve(p);
+  };
   int goal_free_timeouts = 0;
   for (int i = 0; i < 200 && goal_free_timeouts < 3; ++i) {
     // spread over the window and a little past both ends, against timing noise between the calls
-    params.time_budget = goal_s * (1.0 + 0.5 * (i % 3)) + one_step_s * (0.02 + 1.1 * ((i * 7) % 20) / 19.0);
-    lgl::reasoning::Reasoner r(params);  // fresh: no cached answer
-    r.prepare(p);
-    const auto res = r.solve(p);
+    const auto res = answer_within(goal_s * (1.0 + 0.5 * (i % 3)) + one_step_s * (0.02 + 1.1 * ((i * 7) % 20) / 19.0));
     ASSERT_TRUE(res.status == ReasoningStatus::kTimeout || res.status == ReasoningStatus::kFallback) << i;
     if (!res.candidates.empty()) EXPECT_TRUE(res.goal_free) << "budget " << params.time_budget << " s";
     for (const auto& c : res.candidates) EXPECT_EQ(c.length, 1);
@@ -590,10 +594,7 @@ TEST(PaperCases, GoalFreeCandidatesAreMarkedAsSuchEvenWhenTheBudgetCutsThem) {
   const double fixed_one_step_s = lgl::reasoning::Reasoner(params).solve(p).stats.one_step_ms / 1000.0;
   int empty_timeouts = 0;
   for (int i = 0; i < 60; ++i) {
-    params.time_budget = fixed_one_step_s * (0.02 + 1.5 * (i % 20) / 19.0);
-    lgl::reasoning::Reasoner r(params);
-    r.prepare(p);
-    const auto res = r.solve(p);
+    const auto res = answer_within(fixed_one_step_s * (0.02 + 1.5 * (i % 20) / 19.0));
     ASSERT_TRUE(res.status == ReasoningStatus::kTimeout || res.status == ReasoningStatus::kFallback) << i;
     if (res.status == ReasoningStatus::kTimeout) {
       EXPECT_TRUE(res.candidates.empty()) << "budget " << params.time_budget << " s";

@@ -23,6 +23,18 @@ reasoning::ReasoningParams rescue_params(reasoning::ReasoningParams p) {
   p.horizon = 1;
   return p;
 }
+
+// Keeps the successors a rescue may still try: a lane change leads out, the ego's own lane is what the goal
+// candidates already tried, and so is every next snapshot among them (review 35: 96 % of the other-lane
+// successors were).
+void keep_untried_lane_changes(std::vector<reasoning::Candidate>& successors, const std::vector<reasoning::Candidate>& tried,
+                               int ego_lane) {
+  std::erase_if(successors, [&](const reasoning::Candidate& c) {
+    return c.next.lane[0] == ego_lane || std::any_of(tried.begin(), tried.end(), [&](const reasoning::Candidate& g) {
+             return g.action == c.action && g.next == c.next;
+           });
+  });
+}
 }  // namespace
 
 htsl::Scenario warm_up_snapshot(int others, int lanes, const htsl::SelectionParams& selection,
@@ -72,7 +84,10 @@ void validate(const LglAgentParams& p) {
 LglLatticeAgent::LglLatticeAgent(LglAgentParams params)
     : params_(std::move(params)),
       reasoner_(std::make_unique<reasoning::Reasoner>(params_.reasoning)) {
-  if (params_.rescue_with_successors) rescue_reasoner_ = std::make_unique<reasoning::Reasoner>(rescue_params(params_.reasoning));
+  if (params_.rescue_with_successors) {
+    rescue_reasoner_ = std::make_unique<reasoning::Reasoner>(rescue_params(params_.reasoning));
+    rescue_goal_ = htsl::parse_formula("F true");
+  }
   validate(params_);
 }
 
@@ -117,7 +132,7 @@ bool all_observed(const std::vector<std::string>& ids, const std::vector<htsl::C
 
 reasoning::ReasoningProblem LglLatticeAgent::make_rescue_problem(const htsl::Scenario& snapshot) const {
   reasoning::ReasoningProblem problem = make_problem(snapshot);
-  problem.goal = htsl::parse_formula("F true");
+  problem.goal = rescue_goal_;
   return problem;
 }
 
@@ -333,13 +348,7 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
         } catch (const std::exception&) {
           rescue_failed = true;
         }
-        // Only a lane change leads out: the ego's own lane is what the goal candidates already tried, and so
-        // is every next snapshot among them (review 35: 96 % of the other-lane successors were).
-        std::erase_if(successors.candidates, [&](const reasoning::Candidate& c) {
-          return c.next.lane[0] == snapshot.states[0].lane[0] ||
-                 std::any_of(reasoning_.candidates.begin(), reasoning_.candidates.end(),
-                             [&](const reasoning::Candidate& g) { return g.action == c.action && g.next == c.next; });
-        });
+        keep_untried_lane_changes(successors.candidates, reasoning_.candidates, snapshot.states[0].lane[0]);
         any_nonempty = rank_candidates(successors, snapshot, obs) || any_nonempty;
         lgl_ms += ms_since(rescue_start);
         planned = plan_ranked(successors, snapshot, obs);

@@ -165,7 +165,8 @@ class LglLatticeAgent final : public Agent {
 
   LglAgentParams params_;
   std::unique_ptr<reasoning::Reasoner> reasoner_;
-  std::unique_ptr<reasoning::Reasoner> rescue_reasoner_;  ///< H = 1, goal `true`; only with rescue_with_successors
+  std::unique_ptr<reasoning::Reasoner> rescue_reasoner_;  ///< H = 1; only with rescue_with_successors
+  htsl::FormulaPtr rescue_goal_;                          ///< `F true` for it: every safe next snapshot
   std::optional<planning::LatticePlanner> planner_;
   sim::Road planner_road_;
   // The executing choice.

@@ -124,28 +124,29 @@ void add_search_order(AspProgram& p, int cars, int horizon,
                                  kMaxHeuristicLevel));
 }
 
-// Symmetry breaking without preferences and predictions: a scenario with a keep after step 0, or with a cut
-// that the next step undoes (after step 0), repeats a snapshot, and dropping the repeat gives a shorter
-// scenario with the same A0 and S1, as safe and as goal-reaching. When shorter is better (shortest_best, set
-// per call: w1 >= 0) such scenarios never decide the answer, so they need not be searched.
-constexpr const char* kShortestBest = R"(% ---- no preferences, no predictions: no repeated snapshot after S1
+// Symmetry breaking without predictions: a scenario with a keep after step 0, or with a cut that the next step
+// undoes (after step 0), repeats a snapshot, and dropping the repeat gives a shorter scenario with the same A0
+// and S1, as safe and as goal-reaching. When shorter is better (shortest_best, set per call: w1 >= 0) such
+// scenarios never decide the answer, so they need not be searched. The keep rule also holds with preferences
+// that cannot tell a repeated snapshot from one (no X, no occurs: stutter-invariant); the cut rules only
+// without preferences (an undone cut's middle snapshot may be what a preference sees).
+constexpr const char* kNoKeepAfterStepZero = R"(% ---- no predictions, no preference that sees a repeated snapshot: no keep after step 0
 #external shortest_best.
 :- do(0,keep,T), T >= 1, shortest_best.
+)";
+constexpr const char* kNoUndoneCut = R"(% ---- no preferences either: no cut undone by the next step after step 0
 :- do(0,cut_left,T-1), do(0,cut_right,T), T >= 2, shortest_best.
 :- do(0,cut_right,T-1), do(0,cut_left,T), T >= 2, shortest_best.
-)";
-
-// With preferences that cannot tell a repeated snapshot from one (no X, no occurs: stutter-invariant), a keep
-// after step 0 can be dropped all the same; an undone cut cannot (its middle snapshot may be what a
-// preference sees).
-constexpr const char* kNoKeepAfterStepZero = R"(% ---- no predictions, stutter-invariant preferences: no keep after step 0
-#external shortest_best.
-:- do(0,keep,T), T >= 1, shortest_best.
 )";
 
 bool stutter_invariant(const htsl::Formula& f) {
   if (f.op == htsl::Formula::Op::kNext || f.op == htsl::Formula::Op::kOccurs) return false;
   return std::all_of(f.children.begin(), f.children.end(), [](const auto& c) { return stutter_invariant(*c); });
+}
+// A preference without a formula is not (compile_program refuses it later, with its name).
+bool stutter_invariant(const std::vector<htsl::Preference>& preferences) {
+  return std::all_of(preferences.begin(), preferences.end(),
+                     [](const htsl::Preference& pf) { return pf.formula && stutter_invariant(*pf.formula); });
 }
 
 constexpr const char* kStateRules = R"(% ---- snapshot t (0..H). D(I,J) of a varying pair is d(I,J,D,t) with I < J (no view for the other
@@ -689,13 +690,11 @@ AspProgram compile_program(const ReasoningProblem& problem, const htsl::Formula&
   // order").
   add_search_order(p, static_cast<int>(n), horizon, predicted_pairs, positive_preferences,
                    fixed_order || problem.preferences.empty());
-  // With preferences only in the fixed order: in the solver's order the rule measured slower (reasoning.md).
-  if (problem.predictions.empty() && problem.preferences.empty()) {
-    b += kShortestBest;
-  } else if (problem.predictions.empty() && fixed_order &&
-             std::all_of(problem.preferences.begin(), problem.preferences.end(),
-                         [](const htsl::Preference& pf) { return pf.formula && stutter_invariant(*pf.formula); })) {
+  // With preferences only in the fixed order: in the solver's order the keep rule measured slower (reasoning.md).
+  const bool no_preferences = problem.preferences.empty();
+  if (problem.predictions.empty() && (no_preferences || (fixed_order && stutter_invariant(problem.preferences)))) {
     b += kNoKeepAfterStepZero;
+    if (no_preferences) b += kNoUndoneCut;
   }
 
   Compiler comp(sc, "goal");
