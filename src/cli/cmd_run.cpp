@@ -187,13 +187,15 @@ void run(const RunOptions& opt) {
   files.back()->write(csv.str());
   if (gif) {
     try {
-      gif->finish();  // waits for ffmpeg: the GIF's encoding is about half of the run's time
+      // waits for ffmpeg (the GIF's encoding is about half of the run's time), unless a signal comes meanwhile:
+      // then ffmpeg is killed at once, not waited for (review 33, D4)
+      gif->finish([] { return InterruptScope::requested(); });
     } catch (...) {
       interrupted_or_rethrow();
     }
   }
-  // The last check before the renames: a signal during the writes (ffmpeg, in its own process group, finishes)
-  // must not end in a complete set of files and exit 0.
+  // The last check before the renames: a signal after the GIF's encoding ended must not end in a complete set of
+  // files and exit 0.
   stop_if_interrupted();
   // All complete: only renames are left.
   if (gif) gif->commit();

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -189,14 +190,19 @@ TEST(RunCli, AFailedGifWriteIsAnErrorNotAnInternalOne) {
 
 // Ctrl-C or SIGTERM while the GIF is encoded (about half of a run's time): exit 130 "interrupted; nothing written",
 // no file and no created folder left. Ctrl-C reaches ffmpeg too, which dies (it was an "internal error": ffmpeg
-// failed); a SIGTERM to lgl alone lets ffmpeg finish (the run went on and wrote every file, exit 0).
+// failed); a SIGTERM to lgl alone lets ffmpeg finish (the run went on and wrote every file, exit 0); and an ffmpeg
+// still encoding when the signal comes is killed, not waited for (review 33, D4: the stand-in's minute was waited).
 TEST(RunCli, AnInterruptWhileTheGifIsEncodedWritesNothing) {
   const fs::path d = fresh_dir("gif_interrupt");
-  for (const char* then : {"kill -INT \"$LGL_TEST_PID\"; exit 255", "kill -TERM \"$LGL_TEST_PID\"; exit 0"}) {
+  for (const char* then : {"kill -INT \"$LGL_TEST_PID\"; exit 255", "kill -TERM \"$LGL_TEST_PID\"; exit 0",
+                           "kill -INT \"$LGL_TEST_PID\"; exec sleep 60"}) {
     const fs::path bin = fake_ffmpeg(d, then);  // rewrites the script
     for (const char* command : {"run --agent idm-mobil --seed 1", "demo --horizon 1"}) {
       const fs::path out = d / "new" / "sub";
+      const auto start = std::chrono::steady_clock::now();
       const CliResult r = lgl_with_path(bin, std::string(command) + " --out " + out.string());
+      // a bound for a hang, not a speed target: the run itself takes seconds, the stand-in a minute
+      EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 45.0) << then;
       EXPECT_EQ(r.status, 130) << then << ", " << command << ": " << r.out;
       EXPECT_NE(r.out.find("lgl: interrupted; nothing written"), std::string::npos) << then << ": " << r.out;
       EXPECT_EQ(r.out.find("lgl: error"), std::string::npos) << then << ": " << r.out;

@@ -250,6 +250,51 @@ TEST(Viz, FfmpegRunsInItsOwnProcessGroupAndAnAbandonedWriterStopsIt) {
   fs::remove_all(dir);
 }
 
+// Review 33 (D4): finish() with a `cancelled` callback stops waiting once it says so: ffmpeg (here a stand-in that
+// reads its input and then "encodes" for a minute) is killed, EncodingCancelled thrown and nothing left behind;
+// a callback that never fires leaves the real ffmpeg's file complete.
+TEST(Viz, ACancelledFinishKillsFfmpegAndLeavesNoFile) {
+  Camera cam;
+  cam.width = 300;
+  cam.height = 80;
+  const fs::path dir = temp_dir("ffmpeg_cancel");
+  if (ffmpeg_available()) {
+    const fs::path file = dir / "whole.gif";
+    VideoWriter w(file.string(), cam.width, cam.height, 15.0, VideoFormat::kGif);
+    for (int k = 0; k < 3; ++k) w.add(render(sample_scene(2.0 * k), cam));
+    int polls = 0;
+    w.finish([&] { return ++polls < 0; });
+    w.commit();
+    EXPECT_EQ(head_bytes(file, 6), "GIF89a");
+    fs::remove(file);
+  }
+  fs::create_directories(dir / "bin");
+  const fs::path info = dir / "pid";
+  std::ofstream(dir / "bin" / "ffmpeg") << "#!/bin/sh\necho $$ > " << info.string() << ".tmp\nmv " << info.string()
+                                        << ".tmp " << info.string() << "\ncat > /dev/null\nexec sleep 60\n";
+  fs::permissions(dir / "bin" / "ffmpeg", fs::perms::owner_all);
+  const lgl::test::PathPrefix on_path(dir / "bin");
+  const fs::path file = dir / "out.gif";
+  const auto start = std::chrono::steady_clock::now();
+  int polls = 0;
+  {
+    VideoWriter w(file.string(), cam.width, cam.height, 15.0, VideoFormat::kGif);
+    w.add(render(sample_scene(0.0), cam));
+    EXPECT_THROW(w.finish([&] { return ++polls >= 3; }), EncodingCancelled);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_GE(polls, 3);
+  EXPECT_LT(seconds, 30.0);  // not the stand-in's minute (a bound for a hang, not a speed target)
+  long pid = 0;
+  std::ifstream(info) >> pid;
+  ASSERT_GT(pid, 0);
+  EXPECT_EQ(kill(static_cast<pid_t>(pid), 0), -1);  // killed and reaped
+  EXPECT_EQ(errno, ESRCH);
+  EXPECT_FALSE(fs::exists(file));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);  // bin and pid: no temporary
+  fs::remove_all(dir);
+}
+
 // Review 33 (T3): when lgl dies without a word (SIGKILL, or _exit here), ffmpeg is not left running: it sees the end
 // of its input and ends. A child process makes the writer and dies; the stand-in ffmpeg reads its input to the end
 // and then says so.

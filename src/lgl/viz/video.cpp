@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <ctime>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <sys/wait.h>
@@ -63,6 +64,23 @@ int wait_for(int pid) {
   while (waitpid(pid, &status, 0) == -1)
     if (errno != EINTR) return -1;
   return status;
+}
+
+// As wait_for, polling `cancelled` meanwhile; empty once it returned true (the child is then killed and reaped).
+std::optional<int> wait_unless(int pid, const std::function<bool()>& cancelled) {
+  constexpr timespec kPoll{0, 5'000'000};  // 5 ms: far below a GIF's encoding, a negligible share of a core
+  for (;;) {
+    int status = 0;
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) return status;
+    if (r == -1 && errno != EINTR) return -1;
+    if (cancelled()) {
+      kill(pid, SIGKILL);
+      wait_for(pid);
+      return std::nullopt;
+    }
+    nanosleep(&kPoll, nullptr);
+  }
 }
 
 // Starts `/bin/sh -c command` with a pipe to its standard input, in a process group of its own, so that a
@@ -139,10 +157,14 @@ VideoWriter::~VideoWriter() {
   file_.reset();
 }
 
-int VideoWriter::end_encoder(bool kill_it) {
+void VideoWriter::close_input(bool kill_it) {
   if (kill_it) kill(pid_, SIGKILL);
   with_sigpipe_blocked([this] { return std::fclose(pipe_); });  // ffmpeg sees the end of its input
   pipe_ = nullptr;
+}
+
+int VideoWriter::end_encoder(bool kill_it) {
+  close_input(kill_it);
   return wait_for(pid_);
 }
 
@@ -172,9 +194,15 @@ void VideoWriter::commit() {
   if (file_) file_->commit();
 }
 
-void VideoWriter::finish() {
+void VideoWriter::finish(const std::function<bool()>& cancelled) {
   if (!pipe_) return;
-  const int status = end_encoder(/*kill_it=*/false);  // ffmpeg completes the file
+  close_input(/*kill_it=*/false);  // ffmpeg completes the file
+  const std::optional<int> waited = cancelled ? wait_unless(pid_, cancelled) : std::optional<int>(wait_for(pid_));
+  if (!waited) {
+    file_.reset();  // removes the partial file
+    throw EncodingCancelled(path_ + ": encoding cancelled");
+  }
+  const int status = *waited;
   if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     file_.reset();  // removes the partial file
     // Most likely a failed write (a full disk; ffmpeg's own message is above it) or a signal: "lgl: error: ...",

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <cstdio>
+#include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "lgl/util/files.hpp"
@@ -17,6 +19,12 @@ namespace lgl::viz {
 enum class VideoFormat {
   kGif,  ///< palettegen/paletteuse two-pass palette, loops forever
   kMp4,  ///< H.264 (libx264), yuv420p, even-padded size
+};
+
+/// Thrown by VideoWriter::finish() when its `cancelled` callback asked to stop: ffmpeg was killed and the partial
+/// file removed.
+struct EncodingCancelled : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 /// Streams frames to ffmpeg, which writes `path + ".part"` (an AtomicFile); close() (or finish() and commit())
@@ -38,8 +46,9 @@ class VideoWriter {
   void close();
   /// Waits for ffmpeg to complete the file, still under its temporary name. Throws lgl::IoError naming the path
   /// if ffmpeg failed (a full disk, a signal), std::runtime_error if no frame was added; either way the partial
-  /// file is removed.
-  void finish();
+  /// file is removed. With `cancelled`, polled every few ms while ffmpeg encodes: once it returns true, ffmpeg is
+  /// killed and EncodingCancelled thrown (e.g. a Ctrl-C: encoding a GIF can take seconds).
+  void finish(const std::function<bool()>& cancelled = {});
   /// Renames the finished file into place (AtomicFile::commit), e.g. once a caller's other outputs are written.
   void commit();
   [[nodiscard]] int frames() const { return frames_; }
@@ -50,7 +59,9 @@ class VideoWriter {
   int width_;
   int height_;
   int frames_ = 0;
-  /// Closes ffmpeg's input (killing it first if asked) and waits for it; returns its waitpid status (-1: none).
+  /// Closes ffmpeg's input, killing it first if asked.
+  void close_input(bool kill_it);
+  /// close_input(), then waits for ffmpeg; returns its waitpid status (-1: none).
   int end_encoder(bool kill_it);
   std::FILE* pipe_ = nullptr;  // ffmpeg's standard input
   int pid_ = -1;               // ffmpeg's shell (the leader of its own process group)
