@@ -29,6 +29,12 @@ sim::Observation road_with(double ego_x, double ego_v, std::vector<sim::VehicleS
   obs.others = std::move(others);
   return obs;
 }
+// HighwayEnv's IDM by hand (a = 3, b = -5, T = 1.5 s, delta = 4, v0 = 30 m/s) with s0 [m], the ego's speed v, its
+// closing speed dv [m/s] and the centre gap d [m].
+double idm_by_hand(double s0, double v, double dv, double d) {
+  const double desired = s0 + v * 1.5 + v * dv / (2.0 * std::sqrt(15.0));
+  return 3.0 * (1.0 - std::pow(v / 30.0, 4) - std::pow(desired / d, 2));
+}
 sim::VehicleState car(int id, double x, int lane, double v) {
   sim::VehicleState s;
   s.id = id;
@@ -107,10 +113,7 @@ TEST(Emergency, NeverReversesAndSteersGentlyAtAStandstill) {
   // (25 + 5 = 30 m centre to centre) instead of 10 m for a leader at standoff.stopped_speed (1 m/s) or
   // slower, blended linearly up to one at standoff.blend_speed (5 m/s: 3 m/s is half way, 20 m). IDM by hand: a = 3, b = -5, T = 1.5 s,
   // delta = 4, v0 = 30 m/s; the ego at 10 m/s, the leader 60 m ahead (centre to centre).
-  const auto idm = [](double s0, double v, double dv, double d) {
-    const double desired = s0 + v * 1.5 + v * dv / (2.0 * std::sqrt(15.0));
-    return 3.0 * (1.0 - std::pow(v / 30.0, 4) - std::pow(desired / d, 2));
-  };
+  const auto idm = idm_by_hand;
   const sim::Observation behind_stopped = road_with(0.0, 10.0, {car(1, 60.0, 1, 0.0)});
   EXPECT_NEAR(agents::emergency_command(behind_stopped).acceleration, idm(30.0, 10.0, 10.0, 60.0), 1e-9);  // 0.168
   EXPECT_NEAR(sim::idm_lane_keeping_command(behind_stopped, 30.0).acceleration, idm(10.0, 10.0, 10.0, 60.0), 1e-9);
@@ -157,6 +160,29 @@ TEST(Emergency, BrakesNoHarderThanRssNeedsWithAFollowerTooCloseBehind) {
   EXPECT_EQ(agents::rss_capped_braking(road_with(0.0, 10.0, {follower}), -9.0, soft), -4.0);
 }
 
+// A leader about to join a queue counts as stopped as the queue's most stopped car up to queue_range (30 m) ahead of
+// it on the ego's lane: the ego keeps the standoff behind the leader, not IDM's 10 m, and can still pull out when
+// the leader stops (density 2.0, seed 105: it stopped 11.5 m behind and waited 48 s). The ego at 10 m/s, the leader
+// 60 m ahead at 10 m/s (alone: s0 = 10 m).
+TEST(Emergency, KeepsTheStandoffBehindALeaderAboutToJoinAQueue) {
+  const auto accel = [](std::vector<sim::VehicleState> others, agents::EmergencyParams p = {}) {
+    return agents::emergency_command(road_with(0.0, 10.0, std::move(others)), p).acceleration;
+  };
+  const sim::VehicleState leader = car(1, 60.0, 1, 10.0);
+  EXPECT_NEAR(accel({leader}), idm_by_hand(10.0, 10.0, 0.0, 60.0), 1e-9);
+  EXPECT_NEAR(accel({leader, car(2, 85.0, 1, 0.0)}), idm_by_hand(30.0, 10.0, 0.0, 60.0), 1e-9);  // stopped, 25 m on
+  EXPECT_NEAR(accel({leader, car(2, 90.0, 1, 0.0)}), idm_by_hand(30.0, 10.0, 0.0, 60.0), 1e-9);  // at the range
+  EXPECT_NEAR(accel({leader, car(2, 85.0, 1, 3.0)}), idm_by_hand(20.0, 10.0, 0.0, 60.0), 1e-9);  // creeping: half
+  EXPECT_NEAR(accel({leader, car(2, 85.0, 1, 3.0), car(3, 88.0, 1, 0.0)}), idm_by_hand(30.0, 10.0, 0.0, 60.0), 1e-9);
+  // Not: beyond the range, on another lane, behind the ego, or with queue_range 0.
+  EXPECT_NEAR(accel({leader, car(2, 91.0, 1, 0.0)}), idm_by_hand(10.0, 10.0, 0.0, 60.0), 1e-9);
+  EXPECT_NEAR(accel({leader, car(2, 85.0, 2, 0.0)}), idm_by_hand(10.0, 10.0, 0.0, 60.0), 1e-9);
+  EXPECT_NEAR(accel({car(2, -20.0, 1, 0.0), leader}), idm_by_hand(10.0, 10.0, 0.0, 60.0), 1e-9);
+  agents::EmergencyParams off;
+  off.queue_range = 0.0;
+  EXPECT_NEAR(accel({leader, car(2, 85.0, 1, 0.0)}, off), idm_by_hand(10.0, 10.0, 0.0, 60.0), 1e-9);
+}
+
 TEST(Emergency, BadParametersAreRejectedByName) {
   const auto message = [](const agents::EmergencyParams& p) { return validation_message(p); };
   EXPECT_EQ(message({}), "");
@@ -175,6 +201,11 @@ TEST(Emergency, BadParametersAreRejectedByName) {
   p = {};
   p.target_speed = std::nan("");
   EXPECT_NE(message(p).find("emergency.target_speed"), std::string::npos);
+  p = {};
+  p.queue_range = -1.0;
+  EXPECT_NE(message(p).find("emergency.queue_range"), std::string::npos);
+  p.queue_range = std::nan("");
+  EXPECT_NE(message(p).find("emergency.queue_range"), std::string::npos);
   agents::LatticeAgentParams lattice;
   lattice.emergency.steering_speed_floor = 0.0;
   EXPECT_THROW(agents::LatticeAgent{lattice}, std::invalid_argument);

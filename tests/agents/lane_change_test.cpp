@@ -239,6 +239,38 @@ TEST(LaneChange, AnEgoStopsWithRoomToPullOutBehindAStoppedCar) {
               gap, gap_off, braking, braking_off);
 }
 
+// On one lane, at 15 m/s behind a leader `ahead` [m] away (centre to centre) at 15 m/s, which closes on a car
+// stopped `beyond` [m] ahead of it (the end of a queue) and stops behind it: the ego's standstill gap to the
+// leader, bumper to bumper [m], with the given EmergencyParams::queue_range.
+double queue_gap(double ahead, double beyond, double queue_range) {
+  sim::Simulator simulator = highway(30.0, {vehicle(0, 100.0, 0, 15.0, /*is_ego=*/true), vehicle(1, 100.0 + ahead, 0, 15.0),
+                                            vehicle(2, 100.0 + ahead + beyond, 0, 0.0)}, 1);
+  agents::LglAgentParams p;
+  p.reasoning.time_budget = 0.0;
+  p.emergency.queue_range = queue_range;
+  agents::LglLatticeAgent agent(p);
+  const sim::Observation obs = drive_cleanly_to_end(simulator, agent);
+  EXPECT_LT(obs.ego.speed, 0.1);
+  return obs.others.at(0).x - obs.ego.x - 0.5 * (obs.others.at(0).length + obs.ego.length);
+}
+
+// Following a leader into a queue (density 2.0, seed 105: the ego stopped 11.5 m behind a leader that had joined
+// a queue at a crash, and waited 48 s with the next lanes free): the leader counts as stopped as soon as the queue
+// is within EmergencyParams::queue_range of it, so the ego stops with room to pull out, and does, from a standstill
+// at that gap with the next lanes free. Without the rule it stops within the 13 m that a pull-out needs. Printed:
+// the two gaps (17.5 and 8.5 m when written).
+TEST(LaneChange, AnEgoFollowingALeaderIntoAQueueStopsWithRoomToPullOut) {
+  const double gap = queue_gap(30.0, 60.0, agents::EmergencyParams{}.queue_range);
+  const double without = queue_gap(30.0, 60.0, 0.0);
+  std::printf("stopped %.1f m behind a leader that joined a queue (queue_range 0: %.1f m)\n", gap, without);
+  EXPECT_LT(without, 13.0);
+  EXPECT_GE(gap, 15.0);
+  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 105.0 + gap, 1, 0.0)});
+  agents::LglLatticeAgent agent = deterministic_lgl();
+  const sim::Observation obs = drive_cleanly_to_end(simulator, agent);
+  EXPECT_GT(obs.ego.x, obs.others.at(0).x + 50.0) << "the ego stayed behind the stopped car";
+}
+
 // Stopped where the test above stops (24 m bumper to bumper behind a stopped car), with the next lanes
 // free: the ego pulls out and passes.
 TEST(LaneChange, AnEgoStoppedAtTheStandoffPullsOutAroundAStoppedCar) {
@@ -319,17 +351,22 @@ std::pair<sim::EpisodeMetrics, agents::AgentCounters> dense_episode(std::uint64_
 // the ego falls back to the emergency IDM behind the queue on lane 0, and IDM, keeping the standoff behind the
 // slow last car of the queue, brakes at up to -10 m/s^2 with a follower inside its RSS distance behind the ego:
 // rear-ended at t = 13 s. With braking capped at a_brake_min while the RSS distance ahead holds
-// (agents::rss_capped_braking) the ego stops behind the queue without a collision and without an R0 frame.
+// (agents::rss_capped_braking) the ego stops behind the queue without a collision and without an R0 frame. The
+// queue rule of the emergency IDM (EmergencyParams::queue_range, session 18) brakes earlier and avoids that
+// collision too, so the scene is the one before it (queue_range 0), and the default is checked beside it.
 TEST(LaneChange, AnEgoBrakingForAQueueIsNotRearEndedAtDensityTwo) {
-  auto run = [](bool cap) {
+  auto run = [](bool cap, double queue_range) {
     agents::LglAgentParams p;
     p.rss_brake_cap = cap;
+    p.emergency.queue_range = queue_range;
     return dense_episode(65, p).first;
   };
-  const auto capped = run(true);
-  EXPECT_FALSE(capped.crashed);
-  EXPECT_EQ(capped.rss_violation_frames, 0);
-  EXPECT_TRUE(run(false).crashed) << "the scene no longer reproduces the rear-end collision it guards against";
+  for (const double queue_range : {0.0, agents::EmergencyParams{}.queue_range}) {
+    const auto capped = run(true, queue_range);
+    EXPECT_FALSE(capped.crashed) << queue_range;
+    EXPECT_EQ(capped.rss_violation_frames, 0) << queue_range;
+  }
+  EXPECT_TRUE(run(false, 0.0).crashed) << "the scene no longer reproduces the rear-end collision it guards against";
 }
 
 // When no goal-reaching next snapshot admits a trajectory, the agent tries the safe next snapshots on another lane

@@ -1,6 +1,7 @@
 #include "lgl/agents/emergency.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "lgl/agents/rss_check.hpp"
 #include "lgl/sim/controllers.hpp"
@@ -11,6 +12,7 @@ namespace lgl::agents {
 void validate(const EmergencyParams& p) {
   require_finite(p.target_speed, "emergency.target_speed");
   require_positive(p.steering_speed_floor, "emergency.steering_speed_floor");
+  require_non_negative(p.queue_range, "emergency.queue_range");
   guidance::validate(p.standoff, "emergency.standoff");
 }
 
@@ -19,10 +21,24 @@ double without_reversing(double acceleration, double speed, double period) {
   return std::max(acceleration, -speed / period);
 }
 
+namespace {
+// How stopped the leader counts for the standoff: its own share, or that of a car up to queue_range ahead of it on
+// the ego's lane (the band of sim::lane_leader), the queue it is about to join (density 2.0, seed 105: the ego
+// followed a leader still at 5 m/s, stopped 11.5 m behind it when it stopped, and waited there for 48 s).
+double leader_stopped_share(const sim::Observation& obs, const sim::VehicleState& leader, const EmergencyParams& p) {
+  double share = p.standoff.share(leader.speed);
+  const double lane_y = obs.road.lane_center_y(obs.ego.lane);
+  for (const sim::VehicleState& o : obs.others)
+    if (o.x > leader.x && o.x - leader.x <= p.queue_range && std::abs(o.y - lane_y) <= obs.road.lane_width / 2.0 + 1.0)
+      share = std::max(share, p.standoff.share(o.speed));
+  return share;
+}
+}  // namespace
+
 sim::EgoCommand emergency_command(const sim::Observation& obs, const EmergencyParams& p) {
   sim::IdmParams idm;
   if (const sim::VehicleState* leader = sim::lane_leader(obs)) {
-    const double w = p.standoff.share(leader->speed);  // 1: stopped
+    const double w = leader_stopped_share(obs, *leader, p);  // 1: stopped
     const double stopped_s0 = p.standoff.gap + 0.5 * (leader->length + obs.ego.length);  // centre to centre
     idm.distance_wanted = (1.0 - w) * idm.distance_wanted + w * stopped_s0;
   }

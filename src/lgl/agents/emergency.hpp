@@ -19,15 +19,20 @@ namespace lgl::agents {
 /// standoff.blend_speed or faster) linearly to standoff.gap plus the two half lengths (leader at
 /// standoff.stopped_speed or slower; 30 m for 5 m cars), so that the lattice can pull out around the
 /// leader afterwards (as the guidance area's GuidanceParams::standoff; docs/agents.md "Standoff behind
-/// stopped cars").
+/// stopped cars"). A leader counts as stopped as much as the most stopped car up to `queue_range` ahead of it
+/// on the ego's lane: it is about to join that queue, and the ego, which followed it at IDM's 10 m, stopped
+/// too close behind it to pull out (a lane change from a standstill needs 13-16 m).
 struct EmergencyParams {
   double target_speed = 30.0;          ///< IDM desired speed [m/s]
   double steering_speed_floor = 5.0;   ///< lower bound of the speed in the steering law [m/s]
   guidance::Standoff standoff;         ///< IDM's s0 behind a stopped leader (gap bumper to bumper)
+  /// A stopped car at most this far ahead of the leader (centre to centre) on the ego's lane makes the leader
+  /// count as stopped for the standoff [m]; 0: the leader's own speed only (docs/agents.md, "Queues").
+  double queue_range = 30.0;
 };
 
-/// Throws std::invalid_argument naming the field unless target_speed is finite, steering_speed_floor > 0
-/// and the standoff is valid (guidance::validate(Standoff)).
+/// Throws std::invalid_argument naming the field unless target_speed is finite, steering_speed_floor > 0,
+/// queue_range is finite and >= 0 and the standoff is valid (guidance::validate(Standoff)).
 void validate(const EmergencyParams& params);
 
 /// `acceleration`, raised so that an ego at `speed` [m/s] stops within `period` [s] at most (and comes
