@@ -174,6 +174,12 @@ TEST(Emergency, KeepsTheStandoffBehindALeaderAboutToJoinAQueue) {
   EXPECT_NEAR(accel({leader, car(2, 90.0, 1, 0.0)}), idm_by_hand(30.0, 10.0, 0.0, 60.0), 1e-9);  // at the range
   EXPECT_NEAR(accel({leader, car(2, 85.0, 1, 3.0)}), idm_by_hand(20.0, 10.0, 0.0, 60.0), 1e-9);  // creeping: half
   EXPECT_NEAR(accel({leader, car(2, 85.0, 1, 3.0), car(3, 88.0, 1, 0.0)}), idm_by_hand(30.0, 10.0, 0.0, 60.0), 1e-9);
+  // The ego's lane is the band of sim::lane_leader, lane_width / 2 + 1 m either side of its centre (y = 4 m).
+  sim::VehicleState straddling = car(2, 85.0, 1, 0.0);
+  straddling.y = 6.5;
+  EXPECT_NEAR(accel({leader, straddling}), idm_by_hand(30.0, 10.0, 0.0, 60.0), 1e-9);
+  straddling.y = 7.5;
+  EXPECT_NEAR(accel({leader, straddling}), idm_by_hand(10.0, 10.0, 0.0, 60.0), 1e-9);
   // Not: beyond the range, on another lane, behind the ego, or with queue_range 0.
   EXPECT_NEAR(accel({leader, car(2, 91.0, 1, 0.0)}), idm_by_hand(10.0, 10.0, 0.0, 60.0), 1e-9);
   EXPECT_NEAR(accel({leader, car(2, 85.0, 2, 0.0)}), idm_by_hand(10.0, 10.0, 0.0, 60.0), 1e-9);

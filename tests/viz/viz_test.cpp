@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <stdexcept>
 #include <string>
 
 #include "../common/files.hpp"
@@ -275,23 +276,35 @@ TEST(Viz, ACancelledFinishKillsFfmpegAndLeavesNoFile) {
   fs::permissions(dir / "bin" / "ffmpeg", fs::perms::owner_all);
   const lgl::test::PathPrefix on_path(dir / "bin");
   const fs::path file = dir / "out.gif";
-  const auto start = std::chrono::steady_clock::now();
-  int polls = 0;
-  {
-    VideoWriter w(file.string(), cam.width, cam.height, 15.0, VideoFormat::kGif);
-    w.add(render(sample_scene(0.0), cam));
-    EXPECT_THROW(w.finish([&] { return ++polls >= 3; }), EncodingCancelled);
+  // A callback that says stop, and one that throws (review 36: ffmpeg was then left running, and a zombie): either
+  // way ffmpeg is killed and reaped and no file is left.
+  for (const bool throws : {false, true}) {
+    const auto start = std::chrono::steady_clock::now();
+    int polls = 0;
+    fs::remove(info);
+    {
+      VideoWriter w(file.string(), cam.width, cam.height, 15.0, VideoFormat::kGif);
+      // one frame (72 KB) is more than the pipe holds, so once add() returns the stand-in has started and written
+      // its pid file
+      w.add(render(sample_scene(0.0), cam));
+      if (throws) {
+        EXPECT_THROW(w.finish([&]() -> bool { if (++polls >= 3) throw std::logic_error("callback"); return false; }),
+                     std::logic_error);
+      } else {
+        EXPECT_THROW(w.finish([&] { return ++polls >= 3; }), EncodingCancelled);
+      }
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_GE(polls, 3) << throws;
+    EXPECT_LT(seconds, 30.0) << throws;  // not the stand-in's minute (a bound for a hang, not a speed target)
+    long pid = 0;
+    std::ifstream(info) >> pid;
+    ASSERT_GT(pid, 0) << throws;
+    EXPECT_EQ(kill(static_cast<pid_t>(pid), 0), -1) << throws;  // killed and reaped
+    EXPECT_EQ(errno, ESRCH) << throws;
+    EXPECT_FALSE(fs::exists(file)) << throws;
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2) << throws;  // bin, pid
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_GE(polls, 3);
-  EXPECT_LT(seconds, 30.0);  // not the stand-in's minute (a bound for a hang, not a speed target)
-  long pid = 0;
-  std::ifstream(info) >> pid;
-  ASSERT_GT(pid, 0);
-  EXPECT_EQ(kill(static_cast<pid_t>(pid), 0), -1);  // killed and reaped
-  EXPECT_EQ(errno, ESRCH);
-  EXPECT_FALSE(fs::exists(file));
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);  // bin and pid: no temporary
   fs::remove_all(dir);
 }
 

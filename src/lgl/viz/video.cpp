@@ -66,7 +66,14 @@ int wait_for(int pid) {
   return status;
 }
 
-// As wait_for, polling `cancelled` meanwhile; empty once it returned true (the child is then killed and reaped).
+// SIGKILLs the encoder's process group (it leads one, start_shell), so that no child of it is left either; the
+// pid alone if there is no such group (setpgid failed).
+void kill_encoder(int pid) {
+  if (kill(-pid, SIGKILL) != 0) kill(pid, SIGKILL);
+}
+
+// As wait_for, polling `cancelled` meanwhile; empty once it returned true. Either way (or if it throws) the
+// child is reaped: killed first unless it ended.
 std::optional<int> wait_unless(int pid, const std::function<bool()>& cancelled) {
   constexpr timespec kPoll{0, 5'000'000};  // 5 ms: far below a GIF's encoding, a negligible share of a core
   for (;;) {
@@ -74,8 +81,16 @@ std::optional<int> wait_unless(int pid, const std::function<bool()>& cancelled) 
     const pid_t r = waitpid(pid, &status, WNOHANG);
     if (r == pid) return status;
     if (r == -1 && errno != EINTR) return -1;
-    if (cancelled()) {
-      kill(pid, SIGKILL);
+    bool stop = true;
+    try {
+      stop = cancelled();
+    } catch (...) {
+      kill_encoder(pid);
+      wait_for(pid);
+      throw;
+    }
+    if (stop) {
+      kill_encoder(pid);
       wait_for(pid);
       return std::nullopt;
     }
@@ -158,7 +173,7 @@ VideoWriter::~VideoWriter() {
 }
 
 void VideoWriter::close_input(bool kill_it) {
-  if (kill_it) kill(pid_, SIGKILL);
+  if (kill_it) kill_encoder(pid_);
   with_sigpipe_blocked([this] { return std::fclose(pipe_); });  // ffmpeg sees the end of its input
   pipe_ = nullptr;
 }

@@ -47,7 +47,8 @@ class VideoWriter {
   /// Waits for ffmpeg to complete the file, still under its temporary name. Throws lgl::IoError naming the path
   /// if ffmpeg failed (a full disk, a signal), std::runtime_error if no frame was added; either way the partial
   /// file is removed. With `cancelled`, polled every few ms while ffmpeg encodes: once it returns true, ffmpeg is
-  /// killed and EncodingCancelled thrown (e.g. a Ctrl-C: encoding a GIF can take seconds).
+  /// killed and EncodingCancelled thrown (e.g. a Ctrl-C: encoding a GIF can take seconds); if it throws, ffmpeg
+  /// is killed too and the exception passes on.
   void finish(const std::function<bool()>& cancelled = {});
   /// Renames the finished file into place (AtomicFile::commit), e.g. once a caller's other outputs are written.
   void commit();
