@@ -353,20 +353,24 @@ std::pair<sim::EpisodeMetrics, agents::AgentCounters> dense_episode(std::uint64_
 // rear-ended at t = 13 s. With braking capped at a_brake_min while the RSS distance ahead holds
 // (agents::rss_capped_braking) the ego stops behind the queue without a collision and without an R0 frame. The
 // queue rule of the emergency IDM (EmergencyParams::queue_range, session 18) brakes earlier and avoids that
-// collision too, so the scene is the one before it (queue_range 0), and the default is checked beside it.
+// collision too, so that scene is the one before it (queue_range 0); with the defaults, seed 445 is the one of
+// seeds 1-600 that crashes without the cap (a scratch search of session 18).
 TEST(LaneChange, AnEgoBrakingForAQueueIsNotRearEndedAtDensityTwo) {
-  auto run = [](bool cap, double queue_range) {
+  auto run = [](std::uint64_t seed, bool cap, double queue_range) {
     agents::LglAgentParams p;
     p.rss_brake_cap = cap;
     p.emergency.queue_range = queue_range;
-    return dense_episode(65, p).first;
+    return dense_episode(seed, p).first;
   };
-  for (const double queue_range : {0.0, agents::EmergencyParams{}.queue_range}) {
-    const auto capped = run(true, queue_range);
+  const double defaults = agents::EmergencyParams{}.queue_range;
+  for (const double queue_range : {0.0, defaults}) {
+    const auto capped = run(65, true, queue_range);
     EXPECT_FALSE(capped.crashed) << queue_range;
     EXPECT_EQ(capped.rss_violation_frames, 0) << queue_range;
   }
-  EXPECT_TRUE(run(false, 0.0).crashed) << "the scene no longer reproduces the rear-end collision it guards against";
+  EXPECT_FALSE(run(445, true, defaults).crashed);  // (7 R0 frames when written: not the cap's subject)
+  EXPECT_TRUE(run(65, false, 0.0).crashed) << "the scene no longer reproduces the rear-end collision it guards against";
+  EXPECT_TRUE(run(445, false, defaults).crashed) << "the scene no longer reproduces the rear-end collision it guards against";
 }
 
 // When no goal-reaching next snapshot admits a trajectory, the agent tries the safe next snapshots on another lane
