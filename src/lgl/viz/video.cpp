@@ -76,22 +76,24 @@ void kill_encoder(int pid) {
 // child is reaped: killed first unless it ended.
 std::optional<int> wait_unless(int pid, const std::function<bool()>& cancelled) {
   constexpr timespec kPoll{0, 5'000'000};  // 5 ms: far below a GIF's encoding, a negligible share of a core
+  const auto kill_and_reap = [pid] {
+    kill_encoder(pid);
+    wait_for(pid);
+  };
   for (;;) {
     int status = 0;
     const pid_t r = waitpid(pid, &status, WNOHANG);
     if (r == pid) return status;
     if (r == -1 && errno != EINTR) return -1;
-    bool stop = true;
+    bool stop = false;
     try {
       stop = cancelled();
     } catch (...) {
-      kill_encoder(pid);
-      wait_for(pid);
+      kill_and_reap();
       throw;
     }
     if (stop) {
-      kill_encoder(pid);
-      wait_for(pid);
+      kill_and_reap();
       return std::nullopt;
     }
     nanosleep(&kPoll, nullptr);
