@@ -202,18 +202,33 @@ sim::Observation drive_cleanly_to_end(sim::Simulator& simulator, agents::Agent& 
 // brakes to a stop (IDM with target speed 0: HighwayEnv's not_zero, it then jitters by +-0.2 m/s): the standstill
 // gap, bumper to bumper [m], with the given standoff gaps of GuidanceParams and
 // EmergencyParams.
+// The ego's gap, bumper to bumper [m], to the first other car once `simulator` has run to its end with an LGL
+// agent of parameters `p` (no time budget); the ego must have stopped.
+double standstill_gap_to_first(sim::Simulator& simulator, agents::LglAgentParams p) {
+  p.reasoning.time_budget = 0.0;
+  agents::LglLatticeAgent agent(p);
+  const sim::Observation obs = drive_cleanly_to_end(simulator, agent);
+  EXPECT_LT(obs.ego.speed, 0.1);
+  return obs.others.at(0).x - obs.ego.x - 0.5 * (obs.others.at(0).length + obs.ego.length);
+}
+
 double standstill_gap(double ahead, double leader_speed, double standoff, double emergency_gap) {
   sim::VehicleInit leader = vehicle(1, 100.0 + ahead, 0, leader_speed);
   leader.target_speed = 0.0;
   sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 0, 15.0, /*is_ego=*/true), leader}, 1);
   agents::LglAgentParams p;
-  p.reasoning.time_budget = 0.0;
   p.guidance.standoff.gap = standoff;
   p.emergency.standoff.gap = emergency_gap;
-  agents::LglLatticeAgent agent(p);
+  return standstill_gap_to_first(simulator, p);
+}
+
+// Whether an ego at a standstill `gap` [m] (bumper to bumper) behind a stopped car on the middle of 3 lanes, the
+// others free, pulls out and passes it.
+bool pulls_out_from(double gap) {
+  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 105.0 + gap, 1, 0.0)});
+  agents::LglLatticeAgent agent = deterministic_lgl();
   const sim::Observation obs = drive_cleanly_to_end(simulator, agent);
-  EXPECT_LT(obs.ego.speed, 0.1);
-  return obs.others.at(0).x - obs.ego.x - 0.5 * (obs.others.at(0).length + obs.ego.length);
+  return obs.ego.x > obs.others.at(0).x + 50.0;
 }
 
 // The ego stops with room to pull out around a stopped car later (a lane change from a standstill needs
@@ -246,12 +261,8 @@ double queue_gap(double ahead, double beyond, double queue_range) {
   sim::Simulator simulator = highway(30.0, {vehicle(0, 100.0, 0, 15.0, /*is_ego=*/true), vehicle(1, 100.0 + ahead, 0, 15.0),
                                             vehicle(2, 100.0 + ahead + beyond, 0, 0.0)}, 1);
   agents::LglAgentParams p;
-  p.reasoning.time_budget = 0.0;
   p.emergency.queue_range = queue_range;
-  agents::LglLatticeAgent agent(p);
-  const sim::Observation obs = drive_cleanly_to_end(simulator, agent);
-  EXPECT_LT(obs.ego.speed, 0.1);
-  return obs.others.at(0).x - obs.ego.x - 0.5 * (obs.others.at(0).length + obs.ego.length);
+  return standstill_gap_to_first(simulator, p);
 }
 
 // Following a leader into a queue (density 2.0, seed 105: the ego stopped 11.5 m behind a leader that had joined
@@ -265,19 +276,13 @@ TEST(LaneChange, AnEgoFollowingALeaderIntoAQueueStopsWithRoomToPullOut) {
   std::printf("stopped %.1f m behind a leader that joined a queue (queue_range 0: %.1f m)\n", gap, without);
   EXPECT_LT(without, 13.0);
   EXPECT_GE(gap, 15.0);
-  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 105.0 + gap, 1, 0.0)});
-  agents::LglLatticeAgent agent = deterministic_lgl();
-  const sim::Observation obs = drive_cleanly_to_end(simulator, agent);
-  EXPECT_GT(obs.ego.x, obs.others.at(0).x + 50.0) << "the ego stayed behind the stopped car";
+  EXPECT_TRUE(pulls_out_from(gap)) << "the ego stayed behind the stopped car";
 }
 
-// Stopped where the test above stops (24 m bumper to bumper behind a stopped car), with the next lanes
-// free: the ego pulls out and passes.
+// Stopped where AnEgoStopsWithRoomToPullOutBehindAStoppedCar stops (24 m bumper to bumper behind a stopped car),
+// with the next lanes free: the ego pulls out and passes.
 TEST(LaneChange, AnEgoStoppedAtTheStandoffPullsOutAroundAStoppedCar) {
-  sim::Simulator simulator = highway(20.0, {vehicle(0, 100.0, 1, 0.0, /*is_ego=*/true), vehicle(1, 129.0, 1, 0.0)});
-  agents::LglLatticeAgent agent = deterministic_lgl();
-  const sim::Observation obs = drive_cleanly_to_end(simulator, agent);
-  EXPECT_GT(obs.ego.x, obs.others.at(0).x + 50.0) << "the ego stayed behind the stopped car";
+  EXPECT_TRUE(pulls_out_from(24.0)) << "the ego stayed behind the stopped car";
 }
 
 // Ahead of a car within its RSS distance (class -1) Def. 2's window is empty when the ego is faster

@@ -1,7 +1,6 @@
 #include "lgl/agents/emergency.hpp"
 
 #include <algorithm>
-#include <cmath>
 
 #include "lgl/agents/rss_check.hpp"
 #include "lgl/sim/controllers.hpp"
@@ -23,13 +22,12 @@ double without_reversing(double acceleration, double speed, double period) {
 
 namespace {
 // How stopped the leader counts for the standoff: its own share, or that of a car up to queue_range ahead of it on
-// the ego's lane (the band of sim::lane_leader), the queue it is about to join (density 2.0, seed 105: the ego
+// the ego's lane (as sim::lane_leader sees it), the queue it is about to join (density 2.0, seed 105: the ego
 // followed a leader still at 5 m/s, stopped 11.5 m behind it when it stopped, and waited there for 48 s).
 double leader_stopped_share(const sim::Observation& obs, const sim::VehicleState& leader, const EmergencyParams& p) {
   double share = p.standoff.share(leader.speed);
-  const double lane_y = obs.road.lane_center_y(obs.ego.lane);
   for (const sim::VehicleState& o : obs.others)
-    if (o.x > leader.x && o.x - leader.x <= p.queue_range && std::abs(o.y - lane_y) <= obs.road.lane_width / 2.0 + 1.0)
+    if (o.x > leader.x && o.x - leader.x <= p.queue_range && sim::on_ego_lane(obs, o.y))
       share = std::max(share, p.standoff.share(o.speed));
   return share;
 }

@@ -81,14 +81,15 @@ void validate(const LglAgentParams& p) {
   require_positive(p.hold_max_deviation, "hold_max_deviation");
 }
 
-LglLatticeAgent::LglLatticeAgent(LglAgentParams params)
-    : params_(std::move(params)),
-      reasoner_(std::make_unique<reasoning::Reasoner>(params_.reasoning)) {
-  if (params_.rescue_with_successors) {
-    rescue_reasoner_ = std::make_unique<reasoning::Reasoner>(rescue_params(params_.reasoning));
-    rescue_goal_ = htsl::parse_formula("F true");
-  }
+LglLatticeAgent::LglLatticeAgent(LglAgentParams params) : params_(std::move(params)) {
+  fresh_reasoners();
+  if (params_.rescue_with_successors) rescue_goal_ = htsl::parse_formula("F true");
   validate(params_);
+}
+
+void LglLatticeAgent::fresh_reasoners() {
+  reasoner_ = std::make_unique<reasoning::Reasoner>(params_.reasoning);
+  if (params_.rescue_with_successors) rescue_reasoner_ = std::make_unique<reasoning::Reasoner>(rescue_params(params_.reasoning));
 }
 
 LglLatticeAgent::~LglLatticeAgent() = default;
@@ -98,8 +99,7 @@ void LglLatticeAgent::reset() {
   // A fresh reasoner: with the solver's own search order, which of several equally good witnesses it
   // returns depends on the calls it served (and so would its result cache), so an episode could depend on
   // the episodes before it.
-  reasoner_ = std::make_unique<reasoning::Reasoner>(params_.reasoning);
-  if (params_.rescue_with_successors) rescue_reasoner_ = std::make_unique<reasoning::Reasoner>(rescue_params(params_.reasoning));
+  fresh_reasoners();
   warmed_lanes_ = -1;
   counters_ = {};
   step_ = {};
@@ -275,6 +275,24 @@ bool LglLatticeAgent::plan_ranked(const reasoning::ReasoningResult& result, htsl
   return false;
 }
 
+bool LglLatticeAgent::rescue(htsl::Scenario& snapshot, const sim::Observation& obs, bool& any_nonempty,
+                             bool& reasoner_failed, double& lgl_ms) {
+  const auto start = std::chrono::steady_clock::now();
+  reasoning::ReasoningResult successors;
+  try {
+    successors = rescue_reasoner_->solve(make_rescue_problem(snapshot));
+    if (successors.stats.ground_ms > 0.0) ++counters_.grounding_calls;
+  } catch (const std::exception&) {
+    reasoner_failed = true;
+  }
+  keep_untried_lane_changes(successors.candidates, reasoning_.candidates, snapshot.states[0].lane[0]);
+  any_nonempty = rank_candidates(successors, snapshot, obs) || any_nonempty;
+  lgl_ms += ms_since(start);
+  const bool planned = plan_ranked(successors, snapshot, obs);
+  if (planned) ++counters_.rescued_cycles;
+  return planned;
+}
+
 sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
   check_observation(obs);  // before anything reads it, the warm-up's lane count included
   if (params_.warm_up && warmed_lanes_ != obs.road.lanes) warm_up(obs.road.lanes);  // before the cycle is timed
@@ -335,25 +353,9 @@ sim::EgoCommand LglLatticeAgent::act(const sim::Observation& obs) {
       bool any_nonempty = rank_candidates(reasoning_, snapshot, obs);
       double lgl_ms = ms_since(lgl_start);  // reasoning, areas and ranking; not the planning
       planned = plan_ranked(reasoning_, snapshot, obs);
-      // Every goal-reaching next snapshot failed in the continuous world (e.g. all lead into a queue of
-      // stopped cars whose standoff the ego is already inside): try the other safe next snapshots, which
-      // the goal search leaves out, before falling back (rescue_with_successors).
       bool rescue_failed = false;  // the rescue's reasoner threw
-      if (!planned && params_.rescue_with_successors && !reasoning_.goal_free) {
-        const auto rescue_start = std::chrono::steady_clock::now();
-        reasoning::ReasoningResult successors;
-        try {
-          successors = rescue_reasoner_->solve(make_rescue_problem(snapshot));
-          if (successors.stats.ground_ms > 0.0) ++counters_.grounding_calls;
-        } catch (const std::exception&) {
-          rescue_failed = true;
-        }
-        keep_untried_lane_changes(successors.candidates, reasoning_.candidates, snapshot.states[0].lane[0]);
-        any_nonempty = rank_candidates(successors, snapshot, obs) || any_nonempty;
-        lgl_ms += ms_since(rescue_start);
-        planned = plan_ranked(successors, snapshot, obs);
-        if (planned) ++counters_.rescued_cycles;
-      }
+      if (!planned && params_.rescue_with_successors && !reasoning_.goal_free)
+        planned = rescue(snapshot, obs, any_nonempty, rescue_failed, lgl_ms);
       counters_.lgl_ms.push_back(lgl_ms);
       if (!planned)
         record_fallback(rescue_failed   ? FallbackReason::kReasonerError

@@ -162,6 +162,14 @@ class LglLatticeAgent final : public Agent {
   /// Plans in the first ranked area that admits a trajectory; that candidate becomes the executing one
   /// (`snapshot` is moved into exec_s0_). False if none does.
   bool plan_ranked(const reasoning::ReasoningResult& result, htsl::Scenario& snapshot, const sim::Observation& obs);
+  /// rescue_with_successors, once every goal-reaching candidate failed in the continuous world (e.g. all lead into
+  /// a queue of stopped cars whose standoff the ego is already inside): ranks and tries the safe next snapshots
+  /// on another lane that the goal search left out. True if one was planned. Sets `any_nonempty` if one of their
+  /// areas was not empty and `reasoner_failed` if rescue_reasoner_ threw; adds its time to `lgl_ms` [ms].
+  bool rescue(htsl::Scenario& snapshot, const sim::Observation& obs, bool& any_nonempty, bool& reasoner_failed,
+              double& lgl_ms);
+  /// New reasoners (reasoner_, and rescue_reasoner_ with rescue_with_successors): no grounding or result carries over.
+  void fresh_reasoners();
 
   LglAgentParams params_;
   std::unique_ptr<reasoning::Reasoner> reasoner_;

@@ -7,12 +7,15 @@
 
 namespace lgl::sim {
 
+bool on_ego_lane(const Observation& obs, double y) {
+  return std::abs(y - obs.road.lane_center_y(obs.ego.lane)) <= obs.road.lane_width / 2.0 + 1.0;
+}
+
 const VehicleState* lane_leader(const Observation& obs) {
   const VehicleState& e = obs.ego;
-  const double lane_y = obs.road.lane_center_y(e.lane);
   const VehicleState* front = nullptr;
   for (const VehicleState& u : obs.others) {
-    if (std::abs(u.y - lane_y) > obs.road.lane_width / 2.0 + 1.0) continue;
+    if (!on_ego_lane(obs, u.y)) continue;
     if (u.x >= e.x && (front == nullptr || u.x <= front->x)) front = &u;
   }
   return front;

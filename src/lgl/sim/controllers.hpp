@@ -7,8 +7,12 @@
 
 namespace lgl::sim {
 
-/// The car ahead of the ego (x >= the ego's) with the smallest x among those whose centre is within
-/// lane_width / 2 + 1 m of the ego's lane centre, nullptr if none: the leader the IDM below follows.
+/// Whether a car whose centre is at `y` [m] counts as on the ego's lane for lane_leader: within lane_width / 2 + 1 m
+/// of that lane's centre.
+bool on_ego_lane(const Observation& obs, double y);
+
+/// The car ahead of the ego (x >= the ego's) with the smallest x among those on_ego_lane, nullptr if none: the
+/// leader the IDM below follows.
 const VehicleState* lane_leader(const Observation& obs);
 
 /// The authors' `plan_without_model` fallback: HighwayEnv IDM (`idm`, default a = 3, b = -5, s0 = 10 m
